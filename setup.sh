@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# gst-laser3d set-up on a fresh Debian 12 machine.
+#
+#   ./setup.sh demo   install what is missing, build, run the pipe-profiler demo
+#   ./setup.sh test   install what is missing, build (-Werror), run the whole test suite
+#
+# Other verbs (used by .ci/run and developers): deps, build, sanitize, leaks, fuzz.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+BUILD_DIR=${BUILD_DIR:-build}
+
+# Debian 12 packages only; nothing is downloaded at build or test time.
+BUILD_PACKAGES=(
+  g++ meson ninja-build pkg-config
+  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
+  libopencv-dev libeigen3-dev
+  gstreamer1.0-tools gstreamer1.0-plugins-base gstreamer1.0-plugins-good
+)
+TEST_PACKAGES=(
+  libgtest-dev gstreamer1.0-plugins-bad python3
+)
+CI_PACKAGES=(
+  clang libclang-rt-14-dev valgrind
+)
+
+as_root() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
+}
+
+install_packages() {
+  local missing=()
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo ">> installing: ${missing[*]}"
+    as_root apt-get update -q
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}"
+  fi
+}
+
+build() {
+  if [ ! -f "$BUILD_DIR/build.ninja" ]; then
+    meson setup "$BUILD_DIR" -Dwerror=true "$@"
+  fi
+  ninja -C "$BUILD_DIR"
+}
+
+case "${1:-}" in
+  deps)
+    install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+    ;;
+  build)
+    install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+    build
+    ;;
+  demo)
+    install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+    build
+    meson devenv -C "$BUILD_DIR" --workdir "$PWD" ./pipelines/pipe-profile-demo.sh "${@:2}"
+    ;;
+  test)
+    install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+    build
+    meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 "${@:2}"
+    ;;
+  sanitize)
+    # AddressSanitizer + UndefinedBehaviorSanitizer, a second build directory; any report fails.
+    install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+    BUILD_DIR=${SAN_BUILD_DIR:-build-asan}
+    build -Db_sanitize=address,undefined -Db_lundef=false -Dbuildtype=debugoptimized \
+      -Dbenchmarks=false
+    export ASAN_OPTIONS="detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=1:detect_odr_violation=0"
+    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+    export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
+    meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 "${@:2}"
+    ;;
+  leaks)
+    # GStreamer object leaks, reported by the leaks tracer at gst_deinit() (fatal here).
+    build
+    GST_TRACERS=leaks GST_DEBUG="GST_TRACER:7,*:1" G_DEBUG=fatal-warnings \
+      meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --suite elements "${@:2}"
+    ;;
+  fuzz)
+    install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}" "${CI_PACKAGES[@]}"
+    ./tests/fuzz/run.sh "${@:2}"
+    ;;
+  *)
+    sed -n '2,9p' "$0"
+    exit 2
+    ;;
+esac

@@ -1,0 +1,29 @@
+# Benchmark programs (not tests): each prints our figure beside a baseline measured in the same
+# run, as a ratio. `tests/bench/run.sh` runs them all and the callgrind counts; docs/benchmarks.md.
+fs = import('fs')
+bench_programs = {
+  'polarmap' : ['polarmap'],
+  'laserpeak' : ['laserpeak'],
+  'rtppolar' : ['rtppolar'],
+  'pipeline' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
+  'linescan' : ['laserscene', 'laserpeak', 'triangulate'],
+}
+bench_executables = {}
+foreach name, needs : bench_programs
+  src = 'bench_' + name + '.cpp'
+  enabled = fs.exists(src)
+  foreach p : needs
+    enabled = enabled and get_option('plugins').contains(p)
+  endforeach
+  if enabled
+    deps = [laser3d_dep, opencv_dep, eigen_dep, gstapp_dep, thread_dep]
+    foreach v : ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'rtppolar_format_dep',
+                 'triangulate_kernels_dep']
+      if is_variable(v)
+        deps += get_variable(v)
+      endif
+    endforeach
+    bench_executables += {name : executable('bench-' + name, src, dependencies : deps,
+                                            include_directories : include_directories('.'))}
+  endif
+endforeach

@@ -1,0 +1,29 @@
+# GstHarness element tests: tests/elements/test_<name>.cpp, built when every plugin it needs
+# is enabled (-Dplugins=...).
+fs = import('fs')
+element_tests = {
+  'pointcloudsink' : ['pointcloud'],
+  'laserscenesrc' : ['laserscene'],
+  'polarmap' : ['polarmap', 'laserscene'],
+  'laserpeak' : ['laserpeak'],
+  'rtppolar' : ['rtppolar'],
+  'conetriangulate' : ['triangulate', 'laserscene', 'polarmap', 'laserpeak'],
+  'linetriangulate' : ['triangulate', 'laserscene', 'laserpeak'],
+  'profileplot' : ['profileplot'],
+  'heightmap' : ['pointcloud'],
+  'cloudmerge' : ['pointcloud'],
+}
+foreach name, needs : element_tests
+  src = 'test_' + name + '.cpp'
+  enabled = fs.exists(src)
+  foreach p : needs
+    enabled = enabled and get_option('plugins').contains(p)
+  endforeach
+  if enabled
+    exe = executable('element-' + name, src,
+      dependencies : [test_common_dep, opencv_dep, eigen_dep, gstrtp_dep, gstvideo_dep],
+      cpp_args : ['-DLASER3D_TEST_DATA="' + meson.project_source_root() / 'tests' / 'data' + '"'])
+    test(name, exe, env : test_env, suite : 'elements', timeout : 300,
+         depends : plugin_targets, protocol : 'gtest')
+  endif
+endforeach

@@ -1,0 +1,140 @@
+/* Media types: caps round trips, refusals with reasons, buffer views and size checks. */
+#include <laser3d/gst_util.h>
+#include <laser3d/media.h>
+#include <laser3d/meta.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace laser3d;
+
+namespace {
+
+TEST(Media, PolarProfileCapsRoundTrip) {
+  ProfileInfo info;
+  info.samples = 720;
+  info.geometry = ProfileGeometry::Polar;
+  info.image_width = 720;
+  info.image_height = 256;
+  info.fps_n = 30;
+  info.polar = PolarGrid{319.5, 239.5, 40.0, 0.75, -90.0, 0.5};
+  info.undistorted = true;
+  info.intrinsics = Intrinsics{375.5, 375.0, 319.5, 239.5};
+  info.rectify_phi_deg = 1.0;
+  info.rectify_omega_deg = 0.1;
+  CapsPtr caps(info.to_caps());
+  ASSERT_TRUE(gst_caps_is_fixed(caps.get()));
+  CapsPtr tmpl(gst_caps_from_string(LASER3D_PROFILE_POLAR_CAPS));
+  EXPECT_TRUE(gst_caps_can_intersect(caps.get(), tmpl.get()));
+  std::string why;
+  auto back = ProfileInfo::from_caps(caps.get(), &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_EQ(back->samples, 720);
+  EXPECT_EQ(back->geometry, ProfileGeometry::Polar);
+  EXPECT_EQ(back->fps_n, 30);
+  EXPECT_EQ(back->polar->radius_step, 0.75);
+  EXPECT_EQ(back->polar->angle_start_deg, -90.0);
+  EXPECT_DOUBLE_EQ(back->polar->radius_at(10), 47.5);
+  EXPECT_EQ(back->intrinsics->fy, 375.0);
+  EXPECT_TRUE(back->undistorted);
+  EXPECT_EQ(back->rectify_phi_deg, 1.0);
+  EXPECT_EQ(back->buffer_size(), 720u * 16u);
+}
+
+TEST(Media, ProfileCapsRefusalsExplain) {
+  std::string why;
+  CapsPtr wrong_version(gst_caps_from_string(
+      "application/x-laser-profile, version=(int)2, samples=(int)10, geometry=(string)rows, "
+      "width=(int)640, height=(int)10"));
+  EXPECT_FALSE(ProfileInfo::from_caps(wrong_version.get(), &why));
+  EXPECT_NE(why.find("version 2"), std::string::npos) << why;
+  CapsPtr no_polar(gst_caps_from_string(
+      "application/x-laser-profile, version=(int)1, samples=(int)10, geometry=(string)polar, "
+      "width=(int)10, height=(int)256"));
+  EXPECT_FALSE(ProfileInfo::from_caps(no_polar.get(), &why));
+  EXPECT_NE(why.find("center-x"), std::string::npos) << why;
+  CapsPtr bad_geometry(gst_caps_from_string(
+      "application/x-laser-profile, version=(int)1, samples=(int)10, geometry=(string)spiral, "
+      "width=(int)10, height=(int)10"));
+  EXPECT_FALSE(ProfileInfo::from_caps(bad_geometry.get(), &why));
+  EXPECT_NE(why.find("geometry"), std::string::npos) << why;
+  CapsPtr half_intrinsics(gst_caps_from_string(
+      "application/x-laser-profile, version=(int)1, samples=(int)10, geometry=(string)rows, "
+      "width=(int)10, height=(int)10, fx=(double)300"));
+  EXPECT_FALSE(ProfileInfo::from_caps(half_intrinsics.get(), &why));
+  /* hand-written caps with integers where doubles are meant are accepted */
+  CapsPtr ints(gst_caps_from_string(
+      "application/x-laser-profile, version=(int)1, samples=(int)10, geometry=(string)polar, "
+      "width=(int)10, height=(int)256, center-x=(int)320, center-y=(int)240, "
+      "radius-start=(int)0, radius-step=(int)1, angle-start=(int)0, angle-step=(int)36"));
+  auto parsed = ProfileInfo::from_caps(ints.get(), &why);
+  ASSERT_TRUE(parsed) << why;
+  EXPECT_EQ(parsed->polar->center_x, 320.0);
+}
+
+TEST(Media, CloudCapsAndSizes) {
+  CloudInfo info;
+  info.organized = true;
+  info.points = 720;
+  info.frame = CloudFrame::Scan;
+  CapsPtr caps(info.to_caps());
+  std::string why;
+  auto back = CloudInfo::from_caps(caps.get(), &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_EQ(back->points, 720);
+  EXPECT_EQ(back->frame, CloudFrame::Scan);
+  EXPECT_TRUE(back->accepts_size(720 * 20, &why));
+  EXPECT_FALSE(back->accepts_size(719 * 20, &why));
+  EXPECT_NE(why.find("719"), std::string::npos);
+  EXPECT_FALSE(back->accepts_size(720 * 20 + 3, &why));
+  CloudInfo loose;
+  loose.organized = false;
+  EXPECT_TRUE(loose.accepts_size(0, &why));
+  EXPECT_TRUE(loose.accepts_size(13 * 20, &why));
+  EXPECT_FALSE(loose.accepts_size(13 * 20 + 1, &why));
+}
+
+TEST(Media, NewBuffersAreEmptyRecords) {
+  BufferPtr p(new_profile_buffer(5));
+  {
+    ProfileView v(p.get(), GST_MAP_READ);
+    ASSERT_TRUE(v.valid());
+    ASSERT_EQ(v.size(), 5u);
+    for (const auto &s : v) {
+      EXPECT_TRUE(std::isnan(s.position));
+      EXPECT_EQ(s.flags, 0u);
+      EXPECT_EQ(s.strength, 0.0f);
+    }
+  }
+  BufferPtr c(new_cloud_buffer(3));
+  CloudView v(c.get(), GST_MAP_READ);
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_TRUE(std::isnan(v[2].x) && std::isnan(v[2].y) && std::isnan(v[2].z));
+}
+
+TEST(Media, ViewRejectsPartialRecords) {
+  BufferPtr b(gst_buffer_new_allocate(nullptr, 17, nullptr));
+  ProfileView v(b.get(), GST_MAP_READ);
+  EXPECT_FALSE(v.valid());
+  EXPECT_EQ(v.size(), 0u);
+}
+
+TEST(Meta, PolarRangesTravelWithBufferCopies) {
+  register_metas();
+  BufferPtr b(gst_buffer_new_allocate(nullptr, 16, nullptr));
+  GBytes *ranges = make_column_ranges({{0, 10}, {2, 5}, {1, 0}});
+  attach_polar_valid_ranges(b.get(), ranges);
+  g_bytes_unref(ranges);
+  BufferPtr copy(gst_buffer_copy(b.get()));
+  GBytes *found = find_polar_valid_ranges(copy.get());
+  ASSERT_TRUE(found);
+  gsize size = 0;
+  const auto *r = static_cast<const ColumnRange *>(g_bytes_get_data(found, &size));
+  ASSERT_EQ(size, 3 * sizeof(ColumnRange));
+  EXPECT_EQ(r[1].first, 2);
+  EXPECT_EQ(r[1].last, 5);
+  EXPECT_GT(r[2].first, r[2].last);
+}
+
+}  // namespace

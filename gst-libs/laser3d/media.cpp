@@ -85,6 +85,53 @@ std::optional<ProfileGeometry> profile_geometry_from_string(const char *s) {
 
 const char *to_string(CloudFrame f) { return f == CloudFrame::Scan ? "scan" : "camera"; }
 
+void set_polar_fields(GstStructure *s, const PolarImageInfo &info) {
+  const PolarGrid &g = info.grid;
+  gst_structure_set(s, "polar-center-x", G_TYPE_DOUBLE, g.center_x, "polar-center-y",
+                    G_TYPE_DOUBLE, g.center_y, "polar-radius-start", G_TYPE_DOUBLE,
+                    g.radius_start, "polar-radius-step", G_TYPE_DOUBLE, g.radius_step,
+                    "polar-angle-start", G_TYPE_DOUBLE, g.angle_start_deg, "polar-angle-step",
+                    G_TYPE_DOUBLE, g.angle_step_deg, "polar-undistorted", G_TYPE_BOOLEAN,
+                    gboolean(info.undistorted), "polar-rectify-phi", G_TYPE_DOUBLE,
+                    info.rectify_phi_deg, "polar-rectify-omega", G_TYPE_DOUBLE,
+                    info.rectify_omega_deg, nullptr);
+  if (info.intrinsics) {
+    gst_structure_set(s, "polar-fx", G_TYPE_DOUBLE, info.intrinsics->fx, "polar-fy",
+                      G_TYPE_DOUBLE, info.intrinsics->fy, "polar-cx", G_TYPE_DOUBLE,
+                      info.intrinsics->cx, "polar-cy", G_TYPE_DOUBLE, info.intrinsics->cy,
+                      nullptr);
+  }
+}
+
+std::optional<PolarImageInfo> get_polar_fields(const GstStructure *s, std::string *why) {
+  if (!gst_structure_has_field(s, "polar-center-x")) {
+    set_why(why, "no polar-* fields (not the output of polarmap)");
+    return std::nullopt;
+  }
+  PolarImageInfo info;
+  PolarGrid &g = info.grid;
+  if (!get_number(s, "polar-center-x", &g.center_x) ||
+      !get_number(s, "polar-center-y", &g.center_y) ||
+      !get_number(s, "polar-radius-start", &g.radius_start) ||
+      !get_number(s, "polar-radius-step", &g.radius_step) ||
+      !get_number(s, "polar-angle-start", &g.angle_start_deg) ||
+      !get_number(s, "polar-angle-step", &g.angle_step_deg) || !(g.radius_step > 0) ||
+      g.angle_step_deg == 0) {
+    set_why(why, "malformed polar-* caps fields");
+    return std::nullopt;
+  }
+  gboolean undistorted = FALSE;
+  gst_structure_get_boolean(s, "polar-undistorted", &undistorted);
+  info.undistorted = undistorted;
+  Intrinsics k;
+  if (get_number(s, "polar-fx", &k.fx) && get_number(s, "polar-fy", &k.fy) &&
+      get_number(s, "polar-cx", &k.cx) && get_number(s, "polar-cy", &k.cy))
+    info.intrinsics = k;
+  get_number(s, "polar-rectify-phi", &info.rectify_phi_deg);
+  get_number(s, "polar-rectify-omega", &info.rectify_omega_deg);
+  return info;
+}
+
 GstCaps *ProfileInfo::to_caps() const {
   GstStructure *s = gst_structure_new(kProfileMediaType, "version", G_TYPE_INT, kFormatVersion,
                                       "samples", G_TYPE_INT, samples, "geometry", G_TYPE_STRING,

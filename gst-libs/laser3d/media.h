@@ -75,6 +75,21 @@ struct Intrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;
 };
 
+/* polarmap's output is plain video/x-raw (GRAY8/GRAY16_LE) with these extra caps fields, so any
+ * video element can take it while laserpeak recovers the grid for its profile caps:
+ *   polar-center-x, polar-center-y, polar-radius-start, polar-radius-step, polar-angle-start,
+ *   polar-angle-step (double), polar-undistorted (boolean), polar-fx, polar-fy, polar-cx,
+ *   polar-cy (double, optional), polar-rectify-phi, polar-rectify-omega (double, degrees). */
+struct PolarImageInfo {
+  PolarGrid grid;
+  bool undistorted = false;
+  std::optional<Intrinsics> intrinsics;
+  double rectify_phi_deg = 0, rectify_omega_deg = 0;
+};
+void set_polar_fields(GstStructure *s, const PolarImageInfo &info);
+/* nullopt when the structure carries no polar fields (or malformed ones: *why says which). */
+std::optional<PolarImageInfo> get_polar_fields(const GstStructure *s, std::string *why = nullptr);
+
 struct ProfileInfo {
   int samples = 0;
   ProfileGeometry geometry = ProfileGeometry::Columns;

@@ -3,6 +3,7 @@
 laser3d_sources = files(
   'calib_file.cpp',
   'camera_model.cpp',
+  'cone_model.cpp',
   'gst_util.cpp',
   'media.cpp',
   'meta.cpp',
@@ -12,6 +13,7 @@ laser3d_sources = files(
 laser3d_headers = files(
   'calib_file.h',
   'camera_model.h',
+  'cone_model.h',
   'gst_util.h',
   'media.h',
   'meta.h',

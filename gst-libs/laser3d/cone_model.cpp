@@ -1,0 +1,135 @@
+#include "cone_model.h"
+
+#include "calib_file.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+namespace laser3d {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+}
+
+ConeSensor ConeSensor::pirate_aligned() { return ConeSensor{}; }
+
+ConeSensor ConeSensor::pirate_prototype() {
+  ConeSensor s;
+  s.phi_deg = 1.0;
+  s.omega_deg = 0.1;
+  s.tx_mm = 1.4;
+  s.ty_mm = 0.8;
+  return s;
+}
+
+ConeSensor ConeSensor::load(const std::string &path) {
+  CalibReader file(path);
+  ConeSensor s;
+  s.half_angle_deg = file.real("cone_half_angle_deg");
+  if (!(s.half_angle_deg > 0 && s.half_angle_deg < 89))
+    file.fail("cone_half_angle_deg", "must be in (0, 89) degrees");
+  s.tz_mm = file.real("base_distance_tz_mm");
+  s.tx_mm = file.real_or("apex_offset_tx_mm", 0.0);
+  s.ty_mm = file.real_or("apex_offset_ty_mm", 0.0);
+  s.phi_deg = file.real_or("axis_tilt_phi_deg", 0.0);
+  s.omega_deg = file.real_or("axis_tilt_omega_deg", 0.0);
+  if (std::abs(s.phi_deg) > 45) file.fail("axis_tilt_phi_deg", "must be within +-45 degrees");
+  if (std::abs(s.omega_deg) > 45)
+    file.fail("axis_tilt_omega_deg", "must be within +-45 degrees");
+  /* The camera centre must lie inside the cone (one-to-one reconstruction, 002 II.C). */
+  if (s.cone_residual(Eigen::Vector3d::Zero()) >= 0)
+    file.fail("base_distance_tz_mm",
+              "the camera centre is not inside the cone (t_z must be > 0 and the offsets small)");
+  return s;
+}
+
+void ConeSensor::save(const std::string &path, const std::string &comment) const {
+  CalibWriter w(path);
+  w.comment(comment.empty() ? "gst-laser3d cone-laser sensor (002 eq. 3-7; X_p = R_y(omega) "
+                              "R_x(phi) X_c + [t_x, t_y, t_z])"
+                            : comment);
+  w.fs() << "cone_half_angle_deg" << half_angle_deg << "base_distance_tz_mm" << tz_mm
+         << "apex_offset_tx_mm" << tx_mm << "apex_offset_ty_mm" << ty_mm << "axis_tilt_phi_deg"
+         << phi_deg << "axis_tilt_omega_deg" << omega_deg;
+  w.commit();
+}
+
+Eigen::Matrix3d ConeSensor::rotation() const {
+  return (Eigen::AngleAxisd(omega_deg * kDeg, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(phi_deg * kDeg, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Eigen::Vector3d ConeSensor::translation() const { return {tx_mm, ty_mm, tz_mm}; }
+
+Eigen::Vector3d ConeSensor::apex() const { return -(rotation().transpose() * translation()); }
+
+Eigen::Vector3d ConeSensor::axis() const { return rotation().transpose().col(2); }
+
+bool ConeSensor::aligned(double tolerance) const {
+  return std::abs(tx_mm) <= tolerance && std::abs(ty_mm) <= tolerance &&
+         std::abs(phi_deg) <= tolerance && std::abs(omega_deg) <= tolerance;
+}
+
+double ConeSensor::tan_alpha() const { return std::tan(half_angle_deg * kDeg); }
+
+Eigen::Vector3d ConeSensor::generator(double theta) const {
+  const double t = tan_alpha();
+  return (rotation().transpose() * Eigen::Vector3d(t * std::cos(theta), t * std::sin(theta), 1.0))
+      .normalized();
+}
+
+Eigen::Vector3d ConeSensor::to_projector(const Eigen::Vector3d &x) const {
+  return rotation() * x + translation();
+}
+
+double ConeSensor::cone_residual(const Eigen::Vector3d &x) const {
+  const Eigen::Vector3d p = to_projector(x);
+  /* distance from the axis minus the cone radius at that height; behind the apex counts as
+   * outside */
+  const double radial = std::hypot(p.x(), p.y());
+  if (p.z() <= 0) return radial - p.z() * tan_alpha() + 1e-300;
+  return radial - p.z() * tan_alpha();
+}
+
+std::optional<Eigen::Vector3d> ConeSensor::intersect_camera_ray(const Eigen::Vector3d &d) const {
+  /* P_p(s) = s a + b with a = R d, b = t; eq. 5 becomes A s^2 + 2 B s + C = 0. */
+  const Eigen::Vector3d a = rotation() * d, b = translation();
+  const double k = tan_alpha() * tan_alpha();
+  const double A = a.x() * a.x() + a.y() * a.y() - k * a.z() * a.z();
+  const double B = a.x() * b.x() + a.y() * b.y() - k * a.z() * b.z();
+  const double C = b.x() * b.x() + b.y() * b.y() - k * b.z() * b.z();
+  double roots[2];
+  int n = 0;
+  const double scale = std::max({std::abs(A), std::abs(B), std::abs(C), 1e-300});
+  if (std::abs(A) <= 1e-14 * scale) {
+    if (B != 0) roots[n++] = -C / (2 * B);
+  } else {
+    const double disc = B * B - A * C;
+    if (disc < 0) return std::nullopt;
+    /* numerically stable pair */
+    const double q = -(B + std::copysign(std::sqrt(disc), B));
+    roots[n++] = q / A;
+    if (q != 0) roots[n++] = C / q;
+  }
+  std::optional<double> best;
+  for (int i = 0; i < n; ++i) {
+    const double s = roots[i];
+    if (!(s > 0)) continue;
+    if ((s * a + b).z() <= 0) continue; /* the backward nappe is not lit */
+    if (!best || s < *best) best = s;
+  }
+  if (!best) return std::nullopt;
+  return Eigen::Vector3d(*best * d);
+}
+
+std::optional<AlignedPoint> triangulate_aligned(const ConeSensor &sensor, double r_c, double f_c) {
+  const double r_p = f_c * sensor.tan_alpha(); /* eq. 6 */
+  const double d_r = r_c - r_p;                /* radial disparity */
+  if (!(d_r > 0)) return std::nullopt;
+  const double z = r_p * sensor.tz_mm / d_r; /* eq. 10 */
+  return AlignedPoint{z * r_c / f_c, z};
+}
+
+}  // namespace laser3d

@@ -6,7 +6,7 @@ bench_programs = {
   'laserpeak' : ['laserpeak'],
   'rtppolar' : ['rtppolar'],
   'pipeline' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
-  'linescan' : ['laserscene', 'laserpeak', 'triangulate'],
+  'linescan' : ['laserscene', 'laserpeak', 'linescan'],
 }
 bench_executables = {}
 foreach name, needs : bench_programs
@@ -18,7 +18,7 @@ foreach name, needs : bench_programs
   if enabled
     deps = [laser3d_dep, opencv_dep, eigen_dep, gstapp_dep, thread_dep]
     foreach v : ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'rtppolar_format_dep',
-                 'triangulate_kernels_dep']
+                 'triangulate_kernels_dep', 'linescan_kernels_dep']
       if is_variable(v)
         deps += get_variable(v)
       endif

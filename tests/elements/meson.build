@@ -8,7 +8,7 @@ element_tests = {
   'laserpeak' : ['laserpeak'],
   'rtppolar' : ['rtppolar'],
   'conetriangulate' : ['triangulate', 'laserscene', 'polarmap', 'laserpeak'],
-  'linetriangulate' : ['triangulate', 'laserscene', 'laserpeak'],
+  'linetriangulate' : ['linescan', 'laserscene', 'laserpeak'],
   'profileplot' : ['profileplot'],
   'heightmap' : ['pointcloud'],
   'cloudmerge' : ['pointcloud'],

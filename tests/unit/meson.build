@@ -11,6 +11,7 @@ unit_tests = {
   'pipe_fit' : [],
   'design' : [],
   'line_models' : [],
+  'line_calibration' : [],
   'calibration' : [],
   'polar_lut' : ['polarmap'],
   'peak_kernels' : ['laserpeak'],
@@ -26,7 +27,7 @@ foreach name, needs : unit_tests
     deps = [test_common_dep, opencv_dep, eigen_dep]
     # Element-private kernels (static libraries declared by the plugin directories).
     foreach v : ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'rtppolar_format_dep',
-                 'triangulate_kernels_dep']
+                 'triangulate_kernels_dep', 'linescan_kernels_dep']
       if is_variable(v)
         deps += get_variable(v)
       endif

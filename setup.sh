@@ -45,6 +45,8 @@ build() {
     meson setup "$BUILD_DIR" -Dwerror=true "$@"
   fi
   ninja -C "$BUILD_DIR"
+  # A registry cached by an earlier run (e.g. one that blacklisted a plugin) must not leak in.
+  rm -f "$BUILD_DIR/tests/registry.bin"
 }
 
 case "${1:-}" in
@@ -73,6 +75,17 @@ case "${1:-}" in
       -Dbenchmarks=false
     export ASAN_OPTIONS="detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=1:detect_odr_violation=0"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+    # The plugin scanner helper is not built with ASan: scan plugins inside the test process,
+    # and load only the GStreamer plugins the tests use (not every third-party plugin on the
+    # system, whose own leaks are not ours to report).
+    export GST_REGISTRY_FORK=no
+    sysdir=$(pkg-config --variable=pluginsdir gstreamer-1.0)
+    mkdir -p "$BUILD_DIR/system-plugins"
+    for p in coreelements app videoconvertscale videorate videotestsrc png multifile rtp \
+             rtpmanager udp netsim debugutilsbad; do
+      ln -sf "$sysdir/libgst$p.so" "$BUILD_DIR/system-plugins/"
+    done
+    export GST_PLUGIN_SYSTEM_PATH_1_0="$PWD/$BUILD_DIR/system-plugins"
     export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
     meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 "${@:2}"
     ;;

@@ -405,7 +405,9 @@ static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_FORMAT,
-      g_param_spec_enum("format", "Format", "Output file format", GST_TYPE_POINT_CLOUD_SINK_FORMAT,
+      g_param_spec_enum("format", "Format",
+                        "Output file format: PLY (binary or ASCII), XYZ or CSV text",
+                        GST_TYPE_POINT_CLOUD_SINK_FORMAT,
                         int(OutputFormat::PlyBinary), kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_TIMESTAMPS,

@@ -2,6 +2,7 @@
 # is enabled (-Dplugins=...).
 fs = import('fs')
 element_tests = {
+  'documentation' : [],
   'pointcloudsink' : ['pointcloud'],
   'laserscenesrc' : ['laserscene'],
   'polarmap' : ['polarmap', 'laserscene'],

@@ -1,0 +1,88 @@
+/* Every element of the project is documented: gst-inspect metadata (long name, class,
+ * description), pad templates, every property with a blurb that explains it, a sane range, static
+ * strings; and a docs/elements/<name>.md page with an example launch line that mentions every
+ * property. Runs over whatever plugins this build has. */
+#include <gtest/gtest.h>
+
+#include <gst/gst.h>
+
+#include <set>
+#include <string>
+
+#include "test_util.h"
+
+namespace {
+
+std::vector<GstElementFactory *> project_factories() {
+  std::vector<GstElementFactory *> out;
+  const std::string root = laser3d::test::build_root();
+  GList *plugins = gst_registry_get_plugin_list(gst_registry_get());
+  for (GList *p = plugins; p; p = p->next) {
+    GstPlugin *plugin = GST_PLUGIN(p->data);
+    const gchar *file = gst_plugin_get_filename(plugin);
+    const gchar *package = gst_plugin_get_package(plugin);
+    if (!file || std::string(file).rfind(root, 0) != 0 || !package ||
+        std::string(package) != "gst-laser3d")
+      continue;
+    GList *features = gst_registry_get_feature_list_by_plugin(gst_registry_get(),
+                                                              gst_plugin_get_name(plugin));
+    for (GList *f = features; f; f = f->next)
+      if (GST_IS_ELEMENT_FACTORY(f->data))
+        out.push_back(GST_ELEMENT_FACTORY(gst_object_ref(f->data)));
+    gst_plugin_feature_list_free(features);
+  }
+  gst_plugin_list_free(plugins);
+  return out;
+}
+
+TEST(Documentation, EveryElementIsDocumented) {
+  const auto factories = project_factories();
+  ASSERT_FALSE(factories.empty()) << "no project plugin found under " << laser3d::test::build_root();
+  for (GstElementFactory *factory : factories) {
+    const std::string name = GST_OBJECT_NAME(factory);
+    SCOPED_TRACE(name);
+    for (const char *key : {GST_ELEMENT_METADATA_LONGNAME, GST_ELEMENT_METADATA_KLASS,
+                            GST_ELEMENT_METADATA_DESCRIPTION, GST_ELEMENT_METADATA_AUTHOR}) {
+      const gchar *value = gst_element_factory_get_metadata(factory, key);
+      EXPECT_TRUE(value && *value) << key;
+    }
+    const std::string description =
+        gst_element_factory_get_metadata(factory, GST_ELEMENT_METADATA_DESCRIPTION);
+    EXPECT_GE(description.size(), 30u) << "description says what the element does";
+    EXPECT_GT(gst_element_factory_get_num_pad_templates(factory), 0u) << "pad templates";
+
+    GstElement *element = gst_element_factory_create(factory, nullptr);
+    ASSERT_TRUE(element);
+    guint n = 0;
+    GParamSpec **specs = g_object_class_list_properties(G_OBJECT_GET_CLASS(element), &n);
+    const std::string page =
+        laser3d::test::read_file(laser3d::test::source_root() + "/docs/elements/" + name + ".md");
+    EXPECT_FALSE(page.empty()) << "docs/elements/" << name << ".md";
+    EXPECT_NE(page.find("gst-launch-1.0"), std::string::npos) << "example launch line";
+    for (guint i = 0; i < n; ++i) {
+      GParamSpec *spec = specs[i];
+      /* only the element's own properties, not those of GstElement/GstBaseSrc/... */
+      if (spec->owner_type != G_OBJECT_TYPE(element)) continue;
+      const std::string prop = g_param_spec_get_name(spec);
+      SCOPED_TRACE(prop);
+      const gchar *blurb = g_param_spec_get_blurb(spec);
+      EXPECT_TRUE(blurb && std::string(blurb).size() >= 20) << "blurb explains the property";
+      EXPECT_TRUE(g_param_spec_get_nick(spec) && *g_param_spec_get_nick(spec));
+      EXPECT_TRUE(spec->flags & G_PARAM_STATIC_STRINGS) << "G_PARAM_STATIC_STRINGS";
+      EXPECT_NE(page.find(prop), std::string::npos) << "documented in docs/elements/" << name;
+      if (G_IS_PARAM_SPEC_DOUBLE(spec)) {
+        auto *d = G_PARAM_SPEC_DOUBLE(spec);
+        EXPECT_LT(d->minimum, d->maximum);
+        EXPECT_FALSE(d->minimum == -G_MAXDOUBLE && d->maximum == G_MAXDOUBLE) << "a real range";
+      }
+      if (G_IS_PARAM_SPEC_INT(spec)) {
+        EXPECT_LT(G_PARAM_SPEC_INT(spec)->minimum, G_PARAM_SPEC_INT(spec)->maximum);
+      }
+    }
+    g_free(specs);
+    gst_object_unref(element);
+  }
+  for (GstElementFactory *f : factories) gst_object_unref(f);
+}
+
+}  // namespace

@@ -1,0 +1,834 @@
+/**
+ * SECTION:element-polarmap
+ * @title: polarmap
+ *
+ * Unwraps the camera image around a centre (by default the principal point) into a polar
+ * image: column j is the angle angle-start + j * 360 / angles (degrees, clockwise on screen),
+ * row i is the radius of the undistorted image. One precomputed table fuses lens undistortion
+ * (OpenCV pinhole 4/5/8 coefficients or fisheye, from `camera-file`, scaled to the stream),
+ * an optional rectifying rotation of the viewing rays (`rectify-phi`, `rectify-omega`, 002
+ * II.E) and the polar unwrap (002 eq. 18-19); it is computed in double precision and
+ * quantised once to 1/256 px (002 III.B and chapter 4: the prototype's two nearest-neighbour
+ * maps were its dominant error).
+ *
+ * Luma is read in place from GRAY8, GRAY16_LE, YUY2, UYVY, I420 and NV12 (no videoconvert in
+ * front); the output is GRAY8 (GRAY16_LE for GRAY16_LE input) with the polar grid, the ideal
+ * camera and the rectification in its caps (polar-* fields, see docs/elements/polarmap.md).
+ * Samples outside the source image get `outside-value`, and every buffer carries the valid
+ * row range of each column (Laser3dPolarValidMeta) so laserpeak skips them.
+ *
+ * The geometry properties can change while PLAYING: the table is rebuilt on a worker thread
+ * and swapped between frames (a frame is never mixed), the caps follow when the grid changes.
+ *
+ * ## Example launch lines
+ * |[
+ * gst-launch-1.0 v4l2src ! video/x-raw,format=YUY2,width=640,height=480 ! \
+ *     polarmap camera-file=pipelines/calib/pirate-camera-640x480.yaml ! laserpeak ! fakesink
+ * gst-launch-1.0 videotestsrc num-buffers=1 pattern=circular ! \
+ *     video/x-raw,format=YUY2,width=640,height=480 ! polarmap ! pngenc ! filesink location=polar.png
+ * gst-launch-1.0 videotestsrc num-buffers=30 ! video/x-raw,format=GRAY16_LE,width=320,height=240 ! \
+ *     polarmap angles=360 radius-max=150 radial-samples=151 interpolation=nearest ! fakesink
+ * ]|
+ */
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gstpolarmap.h"
+
+#include "band_pool.h"
+#include "polar_lut.h"
+
+#include <laser3d/camera_model.h>
+#include <laser3d/gst_util.h>
+#include <laser3d/media.h>
+#include <laser3d/meta.h>
+
+#include <gst/video/video.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+GST_DEBUG_CATEGORY_STATIC(gst_polar_map_debug);
+#define GST_CAT_DEFAULT gst_polar_map_debug
+
+using namespace laser3d;
+using polarmap::Interpolation;
+using polarmap::LumaLayout;
+
+namespace {
+
+/* Measured in tests/bench/bench_polarmap.cpp (docs/benchmarks.md): row order wins. */
+constexpr int kDefaultTileAngles = 0;
+
+struct Settings {
+  std::string camera_file;
+  double center_x = -1, center_y = -1;
+  double radius_min = 0, radius_max = -1, radius_step = 0;
+  int radial_samples = 256;
+  int angles = 720;
+  double angle_start = 0;
+  Interpolation interpolation = Interpolation::Bilinear;
+  double rectify_phi = 0, rectify_omega = 0;
+  guint outside_value = 0;
+  guint n_threads = 1;
+};
+
+/* A published table: immutable, shared by the streaming thread and the worker. */
+struct PublishedLut {
+  std::shared_ptr<const polarmap::PolarLut> lut;
+  GBytes *ranges = nullptr; /* ColumnRange per column, shared with every buffer */
+  uint64_t generation = 0;  /* of the settings it was built from */
+  PublishedLut() = default;
+  PublishedLut(const PublishedLut &) = delete;
+  PublishedLut &operator=(const PublishedLut &) = delete;
+  ~PublishedLut() {
+    if (ranges) g_bytes_unref(ranges);
+  }
+};
+using LutPtr = std::shared_ptr<const PublishedLut>;
+
+/* What the worker needs to know about the negotiated input. */
+struct InputShape {
+  int width = 0, height = 0;
+  LumaLayout luma = LumaLayout::Gray8;
+  size_t stride = 0;
+  bool valid = false;
+};
+
+struct Worker {
+  std::thread thread;
+  std::mutex mutex;
+  std::condition_variable wake;
+  uint64_t requested = 0; /* settings generation to build */
+  uint64_t built = 0;
+  bool quit = false;
+  bool running = false;
+};
+
+/* The camera model loaded from `camera-file` (cached: loaded on start and when it changes). */
+struct CameraCache {
+  std::mutex mutex;
+  std::string path;
+  std::shared_ptr<const CameraModel> model;
+};
+
+/* Streaming-thread state. */
+struct Stream {
+  LutPtr negotiated;                               /* matches the negotiated output caps */
+  const polarmap::PolarLut *relayout_source = nullptr;
+  std::shared_ptr<const polarmap::RemapTable> relayout; /* for a stride other than the caps' */
+  polarmap::BandPool pool;
+};
+
+}  // namespace
+
+struct _GstPolarMap {
+  GstVideoFilter parent;
+  Settings settings;       /* object lock */
+  uint64_t generation;     /* object lock: bumped by every geometry property change */
+  InputShape shape;        /* object lock */
+  LutPtr published;        /* std::atomic_load / std::atomic_store */
+  std::mutex publish_mutex; /* orders publish() decisions */
+  CameraCache camera;
+  Worker worker;
+  Stream stream;
+};
+
+enum {
+  PROP_0,
+  PROP_CAMERA_FILE,
+  PROP_CENTER_X,
+  PROP_CENTER_Y,
+  PROP_RADIUS_MIN,
+  PROP_RADIUS_MAX,
+  PROP_RADIAL_SAMPLES,
+  PROP_RADIUS_STEP,
+  PROP_ANGLES,
+  PROP_ANGLE_START,
+  PROP_INTERPOLATION,
+  PROP_RECTIFY_PHI,
+  PROP_RECTIFY_OMEGA,
+  PROP_OUTSIDE_VALUE,
+  PROP_N_THREADS,
+  PROP_LUT_BYTES,
+};
+
+#define GST_TYPE_POLAR_MAP_INTERPOLATION (polar_map_interpolation_get_type())
+static GType polar_map_interpolation_get_type() {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {int(Interpolation::Nearest), "Nearest source sample (4 table bytes per sample)", "nearest"},
+      {int(Interpolation::Bilinear),
+       "Bilinear, 1/256 px positions and 8-bit fractions (6 table bytes per sample)", "bilinear"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) {
+    GType t = g_enum_register_static("GstPolarMapInterpolation", values);
+    g_once_init_leave(&type, t);
+  }
+  return type;
+}
+
+#define SINK_FORMATS "{ GRAY8, GRAY16_LE, YUY2, UYVY, I420, NV12 }"
+#define SIZE_RANGE "[ 2, 32767 ]"
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("video/x-raw, format = (string) " SINK_FORMATS ", width = (int) " SIZE_RANGE
+                    ", height = (int) " SIZE_RANGE ", framerate = (fraction) [ 0/1, MAX ]"));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("video/x-raw, format = (string) { GRAY8, GRAY16_LE }, width = (int) [ 1, "
+                    "16384 ], height = (int) [ 1, 16384 ], framerate = (fraction) [ 0/1, MAX ]"));
+
+#define gst_polar_map_parent_class parent_class
+G_DEFINE_TYPE(GstPolarMap, gst_polar_map, GST_TYPE_VIDEO_FILTER);
+GST_ELEMENT_REGISTER_DEFINE(polarmap, "polarmap", GST_RANK_NONE, GST_TYPE_POLAR_MAP);
+
+static std::optional<LumaLayout> luma_layout(GstVideoFormat format) {
+  switch (format) {
+    case GST_VIDEO_FORMAT_GRAY8:
+    case GST_VIDEO_FORMAT_I420:
+    case GST_VIDEO_FORMAT_NV12: return LumaLayout::Gray8;
+    case GST_VIDEO_FORMAT_GRAY16_LE: return LumaLayout::Gray16;
+    case GST_VIDEO_FORMAT_YUY2: return LumaLayout::Yuy2;
+    case GST_VIDEO_FORMAT_UYVY: return LumaLayout::Uyvy;
+    default: return std::nullopt;
+  }
+}
+
+static polarmap::PolarSettings to_polar_settings(const Settings &s,
+                                                 const std::shared_ptr<const CameraModel> &camera) {
+  polarmap::PolarSettings p;
+  if (camera) p.camera = *camera;
+  p.center_x = s.center_x;
+  p.center_y = s.center_y;
+  p.radius_min = s.radius_min;
+  p.radius_max = s.radius_max;
+  p.radial_samples = s.radial_samples;
+  p.radius_step = s.radius_step;
+  p.angles = s.angles;
+  p.angle_start_deg = s.angle_start;
+  p.interpolation = s.interpolation;
+  p.rectify_phi_deg = s.rectify_phi;
+  p.rectify_omega_deg = s.rectify_omega;
+  p.tile_angles = kDefaultTileAngles;
+  return p;
+}
+
+/* The camera model for `path`, loading it if it is not the cached one. Throws CalibrationError. */
+static std::shared_ptr<const CameraModel> camera_for(GstPolarMap *self, const std::string &path) {
+  std::lock_guard<std::mutex> lock(self->camera.mutex);
+  if (path.empty()) return nullptr;
+  if (self->camera.model && self->camera.path == path) return self->camera.model;
+  auto model = std::make_shared<const CameraModel>(CameraModel::load(path));
+  self->camera.model = model;
+  self->camera.path = path;
+  return model;
+}
+
+static void snapshot(GstPolarMap *self, Settings *settings, uint64_t *generation,
+                     InputShape *shape) {
+  GST_OBJECT_LOCK(self);
+  if (settings) *settings = self->settings;
+  if (generation) *generation = self->generation;
+  if (shape) *shape = self->shape;
+  GST_OBJECT_UNLOCK(self);
+}
+
+/* Builds a table for the current settings and the given input; posts the error and returns
+ * nullptr when the camera file or the geometry is unusable. */
+static LutPtr build_for(GstPolarMap *self, const InputShape &shape, int threads) {
+  Settings s;
+  uint64_t generation = 0;
+  snapshot(self, &s, &generation, nullptr);
+  std::shared_ptr<const CameraModel> camera;
+  try {
+    camera = camera_for(self, s.camera_file);
+  } catch (const CalibrationError &e) {
+    LASER3D_POST_CALIBRATION_ERROR(self, e);
+    return nullptr;
+  }
+  const polarmap::PolarSettings ps = to_polar_settings(s, camera);
+  std::string why;
+  const auto geometry = polarmap::resolve_geometry(ps, shape.width, shape.height, &why);
+  if (!geometry) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("polarmap: %s", why.c_str()),
+                      ("input %dx%d", shape.width, shape.height));
+    return nullptr;
+  }
+  const gint64 t0 = g_get_monotonic_time();
+  auto published = std::make_shared<PublishedLut>();
+  published->lut = polarmap::build_lut(*geometry, ps, shape.luma, shape.stride, threads);
+  published->ranges = make_column_ranges(published->lut->valid);
+  published->generation = generation;
+  GST_INFO_OBJECT(self,
+                  "table %dx%d from %dx%d built in %.1f ms: %zu bytes, %zu runs, max position "
+                  "error %.5f px",
+                  geometry->out_width, geometry->out_height, shape.width, shape.height,
+                  (g_get_monotonic_time() - t0) / 1000.0, published->lut->table.bytes(),
+                  published->lut->table.runs.size(), published->lut->max_position_error);
+  return published;
+}
+
+/* Publishes `lut` unless a table of newer settings is already published. */
+static bool publish(GstPolarMap *self, const LutPtr &lut) {
+  std::lock_guard<std::mutex> lock(self->publish_mutex);
+  const LutPtr current = std::atomic_load(&self->published);
+  if (current && current->generation > lut->generation) return false;
+  std::atomic_store(&self->published, lut);
+  return true;
+}
+
+static void worker_loop(GstPolarMap *self) {
+  Worker &w = self->worker;
+  std::unique_lock<std::mutex> lock(w.mutex);
+  while (true) {
+    w.wake.wait(lock, [&] { return w.quit || w.requested != w.built; });
+    if (w.quit) return;
+    const uint64_t target = w.requested;
+    lock.unlock();
+    InputShape shape;
+    snapshot(self, nullptr, nullptr, &shape);
+    if (shape.valid) {
+      const LutPtr before = std::atomic_load(&self->published);
+      if (LutPtr lut = build_for(self, shape, 1)) {
+        if (publish(self, lut) &&
+            (!before || !before->lut->geometry.same_output(lut->lut->geometry))) {
+          GST_DEBUG_OBJECT(self, "output geometry changed: renegotiating");
+          gst_base_transform_reconfigure_src(GST_BASE_TRANSFORM(self));
+        }
+      }
+    }
+    lock.lock();
+    w.built = target;
+  }
+}
+
+static void request_rebuild(GstPolarMap *self) {
+  GST_OBJECT_LOCK(self);
+  const uint64_t generation = ++self->generation;
+  const bool negotiated = self->shape.valid;
+  GST_OBJECT_UNLOCK(self);
+  if (!negotiated) return; /* picked up at negotiation */
+  Worker &w = self->worker;
+  {
+    std::lock_guard<std::mutex> lock(w.mutex);
+    if (!w.running) return;
+    w.requested = generation;
+  }
+  w.wake.notify_one();
+}
+
+static void gst_polar_map_set_property(GObject *object, guint prop_id, const GValue *value,
+                                       GParamSpec *pspec) {
+  GstPolarMap *self = GST_POLAR_MAP(object);
+  bool geometry = true;
+  GST_OBJECT_LOCK(self);
+  Settings &s = self->settings;
+  switch (prop_id) {
+    case PROP_CAMERA_FILE: s.camera_file = string_from_value(value); break;
+    case PROP_CENTER_X: s.center_x = g_value_get_double(value); break;
+    case PROP_CENTER_Y: s.center_y = g_value_get_double(value); break;
+    case PROP_RADIUS_MIN: s.radius_min = g_value_get_double(value); break;
+    case PROP_RADIUS_MAX: s.radius_max = g_value_get_double(value); break;
+    case PROP_RADIAL_SAMPLES: s.radial_samples = g_value_get_int(value); break;
+    case PROP_RADIUS_STEP: s.radius_step = g_value_get_double(value); break;
+    case PROP_ANGLES: s.angles = g_value_get_int(value); break;
+    case PROP_ANGLE_START: s.angle_start = g_value_get_double(value); break;
+    case PROP_INTERPOLATION: s.interpolation = Interpolation(g_value_get_enum(value)); break;
+    case PROP_RECTIFY_PHI: s.rectify_phi = g_value_get_double(value); break;
+    case PROP_RECTIFY_OMEGA: s.rectify_omega = g_value_get_double(value); break;
+    case PROP_OUTSIDE_VALUE:
+      s.outside_value = g_value_get_uint(value);
+      geometry = false; /* read per frame */
+      break;
+    case PROP_N_THREADS:
+      s.n_threads = g_value_get_uint(value);
+      geometry = false;
+      break;
+    default:
+      geometry = false;
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK(self);
+  if (geometry) request_rebuild(self);
+}
+
+static void gst_polar_map_get_property(GObject *object, guint prop_id, GValue *value,
+                                       GParamSpec *pspec) {
+  GstPolarMap *self = GST_POLAR_MAP(object);
+  if (prop_id == PROP_LUT_BYTES) {
+    const LutPtr lut = std::atomic_load(&self->published);
+    g_value_set_uint64(value, lut ? lut->lut->table.bytes() : 0);
+    return;
+  }
+  GST_OBJECT_LOCK(self);
+  const Settings &s = self->settings;
+  switch (prop_id) {
+    case PROP_CAMERA_FILE:
+      g_value_set_string(value, s.camera_file.empty() ? nullptr : s.camera_file.c_str());
+      break;
+    case PROP_CENTER_X: g_value_set_double(value, s.center_x); break;
+    case PROP_CENTER_Y: g_value_set_double(value, s.center_y); break;
+    case PROP_RADIUS_MIN: g_value_set_double(value, s.radius_min); break;
+    case PROP_RADIUS_MAX: g_value_set_double(value, s.radius_max); break;
+    case PROP_RADIAL_SAMPLES: g_value_set_int(value, s.radial_samples); break;
+    case PROP_RADIUS_STEP: g_value_set_double(value, s.radius_step); break;
+    case PROP_ANGLES: g_value_set_int(value, s.angles); break;
+    case PROP_ANGLE_START: g_value_set_double(value, s.angle_start); break;
+    case PROP_INTERPOLATION: g_value_set_enum(value, int(s.interpolation)); break;
+    case PROP_RECTIFY_PHI: g_value_set_double(value, s.rectify_phi); break;
+    case PROP_RECTIFY_OMEGA: g_value_set_double(value, s.rectify_omega); break;
+    case PROP_OUTSIDE_VALUE: g_value_set_uint(value, s.outside_value); break;
+    case PROP_N_THREADS: g_value_set_uint(value, s.n_threads); break;
+    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+/* The output geometry for an input size: the published table's if it was built from the
+ * current settings for this size (so a renegotiation after a rebuild finds it), otherwise
+ * resolved from the settings (cheap: no table). nullopt with *why when unusable. */
+static std::optional<polarmap::PolarGeometry> geometry_for(GstPolarMap *self, int width,
+                                                           int height, std::string *why) {
+  Settings s;
+  uint64_t generation = 0;
+  snapshot(self, &s, &generation, nullptr);
+  const LutPtr lut = std::atomic_load(&self->published);
+  if (lut && lut->generation == generation && lut->lut->geometry.src_width == width &&
+      lut->lut->geometry.src_height == height)
+    return lut->lut->geometry;
+  std::shared_ptr<const CameraModel> camera;
+  try {
+    camera = camera_for(self, s.camera_file);
+  } catch (const CalibrationError &e) {
+    if (why) *why = e.what();
+    return std::nullopt;
+  }
+  return polarmap::resolve_geometry(to_polar_settings(s, camera), width, height, why);
+}
+
+static GstCaps *gst_polar_map_transform_caps(GstBaseTransform *trans, GstPadDirection direction,
+                                             GstCaps *caps, GstCaps *filter) {
+  GstPolarMap *self = GST_POLAR_MAP(trans);
+  GstCaps *result = gst_caps_new_empty();
+  for (guint i = 0; i < gst_caps_get_size(caps); ++i) {
+    const GstStructure *in = gst_caps_get_structure(caps, i);
+    const GValue *framerate = gst_structure_get_value(in, "framerate");
+    const char *format = gst_structure_get_string(in, "format");
+    GstStructure *out;
+    if (direction == GST_PAD_SINK) {
+      out = gst_structure_new_empty("video/x-raw");
+      if (format) {
+        gst_structure_set(out, "format", G_TYPE_STRING,
+                          std::string(format) == "GRAY16_LE" ? "GRAY16_LE" : "GRAY8", nullptr);
+      } else {
+        GValue list = G_VALUE_INIT, item = G_VALUE_INIT;
+        gst_value_list_init(&list, 2);
+        g_value_init(&item, G_TYPE_STRING);
+        for (const char *f : {"GRAY8", "GRAY16_LE"}) {
+          g_value_set_string(&item, f);
+          gst_value_list_append_value(&list, &item);
+        }
+        gst_structure_take_value(out, "format", &list);
+        g_value_unset(&item);
+      }
+      int width = 0, height = 0;
+      std::string why;
+      std::optional<polarmap::PolarGeometry> g;
+      if (gst_structure_get_int(in, "width", &width) && gst_structure_get_int(in, "height", &height))
+        g = geometry_for(self, width, height, &why);
+      if (g) {
+        gst_structure_set(out, "width", G_TYPE_INT, g->out_width, "height", G_TYPE_INT,
+                          g->out_height, nullptr);
+        set_polar_fields(out, g->info);
+      } else {
+        /* Unfixed input, or a geometry error that set_info() reports in one line. */
+        if (!why.empty()) GST_DEBUG_OBJECT(self, "no output geometry yet: %s", why.c_str());
+        gst_structure_set(out, "width", GST_TYPE_INT_RANGE, 1, 16384, "height",
+                          GST_TYPE_INT_RANGE, 1, 16384, nullptr);
+      }
+      gst_structure_set(out, "pixel-aspect-ratio", GST_TYPE_FRACTION, 1, 1, nullptr);
+    } else {
+      /* Output -> input: any accepted layout of the same bit depth, any size. */
+      const bool wide = format && std::string(format) == "GRAY16_LE";
+      CapsPtr templ(gst_caps_from_string(
+          wide ? "video/x-raw, format = (string) GRAY16_LE, width = (int) " SIZE_RANGE
+                 ", height = (int) " SIZE_RANGE
+               : (format ? "video/x-raw, format = (string) { GRAY8, YUY2, UYVY, I420, NV12 }, "
+                           "width = (int) " SIZE_RANGE ", height = (int) " SIZE_RANGE
+                         : "video/x-raw, format = (string) " SINK_FORMATS
+                           ", width = (int) " SIZE_RANGE ", height = (int) " SIZE_RANGE)));
+      out = gst_structure_copy(gst_caps_get_structure(templ.get(), 0));
+    }
+    if (framerate) gst_structure_set_value(out, "framerate", framerate);
+    result = gst_caps_merge_structure(result, out);
+  }
+  if (filter) {
+    GstCaps *filtered = gst_caps_intersect_full(filter, result, GST_CAPS_INTERSECT_FIRST);
+    gst_caps_unref(result);
+    result = filtered;
+  }
+  GST_DEBUG_OBJECT(self, "%s %" GST_PTR_FORMAT " -> %" GST_PTR_FORMAT,
+                   direction == GST_PAD_SINK ? "sink" : "src", caps, result);
+  return result;
+}
+
+/* An upstream element that can only produce a format we do not take should fail with a
+ * message naming the accepted formats, not a bare "not-negotiated": the sink pad's caps query
+ * therefore also offers any video/x-raw after the accepted ones (upstream picks the first it
+ * can do), and set_info() refuses the unsupported one with a clear error. */
+static gboolean gst_polar_map_query(GstBaseTransform *trans, GstPadDirection direction,
+                                    GstQuery *query) {
+  const gboolean ret = GST_BASE_TRANSFORM_CLASS(parent_class)->query(trans, direction, query);
+  if (ret && direction == GST_PAD_SINK && GST_QUERY_TYPE(query) == GST_QUERY_CAPS) {
+    GstCaps *filter = nullptr, *caps = nullptr;
+    gst_query_parse_caps(query, &filter);
+    gst_query_parse_caps_result(query, &caps);
+    CapsPtr extended(caps ? gst_caps_copy(caps) : gst_caps_new_empty());
+    GstCaps *anything = gst_caps_new_empty_simple("video/x-raw");
+    if (filter) {
+      GstCaps *f = gst_caps_intersect_full(filter, anything, GST_CAPS_INTERSECT_FIRST);
+      gst_caps_unref(anything);
+      anything = f;
+    }
+    gst_caps_append(extended.get(), anything);
+    gst_query_set_caps_result(query, extended.get());
+  } else if (ret && direction == GST_PAD_SRC && GST_QUERY_TYPE(query) == GST_QUERY_CAPS) {
+    /* Same on the way down: when upstream offers only unsupported formats, still offer the
+     * output they would give, so linking succeeds and set_info() names the problem. */
+    GstCaps *caps = nullptr, *filter = nullptr;
+    gst_query_parse_caps(query, &filter);
+    gst_query_parse_caps_result(query, &caps);
+    if (caps && gst_caps_is_empty(caps)) {
+      CapsPtr peer(gst_pad_peer_query_caps(GST_BASE_TRANSFORM_SINK_PAD(trans), nullptr));
+      CapsPtr raw_template(gst_caps_new_empty_simple("video/x-raw"));
+      CapsPtr raw(peer ? gst_caps_intersect(peer.get(), raw_template.get()) : gst_caps_new_empty());
+      if (!gst_caps_is_empty(raw.get())) {
+        CapsPtr out(gst_polar_map_transform_caps(trans, GST_PAD_SINK, raw.get(), filter));
+        CapsPtr templ(gst_static_pad_template_get_caps(&src_template));
+        CapsPtr result(gst_caps_intersect(out.get(), templ.get()));
+        gst_query_set_caps_result(query, result.get());
+      }
+    }
+  }
+  return ret;
+}
+
+static gboolean gst_polar_map_accept_caps(GstBaseTransform *trans, GstPadDirection direction,
+                                          GstCaps *caps) {
+  if (direction == GST_PAD_SINK && gst_caps_is_fixed(caps) &&
+      gst_structure_has_name(gst_caps_get_structure(caps, 0), "video/x-raw"))
+    return TRUE; /* set_info() refuses unsupported formats with a clear message */
+  return GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
+}
+
+static gboolean gst_polar_map_set_info(GstVideoFilter *filter, GstCaps *incaps,
+                                       GstVideoInfo *in_info, GstCaps *outcaps,
+                                       GstVideoInfo *out_info) {
+  GstPolarMap *self = GST_POLAR_MAP(filter);
+  const auto luma = luma_layout(GST_VIDEO_INFO_FORMAT(in_info));
+  if (!luma) {
+    CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
+    const std::string text = describe_caps_refusal("polarmap: unsupported input", incaps, accepted.get());
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", text.c_str()), (nullptr));
+    return FALSE;
+  }
+  const bool wide_in = *luma == LumaLayout::Gray16;
+  const bool wide_out = GST_VIDEO_INFO_FORMAT(out_info) == GST_VIDEO_FORMAT_GRAY16_LE;
+  if (wide_in != wide_out) {
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
+                      ("polarmap: output must be %s for %s input", wide_in ? "GRAY16_LE" : "GRAY8",
+                       gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(in_info))),
+                      (nullptr));
+    return FALSE;
+  }
+  InputShape shape;
+  shape.width = GST_VIDEO_INFO_WIDTH(in_info);
+  shape.height = GST_VIDEO_INFO_HEIGHT(in_info);
+  shape.luma = *luma;
+  shape.stride = size_t(GST_VIDEO_INFO_PLANE_STRIDE(in_info, 0));
+  shape.valid = true;
+  GST_OBJECT_LOCK(self);
+  self->shape = shape;
+  const uint64_t generation = self->generation;
+  const guint threads = self->settings.n_threads;
+  GST_OBJECT_UNLOCK(self);
+
+  LutPtr lut = std::atomic_load(&self->published);
+  if (!lut || lut->generation != generation || lut->lut->geometry.src_width != shape.width ||
+      lut->lut->geometry.src_height != shape.height) {
+    /* Negotiation: nothing to keep streaming with, so build here (tens of ms). */
+    lut = build_for(self, shape, threads == 0 ? int(g_get_num_processors()) : int(threads));
+    if (!lut) return FALSE;
+    publish(self, lut);
+  }
+  const polarmap::PolarGeometry &g = lut->lut->geometry;
+  Stream &st = self->stream;
+  if (GST_VIDEO_INFO_WIDTH(out_info) != g.out_width ||
+      GST_VIDEO_INFO_HEIGHT(out_info) != g.out_height) {
+    /* The settings changed between transform_caps() and here: drop frames until the
+     * renegotiation that this schedules. */
+    GST_DEBUG_OBJECT(self, "output caps %" GST_PTR_FORMAT " are stale, renegotiating", outcaps);
+    st.negotiated.reset();
+    gst_base_transform_reconfigure_src(GST_BASE_TRANSFORM(self));
+    return TRUE;
+  }
+  st.negotiated = lut;
+  return TRUE;
+}
+
+static GstFlowReturn gst_polar_map_transform_frame(GstVideoFilter *filter, GstVideoFrame *in,
+                                                   GstVideoFrame *out) {
+  GstPolarMap *self = GST_POLAR_MAP(filter);
+  Stream &st = self->stream;
+  GST_OBJECT_LOCK(self);
+  const guint outside = self->settings.outside_value;
+  const guint wanted_threads = self->settings.n_threads;
+  GST_OBJECT_UNLOCK(self);
+
+  /* Hot swap: a table rebuilt by the worker with the same output geometry is used from the
+   * next frame on; one with another geometry waits for the renegotiation it asked for. Each
+   * frame uses one table from start to end. */
+  const LutPtr latest = std::atomic_load(&self->published);
+  if (latest && latest != st.negotiated && st.negotiated &&
+      latest->lut->geometry.src_width == GST_VIDEO_FRAME_WIDTH(in) &&
+      latest->lut->geometry.src_height == GST_VIDEO_FRAME_HEIGHT(in) &&
+      latest->lut->geometry.same_output(st.negotiated->lut->geometry))
+    st.negotiated = latest;
+  if (!st.negotiated) return GST_BASE_TRANSFORM_FLOW_DROPPED;
+  const LutPtr lut = st.negotiated;
+
+  const auto luma = luma_layout(GST_VIDEO_FRAME_FORMAT(in));
+  const size_t stride = size_t(GST_VIDEO_FRAME_PLANE_STRIDE(in, 0));
+  const polarmap::RemapTable *table = &lut->lut->table;
+  if (table->source.stride != stride || table->source.luma != *luma) {
+    if (st.relayout_source != lut->lut.get() || st.relayout->source.stride != stride ||
+        st.relayout->source.luma != *luma) {
+      GST_DEBUG_OBJECT(self, "stride %zu differs from the caps' %zu: relayout", stride,
+                       table->source.stride);
+      st.relayout = std::make_shared<const polarmap::RemapTable>(table->relayout(*luma, stride));
+      st.relayout_source = lut->lut.get();
+    }
+    table = st.relayout.get();
+  }
+  if (stride < size_t(table->source.width) * size_t(polarmap::luma_step(*luma))) {
+    GST_ELEMENT_ERROR(self, STREAM, FORMAT,
+                      ("polarmap: luma stride %zu is too small for width %d", stride,
+                       table->source.width),
+                      (nullptr));
+    return GST_FLOW_ERROR;
+  }
+
+  const uint8_t *plane = static_cast<const uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(in, 0));
+  uint8_t *dst = static_cast<uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(out, 0));
+  const size_t out_stride = size_t(GST_VIDEO_FRAME_PLANE_STRIDE(out, 0));
+  const int threads = wanted_threads == 0 ? int(g_get_num_processors()) : int(wanted_threads);
+  if (st.pool.size() != threads) st.pool.resize(threads);
+  if (threads == 1) {
+    polarmap::remap(*table, plane, dst, out_stride, uint16_t(outside));
+  } else {
+    const std::vector<size_t> bounds = table->split(threads);
+    st.pool.run([&](int k) {
+      polarmap::remap(*table, plane, dst, out_stride, uint16_t(outside), bounds[size_t(k)],
+                      bounds[size_t(k) + 1]);
+    });
+  }
+
+  /* A meta copied from the input (a second polarmap) would describe another grid. */
+  if (GstCustomMeta *old = gst_buffer_get_custom_meta(out->buffer, kPolarValidMeta))
+    gst_buffer_remove_meta(out->buffer, reinterpret_cast<GstMeta *>(old));
+  attach_polar_valid_ranges(out->buffer, lut->ranges);
+  return GST_FLOW_OK;
+}
+
+static gboolean gst_polar_map_start(GstBaseTransform *trans) {
+  GstPolarMap *self = GST_POLAR_MAP(trans);
+  Settings s;
+  snapshot(self, &s, nullptr, nullptr);
+  /* A missing or malformed camera file stops the pipeline here, before any data flows. */
+  try {
+    {
+      std::lock_guard<std::mutex> lock(self->camera.mutex);
+      self->camera.model.reset();
+      self->camera.path.clear();
+    }
+    camera_for(self, s.camera_file);
+  } catch (const CalibrationError &e) {
+    LASER3D_POST_CALIBRATION_ERROR(self, e);
+    return FALSE;
+  }
+  Worker &w = self->worker;
+  {
+    std::lock_guard<std::mutex> lock(w.mutex);
+    w.quit = false;
+    w.running = true;
+    w.requested = w.built = 0;
+  }
+  w.thread = std::thread(worker_loop, self);
+  return TRUE;
+}
+
+static gboolean gst_polar_map_stop(GstBaseTransform *trans) {
+  GstPolarMap *self = GST_POLAR_MAP(trans);
+  Worker &w = self->worker;
+  {
+    std::lock_guard<std::mutex> lock(w.mutex);
+    w.quit = true;
+    w.running = false;
+  }
+  w.wake.notify_all();
+  if (w.thread.joinable()) w.thread.join();
+  GST_OBJECT_LOCK(self);
+  self->shape = InputShape{};
+  GST_OBJECT_UNLOCK(self);
+  std::atomic_store(&self->published, LutPtr());
+  Stream &st = self->stream;
+  st.negotiated.reset();
+  st.relayout.reset();
+  st.relayout_source = nullptr;
+  st.pool.resize(1);
+  return TRUE;
+}
+
+static void gst_polar_map_finalize(GObject *object) {
+  GstPolarMap *self = GST_POLAR_MAP(object);
+  destroy_member(&self->settings);
+  destroy_member(&self->shape);
+  destroy_member(&self->published);
+  destroy_member(&self->publish_mutex);
+  destroy_member(&self->camera);
+  destroy_member(&self->worker);
+  destroy_member(&self->stream);
+  G_OBJECT_CLASS(parent_class)->finalize(object);
+}
+
+static void gst_polar_map_init(GstPolarMap *self) {
+  construct_member(&self->settings);
+  construct_member(&self->shape);
+  construct_member(&self->published);
+  self->generation = 0;
+  construct_member(&self->publish_mutex);
+  construct_member(&self->camera);
+  construct_member(&self->worker);
+  construct_member(&self->stream);
+}
+
+static void install_double(GObjectClass *klass, guint id, const char *name, const char *nick,
+                           const char *blurb, double min, double max, double def) {
+  g_object_class_install_property(
+      klass, id, g_param_spec_double(name, nick, blurb, min, max, def, kParamReadWritePlaying));
+}
+
+static void gst_polar_map_class_init(GstPolarMapClass *klass) {
+  GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
+  GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS(klass);
+  GstVideoFilterClass *filter_class = GST_VIDEO_FILTER_CLASS(klass);
+
+  gobject_class->set_property = gst_polar_map_set_property;
+  gobject_class->get_property = gst_polar_map_get_property;
+  gobject_class->finalize = gst_polar_map_finalize;
+
+  g_object_class_install_property(
+      gobject_class, PROP_CAMERA_FILE,
+      g_param_spec_string("camera-file", "Camera file",
+                          "OpenCV calibration file (YAML/XML: image_width, image_height, "
+                          "camera_matrix, distortion_coefficients, fisheye_model), scaled to the "
+                          "stream resolution; unset = no undistortion (pure polar unwrap)",
+                          nullptr, kParamReadWritePlaying));
+  install_double(gobject_class, PROP_CENTER_X, "center-x", "Centre x",
+                 "Polar centre x in px of the undistorted image; -1 = auto (principal point, or "
+                 "the image centre without a camera file)",
+                 -1, 100000, -1);
+  install_double(gobject_class, PROP_CENTER_Y, "center-y", "Centre y",
+                 "Polar centre y in px of the undistorted image; -1 = auto (principal point, or "
+                 "the image centre without a camera file)",
+                 -1, 100000, -1);
+  install_double(gobject_class, PROP_RADIUS_MIN, "radius-min", "Minimum radius",
+                 "Radius of output row 0, px of the undistorted image", 0, 100000, 0);
+  install_double(gobject_class, PROP_RADIUS_MAX, "radius-max", "Maximum radius",
+                 "Radius of the last output row, px of the undistorted image; -1 = auto "
+                 "(radius-min + (radial-samples - 1) * radius-step). Beyond the farthest source "
+                 "pixel is an error",
+                 -1, 100000, -1);
+  g_object_class_install_property(
+      gobject_class, PROP_RADIAL_SAMPLES,
+      g_param_spec_int("radial-samples", "Radial samples",
+                       "Output rows (height); ignored when radius-max and radius-step are both "
+                       "set (then rows = floor((max - min) / step) + 1)",
+                       1, 16384, 256, kParamReadWritePlaying));
+  install_double(gobject_class, PROP_RADIUS_STEP, "radius-step", "Radius step",
+                 "Radial distance between output rows, px; 0 = auto ((max - min) / (rows - 1) "
+                 "with radius-max, else 1 px, less if the rows would pass the farthest source "
+                 "pixel)",
+                 0, 10000, 0);
+  g_object_class_install_property(
+      gobject_class, PROP_ANGLES,
+      g_param_spec_int("angles", "Angles",
+                       "Angular samples per turn (output width); angle step = 360 / angles deg",
+                       1, 16384, 720, kParamReadWritePlaying));
+  install_double(gobject_class, PROP_ANGLE_START, "angle-start", "Angle start",
+                 "Angle of output column 0, degrees (x right, y down: positive angles turn "
+                 "clockwise on screen)",
+                 -360, 360, 0);
+  g_object_class_install_property(
+      gobject_class, PROP_INTERPOLATION,
+      g_param_spec_enum("interpolation", "Interpolation", "How a source sample is read",
+                        GST_TYPE_POLAR_MAP_INTERPOLATION, int(Interpolation::Bilinear),
+                        kParamReadWritePlaying));
+  install_double(gobject_class, PROP_RECTIFY_PHI, "rectify-phi", "Rectify phi",
+                 "Rotation phi of the viewing rays about the camera x axis, degrees (R_c^p = "
+                 "R_y(omega) R_x(phi), 002 eq. 3 / II.E: makes the image plane parallel to the "
+                 "projector plane); needs camera-file",
+                 -45, 45, 0);
+  install_double(gobject_class, PROP_RECTIFY_OMEGA, "rectify-omega", "Rectify omega",
+                 "Rotation omega of the viewing rays about the camera y axis, degrees (see "
+                 "rectify-phi); needs camera-file",
+                 -45, 45, 0);
+  g_object_class_install_property(
+      gobject_class, PROP_OUTSIDE_VALUE,
+      g_param_spec_uint("outside-value", "Outside value",
+                        "Value of output samples whose source lies outside the image (DN; "
+                        "clamped to 255 for GRAY8 output)",
+                        0, 65535, 0, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_N_THREADS,
+      g_param_spec_uint("n-threads", "Threads",
+                        "Threads that share one frame (bands of output runs); 0 = one per core",
+                        0, 64, 1, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_LUT_BYTES,
+      g_param_spec_uint64("lut-bytes", "Table bytes",
+                          "Memory of the current table, bytes (6 per inside sample bilinear, 4 "
+                          "nearest, 12 per run)",
+                          0, G_MAXUINT64, 0, kParamReadable));
+
+  gst_element_class_add_static_pad_template(element_class, &sink_template);
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_set_static_metadata(
+      element_class, "Polar unwrap with lens undistortion", "Filter/Effect/Video/Laser3D",
+      "Unwraps the luma of a camera image around the principal point into angles x radii "
+      "through one double-precision, once-quantised LUT that fuses lens undistortion, "
+      "rectification and the polar map (002 III.B); reads GRAY8/16, YUY2, UYVY, I420, NV12 in "
+      "place",
+      "gst-laser3d developers");
+  gst_type_mark_as_plugin_api(GST_TYPE_POLAR_MAP_INTERPOLATION, GstPluginAPIFlags(0));
+
+  trans_class->start = GST_DEBUG_FUNCPTR(gst_polar_map_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR(gst_polar_map_stop);
+  trans_class->transform_caps = GST_DEBUG_FUNCPTR(gst_polar_map_transform_caps);
+  trans_class->query = GST_DEBUG_FUNCPTR(gst_polar_map_query);
+  trans_class->accept_caps = GST_DEBUG_FUNCPTR(gst_polar_map_accept_caps);
+  trans_class->passthrough_on_same_caps = FALSE;
+  filter_class->set_info = GST_DEBUG_FUNCPTR(gst_polar_map_set_info);
+  filter_class->transform_frame = GST_DEBUG_FUNCPTR(gst_polar_map_transform_frame);
+
+  GST_DEBUG_CATEGORY_INIT(gst_polar_map_debug, "polarmap", 0,
+                          "fused undistortion + polar unwrap");
+}

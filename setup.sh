@@ -4,7 +4,7 @@
 #   ./setup.sh demo   install what is missing, build, run the pipe-profiler demo
 #   ./setup.sh test   install what is missing, build (-Werror), run the whole test suite
 #
-# Other verbs (used by .ci/run and developers): deps, build, sanitize, leaks, fuzz.
+# Other verbs (used by .ci/run and developers): deps, build, sanitize, leaks, fuzz, cross.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -94,6 +94,11 @@ case "${1:-}" in
     build
     GST_TRACERS=leaks GST_DEBUG="GST_TRACER:7,*:1" G_DEBUG=fatal-warnings \
       meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --suite elements "${@:2}"
+    ;;
+  cross)
+    # The kernels cross-built for aarch64 and armhf (Cortex-A8 NEON), run under qemu-user.
+    install_packages g++ g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user-static
+    ./tests/cross/run.sh
     ;;
   fuzz)
     install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}" "${CI_PACKAGES[@]}"

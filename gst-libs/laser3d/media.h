@@ -11,6 +11,8 @@
 
 #include <gst/gst.h>
 
+#include "records.h"
+
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -26,33 +28,6 @@ inline constexpr const char *kCloudMediaType = "application/x-point-cloud";
 inline constexpr int kFormatVersion = 1;
 /* Hard upper bound for samples per profile and points per cloud buffer (allocation guard). */
 inline constexpr int kMaxRecords = 1 << 22;
-
-/* Per-sample flags (profile) and per-point flags (cloud); a cloud point inherits its sample's. */
-enum SampleFlags : uint32_t {
-  kFlagInterpolated = 1u << 0, /* filled by gap interpolation, not measured */
-  kFlagSaturated = 1u << 1,    /* peak reached full scale: centre of the plateau */
-  kFlagOutside = 1u << 2,      /* search window touched samples outside the source image */
-  kFlagAmbiguous = 1u << 3,    /* several stripes competed; the `peak` policy chose one */
-  kFlagBorder = 1u << 4,       /* window clamped at the image border */
-  kFlagOutlier = 1u << 5,      /* rejected by a robust fit downstream (cloud only) */
-};
-
-/* One profile sample: 16 bytes. position = NaN means no stripe in this column/row. */
-struct ProfileSample {
-  float position; /* sub-pixel position along the search axis, px of the analysed image */
-  float strength; /* peak height above background, DN of the analysed image */
-  float width;    /* stripe full width at half maximum along the search axis, px */
-  uint32_t flags; /* SampleFlags */
-};
-static_assert(sizeof(ProfileSample) == 16, "profile record is 16 bytes");
-
-/* One cloud point: 20 bytes. x = NaN means no point (organized clouds keep the slot). */
-struct CloudPoint {
-  float x, y, z;  /* mm, in the frame named by the caps field `frame` */
-  float strength; /* copied from the profile sample, DN */
-  uint32_t flags; /* SampleFlags */
-};
-static_assert(sizeof(CloudPoint) == 20, "cloud record is 20 bytes");
 
 enum class ProfileGeometry { Polar, Rows, Columns };
 const char *to_string(ProfileGeometry g);

@@ -13,6 +13,8 @@
 
 #include <gst/gst.h>
 
+#include "records.h"
+
 #include <cstdint>
 #include <vector>
 
@@ -30,12 +32,6 @@ void register_metas();
 GstStructure *add_structure_meta(GstBuffer *buffer, const char *meta_name);
 /* The structure of a custom meta, or nullptr. Borrowed: valid while the buffer lives. */
 const GstStructure *find_structure_meta(GstBuffer *buffer, const char *meta_name);
-
-/* Inclusive range of valid rows of one polar column; first > last means none. */
-struct ColumnRange {
-  int32_t first;
-  int32_t last;
-};
 
 /* Shares `ranges` (one ColumnRange per column, an immutable GBytes) with the buffer. */
 void attach_polar_valid_ranges(GstBuffer *buffer, GBytes *ranges);

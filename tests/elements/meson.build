@@ -5,7 +5,7 @@ element_tests = {
   'documentation' : [],
   'pointcloudsink' : ['pointcloud'],
   'laserscenesrc' : ['laserscene'],
-  'polarmap' : ['polarmap', 'laserscene'],
+  'polarmap' : ['polarmap'],
   'laserpeak' : ['laserpeak'],
   'rtppolar' : ['rtppolar'],
   'conetriangulate' : ['triangulate', 'laserscene', 'polarmap', 'laserpeak'],
@@ -14,6 +14,13 @@ element_tests = {
   'heightmap' : ['pointcloud'],
   'cloudmerge' : ['pointcloud'],
 }
+# Element-private static libraries some element tests link (e.g. laserpeak's stripe renderer).
+element_private_deps = []
+foreach v : ['laserpeak_kernels_dep']
+  if is_variable(v)
+    element_private_deps += get_variable(v)
+  endif
+endforeach
 foreach name, needs : element_tests
   src = 'test_' + name + '.cpp'
   enabled = fs.exists(src)
@@ -22,7 +29,7 @@ foreach name, needs : element_tests
   endforeach
   if enabled
     exe = executable('element-' + name, src,
-      dependencies : [test_common_dep, opencv_dep, eigen_dep, gstrtp_dep, gstvideo_dep],
+      dependencies : [test_common_dep, opencv_dep, eigen_dep, gstrtp_dep, gstvideo_dep] + element_private_deps,
       cpp_args : ['-DLASER3D_TEST_DATA="' + meson.project_source_root() / 'tests' / 'data' + '"'])
     test(name, exe, env : test_env, suite : 'elements', timeout : 300,
          depends : plugin_targets, protocol : 'gtest')

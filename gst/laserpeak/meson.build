@@ -1,0 +1,26 @@
+# laserpeak: sub-pixel laser stripe detection. The detection kernels are a static library of
+# their own so the unit test and the benchmark link exactly the code the element runs.
+laserpeak_kernels = static_library('laserpeak-kernels',
+  'peak_detect.cpp',
+  'stripe_render.cpp',
+  include_directories : [config_inc],
+  dependencies : [laser3d_dep],
+  pic : true,
+)
+laserpeak_kernels_dep = declare_dependency(
+  link_with : laserpeak_kernels,
+  include_directories : include_directories('.'),
+  dependencies : [laser3d_dep],
+)
+
+laserpeak_plugin = shared_library('gstlaserpeak',
+  'plugin.cpp',
+  'gstlaserpeak.cpp',
+  cpp_args : ['-DHAVE_CONFIG_H'],
+  include_directories : [config_inc],
+  dependencies : [laserpeak_kernels_dep, gstbase_dep, gstvideo_dep, opencv_dep],
+  install : true,
+  install_dir : plugins_install_dir,
+)
+plugin_dirs += meson.current_build_dir()
+plugin_targets += laserpeak_plugin

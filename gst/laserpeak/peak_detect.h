@@ -1,0 +1,145 @@
+/* laserpeak kernels: sub-pixel laser stripe detection, one sample per image line.
+ *
+ * A "line" is one image column (axis = Columns, also every polar column = one angle) or one
+ * image row (axis = Rows). Detection runs in two passes:
+ *
+ *  1. a full-frame scan that, for every line at once, finds the brightest sample and its first
+ *     index, counts the samples above the threshold and (when asked) the first/last such sample
+ *     and the threshold-weighted moments of the whole line. For columns it walks the frame row by
+ *     row with one state lane per column, so the compiler vectorises across 16/32 columns; for
+ *     rows it runs vectorised reductions along each row. The portable per-line reference scan
+ *     (Implementation::Reference) gives bit-identical results; the unit test proves it.
+ *  2. a per-line refinement that touches only the few samples around the chosen peak: the
+ *     sub-pixel estimator of the chosen method, background, strength, FWHM, flags.
+ *
+ * The estimators (x = sample index along the line, g = grey value, T = threshold, m = index of
+ * the chosen maximum, h = half-window):
+ *   weighted-average  x = sum_i i (g_i - T)+ / sum_i (g_i - T)+ over the whole line (002 III.B.5)
+ *   window-centroid   the same sum over i in [m-h, m+h] (000 eq. 4; T = 0 is eq. 4 verbatim)
+ *   gaussian          x = m + (ln a - ln c) / (2 (ln a - 2 ln b + ln c)), a, b, c = g_{m-1},
+ *                     g_m, g_{m+1} minus the background (3-point log-parabola, Fisher & Naidu)
+ *   parabolic         x = m + (a - c) / (2 (a - 2 b + c)) on the raw values
+ *   blais-rioux       d_i = g_{i-2} + g_{i-1} - g_{i+1} - g_{i+2}; x = the linear zero crossing
+ *                     of d next to m (Blais & Rioux 4th-order FIR derivative)
+ *
+ * Nothing here depends on GStreamer (records.h holds the record layouts), so the kernels build
+ * and are tested on their own (also cross-compiled for aarch64).
+ */
+#pragma once
+
+#include <laser3d/records.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace laserpeak {
+
+enum class Method : int { WeightedAverage = 0, WindowCentroid, Gaussian, Parabolic, BlaisRioux };
+enum class PeakPolicy : int { Strongest = 0, First, Last };
+enum class Axis : int { Rows = 0, Columns };
+/* Vectorised = the full-frame pass-1 scan; Reference = the straightforward per-line scalar scan.
+ * Both produce identical profiles. */
+enum class Implementation { Vectorised, Reference };
+
+const char *to_string(Method method);
+const char *to_string(PeakPolicy policy);
+
+/* Lines are at most this long (indices are 16-bit lanes in the vectorised scan). */
+inline constexpr int kMaxLineLength = 65535;
+/* Above-threshold samples separated by fewer than this many samples at or below the threshold
+ * belong to one stripe (noise at the threshold crossing must not split a stripe in two). */
+inline constexpr int kStripeMergeDistance = 3;
+
+/* A read-only view of a greyscale image; stride in elements. */
+template <class Pixel>
+struct ImageView {
+  const Pixel *data = nullptr;
+  int width = 0, height = 0;
+  size_t stride = 0;
+  const Pixel *row(int y) const { return data + size_t(y) * stride; }
+};
+
+struct DetectorSettings {
+  Method method = Method::WindowCentroid;
+  PeakPolicy policy = PeakPolicy::Strongest;
+  Axis axis = Axis::Columns;
+  int half_window = 10;       /* samples each side of the maximum (000: 10) */
+  double threshold = -1;      /* DN; < 0: automatic, median + k * 1.4826 * MAD */
+  double threshold_k = 5;     /* k of the automatic threshold */
+  double min_width = 0;       /* FWHM gating, px; 0 = no limit */
+  double max_width = 0;
+  int saturation = 0;         /* DN at which a sample counts as saturated; 0 = full scale */
+  int max_gap = 0;            /* fill NaN runs up to this many samples; 0 = never */
+  bool wrap = false;          /* the profile is circular (polar, 360 deg): gaps may wrap */
+};
+
+/* Automatic threshold: median + k * sigma of a regular subsample (at most 64 x 64 points) of
+ * the search region, sigma = max(1.4826 * MAD, 1 DN). Returns the threshold in DN, clamped to
+ * the pixel range; `ranges` (may be null; one per column) restricts the sampled rows. */
+template <class Pixel>
+uint32_t automatic_threshold(const ImageView<Pixel> &image, const laser3d::ColumnRange *ranges,
+                             double k, std::vector<Pixel> *scratch);
+
+/* The detector. Holds scratch memory only (no settings): one instance per element, reused
+ * every frame; not thread-safe (one streaming thread). */
+class PeakDetector {
+ public:
+  /* Detects one profile into out[0 .. lines-1] (lines = width for Columns, height for Rows).
+   * `ranges` (Columns only, may be null): valid rows of each column (polarmap's meta); samples
+   * outside are ignored and a window that would reach them is clamped and flagged outside.
+   * Returns the threshold used, in DN. */
+  template <class Pixel>
+  uint32_t detect(const ImageView<Pixel> &image, const DetectorSettings &settings,
+                  const laser3d::ColumnRange *ranges, laser3d::ProfileSample *out,
+                  Implementation implementation = Implementation::Vectorised);
+
+  /* Pass-1 results of the last detect(), one entry per line (exposed for the tests). */
+  struct LineScan {
+    uint32_t max_value;
+    int32_t argmax;       /* first index of the maximum */
+    uint32_t above;       /* samples > threshold */
+    int32_t first_above;  /* -1: none (filled only for the first/last policies) */
+    int32_t last_above;
+    uint64_t moment0;     /* sum (g - T)+ (weighted-average only) */
+    uint64_t moment1;     /* sum i (g - T)+ */
+  };
+  const std::vector<LineScan> &last_scan() const { return scan_; }
+
+ private:
+  std::vector<LineScan> scan_;
+  /* vectorised column-scan lanes */
+  std::vector<uint8_t> max8_;
+  std::vector<uint16_t> max16_, argmax_, above_, first_, last_, range_first_, range_last_;
+  std::vector<uint64_t> moment0_, moment1_;
+  std::vector<uint8_t> threshold_scratch8_;
+  std::vector<uint16_t> threshold_scratch16_;
+};
+
+/* Fills runs of at most max_gap NaN samples lying between two measured samples by linear
+ * interpolation of position, strength and width; filled samples get kFlagInterpolated and
+ * nothing else. A run touching either end is left alone unless `wrap` (circular profile). */
+void fill_gaps(laser3d::ProfileSample *samples, int count, int max_gap, bool wrap);
+
+/* out = max(a - b, 0) per pixel; `out` is packed (stride = width). */
+template <class Pixel>
+void subtract_background(const ImageView<Pixel> &a, const ImageView<Pixel> &b, Pixel *out);
+
+/* A 1-D Gaussian in fixed point: weights sum to 2^14, radius ceil(3 sigma). */
+struct GaussianKernel {
+  int radius = 0;
+  std::vector<uint32_t> weights; /* 2 * radius + 1 */
+  explicit GaussianKernel(double sigma);
+};
+
+/* Blurs along the search axis (columns: vertically, rows: horizontally), edges replicated;
+ * out packed. `scratch` is reused between calls. */
+template <class Pixel>
+void blur_along_axis(const ImageView<Pixel> &in, Axis axis, const GaussianKernel &kernel,
+                     Pixel *out, std::vector<uint32_t> *scratch);
+
+/* Sum of all pixels (the memory-bandwidth reference, and the laser-on/off test). */
+template <class Pixel>
+uint64_t frame_sum(const ImageView<Pixel> &image);
+
+}  // namespace laserpeak

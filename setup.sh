@@ -71,8 +71,10 @@ case "${1:-}" in
     # AddressSanitizer + UndefinedBehaviorSanitizer, a second build directory; any report fails.
     install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
     BUILD_DIR=${SAN_BUILD_DIR:-build-asan}
-    build -Db_sanitize=address,undefined -Db_lundef=false -Dbuildtype=debugoptimized \
-      -Dbenchmarks=false
+    # -O1 -g1: a third of -O2 -g's compile time for the Eigen-heavy files, still line numbers
+    # in every report.
+    build -Db_sanitize=address,undefined -Db_lundef=false -Doptimization=1 -Ddebug=false \
+      -Dcpp_args=-g1 -Dc_args=-g1 -Dbenchmarks=false
     export ASAN_OPTIONS="detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=1:detect_odr_violation=0"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
     # The plugin scanner helper is not built with ASan: scan plugins inside the test process,

@@ -135,13 +135,17 @@ std::optional<Eigen::Vector2d> CameraModel::undistort(const Eigen::Vector2d &d) 
     if (theta_d < 1e-300) return d;
     /* Newton on theta, started at theta_d (the distortion is a small perturbation). */
     double theta = theta_d;
-    for (int i = 0; i < 100; ++i) {
+    double previous_step = HUGE_VAL;
+    for (int i = 0; i < 50; ++i) {
       double slope = 0;
       const double f = fisheye_theta_d(dist, theta, &slope) - theta_d;
       if (!(slope > 0)) return std::nullopt;
-      const double step = f / slope;
-      theta -= step;
-      if (std::abs(step) <= 1e-16 * std::max(1.0, theta)) break;
+      const double step = std::abs(f / slope);
+      theta -= f / slope;
+      /* Quadratic convergence ends at rounding level: stop when the step is at machine
+       * precision or stops shrinking (it then only dithers by an ulp). */
+      if (step <= 4e-16 * std::max(1.0, theta) || step >= previous_step) break;
+      previous_step = step;
     }
     double slope = 0;
     if (!(theta >= 0) || theta >= M_PI / 2 ||
@@ -153,14 +157,18 @@ std::optional<Eigen::Vector2d> CameraModel::undistort(const Eigen::Vector2d &d) 
    * monotonic range; a solution with a folded Jacobian (det <= 0) is not the physical one. */
   Eigen::Vector2d x = d;
   Eigen::Matrix2d j;
-  for (int i = 0; i < 100; ++i) {
+  double previous_step = HUGE_VAL;
+  for (int i = 0; i < 50; ++i) {
     const Eigen::Vector2d f = distort_pinhole(dist, x, &j) - d;
     const double det = j.determinant();
     if (!(std::abs(det) > 1e-12)) return std::nullopt;
     const Eigen::Vector2d step = j.inverse() * f;
     x -= step;
     if (!x.allFinite()) return std::nullopt;
-    if (step.norm() <= 1e-16 * std::max(1.0, x.norm())) break;
+    /* see the fisheye branch: stop at rounding level or when the step stops shrinking */
+    const double step_norm = step.norm();
+    if (step_norm <= 4e-16 * std::max(1.0, x.norm()) || step_norm >= previous_step) break;
+    previous_step = step_norm;
   }
   const Eigen::Vector2d residual = distort_pinhole(dist, x, &j) - d;
   if (residual.norm() > 1e-12 * std::max(1.0, d.norm()) || !(j.determinant() > 0))

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 
 namespace laser3d {
@@ -93,10 +94,15 @@ double ConeSensor::cone_residual(const Eigen::Vector3d &x) const {
   return radial - p.z() * tan_alpha();
 }
 
-std::optional<Eigen::Vector3d> ConeSensor::intersect_camera_ray(const Eigen::Vector3d &d) const {
+ConeIntersector::ConeIntersector(const ConeSensor &sensor)
+    : rotation_(sensor.rotation()),
+      translation_(sensor.translation()),
+      tan2_alpha_(sensor.tan_alpha() * sensor.tan_alpha()) {}
+
+std::optional<double> ConeIntersector::ray_parameter(const Eigen::Vector3d &d) const {
   /* P_p(s) = s a + b with a = R d, b = t; eq. 5 becomes A s^2 + 2 B s + C = 0. */
-  const Eigen::Vector3d a = rotation() * d, b = translation();
-  const double k = tan_alpha() * tan_alpha();
+  const Eigen::Vector3d a = rotation_ * d, &b = translation_;
+  const double k = tan2_alpha_;
   const double A = a.x() * a.x() + a.y() * a.y() - k * a.z() * a.z();
   const double B = a.x() * b.x() + a.y() * b.y() - k * a.z() * b.z();
   const double C = b.x() * b.x() + b.y() * b.y() - k * b.z() * b.z();
@@ -120,16 +126,51 @@ std::optional<Eigen::Vector3d> ConeSensor::intersect_camera_ray(const Eigen::Vec
     if ((s * a + b).z() <= 0) continue; /* the backward nappe is not lit */
     if (!best || s < *best) best = s;
   }
-  if (!best) return std::nullopt;
-  return Eigen::Vector3d(*best * d);
+  return best;
+}
+
+std::optional<Eigen::Vector3d> ConeSensor::intersect_camera_ray(const Eigen::Vector3d &d) const {
+  const auto s = ConeIntersector(*this).ray_parameter(d);
+  if (!s) return std::nullopt;
+  return Eigen::Vector3d(*s * d);
+}
+
+Eigen::Matrix3d rectification_rotation(double phi_deg, double omega_deg) {
+  return (Eigen::AngleAxisd(omega_deg * kDeg, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(phi_deg * kDeg, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+PolarRays PolarRays::build(const PolarGrid &grid, int columns, const Intrinsics &k,
+                           double rectify_phi_deg, double rectify_omega_deg) {
+  PolarRays rays;
+  rays.grid = grid;
+  rays.intrinsics = k;
+  rays.rectify_phi_deg = rectify_phi_deg;
+  rays.rectify_omega_deg = rectify_omega_deg;
+  const Eigen::Matrix3d undo = rectification_rotation(rectify_phi_deg, rectify_omega_deg).transpose();
+  const Eigen::Vector3d centre_ray((grid.center_x - k.cx) / k.fx, (grid.center_y - k.cy) / k.fy, 1.0);
+  rays.base.resize(size_t(std::max(columns, 0)));
+  rays.slope.resize(size_t(std::max(columns, 0)));
+  for (int j = 0; j < columns; ++j) {
+    const double a = grid.angle_deg_at(j) * kDeg;
+    rays.base[size_t(j)] = undo * centre_ray;
+    rays.slope[size_t(j)] = undo * Eigen::Vector3d(std::cos(a) / k.fx, std::sin(a) / k.fy, 0.0);
+  }
+  return rays;
+}
+
+Eigen::Vector2d PolarRays::ideal_pixel(int column, double position) const {
+  const double a = grid.angle_deg_at(column) * kDeg, r = radius_px(position);
+  return Eigen::Vector2d(grid.center_x + r * std::cos(a), grid.center_y + r * std::sin(a));
 }
 
 std::optional<AlignedPoint> triangulate_aligned(const ConeSensor &sensor, double r_c, double f_c) {
-  const double r_p = f_c * sensor.tan_alpha(); /* eq. 6 */
-  const double d_r = r_c - r_p;                /* radial disparity */
-  if (!(d_r > 0)) return std::nullopt;
-  const double z = r_p * sensor.tz_mm / d_r; /* eq. 10 */
-  return AlignedPoint{z * r_c / f_c, z};
+  /* eq. 6: r_p = f_c tan(alpha); eq. 10 with rho = r_c / f_c */
+  const double rho = r_c / f_c;
+  const double z = aligned_depth_normalized(rho, sensor.tan_alpha(), sensor.tz_mm);
+  if (!std::isfinite(z)) return std::nullopt;
+  return AlignedPoint{z * rho, z};
 }
 
 }  // namespace laser3d

@@ -17,10 +17,15 @@
  */
 #pragma once
 
+#include "media.h"
+
 #include <Eigen/Core>
 
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace laser3d {
 
@@ -57,6 +62,61 @@ struct ConeSensor {
    * (Z_p > 0) of the cone: the first crossing, which is the physical one because the camera
    * centre lies inside the cone (002 II.C, Fig. 3b). nullopt if the ray never meets it. */
   std::optional<Eigen::Vector3d> intersect_camera_ray(const Eigen::Vector3d &direction) const;
+};
+
+/* The exact ray-cone intersection with R, t and tan^2(alpha) computed once, for per-sample
+ * loops (ConeSensor::intersect_camera_ray uses it). ray_parameter() returns s such that s d
+ * lies on the forward nappe (first crossing, s > 0), or nullopt. */
+class ConeIntersector {
+ public:
+  explicit ConeIntersector(const ConeSensor &sensor);
+  std::optional<double> ray_parameter(const Eigen::Vector3d &direction) const;
+  const Eigen::Matrix3d &rotation() const { return rotation_; }
+  const Eigen::Vector3d &translation() const { return translation_; }
+  double tan2_alpha() const { return tan2_alpha_; }
+
+ private:
+  Eigen::Matrix3d rotation_;
+  Eigen::Vector3d translation_;
+  double tan2_alpha_;
+};
+
+/* 002 eq. 10 divided by f_c: with rho = r_c / f_c (the normalised image radius),
+ * Z_c = tan(alpha) t_z / (rho - tan(alpha)) (r_p = f_c tan(alpha), d_r = r_c - r_p) and
+ * R_c = Z_c rho. NaN when d_r <= 0 (no intersection). The one copy of the closed form: the
+ * aligned triangulation below and conetriangulate's kernel both use it. */
+inline double aligned_depth_normalized(double rho, double tan_alpha, double tz_mm) {
+  const double d_r = rho - tan_alpha;
+  const double depth = tan_alpha * tz_mm / d_r; /* unconditional: keeps callers' loops branch-free */
+  return d_r > 0 ? depth : std::numeric_limits<double>::quiet_NaN();
+}
+
+/* The rectifying rotation polarmap applies to viewing rays (002 II.E), R_y(omega) R_x(phi) as
+ * R_c^p: a rectified ray is d_r = R d_c, so the camera-frame ray is d_c = R^T d_r. */
+Eigen::Matrix3d rectification_rotation(double phi_deg, double omega_deg);
+
+/* Viewing rays of a polar profile (polarmap's grid, media.h): sample j at fractional row p has
+ * radius r = radius_start + p * radius_step px around (center_x, center_y) of the undistorted
+ * image, angle a_j = angle_start + j * angle_step (image convention), ideal pixel
+ * u = center + r (cos a_j, sin a_j), ray K^-1 (u, 1), and the rectification undone:
+ *   ray_j(r) = R^T K^-1 (u, 1) = base[j] + r * slope[j]      (camera frame, not normalised).
+ * Linear in r, which lets per-frame kernels evaluate it with two multiply-adds per axis. */
+struct PolarRays {
+  PolarGrid grid;
+  Intrinsics intrinsics;
+  double rectify_phi_deg = 0, rectify_omega_deg = 0;
+  std::vector<Eigen::Vector3d> base, slope; /* per column */
+
+  static PolarRays build(const PolarGrid &grid, int columns, const Intrinsics &intrinsics,
+                         double rectify_phi_deg, double rectify_omega_deg);
+  int columns() const { return int(base.size()); }
+  double radius_px(double position) const { return grid.radius_at(position); }
+  double angle_deg(int column) const { return grid.angle_deg_at(column); }
+  /* Ideal (undistorted, unrectified-grid) pixel of sample (column, position). */
+  Eigen::Vector2d ideal_pixel(int column, double position) const;
+  Eigen::Vector3d ray(int column, double position) const {
+    return base[size_t(column)] + radius_px(position) * slope[size_t(column)];
+  }
 };
 
 /* 002 eq. 9-10, aligned sensor: from the ring radius r_c (px from the principal point in the

@@ -17,6 +17,7 @@
 #include <new>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace laser3d {
 
@@ -74,6 +75,12 @@ inline std::string string_from_value(const GValue *value) {
 /* A caps-negotiation failure message naming what is accepted, for GST_ELEMENT_ERROR or logs:
  * "<what>: got <caps>; accepted: <template caps>". */
 std::string describe_caps_refusal(const char *what, const GstCaps *got, const GstCaps *accepted);
+
+/* A GstStructure field holding a GstValueArray of doubles (element messages, truth structures:
+ * gst_structure_to_string prints it as < 1, 2, 3 >, readable from any language binding). */
+void set_structure_doubles(GstStructure *s, const char *field, const double *values, size_t count);
+/* Reads such a field; false when it is missing, not an array, or holds a non-double. */
+bool get_structure_doubles(const GstStructure *s, const char *field, std::vector<double> *out);
 
 /* Runs fn() and turns any std::exception into `false` plus the message. For code paths called
  * from C (vfuncs) that must not let exceptions escape. */

@@ -300,4 +300,45 @@ GstBuffer *new_cloud_buffer(int points) {
   return new_nan_buffer(size_t(points), sizeof(CloudPoint), 3);
 }
 
+GstCaps *profile_to_cloud_transform_caps(GstPadDirection direction, GstCaps *caps, GstCaps *filter,
+                                         const char *cloud_frame, const char *const *geometries) {
+  GstCaps *result = gst_caps_new_empty();
+  for (guint i = 0; i < gst_caps_get_size(caps); ++i) {
+    const GstStructure *in = gst_caps_get_structure(caps, i);
+    GstStructure *out;
+    if (direction == GST_PAD_SINK) {
+      out = gst_structure_new(kCloudMediaType, "version", G_TYPE_INT, kFormatVersion, "organized",
+                              G_TYPE_BOOLEAN, TRUE, "frame", G_TYPE_STRING, cloud_frame, nullptr);
+      if (const GValue *samples = gst_structure_get_value(in, "samples"))
+        gst_structure_set_value(out, "points", samples);
+    } else {
+      out = gst_structure_new(kProfileMediaType, "version", G_TYPE_INT, kFormatVersion, nullptr);
+      if (geometries && geometries[0]) {
+        GValue list = G_VALUE_INIT, item = G_VALUE_INIT;
+        gst_value_list_init(&list, 3);
+        g_value_init(&item, G_TYPE_STRING);
+        for (const char *const *g = geometries; *g; ++g) {
+          g_value_set_string(&item, *g);
+          gst_value_list_append_value(&list, &item);
+        }
+        g_value_unset(&item);
+        gst_structure_take_value(out, "geometry", &list);
+      }
+      if (const GValue *points = gst_structure_get_value(in, "points"))
+        gst_structure_set_value(out, "samples", points);
+      else
+        gst_structure_set(out, "samples", GST_TYPE_INT_RANGE, 1, kMaxRecords, nullptr);
+    }
+    if (const GValue *rate = gst_structure_get_value(in, "framerate"))
+      gst_structure_set_value(out, "framerate", rate);
+    result = gst_caps_merge_structure(result, out);
+  }
+  if (filter) {
+    GstCaps *intersected = gst_caps_intersect_full(filter, result, GST_CAPS_INTERSECT_FIRST);
+    gst_caps_unref(result);
+    result = intersected;
+  }
+  return result;
+}
+
 }  // namespace laser3d

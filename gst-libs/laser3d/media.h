@@ -148,4 +148,12 @@ using CloudView = RecordView<CloudPoint>;
 GstBuffer *new_profile_buffer(int samples);
 GstBuffer *new_cloud_buffer(int points);
 
+/* GstBaseTransform::transform_caps of a profile -> point-cloud element that makes one point per
+ * sample (conetriangulate, linetriangulate). Towards the source: an organised cloud in
+ * `cloud_frame` ("camera", "scan") with points = samples; towards the sink: profiles with
+ * samples = points, restricted to `geometries` (a NULL-terminated list; NULL for any). The
+ * framerate is carried both ways. */
+GstCaps *profile_to_cloud_transform_caps(GstPadDirection direction, GstCaps *caps, GstCaps *filter,
+                                         const char *cloud_frame, const char *const *geometries);
+
 }  // namespace laser3d

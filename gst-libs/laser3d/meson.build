@@ -2,22 +2,36 @@
 # calibration files, scene model and geometry. Nothing in it is written twice elsewhere.
 laser3d_sources = files(
   'calib_file.cpp',
+  'calibration.cpp',
   'camera_model.cpp',
+  'cone_design.cpp',
   'cone_model.cpp',
   'gst_util.cpp',
+  'line_calibration.cpp',
+  'line_models.cpp',
   'media.cpp',
   'meta.cpp',
+  'pipe_fit.cpp',
   'ply.cpp',
+  'scene.cpp',
+  'scene_params.cpp',
 )
 
 laser3d_headers = files(
   'calib_file.h',
+  'calibration.h',
   'camera_model.h',
+  'cone_design.h',
   'cone_model.h',
   'gst_util.h',
+  'line_calibration.h',
+  'line_models.h',
   'media.h',
   'meta.h',
+  'pipe_fit.h',
   'ply.h',
+  'records.h',
+  'scene.h',
 )
 
 laser3d_lib = shared_library('laser3d',

@@ -1,6 +1,8 @@
 pointcloud_plugin = shared_library('gstlaser3dcloud',
   'plugin.cpp',
   'gstpointcloudsink.cpp',
+  'gstheightmap.cpp',
+  'gstcloudmerge.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
   dependencies : [laser3d_dep, gstbase_dep],

@@ -4,12 +4,16 @@
 #endif
 #include <laser3d/meta.h>
 
+#include "gstcloudmerge.h"
+#include "gstheightmap.h"
 #include "gstpointcloudsink.h"
 
 static gboolean plugin_init(GstPlugin *plugin) {
   laser3d::register_metas();
   gboolean ok = FALSE;
   ok |= GST_ELEMENT_REGISTER(pointcloudsink, plugin);
+  ok |= GST_ELEMENT_REGISTER(heightmap, plugin);
+  ok |= GST_ELEMENT_REGISTER(cloudmerge, plugin);
   return ok;
 }
 

@@ -2,6 +2,7 @@
 # run, as a ratio. `tests/bench/run.sh` runs them all and the callgrind counts; docs/benchmarks.md.
 fs = import('fs')
 bench_programs = {
+  'scene' : ['laserscene'],
   'polarmap' : ['polarmap'],
   'laserpeak' : ['laserpeak'],
   'rtppolar' : ['rtppolar'],
@@ -16,7 +17,7 @@ foreach name, needs : bench_programs
     enabled = enabled and get_option('plugins').contains(p)
   endforeach
   if enabled
-    deps = [laser3d_dep, opencv_dep, eigen_dep, gstapp_dep, thread_dep]
+    deps = [laser3d_dep, opencv_dep, eigen_dep, gstapp_dep, thread_dep, gstcheck_dep]
     foreach v : ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'rtppolar_format_dep',
                  'triangulate_kernels_dep', 'linescan_kernels_dep']
       if is_variable(v)

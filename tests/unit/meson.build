@@ -8,6 +8,7 @@ unit_tests = {
   'ply' : [],
   'scene' : [],
   'cone_geometry' : [],
+  'cone_kernels' : ['triangulate'],
   'pipe_fit' : [],
   'design' : [],
   'line_models' : [],

@@ -1,11 +1,16 @@
 /* The cone sensor model (002 eq. 3-10): the exact ray-cone intersection against the aligned
- * closed form of eq. 10, points on the cone satisfy eq. 5, sensor files round-trip. */
+ * closed form of eq. 10, points on the cone satisfy eq. 5, sensor files round-trip; the polar
+ * ray map (profile sample -> camera ray, polarmap's rectification undone) and eq. 10 in the
+ * projector-oriented frame, which is exact for a tilted cone whose apex is on the axis. */
 #include <laser3d/calib_file.h>
 #include <laser3d/cone_model.h>
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
+#include <random>
 
 #include "test_util.h"
 
@@ -71,6 +76,76 @@ TEST(ConeModel, SensorFileRoundTripAndErrors) {
     ADD_FAILURE() << "missing base distance must fail";
   } catch (const laser3d::CalibrationError &e) {
     EXPECT_EQ(e.key(), "base_distance_tz_mm");
+  }
+}
+
+TEST(ConeModel, IntersectorAgreesWithTheSensorAndNeverReturnsTheBackNappe) {
+  const ConeSensor s = ConeSensor::pirate_prototype();
+  const laser3d::ConeIntersector cone(s);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-0.9, 0.9);
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector3d d(u(rng), u(rng), 1.0);
+    const auto p = s.intersect_camera_ray(d);
+    const auto t = cone.ray_parameter(d);
+    ASSERT_EQ(bool(p), bool(t));
+    if (!p) continue;
+    EXPECT_NEAR((*t * d - *p).norm(), 0, 1e-12);
+    EXPECT_GT(s.to_projector(*p).z(), 0) << "forward nappe only";
+    /* the first crossing: nothing on the ray before it is on the cone */
+    EXPECT_LT(s.cone_residual(0.5 * *p), 0) << "half way the point is still inside the cone";
+  }
+}
+
+TEST(ConeModel, Equation10InTheProjectorFrameIsExactForATiltedConeOnTheAxis) {
+  /* t_x = t_y = 0: rotating the rays by R_c^p makes the sensor aligned (eq. 7) */
+  ConeSensor s = ConeSensor::pirate_aligned();
+  s.phi_deg = 2.5;
+  s.omega_deg = -1.5;
+  const Eigen::Matrix3d r = s.rotation();
+  for (double theta = 0; theta < 2 * M_PI; theta += 0.05) {
+    const Eigen::Vector3d d(0.5 * std::cos(theta), 0.48 * std::sin(theta), 1.0);
+    const Eigen::Vector3d a = r * d;
+    const double rho = std::hypot(a.x(), a.y()) / a.z();
+    const double depth = laser3d::aligned_depth_normalized(rho, s.tan_alpha(), s.tz_mm);
+    const Eigen::Vector3d eq10 = (depth / a.z()) * d;
+    const auto exact = s.intersect_camera_ray(d);
+    ASSERT_TRUE(exact);
+    EXPECT_NEAR((eq10 - *exact).norm(), 0, 1e-9);
+  }
+  /* inside r_p there is no intersection: NaN, as triangulate_aligned's nullopt */
+  EXPECT_TRUE(std::isnan(laser3d::aligned_depth_normalized(0.2, s.tan_alpha(), s.tz_mm)));
+  EXPECT_FALSE(laser3d::triangulate_aligned(s, 0.2 * 375.5, 375.5));
+}
+
+TEST(ConeModel, PolarRaysUndoPolarmapsRectification) {
+  /* polarmap: u = c + r (cos a, sin a) is a pixel of the rectified ideal image, d_r = K^-1 (u, 1),
+   * and the camera-frame ray is d_c = R^T d_r with R = R_y(omega) R_x(phi) */
+  laser3d::PolarGrid grid;
+  grid.center_x = 322.0;
+  grid.center_y = 240.5;
+  grid.radius_start = 100;
+  grid.radius_step = 0.75;
+  grid.angle_start_deg = -10;
+  grid.angle_step_deg = 0.5;
+  const laser3d::Intrinsics k{375.5, 376.0, 321.8, 241.3};
+  const double phi = 1.0, omega = 0.1;
+  const laser3d::PolarRays rays = laser3d::PolarRays::build(grid, 720, k, phi, omega);
+  ASSERT_EQ(rays.columns(), 720);
+  const Eigen::Matrix3d r = laser3d::rectification_rotation(phi, omega);
+  EXPECT_NEAR((r - ConeSensor{17.4, 0, 0, 76.3, phi, omega}.rotation()).norm(), 0, 1e-15)
+      << "the sensor's R_c^p convention";
+  for (int j : {0, 1, 179, 360, 719}) {
+    for (double position : {0.0, 37.25, 255.0}) {
+      const Eigen::Vector3d d_c = rays.ray(j, position);
+      const Eigen::Vector3d d_r = r * d_c;
+      const Eigen::Vector2d u(k.fx * d_r.x() / d_r.z() + k.cx, k.fy * d_r.y() / d_r.z() + k.cy);
+      const double a = (grid.angle_start_deg + j * grid.angle_step_deg) * M_PI / 180;
+      const double radius = grid.radius_start + position * grid.radius_step;
+      EXPECT_NEAR(u.x(), grid.center_x + radius * std::cos(a), 1e-9);
+      EXPECT_NEAR(u.y(), grid.center_y + radius * std::sin(a), 1e-9);
+      EXPECT_NEAR((rays.ideal_pixel(j, position) - u).norm(), 0, 1e-9);
+    }
   }
 }
 

@@ -1,0 +1,915 @@
+/**
+ * SECTION:element-laserscenesrc
+ *
+ * A synthetic camera for laser triangulation: it renders physically plausible laser images of
+ * a described scene and tells the exact truth about every frame.
+ *
+ * - `scene=pipe` (002, PIRATE): a cone laser (002 eq. 3-5, Table I: half angle 17.4 deg, base
+ *   distance t_z 76.3 mm, optional misalignment t_x, t_y, phi, omega) inside a pipe (radius,
+ *   axis offset and tilt, ovality, a dent), the sensor moving along the pipe at `speed`, seen by
+ *   the 002 camera (f = 375.5 px at 640x480, barrel distortion) or a calibration file.
+ *   Optional: the undiffracted centre spot with stray-light glow (002 III.A), the angular sector
+ *   blocked by the camera wiring (002 Fig. 7).
+ * - `scene=conveyor` (000): a line-laser sheet over boxes, calibration slabs and a bottle with
+ *   buds moving on a belt at `speed`, seen by a tilted camera (`camera=left|right` or
+ *   `camera-pose`), with laser shadowing and camera occlusion.
+ * - `scene=plane`: a flat target (optionally a checkerboard) at one or a cycle of poses, lit by
+ *   the cone, by the line laser or unlit: camera, mirror and cone/laser-plane calibration views.
+ *
+ * The stripe is a Gaussian of `stripe-sigma` px across the exact projected curve, area-
+ * integrated over each pixel, with peak level, saturation, speckle, ambient light with a
+ * gradient and sensor noise; a `seed` makes every frame bit-identical between runs.
+ *
+ * Every buffer carries a Laser3dSceneTruthMeta and (with `truth-messages`) the element posts a
+ * `laserscene-truth` element message with the same fields: the scene kind, frame numbers, PTS,
+ * the camera (at the output size), the cone sensor, the pipe, the conveyor objects, the plane
+ * pose, the image model; laser3d::SceneParams::from_structure() turns it back into the
+ * parameters, and laser3d::Scene::truth() gives the exact curve (docs/elements/laserscenesrc.md).
+ *
+ * Timestamps are a camera's: PTS = frame number x frame duration (live: plus the running time at
+ * which streaming started, and frames are paced by the clock), duration set, offsets = frame
+ * numbers. `cache-frames=N` renders N frames once and replays them with fresh timestamps.
+ *
+ * ## Example launch lines
+ * |[
+ * gst-launch-1.0 laserscenesrc scene=pipe num-buffers=1 ! pngenc ! filesink location=pipe.png
+ * gst-launch-1.0 laserscenesrc scene=pipe dent-depth=3 pipe-offset-x=4 pipe-tilt-y=2 \
+ *     spot-level=200 glow-level=20 occluded-start=80 occluded-width=12 ! \
+ *     video/x-raw,format=YUY2,width=640,height=480,framerate=15/1 ! videoconvert ! autovideosink
+ * gst-launch-1.0 laserscenesrc scene=conveyor conveyor-preset=bottle num-buffers=120 ! \
+ *     videoconvert ! autovideosink
+ * gst-launch-1.0 laserscenesrc scene=plane plane-laser=none checkerboard-cols=9 \
+ *     checkerboard-rows=6 plane-poses="300,0,0;320,15,0;340,0,-15" num-buffers=3 ! \
+ *     pngenc ! multifilesink location=view%02d.png
+ * ]|
+ */
+#include "gstlaserscenesrc.h"
+
+#include <laser3d/calib_file.h>
+#include <laser3d/cone_model.h>
+#include <laser3d/gst_util.h>
+#include <laser3d/meta.h>
+#include <laser3d/scene.h>
+
+#include <gst/video/video.h>
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+GST_DEBUG_CATEGORY_STATIC(gst_laser_scene_src_debug);
+#define GST_CAT_DEFAULT gst_laser_scene_src_debug
+
+using namespace laser3d;
+
+namespace {
+
+enum class CameraPreset { Left, Right };
+
+constexpr double kDefaultSpeed = 50.0;
+
+/* Everything the properties set; guarded by the object lock. The streaming thread takes a
+ * copy whenever `generation` changed. */
+struct Settings {
+  SceneKind scene = SceneKind::Pipe;
+  bool is_live = false;
+  guint cache_frames = 0;
+  bool truth_messages = true;
+  std::string camera_file, sensor_file, scene_file;
+  ConeSensor cone = ConeSensor::pirate_aligned();
+  ConeOcclusion occlusion;
+  PipeParams pipe;
+  double speed = kDefaultSpeed;
+  ConveyorPreset preset = ConveyorPreset::Mixed;
+  double laser_height = 400, laser_tilt = 0, laser_fan = 45;
+  CameraPreset camera = CameraPreset::Left;
+  std::string camera_pose;
+  PlanePose plane_pose;
+  std::string plane_poses;
+  PlaneLaser plane_laser = PlaneLaser::Cone;
+  int board_cols = 0, board_rows = 0;
+  double board_square = 20, board_margin = 15;
+  ImageModel image = [] {
+    ImageModel m;
+    m.ambient = -1; /* the scene's default */
+    return m;
+  }();
+  guint64 generation = 1;
+};
+
+/* Streaming-thread state, set up in start() and set_caps(), released in stop(). */
+struct State {
+  Settings active;
+  guint64 active_generation = 0;
+  std::optional<CameraModel> file_camera;
+  std::optional<ConeSensor> file_sensor;
+  bool have_info = false;
+  GstVideoInfo info;
+  SceneFormat format = SceneFormat::Gray8;
+  std::unique_ptr<Scene> scene;
+  StructurePtr truth_template; /* the parameter fields of every truth structure */
+  std::vector<BufferPtr> cache; /* rendered frames, replayed when cache-frames > 0 */
+  std::vector<FrameTruth> cache_truth;
+  std::vector<float> luma;
+  guint64 frame = 0; /* next output frame number */
+  GstClockTime live_base = GST_CLOCK_TIME_NONE;
+};
+
+}  // namespace
+
+struct _GstLaserSceneSrc {
+  GstPushSrc parent;
+  Settings settings;           /* object lock */
+  GstClockTime frame_duration; /* object lock: of the negotiated caps, for the latency query */
+  State state;                 /* streaming thread */
+};
+
+enum {
+  PROP_0,
+  PROP_SCENE,
+  PROP_IS_LIVE,
+  PROP_CACHE_FRAMES,
+  PROP_SEED,
+  PROP_TRUTH_MESSAGES,
+  PROP_CAMERA_FILE,
+  PROP_SENSOR_FILE,
+  PROP_SCENE_FILE,
+  PROP_CONVEYOR_PRESET,
+  PROP_CAMERA,
+  PROP_CAMERA_POSE,
+  PROP_PLANE_POSES,
+  PROP_PLANE_LASER,
+  PROP_CHECKERBOARD_COLS,
+  PROP_CHECKERBOARD_ROWS,
+  PROP_FIRST_DOUBLE, /* the table below */
+};
+
+namespace {
+
+/* Double properties: one table, so name, range, default and field cannot disagree. */
+struct DoubleProperty {
+  const char *name, *nick, *blurb;
+  double minimum, maximum, fallback;
+  double &(*field)(Settings &);
+};
+
+const DoubleProperty kDoubles[] = {
+    {"speed", "Speed",
+     "Scene motion in mm/s: pipe = the sensor moving forward along the pipe axis, conveyor = the "
+     "objects moving along +y (000 eq. 4)",
+     -10000, 10000, kDefaultSpeed, [](Settings &s) -> double & { return s.speed; }},
+    {"cone-half-angle", "Cone half angle",
+     "Half fan angle alpha of the laser cone in degrees (002 eq. 4; Table I's 34.8 deg is the "
+     "full angle); ignored when sensor-file is set",
+     1, 60, 17.4, [](Settings &s) -> double & { return s.cone.half_angle_deg; }},
+    {"cone-base-distance", "Cone base distance t_z",
+     "Triangulation base distance t_z in mm: the cone apex lies t_z behind the camera centre "
+     "(002 eq. 7, Table I 76.3 mm); ignored when sensor-file is set",
+     0.1, 1000, 76.3, [](Settings &s) -> double & { return s.cone.tz_mm; }},
+    {"cone-tx", "Cone apex offset t_x",
+     "Translational misalignment t_x of the cone in mm (002 eq. 3, Table I 1.4 mm); ignored "
+     "when sensor-file is set",
+     -50, 50, 0, [](Settings &s) -> double & { return s.cone.tx_mm; }},
+    {"cone-ty", "Cone apex offset t_y",
+     "Translational misalignment t_y of the cone in mm (002 eq. 3, Table I 0.8 mm); ignored "
+     "when sensor-file is set",
+     -50, 50, 0, [](Settings &s) -> double & { return s.cone.ty_mm; }},
+    {"cone-phi", "Cone tilt phi",
+     "Orientational misalignment phi of the cone axis about the camera x axis in degrees (002 "
+     "eq. 3, Table I 1.0 deg); ignored when sensor-file is set",
+     -20, 20, 0, [](Settings &s) -> double & { return s.cone.phi_deg; }},
+    {"cone-omega", "Cone tilt omega",
+     "Orientational misalignment omega of the cone axis about the camera y axis in degrees (002 "
+     "eq. 3, Table I 0.1 deg); ignored when sensor-file is set",
+     -20, 20, 0, [](Settings &s) -> double & { return s.cone.omega_deg; }},
+    {"occluded-start", "Occluded sector start",
+     "Start of the sector of cone angles theta (deg, projector frame of 002 eq. 4) that the "
+     "camera wiring blocks (002 Fig. 7)",
+     0, 360, 0, [](Settings &s) -> double & { return s.occlusion.start_deg; }},
+    {"occluded-width", "Occluded sector width",
+     "Width in degrees of the blocked sector of cone angles; 0 = the whole cone is lit", 0, 360,
+     0, [](Settings &s) -> double & { return s.occlusion.width_deg; }},
+    {"pipe-radius", "Pipe radius",
+     "Nominal inner radius of the pipe in mm (default: 002's 118 mm test pipe)", 5, 2000, 59,
+     [](Settings &s) -> double & { return s.pipe.radius_mm; }},
+    {"pipe-offset-x", "Pipe offset x",
+     "x in mm (camera frame) where the pipe axis crosses the plane z = 0 of the camera centre",
+     -500, 500, 0, [](Settings &s) -> double & { return s.pipe.offset_x_mm; }},
+    {"pipe-offset-y", "Pipe offset y",
+     "y in mm (camera frame) where the pipe axis crosses the plane z = 0 of the camera centre",
+     -500, 500, 0, [](Settings &s) -> double & { return s.pipe.offset_y_mm; }},
+    {"pipe-tilt-x", "Pipe tilt about x",
+     "Tilt of the pipe axis about the camera x axis in degrees (axis = R_y(tilt-y) R_x(tilt-x) "
+     "e_z)",
+     -45, 45, 0, [](Settings &s) -> double & { return s.pipe.tilt_x_deg; }},
+    {"pipe-tilt-y", "Pipe tilt about y", "Tilt of the pipe axis about the camera y axis in degrees",
+     -45, 45, 0, [](Settings &s) -> double & { return s.pipe.tilt_y_deg; }},
+    {"pipe-ovality", "Pipe ovality",
+     "Ovality (D_max - D_min) / D_nominal of an elliptic pipe cross-section (0 = round)", 0, 0.4,
+     0, [](Settings &s) -> double & { return s.pipe.ovality; }},
+    {"pipe-ovality-angle", "Pipe ovality angle",
+     "Direction of the largest diameter, pipe angle in degrees from the pipe's x axis toward its "
+     "y axis",
+     -180, 180, 0, [](Settings &s) -> double & { return s.pipe.ovality_angle_deg; }},
+    {"dent-depth", "Dent depth",
+     "Inward depth of a dent in the pipe wall in mm (raised-cosine profile); 0 = no dent", 0, 100,
+     0, [](Settings &s) -> double & { return s.pipe.dent.depth_mm; }},
+    {"dent-angle", "Dent angle",
+     "Pipe angle of the dent centre in degrees (from the pipe's x axis toward its y axis: "
+     "clockwise on screen)",
+     -360, 360, 90, [](Settings &s) -> double & { return s.pipe.dent.angle_deg; }},
+    {"dent-width", "Dent width", "Full width of the dent along the wall (arc length) in mm", 0.1,
+     2000, 20, [](Settings &s) -> double & { return s.pipe.dent.width_mm; }},
+    {"dent-length", "Dent length",
+     "Full axial length of the dent in mm; 0 = the dent runs along the whole pipe", 0, 100000, 0,
+     [](Settings &s) -> double & { return s.pipe.dent.length_mm; }},
+    {"dent-position", "Dent position",
+     "Axial position s of the dent centre in mm (s = 0: the camera centre at time 0; the sensor "
+     "moves toward +s at `speed`)",
+     -1e6, 1e6, 0, [](Settings &s) -> double & { return s.pipe.dent.position_mm; }},
+    {"laser-height", "Line laser height",
+     "Height in mm above the belt of the line laser's fan origin (conveyor rig, world frame)", 1,
+     10000, 400, [](Settings &s) -> double & { return s.laser_height; }},
+    {"laser-tilt", "Line laser tilt",
+     "Tilt of the light sheet about the x axis in degrees (0 = the vertical plane y = 0)", -60,
+     60, 0, [](Settings &s) -> double & { return s.laser_tilt; }},
+    {"laser-fan-angle", "Line laser fan half angle",
+     "Half opening angle of the laser fan in degrees, within the sheet", 1, 85, 45,
+     [](Settings &s) -> double & { return s.laser_fan; }},
+    {"plane-distance", "Plane distance",
+     "Distance in mm of the target centre along the camera z axis (scene=plane, when "
+     "plane-poses is empty)",
+     1, 100000, 300, [](Settings &s) -> double & { return s.plane_pose.distance_mm; }},
+    {"plane-tilt-x", "Plane tilt about x", "Tilt of the target about the camera x axis in degrees",
+     -85, 85, 0, [](Settings &s) -> double & { return s.plane_pose.tilt_x_deg; }},
+    {"plane-tilt-y", "Plane tilt about y", "Tilt of the target about the camera y axis in degrees",
+     -85, 85, 0, [](Settings &s) -> double & { return s.plane_pose.tilt_y_deg; }},
+    {"plane-offset-x", "Plane offset x", "x in mm of the target centre in the camera frame",
+     -10000, 10000, 0, [](Settings &s) -> double & { return s.plane_pose.offset_x_mm; }},
+    {"plane-offset-y", "Plane offset y", "y in mm of the target centre in the camera frame",
+     -10000, 10000, 0, [](Settings &s) -> double & { return s.plane_pose.offset_y_mm; }},
+    {"checkerboard-square", "Checkerboard square", "Side of a checkerboard square in mm", 0.5,
+     1000, 20, [](Settings &s) -> double & { return s.board_square; }},
+    {"checkerboard-margin", "Checkerboard margin",
+     "White margin in mm around the checkerboard squares (the target ends there)", 0, 1000, 15,
+     [](Settings &s) -> double & { return s.board_margin; }},
+    {"stripe-sigma", "Stripe sigma",
+     "Standard deviation of the Gaussian stripe cross-section in px, perpendicular to the curve "
+     "in the image",
+     0.3, 50, 1.5, [](Settings &s) -> double & { return s.image.stripe_sigma_px; }},
+    {"peak-level", "Peak level",
+     "Stripe centre level in DN (8-bit scale) on a surface of albedo 1, before clipping; above "
+     "`saturation` the stripe has a flat top",
+     0, 10000, 200, [](Settings &s) -> double & { return s.image.peak_level; }},
+    {"saturation", "Saturation", "Full-scale clip level in DN (8-bit scale)", 1, 255, 255,
+     [](Settings &s) -> double & { return s.image.saturation; }},
+    {"ambient", "Ambient light",
+     "Ambient light in DN on albedo 1 at the image centre; -1 = the scene's default (pipe 4, "
+     "conveyor 12, plane 12, plane with checkerboard 160)",
+     -1, 255, -1, [](Settings &s) -> double & { return s.image.ambient; }},
+    {"ambient-gradient-x", "Ambient gradient x",
+     "Change of the ambient light from the left to the right image edge in DN", -255, 255, 0,
+     [](Settings &s) -> double & { return s.image.ambient_gradient_x; }},
+    {"ambient-gradient-y", "Ambient gradient y",
+     "Change of the ambient light from the top to the bottom image edge in DN", -255, 255, 0,
+     [](Settings &s) -> double & { return s.image.ambient_gradient_y; }},
+    {"blur", "Lens blur",
+     "Gaussian sigma in px of the lens blur of the lit surfaces (checkerboard, objects, belt); "
+     "the stripe's width is stripe-sigma",
+     0, 20, 1.0, [](Settings &s) -> double & { return s.image.blur_px; }},
+    {"speckle", "Speckle",
+     "Relative standard deviation of the multiplicative laser speckle (correlated over ~1 px); "
+     "0 = none",
+     0, 1, 0.1, [](Settings &s) -> double & { return s.image.speckle; }},
+    {"noise-sigma", "Noise sigma", "Standard deviation of the sensor noise in DN (8-bit scale)", 0,
+     50, 1.0, [](Settings &s) -> double & { return s.image.noise_sigma; }},
+    {"spot-level", "Spot level",
+     "Peak in DN of the cone's undiffracted 0th-order spot where the cone axis meets the wall "
+     "or target (002 III.A); 0 = none",
+     0, 10000, 0, [](Settings &s) -> double & { return s.image.spot_level; }},
+    {"spot-sigma", "Spot sigma", "Gaussian radius of the undiffracted spot in px", 0.3, 100, 2.5,
+     [](Settings &s) -> double & { return s.image.spot_sigma_px; }},
+    {"glow-level", "Glow level",
+     "Stray-light glow around the spot in DN at its centre, falling as 1 / (1 + (r/R)^2); 0 = "
+     "none",
+     0, 255, 0, [](Settings &s) -> double & { return s.image.glow_level; }},
+    {"glow-radius", "Glow radius", "Half-level radius R of the stray-light glow in px", 1, 10000,
+     80, [](Settings &s) -> double & { return s.image.glow_radius_px; }},
+};
+
+constexpr guint kDoubleCount = G_N_ELEMENTS(kDoubles);
+
+GType scene_kind_type() {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {int(SceneKind::Pipe), "Cone laser inside a pipe (002)", "pipe"},
+      {int(SceneKind::Conveyor), "Line laser over objects on a conveyor (000)", "conveyor"},
+      {int(SceneKind::Plane), "Flat target / checkerboard for calibration", "plane"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneKind", values));
+  return type;
+}
+
+GType conveyor_preset_type() {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {int(ConveyorPreset::Mixed), "Two boxes and a bottle with buds", "mixed"},
+      {int(ConveyorPreset::Blocks), "Three boxes of 20, 40 and 60 mm", "blocks"},
+      {int(ConveyorPreset::Bottle), "One bottle with mushroom buds", "bottle"},
+      {int(ConveyorPreset::Slabs), "Calibration slabs of 10, 25, 40, 60 mm across the belt", "slabs"},
+      {int(ConveyorPreset::Empty), "The bare belt", "empty"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneConveyorPreset", values));
+  return type;
+}
+
+GType camera_preset_type() {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {int(CameraPreset::Left), "Upstream of the sheet (y < 0) looking toward +y", "left"},
+      {int(CameraPreset::Right), "Downstream of the sheet (y > 0) looking back", "right"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneCamera", values));
+  return type;
+}
+
+GType plane_laser_type() {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {int(PlaneLaser::None), "Unlit (camera calibration views)", "none"},
+      {int(PlaneLaser::Cone), "The cone laser: rings (002 III.C)", "cone"},
+      {int(PlaneLaser::Line), "The conveyor rig's line laser (laser-plane calibration)", "line"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserScenePlaneLaser", values));
+  return type;
+}
+
+#define LASERSCENE_CAPS                                                                     \
+  "video/x-raw, format = (string) { GRAY8, GRAY16_LE, YUY2 }, width = (int) [ 16, 16384 ], " \
+  "height = (int) [ 16, 16384 ], framerate = (fraction) [ 1/10000, 1000/1 ], "             \
+  "pixel-aspect-ratio = (fraction) 1/1"
+
+GstStaticPadTemplate src_template =
+    GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASERSCENE_CAPS));
+
+/* The scene parameters the settings describe (files loaded in start()). Throws
+ * CalibrationError (scene file) or std::invalid_argument (inconsistent values). */
+SceneParams build_params(const Settings &s, const State &st) {
+  SceneParams p = SceneParams::defaults(s.scene);
+  p.plane.laser = s.plane_laser;
+  p.cone = st.file_sensor ? *st.file_sensor : s.cone;
+  p.occlusion = s.occlusion;
+  p.pipe = s.pipe;
+  p.speed_mm_s = s.speed;
+  p.conveyor.objects = ConveyorParams::preset(s.preset);
+  p.conveyor.laser.origin_mm = Eigen::Vector3d(0, 0, s.laser_height);
+  p.conveyor.laser.tilt_deg = s.laser_tilt;
+  p.conveyor.laser.fan_half_angle_deg = s.laser_fan;
+  if (!s.camera_pose.empty()) {
+    const auto pose = CameraPose::parse(s.camera_pose);
+    if (!pose)
+      throw std::invalid_argument("camera-pose '" + s.camera_pose +
+                                  "': expected x,y,z,yaw,pitch,roll (mm, deg)");
+    p.conveyor.camera = *pose;
+  } else {
+    p.conveyor.camera =
+        s.camera == CameraPreset::Right ? CameraPose::conveyor_right() : CameraPose::conveyor_left();
+  }
+  if (!s.plane_poses.empty()) {
+    const auto poses = PlanePose::parse_list(s.plane_poses);
+    if (!poses)
+      throw std::invalid_argument("plane-poses '" + s.plane_poses +
+                                  "': expected distance,tilt_x,tilt_y[,offset_x,offset_y];...");
+    p.plane.poses = *poses;
+  } else {
+    p.plane.poses = {s.plane_pose};
+  }
+  p.plane.board.cols = s.board_cols;
+  p.plane.board.rows = s.board_rows;
+  p.plane.board.square_mm = s.board_square;
+  p.plane.board.margin_mm = s.board_margin;
+  const double scene_ambient = p.image.ambient;
+  p.image = s.image;
+  p.image.ambient = scene_ambient;
+  if (!s.scene_file.empty()) p.load_scene_file(s.scene_file);
+  /* defaults that depend on what the scene file chose */
+  if (s.image.ambient >= 0)
+    p.image.ambient = s.image.ambient;
+  else if (p.kind == SceneKind::Plane)
+    p.image.ambient = p.plane.board.enabled() ? 160 : 12;
+  else
+    p.image.ambient = p.kind == SceneKind::Conveyor ? 12 : 4;
+  p.camera = st.file_camera ? *st.file_camera
+                            : (p.uses_conveyor_rig() ? conveyor_camera() : pirate_camera());
+  return p;
+}
+
+GstClockTime frame_time(guint64 frame, const GstVideoInfo &info) {
+  return gst_util_uint64_scale(frame, guint64(GST_VIDEO_INFO_FPS_D(&info)) * GST_SECOND,
+                               guint64(GST_VIDEO_INFO_FPS_N(&info)));
+}
+
+}  // namespace
+
+#define gst_laser_scene_src_parent_class parent_class
+G_DEFINE_TYPE(GstLaserSceneSrc, gst_laser_scene_src, GST_TYPE_PUSH_SRC);
+GST_ELEMENT_REGISTER_DEFINE(laserscenesrc, "laserscenesrc", GST_RANK_NONE,
+                            GST_TYPE_LASER_SCENE_SRC);
+
+static void gst_laser_scene_src_set_property(GObject *object, guint prop_id, const GValue *value,
+                                             GParamSpec *pspec) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(object);
+  bool live_changed = false;
+  gboolean live = FALSE;
+  GST_OBJECT_LOCK(self);
+  Settings &s = self->settings;
+  switch (prop_id) {
+    case PROP_SCENE: s.scene = SceneKind(g_value_get_enum(value)); break;
+    case PROP_IS_LIVE:
+      s.is_live = g_value_get_boolean(value);
+      live_changed = true;
+      live = s.is_live;
+      break;
+    case PROP_CACHE_FRAMES: s.cache_frames = g_value_get_uint(value); break;
+    case PROP_SEED: s.image.seed = g_value_get_uint(value); break;
+    case PROP_TRUTH_MESSAGES: s.truth_messages = g_value_get_boolean(value); break;
+    case PROP_CAMERA_FILE: s.camera_file = string_from_value(value); break;
+    case PROP_SENSOR_FILE: s.sensor_file = string_from_value(value); break;
+    case PROP_SCENE_FILE: s.scene_file = string_from_value(value); break;
+    case PROP_CONVEYOR_PRESET: s.preset = ConveyorPreset(g_value_get_enum(value)); break;
+    case PROP_CAMERA: s.camera = CameraPreset(g_value_get_enum(value)); break;
+    case PROP_CAMERA_POSE: s.camera_pose = string_from_value(value); break;
+    case PROP_PLANE_POSES: s.plane_poses = string_from_value(value); break;
+    case PROP_PLANE_LASER: s.plane_laser = PlaneLaser(g_value_get_enum(value)); break;
+    case PROP_CHECKERBOARD_COLS: s.board_cols = g_value_get_int(value); break;
+    case PROP_CHECKERBOARD_ROWS: s.board_rows = g_value_get_int(value); break;
+    default:
+      if (prop_id >= PROP_FIRST_DOUBLE && prop_id < PROP_FIRST_DOUBLE + kDoubleCount) {
+        kDoubles[prop_id - PROP_FIRST_DOUBLE].field(s) = g_value_get_double(value);
+        break;
+      }
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  s.generation++;
+  GST_OBJECT_UNLOCK(self);
+  if (live_changed) gst_base_src_set_live(GST_BASE_SRC(self), live);
+}
+
+static void gst_laser_scene_src_get_property(GObject *object, guint prop_id, GValue *value,
+                                             GParamSpec *pspec) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(object);
+  GST_OBJECT_LOCK(self);
+  Settings &s = self->settings;
+  switch (prop_id) {
+    case PROP_SCENE: g_value_set_enum(value, int(s.scene)); break;
+    case PROP_IS_LIVE: g_value_set_boolean(value, s.is_live); break;
+    case PROP_CACHE_FRAMES: g_value_set_uint(value, s.cache_frames); break;
+    case PROP_SEED: g_value_set_uint(value, s.image.seed); break;
+    case PROP_TRUTH_MESSAGES: g_value_set_boolean(value, s.truth_messages); break;
+    case PROP_CAMERA_FILE: g_value_set_string(value, s.camera_file.c_str()); break;
+    case PROP_SENSOR_FILE: g_value_set_string(value, s.sensor_file.c_str()); break;
+    case PROP_SCENE_FILE: g_value_set_string(value, s.scene_file.c_str()); break;
+    case PROP_CONVEYOR_PRESET: g_value_set_enum(value, int(s.preset)); break;
+    case PROP_CAMERA: g_value_set_enum(value, int(s.camera)); break;
+    case PROP_CAMERA_POSE: g_value_set_string(value, s.camera_pose.c_str()); break;
+    case PROP_PLANE_POSES: g_value_set_string(value, s.plane_poses.c_str()); break;
+    case PROP_PLANE_LASER: g_value_set_enum(value, int(s.plane_laser)); break;
+    case PROP_CHECKERBOARD_COLS: g_value_set_int(value, s.board_cols); break;
+    case PROP_CHECKERBOARD_ROWS: g_value_set_int(value, s.board_rows); break;
+    default:
+      if (prop_id >= PROP_FIRST_DOUBLE && prop_id < PROP_FIRST_DOUBLE + kDoubleCount) {
+        g_value_set_double(value, kDoubles[prop_id - PROP_FIRST_DOUBLE].field(s));
+        break;
+      }
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static void gst_laser_scene_src_finalize(GObject *object) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(object);
+  destroy_member(&self->settings);
+  destroy_member(&self->state);
+  G_OBJECT_CLASS(parent_class)->finalize(object);
+}
+
+/* (Re)builds the scene for the current settings and output size; posts an element error and
+ * returns false when the settings are inconsistent. Streaming thread (or start/set_caps). */
+static bool rebuild_scene(GstLaserSceneSrc *self) {
+  State &st = self->state;
+  GST_OBJECT_LOCK(self);
+  st.active = self->settings;
+  GST_OBJECT_UNLOCK(self);
+  st.active_generation = st.active.generation;
+  st.scene.reset();
+  st.cache.clear();
+  st.cache_truth.clear();
+  if (!st.have_info) return true;
+  try {
+    const SceneParams params = build_params(st.active, st);
+    st.scene = std::make_unique<Scene>(params, GST_VIDEO_INFO_WIDTH(&st.info),
+                                       GST_VIDEO_INFO_HEIGHT(&st.info));
+  } catch (const CalibrationError &e) {
+    LASER3D_POST_CALIBRATION_ERROR(self, e);
+    return false;
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("laserscenesrc: %s", e.what()), (nullptr));
+    return false;
+  }
+  /* the truth structure's parameter fields, with the camera at the output size */
+  SceneParams described = st.scene->params();
+  described.camera = st.scene->camera();
+  st.truth_template.reset(gst_structure_new_empty("laserscene-truth"));
+  described.write_structure(st.truth_template.get());
+  st.luma.assign(size_t(GST_VIDEO_INFO_WIDTH(&st.info)) * size_t(GST_VIDEO_INFO_HEIGHT(&st.info)),
+                 0.0f);
+  GST_INFO_OBJECT(self, "scene %s at %dx%d", to_string(described.kind),
+                  GST_VIDEO_INFO_WIDTH(&st.info), GST_VIDEO_INFO_HEIGHT(&st.info));
+  return true;
+}
+
+static gboolean gst_laser_scene_src_start(GstBaseSrc *src) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(src);
+  State &st = self->state;
+  GST_OBJECT_LOCK(self);
+  const std::string camera_file = self->settings.camera_file;
+  const std::string sensor_file = self->settings.sensor_file;
+  const std::string scene_file = self->settings.scene_file;
+  GST_OBJECT_UNLOCK(self);
+  st = State{};
+  try {
+    if (!camera_file.empty()) st.file_camera = CameraModel::load(camera_file);
+    if (!sensor_file.empty()) st.file_sensor = ConeSensor::load(sensor_file);
+    if (!scene_file.empty()) {
+      SceneParams probe; /* reads the whole file now so a bad file stops the pipeline at once */
+      probe.load_scene_file(scene_file);
+    }
+  } catch (const CalibrationError &e) {
+    LASER3D_POST_CALIBRATION_ERROR(self, e);
+    return FALSE;
+  }
+  return TRUE;
+}
+
+static gboolean gst_laser_scene_src_stop(GstBaseSrc *src) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(src);
+  self->state = State{};
+  GST_OBJECT_LOCK(self);
+  self->frame_duration = GST_CLOCK_TIME_NONE;
+  GST_OBJECT_UNLOCK(self);
+  return TRUE;
+}
+
+static GstCaps *gst_laser_scene_src_fixate(GstBaseSrc *src, GstCaps *caps) {
+  caps = gst_caps_make_writable(caps);
+  GstStructure *s = gst_caps_get_structure(caps, 0);
+  gst_structure_fixate_field_nearest_int(s, "width", 640);
+  gst_structure_fixate_field_nearest_int(s, "height", 480);
+  gst_structure_fixate_field_nearest_fraction(s, "framerate", 30, 1);
+  gst_structure_fixate_field_string(s, "format", "GRAY8");
+  if (gst_structure_has_field(s, "pixel-aspect-ratio"))
+    gst_structure_fixate_field_nearest_fraction(s, "pixel-aspect-ratio", 1, 1);
+  return GST_BASE_SRC_CLASS(parent_class)->fixate(src, caps);
+}
+
+static gboolean gst_laser_scene_src_negotiate(GstBaseSrc *src) {
+  if (GST_BASE_SRC_CLASS(parent_class)->negotiate(src)) return TRUE;
+  CapsPtr accepted(gst_pad_get_pad_template_caps(GST_BASE_SRC_PAD(src)));
+  CapsPtr wanted(gst_pad_peer_query_caps(GST_BASE_SRC_PAD(src), nullptr));
+  const std::string why = describe_caps_refusal(
+      "laserscenesrc: downstream accepts none of the output formats", wanted.get(), accepted.get());
+  GST_ELEMENT_ERROR(src, CORE, NEGOTIATION, ("%s", why.c_str()), (nullptr));
+  return FALSE;
+}
+
+static gboolean gst_laser_scene_src_set_caps(GstBaseSrc *src, GstCaps *caps) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(src);
+  State &st = self->state;
+  GstVideoInfo info;
+  if (!gst_video_info_from_caps(&info, caps) || GST_VIDEO_INFO_FPS_N(&info) <= 0) {
+    CapsPtr accepted(gst_pad_get_pad_template_caps(GST_BASE_SRC_PAD(src)));
+    const std::string why = describe_caps_refusal("laserscenesrc: unusable caps", caps, accepted.get());
+    GST_ELEMENT_ERROR(src, CORE, NEGOTIATION, ("%s", why.c_str()), (nullptr));
+    return FALSE;
+  }
+  switch (GST_VIDEO_INFO_FORMAT(&info)) {
+    case GST_VIDEO_FORMAT_GRAY8: st.format = SceneFormat::Gray8; break;
+    case GST_VIDEO_FORMAT_GRAY16_LE: st.format = SceneFormat::Gray16; break;
+    case GST_VIDEO_FORMAT_YUY2: st.format = SceneFormat::Yuy2; break;
+    default: return FALSE; /* excluded by the template */
+  }
+  /* a new frame rate keeps the frame count; a new size needs a new scene */
+  st.info = info;
+  st.have_info = true;
+  GST_OBJECT_LOCK(self);
+  self->frame_duration = frame_time(1, info);
+  GST_OBJECT_UNLOCK(self);
+  return rebuild_scene(self) ? TRUE : FALSE;
+}
+
+static gboolean gst_laser_scene_src_query(GstBaseSrc *src, GstQuery *query) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(src);
+  if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY) {
+    /* a live source delivers a frame one frame duration after its exposure began (like a
+     * camera); a non-live one has no latency */
+    GST_OBJECT_LOCK(self);
+    const GstClockTime frame = self->frame_duration;
+    GST_OBJECT_UNLOCK(self);
+    if (!GST_CLOCK_TIME_IS_VALID(frame)) return FALSE;
+    const bool live = gst_base_src_is_live(src);
+    gst_query_set_latency(query, live, live ? frame : 0, live ? frame : 0);
+    return TRUE;
+  }
+  return GST_BASE_SRC_CLASS(parent_class)->query(src, query);
+}
+
+static void gst_laser_scene_src_get_times(GstBaseSrc *src, GstBuffer *buffer, GstClockTime *start,
+                                          GstClockTime *end) {
+  /* live: basesrc waits until the running time of the frame's PTS (the pacing of a camera) */
+  if (gst_base_src_is_live(src) && GST_BUFFER_PTS_IS_VALID(buffer)) {
+    *start = GST_BUFFER_PTS(buffer);
+    *end = GST_BUFFER_DURATION_IS_VALID(buffer) ? *start + GST_BUFFER_DURATION(buffer)
+                                                : GST_CLOCK_TIME_NONE;
+  } else {
+    *start = *end = GST_CLOCK_TIME_NONE;
+  }
+}
+
+static gboolean gst_laser_scene_src_is_seekable(GstBaseSrc *src) {
+  return !gst_base_src_is_live(src);
+}
+
+static gboolean gst_laser_scene_src_do_seek(GstBaseSrc *src, GstSegment *segment) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(src);
+  State &st = self->state;
+  segment->time = segment->start;
+  if (st.have_info && GST_CLOCK_TIME_IS_VALID(segment->position)) {
+    /* the first frame whose PTS is at or after the position */
+    const GstVideoInfo &info = st.info;
+    st.frame = gst_util_uint64_scale_ceil(segment->position, guint64(GST_VIDEO_INFO_FPS_N(&info)),
+                                          guint64(GST_VIDEO_INFO_FPS_D(&info)) * GST_SECOND);
+  } else {
+    st.frame = 0;
+  }
+  return TRUE;
+}
+
+/* Renders frame `content` (scene time content * duration) into a new buffer. */
+static GstBuffer *render_frame(GstLaserSceneSrc *self, guint64 content, FrameTruth *truth) {
+  State &st = self->state;
+  const GstVideoInfo &info = st.info;
+  const double time_s = double(content) * GST_VIDEO_INFO_FPS_D(&info) / GST_VIDEO_INFO_FPS_N(&info);
+  const int width = GST_VIDEO_INFO_WIDTH(&info), height = GST_VIDEO_INFO_HEIGHT(&info);
+  st.scene->render(content, time_s, st.luma.data(), size_t(width), truth);
+  GstBuffer *buffer = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
+  if (!buffer) return nullptr;
+  GstMapInfo map;
+  if (!gst_buffer_map(buffer, &map, GST_MAP_WRITE)) {
+    gst_buffer_unref(buffer);
+    return nullptr;
+  }
+  quantize_luma(st.luma.data(), size_t(width), width, height, st.format,
+                map.data + GST_VIDEO_INFO_PLANE_OFFSET(&info, 0),
+                size_t(GST_VIDEO_INFO_PLANE_STRIDE(&info, 0)));
+  gst_buffer_unmap(buffer, &map);
+  return buffer;
+}
+
+static void fill_truth(GstStructure *s, const State &st, guint64 frame, guint64 content,
+                       const FrameTruth &truth, GstBuffer *buffer) {
+  gst_structure_set(s, "frame", G_TYPE_UINT64, frame, "scene-frame", G_TYPE_UINT64, content,
+                    "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buffer), "duration", G_TYPE_UINT64,
+                    GST_BUFFER_DURATION(buffer), "time", G_TYPE_DOUBLE, truth.time_s, "width",
+                    G_TYPE_INT, GST_VIDEO_INFO_WIDTH(&st.info), "height", G_TYPE_INT,
+                    GST_VIDEO_INFO_HEIGHT(&st.info), "pose-index", G_TYPE_INT, truth.pose_index,
+                    "curves", G_TYPE_INT, int(truth.curves.size()), "points", G_TYPE_INT,
+                    int(truth.point_count()), "spot-visible", G_TYPE_BOOLEAN,
+                    truth.spot_pixel.has_value(), "spot-x", G_TYPE_DOUBLE,
+                    truth.spot_pixel ? truth.spot_pixel->x() : 0.0, "spot-y", G_TYPE_DOUBLE,
+                    truth.spot_pixel ? truth.spot_pixel->y() : 0.0, nullptr);
+}
+
+static gboolean copy_field(GQuark field, const GValue *value, gpointer target) {
+  gst_structure_id_set_value(static_cast<GstStructure *>(target), field, value);
+  return TRUE;
+}
+
+static GstFlowReturn gst_laser_scene_src_create(GstPushSrc *src, GstBuffer **out) {
+  GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(src);
+  State &st = self->state;
+  if (!st.have_info) return GST_FLOW_NOT_NEGOTIATED;
+  GST_OBJECT_LOCK(self);
+  const bool changed = self->settings.generation != st.active_generation;
+  GST_OBJECT_UNLOCK(self);
+  if ((changed || !st.scene) && !rebuild_scene(self)) return GST_FLOW_ERROR;
+
+  const GstVideoInfo &info = st.info;
+  const guint64 frame = st.frame;
+  const guint cache_frames = st.active.cache_frames;
+  const guint64 content = cache_frames ? frame % cache_frames : frame;
+
+  GstBuffer *buffer = nullptr;
+  FrameTruth truth;
+  if (cache_frames && content < st.cache.size()) {
+    /* replay: the cached memory, shared read-only, in a fresh buffer */
+    buffer = gst_buffer_new();
+    gst_buffer_append_memory(buffer, gst_buffer_get_memory(st.cache[content].get(), 0));
+    truth = st.cache_truth[content];
+  } else {
+    buffer = render_frame(self, content, &truth);
+    if (!buffer) {
+      GST_ELEMENT_ERROR(self, RESOURCE, FAILED, ("laserscenesrc: cannot allocate a frame"), (nullptr));
+      return GST_FLOW_ERROR;
+    }
+    if (cache_frames && content == st.cache.size()) {
+      /* the cache holds the memory in a buffer of its own: the pushed one stays writable */
+      GstBuffer *kept = gst_buffer_new();
+      gst_buffer_append_memory(kept, gst_buffer_get_memory(buffer, 0));
+      st.cache.emplace_back(kept);
+      st.cache_truth.push_back(truth);
+    }
+  }
+
+  /* a camera's timestamps: frame n at n x duration; live: from the running time at which
+   * streaming started, paced by the clock through get_times() */
+  GstClockTime base = 0;
+  if (gst_base_src_is_live(GST_BASE_SRC(src))) {
+    if (!GST_CLOCK_TIME_IS_VALID(st.live_base)) {
+      st.live_base = 0;
+      GstClock *clock = gst_element_get_clock(GST_ELEMENT(src));
+      if (clock) {
+        const GstClockTime now = gst_clock_get_time(clock);
+        const GstClockTime base_time = gst_element_get_base_time(GST_ELEMENT(src));
+        if (now > base_time) st.live_base = now - base_time;
+        gst_object_unref(clock);
+      }
+    }
+    base = st.live_base;
+  }
+  const GstClockTime pts = frame_time(frame, info), next = frame_time(frame + 1, info);
+  GST_BUFFER_PTS(buffer) = base + pts;
+  GST_BUFFER_DTS(buffer) = GST_CLOCK_TIME_NONE;
+  GST_BUFFER_DURATION(buffer) = next - pts;
+  GST_BUFFER_OFFSET(buffer) = frame;
+  GST_BUFFER_OFFSET_END(buffer) = frame + 1;
+
+  GstStructure *meta = add_structure_meta(buffer, kSceneTruthMeta);
+  if (meta) {
+    gst_structure_foreach(st.truth_template.get(), copy_field, meta);
+    fill_truth(meta, st, frame, content, truth, buffer);
+  }
+  if (st.active.truth_messages) {
+    GstStructure *s = gst_structure_copy(st.truth_template.get());
+    fill_truth(s, st, frame, content, truth, buffer);
+    gst_element_post_message(GST_ELEMENT(src), gst_message_new_element(GST_OBJECT(src), s));
+  }
+  st.frame = frame + 1;
+  *out = buffer;
+  return GST_FLOW_OK;
+}
+
+static void gst_laser_scene_src_class_init(GstLaserSceneSrcClass *klass) {
+  GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
+  GstBaseSrcClass *base_class = GST_BASE_SRC_CLASS(klass);
+  GstPushSrcClass *push_class = GST_PUSH_SRC_CLASS(klass);
+
+  gobject_class->set_property = gst_laser_scene_src_set_property;
+  gobject_class->get_property = gst_laser_scene_src_get_property;
+  gobject_class->finalize = gst_laser_scene_src_finalize;
+
+  g_object_class_install_property(
+      gobject_class, PROP_SCENE,
+      g_param_spec_enum("scene", "Scene",
+                        "What to render: pipe (cone laser in a pipe, 002), conveyor (line laser over "
+                        "objects on a belt, 000), plane (calibration target)",
+                        scene_kind_type(), int(SceneKind::Pipe), kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_IS_LIVE,
+      g_param_spec_boolean("is-live", "Is live",
+                           "Behave like a live camera: frames paced by the clock, timestamps from "
+                           "the running time at which streaming started",
+                           FALSE, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_CACHE_FRAMES,
+      g_param_spec_uint("cache-frames", "Cache frames",
+                        "Render this many frames once (noise included) and replay them cyclically "
+                        "with fresh timestamps (0 = render every frame); memory = N frames",
+                        0, 3600, 0, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_SEED,
+      g_param_spec_uint("seed", "Seed",
+                        "Seed of the noise and speckle generators: the same seed gives "
+                        "bit-identical frames",
+                        0, G_MAXUINT, 0, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_TRUTH_MESSAGES,
+      g_param_spec_boolean("truth-messages", "Truth messages",
+                           "Post a laserscene-truth element message per frame (the buffers carry "
+                           "the same fields as a Laser3dSceneTruthMeta in any case)",
+                           TRUE, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_CAMERA_FILE,
+      g_param_spec_string("camera-file", "Camera file",
+                          "Camera intrinsics in the OpenCV calibration format (YAML/XML), scaled to "
+                          "the output size; empty = the built-in camera of the scene "
+                          "(pipelines/calib/*-camera-640x480.yaml)",
+                          "", kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_SENSOR_FILE,
+      g_param_spec_string("sensor-file", "Sensor file",
+                          "Cone sensor file (cone_half_angle_deg, base_distance_tz_mm, ...); when "
+                          "set it replaces the cone-* properties",
+                          "", kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_SCENE_FILE,
+      g_param_spec_string("scene-file", "Scene file",
+                          "Scene description (cv::FileStorage YAML: objects, poses, pipe, laser, "
+                          "camera pose); its keys override the properties",
+                          "", kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_CONVEYOR_PRESET,
+      g_param_spec_enum("conveyor-preset", "Conveyor preset",
+                        "Objects on the belt (scene=conveyor) unless scene-file lists them",
+                        conveyor_preset_type(), int(ConveyorPreset::Mixed), kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_CAMERA,
+      g_param_spec_enum("camera", "Camera",
+                        "Conveyor camera preset: left (upstream, y = -220 mm) or right "
+                        "(downstream, y = +220 mm), both 350 mm above the belt, pitched only",
+                        camera_preset_type(), int(CameraPreset::Left), kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_CAMERA_POSE,
+      g_param_spec_string("camera-pose", "Camera pose",
+                          "Conveyor camera pose 'x,y,z,yaw,pitch,roll' (mm, deg; yaw about z, 0 = "
+                          "looking along +y; pitch = depression; roll about the optical axis); "
+                          "empty = the camera preset",
+                          "", kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_PLANE_POSES,
+      g_param_spec_string("plane-poses", "Plane poses",
+                          "Target poses cycled frame by frame: 'distance,tilt_x,tilt_y[,offset_x,"
+                          "offset_y];...' (mm, deg, camera frame); empty = the plane-* properties",
+                          "", kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_PLANE_LASER,
+      g_param_spec_enum("plane-laser", "Plane laser",
+                        "What lights the target (scene=plane): none, the cone or the conveyor "
+                        "rig's line laser (then the camera is the rig's)",
+                        plane_laser_type(), int(PlaneLaser::Cone), kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_CHECKERBOARD_COLS,
+      g_param_spec_int("checkerboard-cols", "Checkerboard columns",
+                       "Inner corners per checkerboard row (scene=plane); 0 = a plain infinite "
+                       "target",
+                       0, 100, 0, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_CHECKERBOARD_ROWS,
+      g_param_spec_int("checkerboard-rows", "Checkerboard rows",
+                       "Inner corners per checkerboard column (scene=plane); 0 = a plain target",
+                       0, 100, 0, kParamReadWritePlaying));
+  for (guint i = 0; i < kDoubleCount; ++i) {
+    const DoubleProperty &d = kDoubles[i];
+    g_object_class_install_property(
+        gobject_class, PROP_FIRST_DOUBLE + i,
+        g_param_spec_double(d.name, d.nick, d.blurb, d.minimum, d.maximum, d.fallback,
+                            kParamReadWritePlaying));
+  }
+
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_set_static_metadata(
+      element_class, "Synthetic laser scene camera", "Source/Video",
+      "Renders laser triangulation scenes (cone laser in a pipe, line laser over a conveyor, "
+      "calibration planes and checkerboards) with exact ground truth per frame",
+      "gst-laser3d developers");
+
+  base_class->start = gst_laser_scene_src_start;
+  base_class->stop = gst_laser_scene_src_stop;
+  base_class->fixate = gst_laser_scene_src_fixate;
+  base_class->negotiate = gst_laser_scene_src_negotiate;
+  base_class->set_caps = gst_laser_scene_src_set_caps;
+  base_class->query = gst_laser_scene_src_query;
+  base_class->get_times = gst_laser_scene_src_get_times;
+  base_class->is_seekable = gst_laser_scene_src_is_seekable;
+  base_class->do_seek = gst_laser_scene_src_do_seek;
+  push_class->create = gst_laser_scene_src_create;
+
+  gst_type_mark_as_plugin_api(scene_kind_type(), GstPluginAPIFlags(0));
+  gst_type_mark_as_plugin_api(conveyor_preset_type(), GstPluginAPIFlags(0));
+  gst_type_mark_as_plugin_api(camera_preset_type(), GstPluginAPIFlags(0));
+  gst_type_mark_as_plugin_api(plane_laser_type(), GstPluginAPIFlags(0));
+  GST_DEBUG_CATEGORY_INIT(gst_laser_scene_src_debug, "laserscenesrc", 0,
+                          "synthetic laser scenes");
+}
+
+static void gst_laser_scene_src_init(GstLaserSceneSrc *self) {
+  construct_member(&self->settings);
+  construct_member(&self->state);
+  self->frame_duration = GST_CLOCK_TIME_NONE;
+  gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
+  gst_base_src_set_live(GST_BASE_SRC(self), FALSE);
+}

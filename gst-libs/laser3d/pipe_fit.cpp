@@ -1,0 +1,990 @@
+#include "pipe_fit.h"
+
+#include "gst_util.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <utility>
+
+namespace laser3d {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kMadToSigma = 1.4826; /* sigma of a normal distribution per MAD */
+constexpr double kHuberK = 1.345;      /* 95 % efficiency at the normal */
+constexpr int kHuberPasses = 1;        /* convex weights first: no local minimum from a rough start */
+constexpr int kMaxPasses = 30;
+constexpr int kMaxInner = 3;         /* LM steps per reweighting pass: the passes continue anyway */
+
+/* Parameter vector of the cylinder: centre at z_0 (x, y), axis slopes (a, b) = tan(tilt),
+ * radius, oval harmonics. */
+enum Param { kCx = 0, kCy, kA, kB, kR, kC2, kS2, kParams };
+using Vec = Eigen::Matrix<double, kParams, 1>;
+using Mat = Eigen::Matrix<double, kParams, kParams>;
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
+  double m = v[mid];
+  if (v.size() % 2 == 0) {
+    m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + long(mid)));
+  }
+  return m;
+}
+
+/* R_y(tilt_y) R_x(tilt_x) e_z */
+Eigen::Vector3d axis_from_tilts(double tilt_x_deg, double tilt_y_deg) {
+  const double tx = tilt_x_deg * kDeg, ty = tilt_y_deg * kDeg;
+  return Eigen::Vector3d(std::sin(ty) * std::cos(tx), -std::sin(tx), std::cos(ty) * std::cos(tx));
+}
+
+double wrap_deg(double a) {
+  a = std::fmod(a, 360.0);
+  if (a < 0) a += 360.0;
+  return a;
+}
+
+/* Circle through three points (2D); false when they are (nearly) collinear. */
+bool circle_through(const Eigen::Vector2d &p, const Eigen::Vector2d &q, const Eigen::Vector2d &r,
+                    Eigen::Vector2d *centre, double *radius) {
+  const Eigen::Vector2d b = q - p, c = r - p;
+  const double d = 2 * (b.x() * c.y() - b.y() * c.x());
+  const double scale = b.squaredNorm() * c.squaredNorm();
+  if (!(std::abs(d) > 1e-9 * std::sqrt(scale))) return false;
+  const double b2 = b.squaredNorm(), c2 = c.squaredNorm();
+  const Eigen::Vector2d o((c.y() * b2 - b.y() * c2) / d, (b.x() * c2 - c.x() * b2) / d);
+  *centre = p + o;
+  *radius = o.norm();
+  return std::isfinite(*radius);
+}
+
+/* Algebraic (Kasa) circle: minimises sum (x^2 + y^2 + D x + E y + F)^2 over the used points.
+ * Biased on short noisy arcs, which is why it only starts the geometric fit. */
+bool kasa_circle(const std::vector<Eigen::Vector2d> &pts, const std::vector<uint8_t> &use,
+                 Eigen::Vector2d *centre, double *radius) {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  /* centred for conditioning */
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (use[i]) {
+      mean += pts[i];
+      ++n;
+    }
+  if (n < 3) return false;
+  mean /= n;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (!use[i]) continue;
+    const Eigen::Vector2d p = pts[i] - mean;
+    const Eigen::Vector3d row(p.x(), p.y(), 1.0);
+    ata += row * row.transpose();
+    atb -= row * p.squaredNorm();
+  }
+  const Eigen::Vector3d s = ata.ldlt().solve(atb);
+  const Eigen::Vector2d o(-s.x() / 2, -s.y() / 2);
+  const double r2 = o.squaredNorm() - s.z();
+  if (!(r2 > 0) || !o.allFinite()) return false;
+  *centre = mean + o;
+  *radius = std::sqrt(r2);
+  return true;
+}
+
+/* Least squares trigonometric series of order `order` (1..4). */
+struct Harmonics {
+  bool valid = false;
+  int order = 0, n = 0;
+  double mean = 0;
+  std::array<double, 4> c{}, s{};
+  double sse = 0;
+  double operator()(double t) const {
+    const double c1 = std::cos(t), s1 = std::sin(t);
+    double ck = c1, sk = s1, v = mean;
+    for (int k = 1; k <= order; ++k) {
+      v += c[size_t(k - 1)] * ck + s[size_t(k - 1)] * sk;
+      const double next = ck * c1 - sk * s1; /* cos((k+1)t), sin((k+1)t) by angle addition */
+      sk = sk * c1 + ck * s1;
+      ck = next;
+    }
+    return v;
+  }
+};
+
+/* Least squares harmonics of order `order` for one or two value series over the same angles
+ * (002's regression of R_c in mm and of r_c in px share the design). Normal equations in
+ * fixed-size storage (at most 9 unknowns): the basis is orthogonal over a full ring and well
+ * conditioned over the arcs a ring leaves, so squaring the condition number costs nothing
+ * measurable, and it is ~30x cheaper than a QR of the n x 9 matrix. A sample is used when its
+ * `use` entry is set (all when empty) and all its values are finite. */
+void fit_harmonics_series(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
+                          const std::vector<uint8_t> &use, int order, Harmonics *out) {
+  constexpr int kMax = 9;
+  const int p = 1 + 2 * order;
+  const size_t k_series = series.size();
+  double ata[kMax][kMax] = {}, atb[2][kMax] = {}, btb[2] = {};
+  double row[kMax];
+  int n = 0;
+  for (size_t i = 0; i < theta.size(); ++i) {
+    if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
+    bool finite = true;
+    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite((*series[k])[i]);
+    if (!finite) continue;
+    const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
+    double ck = c1, sk = s1;
+    row[0] = 1.0;
+    for (int k = 1; k <= order; ++k) {
+      row[2 * k - 1] = ck;
+      row[2 * k] = sk;
+      const double next = ck * c1 - sk * s1;
+      sk = sk * c1 + ck * s1;
+      ck = next;
+    }
+    for (int r = 0; r < p; ++r)
+      for (int c = r; c < p; ++c) ata[r][c] += row[r] * row[c];
+    for (size_t k = 0; k < k_series; ++k) {
+      const double v = (*series[k])[i];
+      for (int r = 0; r < p; ++r) atb[k][r] += row[r] * v;
+      btb[k] += v * v;
+    }
+    ++n;
+  }
+  for (size_t k = 0; k < k_series; ++k) {
+    out[k] = Harmonics();
+    out[k].order = order;
+    out[k].n = n;
+  }
+  if (n < p + 3) return;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax> m(p, p);
+  for (int r = 0; r < p; ++r)
+    for (int c = 0; c < p; ++c) m(r, c) = c >= r ? ata[r][c] : ata[c][r];
+  /* A short arc makes high harmonics collinear: refuse rather than return wild terms
+   * (relative pivot below 1e-12, i.e. a singular value ratio below 1e-6). */
+  const Eigen::LDLT<decltype(m)> ldlt(m);
+  const auto d = ldlt.vectorD();
+  if (!(d.minCoeff() > 1e-12 * d.maxCoeff())) return;
+  for (size_t k = 0; k < k_series; ++k) {
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> b(p);
+    for (int r = 0; r < p; ++r) b(r) = atb[k][r];
+    const auto x = ldlt.solve(b).eval();
+    if (!x.allFinite()) continue;
+    Harmonics &h = out[k];
+    h.mean = x(0);
+    for (int j = 1; j <= order; ++j) {
+      h.c[size_t(j - 1)] = x(2 * j - 1);
+      h.s[size_t(j - 1)] = x(2 * j);
+    }
+    /* SSE = b'b - x'A'b at the solution */
+    h.sse = std::max(btb[k] - x.dot(b), 0.0);
+    h.valid = true;
+  }
+}
+
+Harmonics fit_harmonics(const std::vector<double> &theta, const std::vector<double> &value,
+                        const std::vector<uint8_t> &use, int order) {
+  Harmonics h;
+  fit_harmonics_series(theta, {&value}, use, order, &h);
+  return h;
+}
+
+TrigRegression to_regression(const Harmonics &h) {
+  TrigRegression t;
+  t.n = h.n;
+  if (!h.valid) return t;
+  t.valid = true;
+  t.mean = h.mean;
+  t.cos = h.c;
+  t.sin = h.s;
+  t.sigma_est = std::sqrt(h.sse / double(h.n - 9)); /* 002 III.D.1, n - p degrees of freedom */
+  return t;
+}
+
+/* Geometry of one point against the current cylinder parameters. */
+struct PointGeometry {
+  double residual;         /* distance from the axis minus wall radius */
+  double distance;         /* distance from the axis */
+  double phi;              /* angle around the axis, rad */
+  Eigen::Matrix<double, kParams, 1> jacobian;
+};
+
+class CylinderModel {
+ public:
+  CylinderModel(double z0, PipeShape shape) : z0_(z0), shape_(shape) {}
+
+  void set(const Vec &p) {
+    p_ = p;
+    const Eigen::Vector3d u(p(kA), p(kB), 1.0);
+    n2_ = u.squaredNorm();
+    w_ = u / std::sqrt(n2_);
+    /* basis around the axis: e1 = camera x projected, e2 = w x e1 (~ camera y) */
+    e1_ = (Eigen::Vector3d::UnitX() - w_.x() * w_).normalized();
+    e2_ = w_.cross(e1_);
+    c_ = Eigen::Vector3d(p(kCx), p(kCy), z0_);
+  }
+
+  double wall(double phi) const {
+    if (shape_ == PipeShape::Round) return p_(kR);
+    return p_(kR) + p_(kC2) * std::cos(2 * phi) + p_(kS2) * std::sin(2 * phi);
+  }
+
+  /* with_angle: compute phi even where the round model does not need it */
+  PointGeometry evaluate(const Eigen::Vector3d &point, bool with_jacobian, bool with_angle = false) const {
+    PointGeometry g;
+    const Eigen::Vector3d q = point - c_;
+    const Eigen::Vector3d u(p_(kA), p_(kB), 1.0);
+    const double qu = q.dot(u);
+    const Eigen::Vector3d qp = q - (qu / n2_) * u;
+    const double d = qp.norm();
+    g.distance = d;
+    const bool angle = with_angle || shape_ == PipeShape::Oval;
+    g.phi = angle ? std::atan2(qp.dot(e2_), qp.dot(e1_)) : 0.0;
+    g.residual = d - (angle ? wall(g.phi) : p_(kR));
+    if (with_jacobian) {
+      const double inv_d = d > 1e-12 ? 1.0 / d : 0.0;
+      g.jacobian.setZero();
+      g.jacobian(kCx) = -qp.x() * inv_d;
+      g.jacobian(kCy) = -qp.y() * inv_d;
+      g.jacobian(kA) = -qu * qp.x() * inv_d / n2_;
+      g.jacobian(kB) = -qu * qp.y() * inv_d / n2_;
+      g.jacobian(kR) = -1.0;
+      if (shape_ == PipeShape::Oval) {
+        g.jacobian(kC2) = -std::cos(2 * g.phi);
+        g.jacobian(kS2) = -std::sin(2 * g.phi);
+      }
+    }
+    return g;
+  }
+
+  const Eigen::Vector3d &direction() const { return w_; }
+
+ private:
+  double z0_;
+  PipeShape shape_;
+  Vec p_ = Vec::Zero();
+  double n2_ = 1;
+  Eigen::Vector3d w_ = Eigen::Vector3d::UnitZ(), e1_ = Eigen::Vector3d::UnitX(),
+                  e2_ = Eigen::Vector3d::UnitY(), c_ = Eigen::Vector3d::Zero();
+};
+
+double tukey_weight(double r, double c) {
+  const double u = r / c;
+  if (std::abs(u) >= 1) return 0.0;
+  const double t = 1 - u * u;
+  return t * t;
+}
+
+double huber_weight(double r, double c) {
+  const double a = std::abs(r);
+  return a <= c ? 1.0 : c / a;
+}
+
+/* Runs of set entries of `mask` (inclusive index pairs); with `wrap` a run may continue from the
+ * last sample to the first (then first > last). */
+std::vector<std::pair<int, int>> find_runs(const std::vector<uint8_t> &mask, bool wrap) {
+  std::vector<std::pair<int, int>> runs;
+  const int n = int(mask.size());
+  if (n == 0) return runs;
+  int set = 0;
+  for (uint8_t m : mask) set += m ? 1 : 0;
+  if (set == n) {
+    runs.emplace_back(0, n - 1);
+    return runs;
+  }
+  /* start scanning right after an unset sample so wrapped runs come out whole */
+  int start = 0;
+  if (wrap) {
+    while (mask[size_t(start)]) ++start;
+  }
+  int i = 0;
+  while (i < n) {
+    const int k = (start + i) % n;
+    if (!mask[size_t(k)]) {
+      ++i;
+      continue;
+    }
+    int len = 0;
+    while (i + len < n && mask[size_t((start + i + len) % n)]) ++len;
+    const int first = k, last = (start + i + len - 1) % n;
+    if (wrap || first <= last) runs.emplace_back(first, last);
+    i += len;
+  }
+  if (!wrap) {
+    std::sort(runs.begin(), runs.end());
+  }
+  return runs;
+}
+
+int run_length(const std::pair<int, int> &run, int n) {
+  return run.second >= run.first ? run.second - run.first + 1 : n - run.first + run.second + 1;
+}
+
+}  // namespace
+
+const char *to_string(PipeShape shape) { return shape == PipeShape::Oval ? "oval" : "round"; }
+
+double TrigRegression::evaluate(double t) const {
+  Harmonics h;
+  h.order = 4;
+  h.mean = mean;
+  h.c = cos;
+  h.s = sin;
+  return h(t);
+}
+
+TrigRegression fit_trigonometric(const std::vector<double> &theta, const std::vector<double> &value,
+                                 const std::vector<uint8_t> &use) {
+  return to_regression(fit_harmonics(theta, value, use, 4));
+}
+
+Eigen::Vector3d PipeFit::axis_direction() const { return axis_from_tilts(tilt_x_deg, tilt_y_deg); }
+
+double PipeFit::wall_radius(double phi) const {
+  if (shape == PipeShape::Round) return radius_mm;
+  return radius_mm + oval_cos_mm * std::cos(2 * phi) + oval_sin_mm * std::sin(2 * phi);
+}
+
+PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
+                 const std::vector<double> &sample_angle_deg, bool full_circle,
+                 const PipeFitOptions &opt) {
+  PipeFit fit;
+  fit.shape = opt.shape;
+  fit.samples = samples;
+  fit.deviation_mm.assign(size_t(samples), std::numeric_limits<float>::quiet_NaN());
+  fit.outlier.assign(size_t(samples), 0);
+
+  std::vector<const RingPoint *> pts;
+  pts.reserve(points.size());
+  for (const RingPoint &p : points)
+    if (p.position.allFinite()) pts.push_back(&p);
+  fit.points = int(pts.size());
+
+  std::vector<uint8_t> has_point(size_t(samples), 0);
+  for (const RingPoint *p : pts)
+    if (p->index >= 0 && p->index < samples) has_point[size_t(p->index)] = 1;
+  {
+    std::vector<uint8_t> missing(static_cast<size_t>(samples));
+    for (int i = 0; i < samples; ++i) missing[size_t(i)] = has_point[size_t(i)] ? 0 : 1;
+    for (const auto &run : find_runs(missing, full_circle)) {
+      const int len = run_length(run, samples);
+      if (len < opt.min_sector_samples) continue;
+      fit.gap_sectors.push_back({wrap_deg(sample_angle_deg[size_t(run.first)]),
+                                 wrap_deg(sample_angle_deg[size_t(run.second)]), len});
+    }
+  }
+
+  if (fit.points < std::max(opt.min_points, 8)) {
+    fit.reason = "too few points (" + std::to_string(fit.points) + ", need " +
+                 std::to_string(std::max(opt.min_points, 8)) + ")";
+    return fit;
+  }
+  const size_t n = pts.size();
+
+  /* --- Start: consensus circle in the camera's x-y plane ----------------------------------
+   * Triples a third of the ring apart (well conditioned, deterministic) propose circles; the
+   * one with most points within the threshold wins, and a Kasa fit on its consensus starts
+   * the 3D fit. The threshold follows the spread of a first all-points fit, within limits. */
+  std::vector<Eigen::Vector2d> xy(n);
+  for (size_t i = 0; i < n; ++i) xy[i] = pts[i]->position.head<2>();
+  std::vector<uint8_t> use(n, 1);
+  Eigen::Vector2d centre;
+  double radius = 0;
+  const bool warm = opt.previous && opt.previous->valid && opt.previous->shape == opt.shape &&
+                    opt.previous->radius_mm > 0;
+  /* sets centre / radius; false for a degenerate ring */
+  auto consensus = [&]() -> bool {
+    std::fill(use.begin(), use.end(), uint8_t(1));
+    if (!kasa_circle(xy, use, &centre, &radius)) return false;
+    std::vector<double> dev(n);
+    for (size_t i = 0; i < n; ++i) dev[i] = std::abs((xy[i] - centre).norm() - radius);
+    const double threshold = std::clamp(3 * kMadToSigma * median_of(dev), 0.2, 5.0);
+    const size_t third = std::max<size_t>(1, n / 3);
+    const size_t hypotheses = std::min<size_t>(32, n);
+    int best = -1;
+    Eigen::Vector2d best_centre = centre;
+    double best_radius = radius;
+    for (size_t h = 0; h < hypotheses; ++h) {
+      const size_t i = (h * n) / hypotheses;
+      Eigen::Vector2d c;
+      double r;
+      if (!circle_through(xy[i], xy[(i + third) % n], xy[(i + 2 * third) % n], &c, &r)) continue;
+      int count = 0;
+      for (size_t k = 0; k < n; ++k) count += std::abs((xy[k] - c).norm() - r) < threshold;
+      if (count > best) {
+        best = count;
+        best_centre = c;
+        best_radius = r;
+      }
+    }
+    for (size_t k = 0; k < n; ++k)
+      use[k] = std::abs((xy[k] - best_centre).norm() - best_radius) < threshold;
+    if (!kasa_circle(xy, use, &centre, &radius)) {
+      centre = best_centre;
+      radius = best_radius;
+    }
+    return true;
+  };
+  if (!warm && !consensus()) {
+    fit.reason = "degenerate ring (collinear points)";
+    return fit;
+  }
+
+  /* --- Robust 3D cylinder fit --------------------------------------------------------------- */
+  std::vector<double> zs(n);
+  for (size_t i = 0; i < n; ++i) zs[i] = pts[i]->position.z();
+  const double z0 = median_of(zs);
+  fit.ring_depth_mm = z0;
+
+  const bool fixed_tilt = !(opt.tilt_sigma_deg > 0);
+  /* prior mean as axis slopes (w_x / w_z, w_y / w_z) */
+  const Eigen::Vector3d w0 = axis_from_tilts(opt.tilt_x_deg, opt.tilt_y_deg);
+  const double a0 = w0.x() / w0.z(), b0 = w0.y() / w0.z();
+  const double prior_inv_var =
+      fixed_tilt ? 0.0 : 1.0 / std::pow(std::tan(std::min(opt.tilt_sigma_deg, 80.0) * kDeg), 2);
+  auto active_params = [&](PipeShape shape) {
+    std::vector<int> a = {kCx, kCy};
+    if (!fixed_tilt) {
+      a.push_back(kA);
+      a.push_back(kB);
+    }
+    a.push_back(kR);
+    if (shape == PipeShape::Oval) {
+      a.push_back(kC2);
+      a.push_back(kS2);
+    }
+    return a;
+  };
+
+  Vec p = Vec::Zero();
+  auto cold_start = [&]() {
+    p = Vec::Zero();
+    p(kCx) = centre.x();
+    p(kCy) = centre.y();
+    p(kA) = a0;
+    p(kB) = b0;
+    p(kR) = radius;
+  };
+  if (warm) {
+    /* the previous axis, moved to this ring's depth */
+    const Eigen::Vector3d w = opt.previous->axis_direction();
+    p(kA) = fixed_tilt ? a0 : w.x() / w.z();
+    p(kB) = fixed_tilt ? b0 : w.y() / w.z();
+    p(kCx) = opt.previous->axis_x_mm + p(kA) * z0;
+    p(kCy) = opt.previous->axis_y_mm + p(kB) * z0;
+    p(kR) = opt.previous->radius_mm;
+    p(kC2) = opt.previous->oval_cos_mm;
+    p(kS2) = opt.previous->oval_sin_mm;
+  } else {
+    cold_start();
+  }
+
+  std::vector<double> weight(n, 1.0), residual(n, 0.0);
+  double scale = 1.0;
+
+  /* One IRLS stage: reweight (Huber for the first `huber_passes`, then Tukey), LM on the
+   * weighted problem, until the inlier set and the parameters settle. */
+  auto irls = [&](PipeShape shape, int huber_passes) -> bool {
+    CylinderModel model(z0, shape);
+    const std::vector<int> active = active_params(shape);
+    const int m = int(active.size());
+    auto cost_of = [&](const Vec &q) {
+      model.set(q);
+      double c = 0;
+      for (size_t i = 0; i < n; ++i) {
+        if (weight[i] == 0) continue;
+        const double e = model.evaluate(pts[i]->position, false).residual;
+        c += weight[i] * e * e;
+      }
+      c += scale * scale * prior_inv_var *
+           ((q(kA) - a0) * (q(kA) - a0) + (q(kB) - b0) * (q(kB) - b0));
+      return c;
+    };
+    double previous_cost = HUGE_VAL;
+    for (int pass = 0; pass < kMaxPasses; ++pass) {
+      model.set(p);
+      for (size_t i = 0; i < n; ++i) residual[i] = model.evaluate(pts[i]->position, false).residual;
+      const double med = median_of(residual);
+      std::vector<double> absdev(n);
+      for (size_t i = 0; i < n; ++i) absdev[i] = std::abs(residual[i] - med);
+      scale = std::max(kMadToSigma * median_of(absdev), opt.min_scale_mm);
+      const bool huber = pass < huber_passes;
+      int used = 0;
+      for (size_t i = 0; i < n; ++i) {
+        weight[i] = huber ? huber_weight(residual[i], kHuberK * scale)
+                          : tukey_weight(residual[i], opt.tukey_k * scale);
+        used += weight[i] > 0;
+      }
+      if (used < m + 3) {
+        fit.reason = "robust fit lost its support (" + std::to_string(used) + " inliers)";
+        return false;
+      }
+      /* Levenberg-Marquardt on the weighted problem */
+      double lambda = 1e-4;
+      double cost = cost_of(p);
+      Vec step_total = Vec::Zero();
+      for (int inner = 0; inner < kMaxInner; ++inner) {
+        model.set(p);
+        /* normal equations over the active parameters, in plain arrays (hot loop) */
+        double hh[kParams][kParams] = {}, gg[kParams] = {};
+        double jac[kParams];
+        for (size_t i = 0; i < n; ++i) {
+          if (weight[i] == 0) continue;
+          const PointGeometry geo = model.evaluate(pts[i]->position, true);
+          for (int r = 0; r < m; ++r) jac[r] = geo.jacobian.coeff(active[size_t(r)]);
+          const double we = weight[i] * geo.residual;
+          for (int r = 0; r < m; ++r) {
+            gg[r] += we * jac[r];
+            const double wj = weight[i] * jac[r];
+            for (int c = r; c < m; ++c) hh[r][c] += wj * jac[c];
+          }
+        }
+        Eigen::MatrixXd hs(m, m);
+        Eigen::VectorXd gs(m);
+        for (int r = 0; r < m; ++r) {
+          gs(r) = gg[r];
+          for (int c = 0; c < m; ++c) hs(r, c) = c >= r ? hh[r][c] : hh[c][r];
+        }
+        const double prior_w = scale * scale * prior_inv_var;
+        for (int r = 0; r < m; ++r) {
+          if (active[size_t(r)] == kA) {
+            hs(r, r) += prior_w;
+            gs(r) += prior_w * (p(kA) - a0);
+          } else if (active[size_t(r)] == kB) {
+            hs(r, r) += prior_w;
+            gs(r) += prior_w * (p(kB) - b0);
+          }
+        }
+        bool accepted = false;
+        for (int tries = 0; tries < 10 && !accepted; ++tries) {
+          Eigen::MatrixXd damped = hs;
+          for (int r = 0; r < m; ++r) damped(r, r) += lambda * std::max(hs(r, r), 1e-12);
+          const Eigen::VectorXd d = damped.ldlt().solve(-gs);
+          Vec trial = p;
+          for (int r = 0; r < m; ++r) trial(active[size_t(r)]) += d(r);
+          const double trial_cost = d.allFinite() ? cost_of(trial) : HUGE_VAL;
+          if (trial_cost <= cost) {
+            /* Gauss-Newton converges in a few steps here; once a step gains less than a
+             * millionth of the cost the weights, not the parameters, limit the fit */
+            const bool settled = d.norm() < 1e-9 * std::max(1.0, p(kR)) || cost - trial_cost <= 1e-6 * cost;
+            step_total += trial - p;
+            p = trial;
+            cost = trial_cost;
+            lambda = std::max(lambda / 10, 1e-9);
+            accepted = true;
+            if (settled) inner = kMaxInner;
+          } else {
+            lambda *= 10;
+          }
+        }
+        if (!accepted) break;
+      }
+      fit.iterations += 1;
+      /* settled: the pass moved the parameters by less than 0.5 % of the robust scale (the
+       * noise of one point), or the scale-normalised cost no longer moves. Points flipping
+       * across the Tukey threshold do not keep it going (their weight is ~0 there), nor does
+       * the MAD scale creeping by parts in 10^4. A stage that used all passes still holds its
+       * best estimate. */
+      const double normalised = cost / (scale * scale);
+      const bool still = std::abs(previous_cost - normalised) <= 1e-4 * normalised;
+      previous_cost = normalised;
+      if (!huber && (still || step_total.norm() < 0.005 * scale)) break;
+    }
+    return p.allFinite() && p(kR) > 0;
+  };
+
+  /* The round fit is well conditioned and finds the outliers; the oval model (whose extra
+   * freedom could otherwise bend towards a dent) continues from it with Tukey weights. A warm
+   * start runs the final model directly and must keep 80 % of the points. */
+  bool ok = false;
+  if (warm) {
+    ok = irls(opt.shape, 0);
+    int kept = 0;
+    for (double w : weight) kept += w > 0;
+    fit.warm_start = ok && kept >= int(0.8 * double(n));
+    if (!fit.warm_start) {
+      fit.reason.clear();
+      std::fill(weight.begin(), weight.end(), 1.0);
+      if (!consensus()) {
+        fit.reason = "degenerate ring (collinear points)";
+        return fit;
+      }
+      cold_start();
+    }
+  }
+  if (!fit.warm_start) {
+    ok = irls(PipeShape::Round, kHuberPasses);
+    if (ok && opt.shape == PipeShape::Oval) ok = irls(PipeShape::Oval, 0);
+  }
+  if (!ok) {
+    if (fit.reason.empty()) fit.reason = "fit diverged";
+    return fit;
+  }
+  CylinderModel model(z0, opt.shape);
+  const std::vector<int> active = active_params(opt.shape);
+  const int m = int(active.size());
+
+  /* --- Final residuals, weights, covariance ------------------------------------------------- */
+  model.set(p);
+  std::vector<PointGeometry> geo(n);
+  for (size_t i = 0; i < n; ++i) {
+    geo[i] = model.evaluate(pts[i]->position, true, true);
+    residual[i] = geo[i].residual;
+  }
+  {
+    const double med = median_of(residual);
+    std::vector<double> absdev(n);
+    for (size_t i = 0; i < n; ++i) absdev[i] = std::abs(residual[i] - med);
+    scale = std::max(kMadToSigma * median_of(absdev), opt.min_scale_mm);
+  }
+  Mat h = Mat::Zero();
+  double wsum = 0, wsse = 0;
+  int inliers = 0;
+  for (size_t i = 0; i < n; ++i) {
+    weight[i] = tukey_weight(residual[i], opt.tukey_k * scale);
+    if (weight[i] == 0) continue;
+    ++inliers;
+    wsum += weight[i];
+    wsse += weight[i] * residual[i] * residual[i];
+    h.selfadjointView<Eigen::Upper>().rankUpdate(geo[i].jacobian, weight[i]);
+  }
+  h = h.selfadjointView<Eigen::Upper>();
+  fit.inliers = inliers;
+  const double sigma2 = wsse / std::max(1.0, wsum - m);
+  const double prior_w = sigma2 * prior_inv_var;
+  h(kA, kA) += prior_w;
+  h(kB, kB) += prior_w;
+  Eigen::MatrixXd hs(m, m);
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c < m; ++c) hs(r, c) = h(active[size_t(r)], active[size_t(c)]);
+  const Eigen::MatrixXd cov = sigma2 * hs.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
+  auto variance_of = [&](int param) {
+    for (int r = 0; r < m; ++r)
+      if (active[size_t(r)] == param) return std::max(cov(r, r), 0.0);
+    return 0.0;
+  };
+  auto covariance_of = [&](int pa, int pb) {
+    int ra = -1, rb = -1;
+    for (int r = 0; r < m; ++r) {
+      if (active[size_t(r)] == pa) ra = r;
+      if (active[size_t(r)] == pb) rb = r;
+    }
+    return ra >= 0 && rb >= 0 ? cov(ra, rb) : 0.0;
+  };
+
+  fit.radius_mm = p(kR);
+  fit.radius_error_mm = std::sqrt(variance_of(kR));
+  fit.center_x_mm = p(kCx);
+  fit.center_y_mm = p(kCy);
+  fit.axis_x_mm = p(kCx) - p(kA) * z0;
+  fit.axis_y_mm = p(kCy) - p(kB) * z0;
+  {
+    const Eigen::Vector3d w = Eigen::Vector3d(p(kA), p(kB), 1.0).normalized();
+    /* w = R_y(ty) R_x(tx) e_z = (sin ty cos tx, -sin tx, cos ty cos tx) */
+    fit.tilt_x_deg = -std::asin(std::clamp(w.y(), -1.0, 1.0)) / kDeg;
+    fit.tilt_y_deg = std::atan2(w.x(), w.z()) / kDeg;
+  }
+  const double slope = std::hypot(p(kA), p(kB));
+  fit.tilt_deg = std::atan(slope) / kDeg;
+  {
+    double var;
+    if (slope > 1e-9) {
+      const double ux = p(kA) / slope, uy = p(kB) / slope;
+      var = ux * ux * variance_of(kA) + uy * uy * variance_of(kB) +
+            2 * ux * uy * covariance_of(kA, kB);
+    } else {
+      var = 0.5 * (variance_of(kA) + variance_of(kB));
+    }
+    fit.tilt_error_deg = std::atan(std::sqrt(std::max(var, 0.0))) / (1 + slope * slope) / kDeg;
+  }
+  fit.oval_cos_mm = opt.shape == PipeShape::Oval ? p(kC2) : 0.0;
+  fit.oval_sin_mm = opt.shape == PipeShape::Oval ? p(kS2) : 0.0;
+  fit.sigma_mm = scale;
+
+  /* Per-sample deviation and rejection (current ring). */
+  double sse_ring = 0;
+  int n_ring = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const int idx = pts[i]->index;
+    if (idx < 0 || idx >= samples) continue;
+    fit.deviation_mm[size_t(idx)] = float(residual[i]);
+    fit.outlier[size_t(idx)] = weight[i] == 0 ? 1 : 0;
+    if (weight[i] > 0) {
+      sse_ring += residual[i] * residual[i];
+      ++n_ring;
+    }
+  }
+  fit.rms_mm = n_ring > 0 ? std::sqrt(sse_ring / n_ring) : 0.0;
+
+  /* --- Ovality from the wall profile around the axis -----------------------------------------
+   * D(phi) = rho(phi) + rho(phi + pi) only sees the even harmonics; odd ones (residual offset,
+   * trefoil) are fitted so that they do not leak into the even ones on partial rings. */
+  {
+    std::vector<double> phi, rho;
+    std::array<uint8_t, 72> bins{};
+    for (size_t i = 0; i < n; ++i) {
+      if (weight[i] == 0) continue;
+      phi.push_back(geo[i].phi);
+      rho.push_back(geo[i].distance);
+      bins[size_t(std::clamp(int((geo[i].phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
+    }
+    const int covered = std::accumulate(bins.begin(), bins.end(), 0) * 5;
+    Harmonics wall = fit_harmonics(phi, rho, {}, covered >= 300 ? 4 : 2);
+    if (!wall.valid && wall.order > 2) wall = fit_harmonics(phi, rho, {}, 2);
+    double dmax = -HUGE_VAL, dmin = HUGE_VAL, amax = 0;
+    if (wall.valid) {
+      for (int k = 0; k < 360; ++k) { /* 0.5 deg steps over half a turn */
+        const double a = k * M_PI / 360;
+        const double d = wall(a) + wall(a + M_PI);
+        if (d > dmax) {
+          dmax = d;
+          amax = a;
+        }
+        dmin = std::min(dmin, d);
+      }
+    } else {
+      dmax = dmin = 2 * fit.radius_mm;
+    }
+    fit.diameter_max_mm = dmax;
+    fit.diameter_min_mm = dmin;
+    fit.ovality_angle_deg = amax / kDeg;
+    fit.nominal_diameter_mm =
+        opt.nominal_diameter_mm > 0 ? opt.nominal_diameter_mm : 2 * fit.radius_mm;
+    fit.ovality = (dmax - dmin) / fit.nominal_diameter_mm;
+  }
+
+  /* --- 002 III.D.1 trigonometric regression of the current ring ------------------------------ */
+  {
+    std::vector<double> theta, radius_mm, radius_px;
+    std::vector<uint8_t> use_px;
+    for (size_t i = 0; i < n; ++i) {
+      const RingPoint &rp = *pts[i];
+      if (rp.index < 0 || weight[i] == 0) continue;
+      theta.push_back(rp.polar_angle_deg * kDeg);
+      radius_mm.push_back(std::hypot(rp.position.x(), rp.position.y())); /* R_c, eq. 8 */
+      radius_px.push_back(rp.image_radius_px);
+    }
+    /* one design for both series when every radius is known (conetriangulate) */
+    bool px_known = true;
+    for (double r : radius_px) px_known = px_known && std::isfinite(r);
+    if (px_known) {
+      Harmonics both[2];
+      fit_harmonics_series(theta, {&radius_mm, &radius_px}, {}, 4, both);
+      fit.fourier_mm = to_regression(both[0]);
+      fit.fourier_px = to_regression(both[1]);
+    } else {
+      fit.fourier_mm = fit_trigonometric(theta, radius_mm);
+      fit.fourier_px = fit_trigonometric(theta, radius_px);
+    }
+  }
+
+  /* --- Deepest inward point: 5-sample running median of the deviations ------------------------ */
+  {
+    double deepest = HUGE_VAL;
+    int at = -1;
+    for (int i = 0; i < samples; ++i) {
+      if (!std::isfinite(fit.deviation_mm[size_t(i)])) continue;
+      double window[5];
+      int count = 0;
+      for (int k = -2; k <= 2; ++k) {
+        int j = i + k;
+        if (full_circle) j = (j + samples) % samples;
+        if (j < 0 || j >= samples) continue;
+        if (std::isfinite(fit.deviation_mm[size_t(j)])) window[count++] = fit.deviation_mm[size_t(j)];
+      }
+      if (count < 3) continue;
+      /* Insertion sort of <= 5 values (std::sort here trips GCC 12's -Warray-bounds under ASan). */
+      for (int a = 1; a < count; ++a)
+        for (int b = a; b > 0 && window[b - 1] > window[b]; --b) std::swap(window[b - 1], window[b]);
+      const double med = count % 2 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
+      if (med < deepest) {
+        deepest = med;
+        at = i;
+      }
+    }
+    if (at >= 0) {
+      fit.deepest_deviation_mm = deepest;
+      fit.deepest_index = at;
+      for (size_t i = 0; i < n; ++i)
+        if (pts[i]->index == at) fit.deepest_angle_deg = wrap_deg(geo[i].phi / kDeg);
+    }
+  }
+
+  /* --- Outlier sectors ------------------------------------------------------------------------ */
+  {
+    std::vector<uint8_t> mask(static_cast<size_t>(samples));
+    for (int i = 0; i < samples; ++i)
+      mask[size_t(i)] = fit.outlier[size_t(i)] || !has_point[size_t(i)];
+    for (auto run : find_runs(mask, full_circle)) {
+      /* trim samples without a point at both ends; count rejected ones */
+      const int len = run_length(run, samples);
+      int first = 0, last = len - 1, rejected = 0;
+      auto at = [&](int k) { return (run.first + k) % samples; };
+      while (first <= last && !fit.outlier[size_t(at(first))]) ++first;
+      while (last >= first && !fit.outlier[size_t(at(last))]) --last;
+      for (int k = first; k <= last; ++k) rejected += fit.outlier[size_t(at(k))];
+      if (rejected < opt.min_sector_samples) continue;
+      fit.outlier_sectors.push_back({wrap_deg(sample_angle_deg[size_t(at(first))]),
+                                     wrap_deg(sample_angle_deg[size_t(at(last))]), rejected});
+    }
+  }
+
+  fit.valid = true;
+  return fit;
+}
+
+/* ---- GstStructure I/O ------------------------------------------------------------------------ */
+
+namespace {
+
+void set_double_array(GstStructure *s, const char *field, const double *values, size_t count) {
+  set_structure_doubles(s, field, values, count);
+}
+
+/* Lenient: a message from an older sender without the field reads as empty. */
+std::vector<double> get_double_array(const GstStructure *s, const char *field) {
+  std::vector<double> out;
+  if (!get_structure_doubles(s, field, &out)) out.clear();
+  return out;
+}
+
+void set_sectors(GstStructure *s, const char *field, const std::vector<AngularSector> &sectors) {
+  std::vector<double> flat;
+  for (const AngularSector &a : sectors) {
+    flat.push_back(a.start_deg);
+    flat.push_back(a.end_deg);
+  }
+  set_double_array(s, field, flat.data(), flat.size());
+}
+
+void set_regression(GstStructure *s, const TrigRegression &t, const char *mean, const char *cos,
+                    const char *sin, const char *sigma) {
+  if (!t.valid) return;
+  gst_structure_set(s, mean, G_TYPE_DOUBLE, t.mean, sigma, G_TYPE_DOUBLE, t.sigma_est, nullptr);
+  set_double_array(s, cos, t.cos.data(), 4);
+  set_double_array(s, sin, t.sin.data(), 4);
+}
+
+bool get_regression(const GstStructure *s, TrigRegression *t, const char *mean, const char *cos,
+                    const char *sin, const char *sigma) {
+  if (!gst_structure_get_double(s, mean, &t->mean) ||
+      !gst_structure_get_double(s, sigma, &t->sigma_est))
+    return false;
+  const std::vector<double> c = get_double_array(s, cos), n = get_double_array(s, sin);
+  if (c.size() != 4 || n.size() != 4) return false;
+  std::copy(c.begin(), c.end(), t->cos.begin());
+  std::copy(n.begin(), n.end(), t->sin.begin());
+  t->valid = true;
+  return true;
+}
+
+}  // namespace
+
+void pipe_fit_to_structure(const PipeFit &f, GstStructure *s) {
+  namespace k = pipe_fit_field;
+  gst_structure_set(s, k::kValid, G_TYPE_BOOLEAN, gboolean(f.valid), k::kReason, G_TYPE_STRING,
+                    f.reason.c_str(), k::kShape, G_TYPE_STRING, to_string(f.shape), k::kRings,
+                    G_TYPE_INT, f.rings, k::kPoints, G_TYPE_INT, f.points, k::kInliers,
+                    G_TYPE_INT, f.inliers, k::kSamples, G_TYPE_INT, f.samples, nullptr);
+  if (f.valid) {
+    gst_structure_set(
+        s, k::kDiameter, G_TYPE_DOUBLE, f.diameter_mm(), k::kDiameterError, G_TYPE_DOUBLE,
+        2 * f.radius_error_mm, k::kRadius, G_TYPE_DOUBLE, f.radius_mm, k::kRadiusError,
+        G_TYPE_DOUBLE, f.radius_error_mm, k::kCenterX, G_TYPE_DOUBLE, f.center_x_mm, k::kCenterY,
+        G_TYPE_DOUBLE, f.center_y_mm, k::kRingDepth, G_TYPE_DOUBLE, f.ring_depth_mm, k::kAxisX,
+        G_TYPE_DOUBLE, f.axis_x_mm, k::kAxisY, G_TYPE_DOUBLE, f.axis_y_mm, k::kTiltX,
+        G_TYPE_DOUBLE, f.tilt_x_deg, k::kTiltY, G_TYPE_DOUBLE, f.tilt_y_deg, k::kTilt,
+        G_TYPE_DOUBLE, f.tilt_deg, k::kTiltError, G_TYPE_DOUBLE, f.tilt_error_deg, k::kRms,
+        G_TYPE_DOUBLE, f.rms_mm, k::kSigma, G_TYPE_DOUBLE, f.sigma_mm, k::kOvality,
+        G_TYPE_DOUBLE, f.ovality, k::kDiameterMax, G_TYPE_DOUBLE, f.diameter_max_mm,
+        k::kDiameterMin, G_TYPE_DOUBLE, f.diameter_min_mm, k::kNominalDiameter, G_TYPE_DOUBLE,
+        f.nominal_diameter_mm, k::kOvalityAngle, G_TYPE_DOUBLE, f.ovality_angle_deg,
+        k::kDeepestDeviation, G_TYPE_DOUBLE, f.deepest_deviation_mm, k::kDeepestAngle,
+        G_TYPE_DOUBLE, f.deepest_angle_deg, k::kDeepestIndex, G_TYPE_INT, f.deepest_index,
+        nullptr);
+    set_regression(s, f.fourier_mm, k::kFourierMean, k::kFourierCos, k::kFourierSin,
+                   k::kFourierSigma);
+    set_regression(s, f.fourier_px, k::kFourierMeanPx, k::kFourierCosPx, k::kFourierSinPx,
+                   k::kFourierSigmaPx);
+  }
+  GBytes *bytes = g_bytes_new(f.deviation_mm.data(), f.deviation_mm.size() * sizeof(float));
+  gst_structure_set(s, k::kDeviations, G_TYPE_BYTES, bytes, nullptr);
+  g_bytes_unref(bytes);
+  set_sectors(s, k::kOutlierSectors, f.outlier_sectors);
+  set_sectors(s, k::kGapSectors, f.gap_sectors);
+}
+
+void pipe_fit_set_times(GstStructure *s, GstClockTime pts, GstClockTime stream_time,
+                        GstClockTime running_time, GstClockTime duration) {
+  namespace k = pipe_fit_field;
+  gst_structure_set(s, k::kTimestamp, G_TYPE_UINT64, guint64(pts), k::kStreamTime,
+                    G_TYPE_UINT64, guint64(stream_time), k::kRunningTime, G_TYPE_UINT64,
+                    guint64(running_time), k::kDuration, G_TYPE_UINT64, guint64(duration),
+                    nullptr);
+}
+
+std::optional<PipeFit> pipe_fit_from_structure(const GstStructure *s) {
+  namespace k = pipe_fit_field;
+  if (!s) return std::nullopt;
+  PipeFit f;
+  gboolean valid = FALSE;
+  if (!gst_structure_get_boolean(s, k::kValid, &valid)) return std::nullopt;
+  f.valid = valid;
+  if (const char *reason = gst_structure_get_string(s, k::kReason)) f.reason = reason;
+  const char *shape = gst_structure_get_string(s, k::kShape);
+  f.shape = shape && std::string(shape) == "oval" ? PipeShape::Oval : PipeShape::Round;
+  gst_structure_get_int(s, k::kRings, &f.rings);
+  gst_structure_get_int(s, k::kPoints, &f.points);
+  gst_structure_get_int(s, k::kInliers, &f.inliers);
+  gst_structure_get_int(s, k::kSamples, &f.samples);
+  if (f.valid) {
+    const std::pair<const char *, double *> doubles[] = {
+        {k::kRadius, &f.radius_mm},
+        {k::kRadiusError, &f.radius_error_mm},
+        {k::kCenterX, &f.center_x_mm},
+        {k::kCenterY, &f.center_y_mm},
+        {k::kRingDepth, &f.ring_depth_mm},
+        {k::kAxisX, &f.axis_x_mm},
+        {k::kAxisY, &f.axis_y_mm},
+        {k::kTiltX, &f.tilt_x_deg},
+        {k::kTiltY, &f.tilt_y_deg},
+        {k::kTilt, &f.tilt_deg},
+        {k::kTiltError, &f.tilt_error_deg},
+        {k::kRms, &f.rms_mm},
+        {k::kSigma, &f.sigma_mm},
+        {k::kOvality, &f.ovality},
+        {k::kDiameterMax, &f.diameter_max_mm},
+        {k::kDiameterMin, &f.diameter_min_mm},
+        {k::kNominalDiameter, &f.nominal_diameter_mm},
+        {k::kOvalityAngle, &f.ovality_angle_deg},
+        {k::kDeepestDeviation, &f.deepest_deviation_mm},
+        {k::kDeepestAngle, &f.deepest_angle_deg},
+    };
+    for (const auto &d : doubles)
+      if (!gst_structure_get_double(s, d.first, d.second)) return std::nullopt;
+    gst_structure_get_int(s, k::kDeepestIndex, &f.deepest_index);
+    get_regression(s, &f.fourier_mm, k::kFourierMean, k::kFourierCos, k::kFourierSin,
+                   k::kFourierSigma);
+    get_regression(s, &f.fourier_px, k::kFourierMeanPx, k::kFourierCosPx, k::kFourierSinPx,
+                   k::kFourierSigmaPx);
+  }
+  const GValue *dev = gst_structure_get_value(s, k::kDeviations);
+  if (dev && G_VALUE_HOLDS(dev, G_TYPE_BYTES)) {
+    GBytes *bytes = static_cast<GBytes *>(g_value_get_boxed(dev));
+    gsize size = 0;
+    const float *data = bytes ? static_cast<const float *>(g_bytes_get_data(bytes, &size)) : nullptr;
+    if (data) f.deviation_mm.assign(data, data + size / sizeof(float));
+  }
+  for (const auto &field : {std::make_pair(k::kOutlierSectors, &f.outlier_sectors),
+                            std::make_pair(k::kGapSectors, &f.gap_sectors)}) {
+    const std::vector<double> flat = get_double_array(s, field.first);
+    for (size_t i = 0; i + 1 < flat.size(); i += 2) field.second->push_back({flat[i], flat[i + 1], 0});
+  }
+  return f;
+}
+
+}  // namespace laser3d

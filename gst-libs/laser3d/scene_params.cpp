@@ -1,0 +1,853 @@
+/* Scene parameters: defaults, presets, the scene file and the truth structure round trip.
+ * The geometry and the renderer are in scene.cpp. */
+#include "scene.h"
+
+#include "calib_file.h"
+#include "gst_util.h"
+
+#include <opencv2/core.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <initializer_list>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace laser3d {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::string format_double(double v) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+/* Splits "a,b,c" into numbers; nullopt when a field is not a finite number. */
+std::optional<std::vector<double>> parse_numbers(const std::string &text, char separator) {
+  std::vector<double> out;
+  std::string field;
+  std::istringstream in(text);
+  while (std::getline(in, field, separator)) {
+    const char *begin = field.c_str();
+    char *end = nullptr;
+    const double v = std::strtod(begin, &end);
+    while (end && *end == ' ') ++end;
+    if (end == begin || (end && *end != '\0') || !std::isfinite(v)) return std::nullopt;
+    out.push_back(v);
+  }
+  return out;
+}
+
+/* ---- scene file: nested cv::FileStorage maps with errors naming the file and the key path.
+ * (CalibReader checks the file and reads top-level keys; the scene file also has lists of
+ * objects and poses, read here with the same error conventions.) */
+class NodeReader {
+ public:
+  NodeReader(std::string file, cv::FileNode node, std::string prefix)
+      : file_(std::move(file)), node_(node), prefix_(std::move(prefix)) {}
+
+  std::string key_path(const std::string &key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
+  [[noreturn]] void fail(const std::string &key, const std::string &what) const {
+    throw CalibrationError(CalibrationError::Kind::BadValue, file_, key_path(key), what);
+  }
+  bool has(const std::string &key) const {
+    const cv::FileNode n = node_[key];
+    return !n.empty() && !n.isNone();
+  }
+  cv::FileNode get(const std::string &key) const {
+    const cv::FileNode n = node_[key];
+    if (n.empty() || n.isNone())
+      throw CalibrationError(CalibrationError::Kind::MissingKey, file_, key_path(key), "missing");
+    return n;
+  }
+  double real(const std::string &key) const {
+    const cv::FileNode n = get(key);
+    if (!n.isReal() && !n.isInt()) fail(key, "expected a number");
+    const double v = n.real();
+    if (!std::isfinite(v)) fail(key, "value is not finite");
+    return v;
+  }
+  /* Reads `key` into *value when present, checking the closed range [lo, hi]. */
+  void real_into(const std::string &key, double *value, double lo, double hi) const {
+    if (!has(key)) return;
+    const double v = real(key);
+    if (v < lo || v > hi) {
+      std::ostringstream what;
+      what << "must be in [" << lo << ", " << hi << "], got " << v;
+      fail(key, what.str());
+    }
+    *value = v;
+  }
+  void int_into(const std::string &key, int *value, int lo, int hi) const {
+    if (!has(key)) return;
+    const cv::FileNode n = get(key);
+    if (!n.isInt()) fail(key, "expected an integer");
+    const int v = int(n);
+    if (v < lo || v > hi) {
+      std::ostringstream what;
+      what << "must be in [" << lo << ", " << hi << "], got " << v;
+      fail(key, what.str());
+    }
+    *value = v;
+  }
+  std::string text(const std::string &key) const {
+    const cv::FileNode n = get(key);
+    if (!n.isString()) fail(key, "expected a string");
+    return n.string();
+  }
+  NodeReader map(const std::string &key) const {
+    const cv::FileNode n = get(key);
+    if (!n.isMap()) fail(key, "expected a map of keys");
+    return NodeReader(file_, n, key_path(key));
+  }
+  std::vector<NodeReader> list(const std::string &key) const {
+    const cv::FileNode n = get(key);
+    if (!n.isSeq()) fail(key, "expected a sequence");
+    std::vector<NodeReader> out;
+    int index = 0;
+    for (const cv::FileNode &item : n) {
+      const std::string path = key_path(key) + "[" + std::to_string(index++) + "]";
+      if (!item.isMap())
+        throw CalibrationError(CalibrationError::Kind::BadValue, file_, path, "expected a map");
+      out.emplace_back(file_, item, path);
+    }
+    return out;
+  }
+  /* Unknown keys are errors: a misspelt key must not silently keep a default. */
+  void only(std::initializer_list<const char *> allowed) const {
+    std::set<std::string> names(allowed.begin(), allowed.end());
+    for (const std::string &k : node_.keys())
+      if (!names.count(k)) fail(k, "unknown key");
+  }
+
+ private:
+  std::string file_;
+  cv::FileNode node_;
+  std::string prefix_;
+};
+
+/* ---- GstStructure helpers */
+double get_double(const GstStructure *s, const char *field) {
+  double v = 0;
+  if (!gst_structure_get_double(s, field, &v))
+    throw std::invalid_argument(std::string("laserscene-truth: missing or non-double field '") +
+                                field + "'");
+  return v;
+}
+
+int get_int(const GstStructure *s, const char *field) {
+  int v = 0;
+  if (!gst_structure_get_int(s, field, &v))
+    throw std::invalid_argument(std::string("laserscene-truth: missing or non-int field '") +
+                                field + "'");
+  return v;
+}
+
+std::string get_string(const GstStructure *s, const char *field) {
+  const gchar *v = gst_structure_get_string(s, field);
+  if (!v)
+    throw std::invalid_argument(std::string("laserscene-truth: missing string field '") + field +
+                                "'");
+  return v;
+}
+
+void set_double_array(GstStructure *s, const char *field, const double *values, int n) {
+  set_structure_doubles(s, field, values, size_t(n));
+}
+
+std::vector<double> get_double_array(const GstStructure *s, const char *field) {
+  std::vector<double> out;
+  if (!get_structure_doubles(s, field, &out))
+    throw std::invalid_argument(std::string("laserscene-truth: missing or non-double array field '") +
+                                field + "'");
+  return out;
+}
+
+GstStructure *object_structure(const ConveyorObject &o) {
+  GstStructure *s = gst_structure_new("object", "type", G_TYPE_STRING, to_string(o.type), "x",
+                                      G_TYPE_DOUBLE, o.x_mm, "y", G_TYPE_DOUBLE, o.y_mm, "length",
+                                      G_TYPE_DOUBLE, o.length_mm, "width", G_TYPE_DOUBLE,
+                                      o.width_mm, "height", G_TYPE_DOUBLE, o.height_mm, "yaw",
+                                      G_TYPE_DOUBLE, o.yaw_deg, "radius", G_TYPE_DOUBLE,
+                                      o.radius_mm, "albedo", G_TYPE_DOUBLE, o.albedo, nullptr);
+  std::vector<double> buds;
+  for (const Bud &b : o.buds) buds.insert(buds.end(), {b.dx_mm, b.dy_mm, b.radius_mm, b.height_mm});
+  set_double_array(s, "buds", buds.data(), int(buds.size()));
+  return s;
+}
+
+ConveyorObject object_from_structure(const GstStructure *s) {
+  ConveyorObject o;
+  const auto type = object_type_from_string(get_string(s, "type"));
+  if (!type) throw std::invalid_argument("laserscene-truth: unknown object type");
+  o.type = *type;
+  o.x_mm = get_double(s, "x");
+  o.y_mm = get_double(s, "y");
+  o.length_mm = get_double(s, "length");
+  o.width_mm = get_double(s, "width");
+  o.height_mm = get_double(s, "height");
+  o.yaw_deg = get_double(s, "yaw");
+  o.radius_mm = get_double(s, "radius");
+  o.albedo = get_double(s, "albedo");
+  const std::vector<double> buds = get_double_array(s, "buds");
+  if (buds.size() % 4) throw std::invalid_argument("laserscene-truth: buds: 4 values per bud");
+  for (size_t i = 0; i + 3 < buds.size(); i += 4)
+    o.buds.push_back(Bud{buds[i], buds[i + 1], buds[i + 2], buds[i + 3]});
+  return o;
+}
+
+}  // namespace
+
+/* ------------------------------------------------------------------------------------------ */
+
+const char *to_string(SceneKind kind) {
+  switch (kind) {
+    case SceneKind::Pipe: return "pipe";
+    case SceneKind::Conveyor: return "conveyor";
+    case SceneKind::Plane: return "plane";
+  }
+  return "pipe";
+}
+
+std::optional<SceneKind> scene_kind_from_string(const std::string &name) {
+  if (name == "pipe") return SceneKind::Pipe;
+  if (name == "conveyor") return SceneKind::Conveyor;
+  if (name == "plane") return SceneKind::Plane;
+  return std::nullopt;
+}
+
+const char *to_string(ObjectType type) {
+  switch (type) {
+    case ObjectType::Box: return "box";
+    case ObjectType::Slab: return "slab";
+    case ObjectType::Bottle: return "bottle";
+  }
+  return "box";
+}
+
+std::optional<ObjectType> object_type_from_string(const std::string &name) {
+  if (name == "box") return ObjectType::Box;
+  if (name == "slab") return ObjectType::Slab;
+  if (name == "bottle") return ObjectType::Bottle;
+  return std::nullopt;
+}
+
+const char *to_string(ConveyorPreset preset) {
+  switch (preset) {
+    case ConveyorPreset::Mixed: return "mixed";
+    case ConveyorPreset::Blocks: return "blocks";
+    case ConveyorPreset::Bottle: return "bottle";
+    case ConveyorPreset::Slabs: return "slabs";
+    case ConveyorPreset::Empty: return "empty";
+  }
+  return "mixed";
+}
+
+const char *to_string(PlaneLaser laser) {
+  switch (laser) {
+    case PlaneLaser::None: return "none";
+    case PlaneLaser::Cone: return "cone";
+    case PlaneLaser::Line: return "line";
+  }
+  return "none";
+}
+
+static std::optional<PlaneLaser> plane_laser_from_string(const std::string &name) {
+  if (name == "none") return PlaneLaser::None;
+  if (name == "cone") return PlaneLaser::Cone;
+  if (name == "line") return PlaneLaser::Line;
+  return std::nullopt;
+}
+
+bool ConeOcclusion::blocks(double theta_rad) const {
+  if (!(width_deg > 0)) return false;
+  const double relative = std::fmod(theta_rad / kDeg - start_deg, 360.0);
+  const double wrapped = relative < 0 ? relative + 360.0 : relative;
+  return wrapped < width_deg;
+}
+
+std::optional<double> ConveyorObject::height_at(double x, double y, double dy) const {
+  const double cx = x_mm, cy = y_mm + dy;
+  if (type == ObjectType::Bottle) {
+    const double r = std::hypot(x - cx, y - cy);
+    if (r > radius_mm) return std::nullopt;
+    double top = height_mm;
+    for (const Bud &b : buds) {
+      const double q = (std::pow(x - cx - b.dx_mm, 2) + std::pow(y - cy - b.dy_mm, 2)) /
+                       (b.radius_mm * b.radius_mm);
+      if (q < 1) top = std::max(top, height_mm + b.height_mm * std::sqrt(1 - q));
+    }
+    return top;
+  }
+  const double c = std::cos(yaw_deg * kDeg), s = std::sin(yaw_deg * kDeg);
+  const double lx = c * (x - cx) + s * (y - cy), ly = -s * (x - cx) + c * (y - cy);
+  if (std::abs(lx) > width_mm / 2 || std::abs(ly) > length_mm / 2) return std::nullopt;
+  return height_mm;
+}
+
+Eigen::Vector3d LineLaser::normal() const {
+  return Eigen::AngleAxisd(tilt_deg * kDeg, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitY();
+}
+
+Eigen::Vector3d LineLaser::ray(double fan_rad) const {
+  const Eigen::Vector3d down =
+      Eigen::AngleAxisd(tilt_deg * kDeg, Eigen::Vector3d::UnitX()) * Eigen::Vector3d(0, 0, -1);
+  return std::sin(fan_rad) * Eigen::Vector3d::UnitX() + std::cos(fan_rad) * down;
+}
+
+CameraPose CameraPose::conveyor_left() {
+  CameraPose p;
+  p.position_mm = {0, -220, 350};
+  p.yaw_deg = 0;
+  /* looking at the sheet (y = 0) at z = 40 mm: mid height of the preset objects */
+  p.pitch_deg = std::atan2(350.0 - 40.0, 220.0) / kDeg;
+  p.roll_deg = 0;
+  return p;
+}
+
+CameraPose CameraPose::conveyor_right() {
+  CameraPose p = conveyor_left();
+  p.position_mm = {0, 220, 350};
+  p.yaw_deg = 180;
+  return p;
+}
+
+Eigen::Isometry3d CameraPose::camera_to_world() const {
+  /* neutral camera: looking along +y, image x = world x, image y = world -z */
+  Eigen::Matrix3d neutral;
+  neutral << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  const Eigen::Matrix3d r =
+      (Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(-pitch_deg * kDeg, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix() *
+      neutral * Eigen::AngleAxisd(roll_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = r;
+  t.translation() = position_mm;
+  return t;
+}
+
+std::optional<CameraPose> CameraPose::parse(const std::string &text) {
+  const auto v = parse_numbers(text, ',');
+  if (!v || v->size() != 6) return std::nullopt;
+  CameraPose p;
+  p.position_mm = {(*v)[0], (*v)[1], (*v)[2]};
+  p.yaw_deg = (*v)[3];
+  p.pitch_deg = (*v)[4];
+  p.roll_deg = (*v)[5];
+  return p;
+}
+
+std::string CameraPose::to_text() const {
+  return format_double(position_mm.x()) + "," + format_double(position_mm.y()) + "," +
+         format_double(position_mm.z()) + "," + format_double(yaw_deg) + "," +
+         format_double(pitch_deg) + "," + format_double(roll_deg);
+}
+
+Eigen::Isometry3d PlanePose::board_to_camera() const {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = (Eigen::AngleAxisd(tilt_y_deg * kDeg, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(tilt_x_deg * kDeg, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(offset_x_mm, offset_y_mm, distance_mm);
+  return t;
+}
+
+std::optional<std::vector<PlanePose>> PlanePose::parse_list(const std::string &text) {
+  std::vector<PlanePose> poses;
+  std::string item;
+  std::istringstream in(text);
+  while (std::getline(in, item, ';')) {
+    if (item.find_first_not_of(' ') == std::string::npos) continue;
+    const auto v = parse_numbers(item, ',');
+    if (!v || (v->size() != 3 && v->size() != 5)) return std::nullopt;
+    PlanePose p;
+    p.distance_mm = (*v)[0];
+    p.tilt_x_deg = (*v)[1];
+    p.tilt_y_deg = (*v)[2];
+    if (v->size() == 5) {
+      p.offset_x_mm = (*v)[3];
+      p.offset_y_mm = (*v)[4];
+    }
+    if (!(p.distance_mm > 0) || std::abs(p.tilt_x_deg) >= 89 || std::abs(p.tilt_y_deg) >= 89)
+      return std::nullopt;
+    poses.push_back(p);
+  }
+  if (poses.empty()) return std::nullopt;
+  return poses;
+}
+
+std::string PlanePose::to_text(const std::vector<PlanePose> &poses) {
+  std::string out;
+  for (const PlanePose &p : poses) {
+    if (!out.empty()) out += ";";
+    out += format_double(p.distance_mm) + "," + format_double(p.tilt_x_deg) + "," +
+           format_double(p.tilt_y_deg) + "," + format_double(p.offset_x_mm) + "," +
+           format_double(p.offset_y_mm);
+  }
+  return out;
+}
+
+Eigen::Vector2d Checkerboard::corner(int i, int j) const {
+  return {(i + 1) * square_mm - (cols + 1) * square_mm / 2,
+          (j + 1) * square_mm - (rows + 1) * square_mm / 2};
+}
+
+std::vector<ConveyorObject> ConveyorParams::preset(ConveyorPreset preset) {
+  std::vector<ConveyorObject> objects;
+  auto box = [](double x, double y, double length, double width, double height) {
+    ConveyorObject o;
+    o.type = ObjectType::Box;
+    o.x_mm = x;
+    o.y_mm = y;
+    o.length_mm = length;
+    o.width_mm = width;
+    o.height_mm = height;
+    return o;
+  };
+  auto slab = [](double y, double height) {
+    ConveyorObject o;
+    o.type = ObjectType::Slab;
+    o.y_mm = y;
+    o.length_mm = 40;
+    o.width_mm = 300;
+    o.height_mm = height;
+    o.albedo = 0.85;
+    return o;
+  };
+  auto bottle = [](double x, double y) {
+    ConveyorObject o;
+    o.type = ObjectType::Bottle;
+    o.x_mm = x;
+    o.y_mm = y;
+    o.radius_mm = 40;
+    o.height_mm = 110;
+    o.albedo = 0.7;
+    /* 000's Pleurotus eryngii buds: a few strong ones and small ones around them */
+    o.buds = {Bud{-12, 6, 11, 24}, Bud{10, -8, 10, 19}, Bud{14, 16, 7, 11}, Bud{-8, -20, 6, 8}};
+    return o;
+  };
+  switch (preset) {
+    case ConveyorPreset::Mixed:
+      /* everything enters the sheet within the first 4 s at 50 mm/s */
+      objects = {box(-70, -40, 60, 40, 30), bottle(50, -90), box(-60, -180, 50, 50, 60)};
+      break;
+    case ConveyorPreset::Blocks:
+      objects = {box(-80, -40, 60, 40, 20), box(0, -60, 40, 40, 40), box(80, -50, 50, 30, 60)};
+      break;
+    case ConveyorPreset::Bottle:
+      objects = {bottle(0, -50)};
+      break;
+    case ConveyorPreset::Slabs:
+      objects = {slab(-30, 10), slab(-90, 25), slab(-150, 40), slab(-210, 60)};
+      break;
+    case ConveyorPreset::Empty:
+      break;
+  }
+  return objects;
+}
+
+CameraModel pirate_camera() {
+  /* 002 Table I: f_c = 375.5 px at 640x480; principal point near the centre; a webcam's
+   * barrel distortion (monotonic over the whole image: 1 - 3 k1 r^2 + 5 k2 r^4 > 0). */
+  CameraModel m = CameraModel::ideal(640, 480, 375.5, 321.8, 241.3);
+  m.dist = {-0.24, 0.06, 0.0005, -0.0004, 0, 0, 0, 0};
+  m.num_coefficients = 5;
+  return m;
+}
+
+CameraModel conveyor_camera() {
+  CameraModel m = CameraModel::ideal(640, 480, 560.0, 318.6, 242.2);
+  m.dist = {-0.12, 0.03, -0.0003, 0.0002, 0, 0, 0, 0};
+  m.num_coefficients = 5;
+  return m;
+}
+
+SceneParams SceneParams::defaults(SceneKind kind) {
+  SceneParams p;
+  p.kind = kind;
+  p.conveyor.objects = ConveyorParams::preset(ConveyorPreset::Mixed);
+  switch (kind) {
+    case SceneKind::Pipe:
+      p.image.ambient = 4;
+      break;
+    case SceneKind::Conveyor:
+      p.image.ambient = 12;
+      p.speed_mm_s = 50;
+      break;
+    case SceneKind::Plane:
+      p.image.ambient = 12;
+      break;
+  }
+  p.camera = p.uses_conveyor_rig() ? conveyor_camera() : pirate_camera();
+  return p;
+}
+
+bool SceneParams::uses_conveyor_rig() const {
+  return kind == SceneKind::Conveyor ||
+         (kind == SceneKind::Plane && plane.laser == PlaneLaser::Line);
+}
+
+void SceneParams::load_scene_file(const std::string &path) {
+  const CalibReader checked(path); /* file exists, parses, has a top-level map */
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception &e) {
+    throw CalibrationError(CalibrationError::Kind::Syntax, path, "", "malformed file: " + e.err);
+  }
+  const NodeReader top(path, fs.root(), "");
+  top.only({"scene", "speed_mm_per_s", "pipe", "dent", "occluded_sector", "objects", "laser",
+            "camera_pose", "belt_albedo", "plane_poses", "plane_laser", "checkerboard",
+            "plane_albedo", "background_albedo"});
+  if (top.has("scene")) {
+    const auto k = scene_kind_from_string(top.text("scene"));
+    if (!k) top.fail("scene", "expected pipe, conveyor or plane");
+    kind = *k;
+  }
+  top.real_into("speed_mm_per_s", &speed_mm_s, -10000, 10000);
+  if (top.has("pipe")) {
+    const NodeReader n = top.map("pipe");
+    n.only({"radius_mm", "offset_x_mm", "offset_y_mm", "tilt_x_deg", "tilt_y_deg", "ovality",
+            "ovality_angle_deg", "albedo"});
+    n.real_into("radius_mm", &pipe.radius_mm, 5, 5000);
+    n.real_into("offset_x_mm", &pipe.offset_x_mm, -1000, 1000);
+    n.real_into("offset_y_mm", &pipe.offset_y_mm, -1000, 1000);
+    n.real_into("tilt_x_deg", &pipe.tilt_x_deg, -45, 45);
+    n.real_into("tilt_y_deg", &pipe.tilt_y_deg, -45, 45);
+    n.real_into("ovality", &pipe.ovality, 0, 0.5);
+    n.real_into("ovality_angle_deg", &pipe.ovality_angle_deg, -360, 360);
+    n.real_into("albedo", &pipe.albedo, 0, 1);
+  }
+  if (top.has("dent")) {
+    const NodeReader n = top.map("dent");
+    n.only({"depth_mm", "angle_deg", "width_mm", "length_mm", "position_mm"});
+    n.real_into("depth_mm", &pipe.dent.depth_mm, 0, 1000);
+    n.real_into("angle_deg", &pipe.dent.angle_deg, -360, 360);
+    n.real_into("width_mm", &pipe.dent.width_mm, 0.1, 10000);
+    n.real_into("length_mm", &pipe.dent.length_mm, 0, 100000);
+    n.real_into("position_mm", &pipe.dent.position_mm, -1e6, 1e6);
+  }
+  if (top.has("occluded_sector")) {
+    const NodeReader n = top.map("occluded_sector");
+    n.only({"start_deg", "width_deg"});
+    n.real_into("start_deg", &occlusion.start_deg, -360, 360);
+    n.real_into("width_deg", &occlusion.width_deg, 0, 360);
+  }
+  if (top.has("objects")) {
+    conveyor.objects.clear();
+    for (const NodeReader &n : top.list("objects")) {
+      n.only({"type", "x_mm", "y_mm", "length_mm", "width_mm", "height_mm", "yaw_deg",
+              "radius_mm", "albedo", "buds"});
+      ConveyorObject o;
+      const auto type = object_type_from_string(n.text("type"));
+      if (!type) n.fail("type", "expected box, slab or bottle");
+      o.type = *type;
+      if (o.type == ObjectType::Slab) {
+        o.width_mm = 300;
+        o.length_mm = 40;
+        o.albedo = 0.85;
+      }
+      if (o.type == ObjectType::Bottle) {
+        o.height_mm = 110;
+        o.radius_mm = 40;
+        o.albedo = 0.7;
+      }
+      n.real_into("x_mm", &o.x_mm, -1e5, 1e5);
+      n.real_into("y_mm", &o.y_mm, -1e6, 1e6);
+      n.real_into("length_mm", &o.length_mm, 0.1, 1e5);
+      n.real_into("width_mm", &o.width_mm, 0.1, 1e5);
+      n.real_into("height_mm", &o.height_mm, 0.1, 1e4);
+      n.real_into("yaw_deg", &o.yaw_deg, -360, 360);
+      n.real_into("radius_mm", &o.radius_mm, 0.1, 1e4);
+      n.real_into("albedo", &o.albedo, 0, 1);
+      if (n.has("buds")) {
+        if (o.type != ObjectType::Bottle) n.fail("buds", "only a bottle has buds");
+        for (const NodeReader &b : n.list("buds")) {
+          b.only({"dx_mm", "dy_mm", "radius_mm", "height_mm"});
+          Bud bud;
+          b.real_into("dx_mm", &bud.dx_mm, -1e4, 1e4);
+          b.real_into("dy_mm", &bud.dy_mm, -1e4, 1e4);
+          b.real_into("radius_mm", &bud.radius_mm, 0.1, 1e4);
+          b.real_into("height_mm", &bud.height_mm, 0.1, 1e4);
+          if (std::hypot(bud.dx_mm, bud.dy_mm) + bud.radius_mm > o.radius_mm + 1e-9)
+            b.fail("radius_mm", "the bud must lie on the bottle top (|d| + radius <= bottle radius)");
+          o.buds.push_back(bud);
+        }
+      }
+      conveyor.objects.push_back(o);
+    }
+  }
+  if (top.has("laser")) {
+    const NodeReader n = top.map("laser");
+    n.only({"origin_x_mm", "origin_y_mm", "origin_z_mm", "tilt_deg", "fan_half_angle_deg"});
+    n.real_into("origin_x_mm", &conveyor.laser.origin_mm.x(), -1e5, 1e5);
+    n.real_into("origin_y_mm", &conveyor.laser.origin_mm.y(), -1e5, 1e5);
+    n.real_into("origin_z_mm", &conveyor.laser.origin_mm.z(), 1, 1e5);
+    n.real_into("tilt_deg", &conveyor.laser.tilt_deg, -60, 60);
+    n.real_into("fan_half_angle_deg", &conveyor.laser.fan_half_angle_deg, 1, 85);
+  }
+  if (top.has("camera_pose")) {
+    const NodeReader n = top.map("camera_pose");
+    n.only({"x_mm", "y_mm", "z_mm", "yaw_deg", "pitch_deg", "roll_deg"});
+    n.real_into("x_mm", &conveyor.camera.position_mm.x(), -1e5, 1e5);
+    n.real_into("y_mm", &conveyor.camera.position_mm.y(), -1e5, 1e5);
+    n.real_into("z_mm", &conveyor.camera.position_mm.z(), 1, 1e5);
+    n.real_into("yaw_deg", &conveyor.camera.yaw_deg, -360, 360);
+    n.real_into("pitch_deg", &conveyor.camera.pitch_deg, -90, 90);
+    n.real_into("roll_deg", &conveyor.camera.roll_deg, -180, 180);
+  }
+  top.real_into("belt_albedo", &conveyor.belt_albedo, 0, 1);
+  if (top.has("plane_poses")) {
+    plane.poses.clear();
+    for (const NodeReader &n : top.list("plane_poses")) {
+      n.only({"distance_mm", "tilt_x_deg", "tilt_y_deg", "offset_x_mm", "offset_y_mm"});
+      PlanePose p;
+      n.real_into("distance_mm", &p.distance_mm, 1, 1e5);
+      n.real_into("tilt_x_deg", &p.tilt_x_deg, -85, 85);
+      n.real_into("tilt_y_deg", &p.tilt_y_deg, -85, 85);
+      n.real_into("offset_x_mm", &p.offset_x_mm, -1e5, 1e5);
+      n.real_into("offset_y_mm", &p.offset_y_mm, -1e5, 1e5);
+      plane.poses.push_back(p);
+    }
+    if (plane.poses.empty()) top.fail("plane_poses", "needs at least one pose");
+  }
+  if (top.has("plane_laser")) {
+    const auto l = plane_laser_from_string(top.text("plane_laser"));
+    if (!l) top.fail("plane_laser", "expected none, cone or line");
+    plane.laser = *l;
+  }
+  if (top.has("checkerboard")) {
+    const NodeReader n = top.map("checkerboard");
+    n.only({"cols", "rows", "square_mm", "margin_mm", "white_albedo", "black_albedo"});
+    n.int_into("cols", &plane.board.cols, 0, 100);
+    n.int_into("rows", &plane.board.rows, 0, 100);
+    n.real_into("square_mm", &plane.board.square_mm, 0.5, 1000);
+    n.real_into("margin_mm", &plane.board.margin_mm, 0, 1000);
+    n.real_into("white_albedo", &plane.board.white_albedo, 0, 1);
+    n.real_into("black_albedo", &plane.board.black_albedo, 0, 1);
+  }
+  top.real_into("plane_albedo", &plane.albedo, 0, 1);
+  top.real_into("background_albedo", &plane.background_albedo, 0, 1);
+}
+
+void SceneParams::validate() const {
+  auto fail = [](const std::string &what) { throw std::invalid_argument(what); };
+  if (!(camera.width > 0 && camera.height > 0 && camera.fx > 0 && camera.fy > 0))
+    fail("camera: invalid intrinsics");
+  if (!(image.stripe_sigma_px >= 0.3 && image.stripe_sigma_px <= 50))
+    fail("stripe sigma must be in [0.3, 50] px");
+  if (!(image.saturation > 0)) fail("saturation must be positive");
+  if (!(image.blur_px >= 0 && image.blur_px <= 20)) fail("blur must be in [0, 20] px");
+  if (kind == SceneKind::Pipe) {
+    if (!(pipe.radius_mm > 0)) fail("pipe radius must be positive");
+    if (!(pipe.ovality >= 0 && pipe.ovality < 0.5)) fail("pipe ovality must be in [0, 0.5)");
+    const double inner = pipe.radius_mm * (1 - pipe.ovality / 2) - pipe.dent.depth_mm;
+    if (!(inner > 0)) fail("the dent is deeper than the pipe radius");
+    /* the camera centre and the cone apex must be inside the (smallest) wall */
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(pipe.tilt_y_deg * kDeg, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(pipe.tilt_x_deg * kDeg, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    const Eigen::Vector3d origin(pipe.offset_x_mm, pipe.offset_y_mm, 0);
+    for (const Eigen::Vector3d &p : {Eigen::Vector3d(Eigen::Vector3d::Zero()), cone.apex()}) {
+      const Eigen::Vector3d q = r.transpose() * (p - origin);
+      if (std::hypot(q.x(), q.y()) >= inner)
+        fail("the sensor (camera centre or cone apex) is not inside the pipe: reduce the pipe "
+             "offset/tilt or the dent, or enlarge the radius");
+    }
+  }
+  if (kind == SceneKind::Conveyor || (kind == SceneKind::Plane && plane.laser == PlaneLaser::Line)) {
+    if (!(conveyor.laser.origin_mm.z() > 0)) fail("the laser must be above the belt");
+    if (!(conveyor.camera.position_mm.z() > 0)) fail("the camera must be above the belt");
+  }
+  for (const ConveyorObject &o : conveyor.objects) {
+    if (!(o.height_mm > 0)) fail("object heights must be positive");
+    if (o.type == ObjectType::Bottle) {
+      if (!(o.radius_mm > 0)) fail("bottle radius must be positive");
+      for (const Bud &b : o.buds)
+        if (!(b.radius_mm > 0 && b.height_mm > 0) ||
+            std::hypot(b.dx_mm, b.dy_mm) + b.radius_mm > o.radius_mm + 1e-9)
+          fail("a bud must lie on its bottle's top");
+    } else if (!(o.length_mm > 0 && o.width_mm > 0)) {
+      fail("box and slab sizes must be positive");
+    }
+  }
+  if (kind == SceneKind::Plane) {
+    if (plane.poses.empty()) fail("the plane scene needs at least one pose");
+    for (const PlanePose &p : plane.poses)
+      if (!(p.distance_mm > 0)) fail("plane distance must be positive");
+    if ((plane.board.cols > 0) != (plane.board.rows > 0))
+      fail("checkerboard needs both cols and rows (or neither)");
+  }
+}
+
+void SceneParams::write_structure(GstStructure *s) const {
+  gst_structure_set(
+      s, "scene", G_TYPE_STRING, to_string(kind), "speed", G_TYPE_DOUBLE, speed_mm_s,
+      /* camera */
+      "camera-width", G_TYPE_INT, camera.width, "camera-height", G_TYPE_INT, camera.height,
+      "camera-fx", G_TYPE_DOUBLE, camera.fx, "camera-fy", G_TYPE_DOUBLE, camera.fy, "camera-cx",
+      G_TYPE_DOUBLE, camera.cx, "camera-cy", G_TYPE_DOUBLE, camera.cy, "camera-lens",
+      G_TYPE_STRING, camera.lens == LensModel::Fisheye ? "fisheye" : "pinhole",
+      /* cone sensor */
+      "cone-half-angle", G_TYPE_DOUBLE, cone.half_angle_deg, "cone-tz", G_TYPE_DOUBLE,
+      cone.tz_mm, "cone-tx", G_TYPE_DOUBLE, cone.tx_mm, "cone-ty", G_TYPE_DOUBLE, cone.ty_mm,
+      "cone-phi", G_TYPE_DOUBLE, cone.phi_deg, "cone-omega", G_TYPE_DOUBLE, cone.omega_deg,
+      "occluded-start", G_TYPE_DOUBLE, occlusion.start_deg, "occluded-width", G_TYPE_DOUBLE,
+      occlusion.width_deg,
+      /* pipe */
+      "pipe-radius", G_TYPE_DOUBLE, pipe.radius_mm, "pipe-offset-x", G_TYPE_DOUBLE,
+      pipe.offset_x_mm, "pipe-offset-y", G_TYPE_DOUBLE, pipe.offset_y_mm, "pipe-tilt-x",
+      G_TYPE_DOUBLE, pipe.tilt_x_deg, "pipe-tilt-y", G_TYPE_DOUBLE, pipe.tilt_y_deg,
+      "pipe-ovality", G_TYPE_DOUBLE, pipe.ovality, "pipe-ovality-angle", G_TYPE_DOUBLE,
+      pipe.ovality_angle_deg, "pipe-albedo", G_TYPE_DOUBLE, pipe.albedo, "dent-depth",
+      G_TYPE_DOUBLE, pipe.dent.depth_mm, "dent-angle", G_TYPE_DOUBLE, pipe.dent.angle_deg,
+      "dent-width", G_TYPE_DOUBLE, pipe.dent.width_mm, "dent-length", G_TYPE_DOUBLE,
+      pipe.dent.length_mm, "dent-position", G_TYPE_DOUBLE, pipe.dent.position_mm,
+      /* conveyor */
+      "laser-origin-x", G_TYPE_DOUBLE, conveyor.laser.origin_mm.x(), "laser-origin-y",
+      G_TYPE_DOUBLE, conveyor.laser.origin_mm.y(), "laser-origin-z", G_TYPE_DOUBLE,
+      conveyor.laser.origin_mm.z(), "laser-tilt", G_TYPE_DOUBLE, conveyor.laser.tilt_deg,
+      "laser-fan-half-angle", G_TYPE_DOUBLE, conveyor.laser.fan_half_angle_deg, "camera-pose",
+      G_TYPE_STRING, conveyor.camera.to_text().c_str(), "belt-albedo", G_TYPE_DOUBLE,
+      conveyor.belt_albedo,
+      /* plane */
+      "plane-poses", G_TYPE_STRING, PlanePose::to_text(plane.poses).c_str(), "plane-laser",
+      G_TYPE_STRING, to_string(plane.laser), "plane-albedo", G_TYPE_DOUBLE, plane.albedo,
+      "background-albedo", G_TYPE_DOUBLE, plane.background_albedo, "board-cols", G_TYPE_INT,
+      plane.board.cols, "board-rows", G_TYPE_INT, plane.board.rows, "board-square",
+      G_TYPE_DOUBLE, plane.board.square_mm, "board-margin", G_TYPE_DOUBLE, plane.board.margin_mm,
+      "board-white", G_TYPE_DOUBLE, plane.board.white_albedo, "board-black", G_TYPE_DOUBLE,
+      plane.board.black_albedo,
+      /* image model */
+      "stripe-sigma", G_TYPE_DOUBLE, image.stripe_sigma_px, "peak-level", G_TYPE_DOUBLE,
+      image.peak_level, "saturation", G_TYPE_DOUBLE, image.saturation, "ambient", G_TYPE_DOUBLE,
+      image.ambient, "ambient-gradient-x", G_TYPE_DOUBLE, image.ambient_gradient_x,
+      "ambient-gradient-y", G_TYPE_DOUBLE, image.ambient_gradient_y, "blur", G_TYPE_DOUBLE, image.blur_px, "speckle", G_TYPE_DOUBLE,
+      image.speckle, "noise-sigma", G_TYPE_DOUBLE, image.noise_sigma, "spot-level",
+      G_TYPE_DOUBLE, image.spot_level, "spot-sigma", G_TYPE_DOUBLE, image.spot_sigma_px,
+      "glow-level", G_TYPE_DOUBLE, image.glow_level, "glow-radius", G_TYPE_DOUBLE,
+      image.glow_radius_px, "seed", G_TYPE_UINT, image.seed, nullptr);
+  set_double_array(s, "camera-distortion", camera.dist.data(),
+                   camera.lens == LensModel::Fisheye ? 4 : camera.num_coefficients);
+  GValue objects = G_VALUE_INIT;
+  gst_value_array_init(&objects, guint(conveyor.objects.size()));
+  for (const ConveyorObject &o : conveyor.objects) {
+    GValue v = G_VALUE_INIT;
+    g_value_init(&v, GST_TYPE_STRUCTURE);
+    g_value_take_boxed(&v, object_structure(o));
+    gst_value_array_append_and_take_value(&objects, &v);
+  }
+  gst_structure_take_value(s, "objects", &objects);
+}
+
+SceneParams SceneParams::from_structure(const GstStructure *s) {
+  SceneParams p;
+  const auto kind = scene_kind_from_string(get_string(s, "scene"));
+  if (!kind) throw std::invalid_argument("laserscene-truth: unknown scene");
+  p.kind = *kind;
+  p.speed_mm_s = get_double(s, "speed");
+  CameraModel &c = p.camera;
+  c.width = get_int(s, "camera-width");
+  c.height = get_int(s, "camera-height");
+  c.fx = get_double(s, "camera-fx");
+  c.fy = get_double(s, "camera-fy");
+  c.cx = get_double(s, "camera-cx");
+  c.cy = get_double(s, "camera-cy");
+  c.lens = get_string(s, "camera-lens") == "fisheye" ? LensModel::Fisheye : LensModel::Pinhole;
+  const std::vector<double> dist = get_double_array(s, "camera-distortion");
+  if (dist.size() != 4 && dist.size() != 5 && dist.size() != 8)
+    throw std::invalid_argument("laserscene-truth: camera-distortion needs 4, 5 or 8 values");
+  c.dist.fill(0);
+  for (size_t i = 0; i < dist.size(); ++i) c.dist[i] = dist[i];
+  c.num_coefficients = int(dist.size());
+  p.cone.half_angle_deg = get_double(s, "cone-half-angle");
+  p.cone.tz_mm = get_double(s, "cone-tz");
+  p.cone.tx_mm = get_double(s, "cone-tx");
+  p.cone.ty_mm = get_double(s, "cone-ty");
+  p.cone.phi_deg = get_double(s, "cone-phi");
+  p.cone.omega_deg = get_double(s, "cone-omega");
+  p.occlusion.start_deg = get_double(s, "occluded-start");
+  p.occlusion.width_deg = get_double(s, "occluded-width");
+  p.pipe.radius_mm = get_double(s, "pipe-radius");
+  p.pipe.offset_x_mm = get_double(s, "pipe-offset-x");
+  p.pipe.offset_y_mm = get_double(s, "pipe-offset-y");
+  p.pipe.tilt_x_deg = get_double(s, "pipe-tilt-x");
+  p.pipe.tilt_y_deg = get_double(s, "pipe-tilt-y");
+  p.pipe.ovality = get_double(s, "pipe-ovality");
+  p.pipe.ovality_angle_deg = get_double(s, "pipe-ovality-angle");
+  p.pipe.albedo = get_double(s, "pipe-albedo");
+  p.pipe.dent.depth_mm = get_double(s, "dent-depth");
+  p.pipe.dent.angle_deg = get_double(s, "dent-angle");
+  p.pipe.dent.width_mm = get_double(s, "dent-width");
+  p.pipe.dent.length_mm = get_double(s, "dent-length");
+  p.pipe.dent.position_mm = get_double(s, "dent-position");
+  p.conveyor.laser.origin_mm = {get_double(s, "laser-origin-x"), get_double(s, "laser-origin-y"),
+                                get_double(s, "laser-origin-z")};
+  p.conveyor.laser.tilt_deg = get_double(s, "laser-tilt");
+  p.conveyor.laser.fan_half_angle_deg = get_double(s, "laser-fan-half-angle");
+  const auto pose = CameraPose::parse(get_string(s, "camera-pose"));
+  if (!pose) throw std::invalid_argument("laserscene-truth: malformed camera-pose");
+  p.conveyor.camera = *pose;
+  p.conveyor.belt_albedo = get_double(s, "belt-albedo");
+  const GValue *objects = gst_structure_get_value(s, "objects");
+  if (!objects || !GST_VALUE_HOLDS_ARRAY(objects))
+    throw std::invalid_argument("laserscene-truth: missing array field 'objects'");
+  p.conveyor.objects.clear();
+  for (guint i = 0; i < gst_value_array_get_size(objects); ++i) {
+    const GValue *v = gst_value_array_get_value(objects, i);
+    if (!GST_VALUE_HOLDS_STRUCTURE(v))
+      throw std::invalid_argument("laserscene-truth: 'objects' holds a non-structure");
+    p.conveyor.objects.push_back(object_from_structure(gst_value_get_structure(v)));
+  }
+  const auto poses = PlanePose::parse_list(get_string(s, "plane-poses"));
+  if (!poses) throw std::invalid_argument("laserscene-truth: malformed plane-poses");
+  p.plane.poses = *poses;
+  const auto laser = plane_laser_from_string(get_string(s, "plane-laser"));
+  if (!laser) throw std::invalid_argument("laserscene-truth: unknown plane-laser");
+  p.plane.laser = *laser;
+  p.plane.albedo = get_double(s, "plane-albedo");
+  p.plane.background_albedo = get_double(s, "background-albedo");
+  p.plane.board.cols = get_int(s, "board-cols");
+  p.plane.board.rows = get_int(s, "board-rows");
+  p.plane.board.square_mm = get_double(s, "board-square");
+  p.plane.board.margin_mm = get_double(s, "board-margin");
+  p.plane.board.white_albedo = get_double(s, "board-white");
+  p.plane.board.black_albedo = get_double(s, "board-black");
+  ImageModel &m = p.image;
+  m.stripe_sigma_px = get_double(s, "stripe-sigma");
+  m.peak_level = get_double(s, "peak-level");
+  m.saturation = get_double(s, "saturation");
+  m.ambient = get_double(s, "ambient");
+  m.ambient_gradient_x = get_double(s, "ambient-gradient-x");
+  m.ambient_gradient_y = get_double(s, "ambient-gradient-y");
+  m.blur_px = get_double(s, "blur");
+  m.speckle = get_double(s, "speckle");
+  m.noise_sigma = get_double(s, "noise-sigma");
+  m.spot_level = get_double(s, "spot-level");
+  m.spot_sigma_px = get_double(s, "spot-sigma");
+  m.glow_level = get_double(s, "glow-level");
+  m.glow_radius_px = get_double(s, "glow-radius");
+  guint seed = 0;
+  if (!gst_structure_get_uint(s, "seed", &seed))
+    throw std::invalid_argument("laserscene-truth: missing or non-uint field 'seed'");
+  m.seed = seed;
+  return p;
+}
+
+size_t FrameTruth::point_count() const {
+  size_t n = 0;
+  for (const StripeCurve &c : curves) n += c.points.size();
+  return n;
+}
+
+}  // namespace laser3d

@@ -1,0 +1,816 @@
+/**
+ * SECTION:element-heightmap
+ *
+ * Resamples the point clouds of a scan (frame=scan, e.g. from linetriangulate or cloudmerge)
+ * onto a regular grid seen from above and outputs it as a 16-bit range image, the way
+ * industrial laser profilers deliver their scans:
+ *
+ *     z = z-offset + value x z-scale   (mm),   value 0 = no data
+ *
+ * Column c is x = x-first + c x pixel-size, row r is y = y-first - r x pixel-size (x to the
+ * right, y up: the view from above). The grid is carried in the caps (heightmap-pixel-size,
+ * heightmap-x-first, heightmap-y-first, heightmap-z-offset, heightmap-z-scale) and, with
+ * `location`, in a small sidecar YAML written atomically.
+ *
+ * Organized clouds are resampled as a surface: consecutive profiles form a triangle strip
+ * (samples i, i+1 of profile k and k+1), each triangle is rasterised with its linearly
+ * interpolated height, and a triangle with an edge longer than `max-edge` is left out, so
+ * occlusion gaps and the walls between a block's top and the belt are not bridged. A cell no
+ * triangle covers takes the points falling inside it, if any (single profiles, unorganized
+ * clouds). Cells covered several times are reduced by `reduce`.
+ *
+ * The map is pushed at EOS and, with `emit-interval`, every so many seconds of stream time
+ * (each map holds the whole scan so far). Its PTS is that of the first cloud, its duration
+ * spans the clouds it contains. The output format is GRAY16_LE, or GRAY16_BE when downstream
+ * wants it (pngenc), with the same values.
+ *
+ * ## Example launch lines
+ * |[
+ * gst-launch-1.0 -e laserscenesrc scene=conveyor conveyor-preset=bottle speed=20 \
+ *     num-buffers=160 ! laserpeak axis=columns ! \
+ *     linetriangulate calibration-file=calib/line-plane-left.yaml \
+ *     camera-file=pipelines/calib/conveyor-camera-640x480.yaml speed=20 ! \
+ *     heightmap pixel-size=0.5 x-min=-60 x-max=60 y-min=-110 y-max=10 location=bottle.yaml ! \
+ *     pngenc ! filesink location=bottle.png
+ * ]|
+ * (calib/ made by pipelines/calibrate-line-laser.sh calib.) Next to other sinks of a tee, give
+ * the map's sink async=false: heightmap produces nothing before EOS, so that sink cannot
+ * preroll.
+ */
+#include "gstheightmap.h"
+
+#include <laser3d/gst_util.h>
+#include <laser3d/line_models.h>
+#include <laser3d/media.h>
+
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+GST_DEBUG_CATEGORY_STATIC(gst_height_map_debug);
+#define GST_CAT_DEFAULT gst_height_map_debug
+
+using namespace laser3d;
+
+namespace {
+
+enum class Reduce { Mean, Max, Min };
+
+/* Grids larger than this are refused (memory: 14 bytes per cell while accumulating). */
+constexpr int64_t kMaxCells = int64_t(1) << 24;
+
+struct Settings {
+  double pixel_mm = 0.5;
+  double x_min = 0, x_max = 0, y_min = 0, y_max = 0; /* min >= max: automatic */
+  double z_offset = -10, z_scale = 0.01;
+  Reduce reduce = Reduce::Mean;
+  double max_edge = 0; /* 0: automatic */
+  double emit_interval_s = 0;
+  int fill_holes = 2;
+  std::string location;
+  bool automatic_x() const { return !(x_min < x_max); }
+  bool automatic_y() const { return !(y_min < y_max); }
+};
+
+struct Point {
+  float x, y, z;
+  bool valid() const { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
+};
+
+/* Accumulates triangles and points into the cells of a grid. */
+class Accumulator {
+ public:
+  void reset(const HeightMapGrid &grid, Reduce reduce) {
+    grid_ = grid;
+    reduce_ = reduce;
+    const size_t cells = size_t(grid.width) * size_t(grid.height);
+    surface_.assign(cells, 0.0f);
+    surface_count_.assign(cells, 0);
+    splat_.assign(cells, 0.0f);
+    splat_count_.assign(cells, 0);
+  }
+  const HeightMapGrid &grid() const { return grid_; }
+
+  /* A point that belongs to no filled triangle: it fills its cell where no triangle does. */
+  void add_point(const Point &p) {
+    const long i = cell_of(p);
+    if (i >= 0) merge(splat_, splat_count_, size_t(i), p.z);
+  }
+
+  void add_triangle(const Point &a, const Point &b, const Point &c) {
+    /* grid coordinates: cell centres at integers */
+    const double ax = grid_.column_of_x(a.x), ay = grid_.row_of_y(a.y);
+    const double bx = grid_.column_of_x(b.x), by = grid_.row_of_y(b.y);
+    const double cx = grid_.column_of_x(c.x), cy = grid_.row_of_y(c.y);
+    const double area = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay);
+    if (std::abs(area) < 1e-12) return;
+    const long c0 = std::max(0L, long(std::ceil(std::min({ax, bx, cx}))));
+    const long c1 = std::min(long(grid_.width) - 1, long(std::floor(std::max({ax, bx, cx}))));
+    const long r0 = std::max(0L, long(std::ceil(std::min({ay, by, cy}))));
+    const long r1 = std::min(long(grid_.height) - 1, long(std::floor(std::max({ay, by, cy}))));
+    const double inv = 1.0 / area, eps = -1e-9;
+    for (long r = r0; r <= r1; ++r) {
+      for (long col = c0; col <= c1; ++col) {
+        const double px = double(col), py = double(r);
+        /* barycentric weights of a and b (c = 1 - wa - wb) */
+        const double wa = ((bx - px) * (cy - py) - (cx - px) * (by - py)) * inv;
+        const double wb = ((cx - px) * (ay - py) - (ax - px) * (cy - py)) * inv;
+        const double wc = 1.0 - wa - wb;
+        if (wa < eps || wb < eps || wc < eps) continue;
+        const float z = float(wa * a.z + wb * b.z + wc * c.z);
+        merge(surface_, surface_count_, size_t(r) * size_t(grid_.width) + size_t(col), z);
+      }
+    }
+  }
+
+  /* Counts per cell, with `pending` points splatted on top (without changing the
+   * accumulator) and holes of up to `fill` cells filled; the number of cells with data in
+   * *filled. */
+  std::vector<uint16_t> values(const std::vector<Point> &pending, int fill, size_t *filled) const {
+    std::vector<float> splat = splat_;
+    std::vector<uint32_t> splat_count = splat_count_;
+    for (const Point &p : pending) {
+      const long i = cell_of(p);
+      if (i >= 0) merge(splat, splat_count, size_t(i), p.z);
+    }
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::vector<float> z(surface_.size(), nan);
+    for (size_t i = 0; i < z.size(); ++i) {
+      if (surface_count_[i] > 0)
+        z[i] = reduce_ == Reduce::Mean ? surface_[i] / float(surface_count_[i]) : surface_[i];
+      else if (splat_count[i] > 0)
+        z[i] = reduce_ == Reduce::Mean ? splat[i] / float(splat_count[i]) : splat[i];
+    }
+    if (fill > 0) fill_holes(z, fill);
+    std::vector<uint16_t> out(z.size(), 0);
+    size_t n = 0;
+    for (size_t i = 0; i < z.size(); ++i) {
+      if (std::isnan(z[i])) continue;
+      out[i] = grid_.value_of_z(z[i]);
+      ++n;
+    }
+    if (filled) *filled = n;
+    return out;
+  }
+
+ private:
+  /* Holes of at most `fill` cells between two cells with data, in a row or a column, are filled
+   * by linear interpolation when the two heights differ by at most twice the run's length in
+   * pixels (slopes up to about 63 deg; steps such as a block's wall are not bridged); a cell
+   * filled both ways takes the mean. One pass over the unfilled map. */
+  void fill_holes(std::vector<float> &z, int fill) const {
+    const int w = grid_.width, h = grid_.height;
+    const float pixel = float(grid_.pixel_mm);
+    std::vector<float> sum(z.size(), 0.0f);
+    std::vector<uint8_t> count(z.size(), 0);
+    auto scan = [&](int lines, int length, auto index) {
+      for (int line = 0; line < lines; ++line) {
+        int last = -1;
+        for (int i = 0; i < length; ++i) {
+          const float v = z[index(line, i)];
+          if (std::isnan(v)) continue;
+          const int gap = i - last - 1;
+          if (last >= 0 && gap > 0 && gap <= fill) {
+            const float a = z[index(line, last)];
+            if (std::abs(v - a) <= 2.0f * pixel * float(gap + 1))
+              for (int k = 1; k <= gap; ++k) {
+                const size_t j = index(line, last + k);
+                sum[j] += a + (v - a) * float(k) / float(gap + 1);
+                count[j]++;
+              }
+          }
+          last = i;
+        }
+      }
+    };
+    scan(h, w, [w](int r, int c) { return size_t(r) * size_t(w) + size_t(c); });
+    scan(w, h, [w](int c, int r) { return size_t(r) * size_t(w) + size_t(c); });
+    for (size_t i = 0; i < z.size(); ++i)
+      if (count[i]) z[i] = sum[i] / float(count[i]);
+  }
+
+  long cell_of(const Point &p) const {
+    const long c = std::lround(grid_.column_of_x(p.x)), r = std::lround(grid_.row_of_y(p.y));
+    if (c < 0 || r < 0 || c >= grid_.width || r >= grid_.height) return -1;
+    return r * long(grid_.width) + c;
+  }
+  void merge(std::vector<float> &acc, std::vector<uint32_t> &count, size_t i, float z) const {
+    if (reduce_ == Reduce::Mean) {
+      acc[i] += z;
+    } else if (count[i] == 0) {
+      acc[i] = z;
+    } else {
+      acc[i] = reduce_ == Reduce::Max ? std::max(acc[i], z) : std::min(acc[i], z);
+    }
+    count[i]++;
+  }
+
+  HeightMapGrid grid_;
+  Reduce reduce_ = Reduce::Mean;
+  std::vector<float> surface_, splat_;
+  std::vector<uint32_t> surface_count_, splat_count_;
+};
+
+double median(std::vector<float> &v) {
+  if (v.empty()) return 0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
+  return v[mid];
+}
+
+float distance(const Point &a, const Point &b) {
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                   (a.z - b.z) * (a.z - b.z));
+}
+
+float horizontal_distance(const Point &a, const Point &b) {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
+
+/* The triangle strip between two organized profiles of equal size. */
+void add_strip(Accumulator &acc, const std::vector<Point> &prev, const std::vector<Point> &cur,
+               double max_edge, double pixel, std::vector<uint8_t> &prev_used,
+               std::vector<uint8_t> &cur_used) {
+  const size_t n = std::min(prev.size(), cur.size());
+  double limit = max_edge;
+  if (!(limit > 0)) {
+    /* automatic: 4 x the typical sample spacing along and across the profiles, measured in
+     * the horizontal plane so that the height steps themselves do not count */
+    std::vector<float> along, across;
+    for (size_t i = 0; i + 1 < n; ++i)
+      if (cur[i].valid() && cur[i + 1].valid())
+        along.push_back(horizontal_distance(cur[i], cur[i + 1]));
+    for (size_t i = 0; i < n; ++i)
+      if (cur[i].valid() && prev[i].valid()) across.push_back(horizontal_distance(cur[i], prev[i]));
+    limit = 4.0 * std::max({median(along), median(across), 0.5 * pixel});
+  }
+  const float lim = float(limit);
+  auto ok = [&](const Point &a, const Point &b, const Point &c) {
+    return a.valid() && b.valid() && c.valid() && distance(a, b) <= lim &&
+           distance(b, c) <= lim && distance(c, a) <= lim;
+  };
+  /* a, b: samples i, i+1 of the previous profile; c, d: of the current one */
+  auto fill = [&](const Point &p, const Point &q, const Point &r, uint8_t &up, uint8_t &uq,
+                  uint8_t &ur) {
+    acc.add_triangle(p, q, r);
+    up = uq = ur = 1;
+  };
+  for (size_t i = 0; i + 1 < n; ++i) {
+    const Point &a = prev[i], &b = prev[i + 1], &c = cur[i], &d = cur[i + 1];
+    uint8_t &ua = prev_used[i], &ub = prev_used[i + 1], &uc = cur_used[i], &ud = cur_used[i + 1];
+    if (ok(a, b, c)) fill(a, b, c, ua, ub, uc);
+    if (ok(b, d, c)) fill(b, d, c, ub, ud, uc);
+    /* the other diagonal when c or b is missing (a or d missing: one triangle above) */
+    if (!c.valid() && ok(a, b, d)) fill(a, b, d, ua, ub, ud);
+    if (!b.valid() && ok(a, d, c)) fill(a, d, c, ua, ud, uc);
+  }
+}
+
+/* Clouds in arrival order -> accumulated grid. A point is splatted into its cell only once it
+ * is known to belong to no filled triangle (after the strip to the next profile). */
+class Resampler {
+ public:
+  void reset(const HeightMapGrid &grid, const Settings &s) {
+    acc_.reset(grid, s.reduce);
+    max_edge_ = s.max_edge;
+    pixel_ = s.pixel_mm;
+    previous_.clear();
+    previous_used_.clear();
+  }
+  const HeightMapGrid &grid() const { return acc_.grid(); }
+  void add(const std::vector<Point> &cloud, bool organized) {
+    if (!organized) {
+      flush_previous();
+      for (const Point &p : cloud)
+        if (p.valid()) acc_.add_point(p);
+      return;
+    }
+    std::vector<uint8_t> used(cloud.size(), 0);
+    if (previous_.size() == cloud.size())
+      add_strip(acc_, previous_, cloud, max_edge_, pixel_, previous_used_, used);
+    flush_previous();
+    previous_ = cloud;
+    previous_used_ = std::move(used);
+  }
+  std::vector<uint16_t> values(int fill, size_t *filled) const {
+    std::vector<Point> pending;
+    for (size_t i = 0; i < previous_.size(); ++i)
+      if (previous_[i].valid() && !previous_used_[i]) pending.push_back(previous_[i]);
+    return acc_.values(pending, fill, filled);
+  }
+
+ private:
+  void flush_previous() {
+    for (size_t i = 0; i < previous_.size(); ++i)
+      if (previous_[i].valid() && !previous_used_[i]) acc_.add_point(previous_[i]);
+    previous_.clear();
+    previous_used_.clear();
+  }
+  Accumulator acc_;
+  double max_edge_ = 0, pixel_ = 1;
+  std::vector<Point> previous_;
+  std::vector<uint8_t> previous_used_;
+};
+
+struct State {
+  Settings active;
+  bool organized = false;
+  std::vector<std::vector<Point>> clouds; /* automatic extents: the whole scan */
+  std::vector<bool> organized_at;         /* ... and whether each cloud was organized */
+  Resampler fixed;                        /* fixed extents: accumulated so far */
+  bool fixed_ready = false;
+  size_t clouds_seen = 0, points_seen = 0;
+  GstClockTime first_pts = GST_CLOCK_TIME_NONE, end_time = GST_CLOCK_TIME_NONE;
+  GstClockTime last_emit_pts = GST_CLOCK_TIME_NONE;
+  GstEvent *segment = nullptr; /* held until our caps are out */
+  bool segment_sent = false;
+  std::string caps_sent;       /* the last caps pushed, as a string */
+  double min_x = std::numeric_limits<double>::infinity(), max_x = -min_x;
+  double min_y = min_x, max_y = -min_x;
+  ~State() {
+    if (segment) gst_event_unref(segment);
+  }
+};
+
+}  // namespace
+
+struct _GstHeightMap {
+  GstElement parent;
+  GstPad *sinkpad, *srcpad;
+  Settings settings; /* guarded by the object lock */
+  State state;       /* streaming thread */
+  guint maps_emitted; /* guarded by the object lock */
+};
+
+enum {
+  PROP_0,
+  PROP_PIXEL_SIZE,
+  PROP_X_MIN,
+  PROP_X_MAX,
+  PROP_Y_MIN,
+  PROP_Y_MAX,
+  PROP_Z_OFFSET,
+  PROP_Z_SCALE,
+  PROP_REDUCE,
+  PROP_MAX_EDGE,
+  PROP_EMIT_INTERVAL,
+  PROP_FILL_HOLES,
+  PROP_LOCATION,
+  PROP_MAPS_EMITTED,
+};
+
+#define GST_TYPE_HEIGHT_MAP_REDUCE (height_map_reduce_get_type())
+static GType height_map_reduce_get_type() {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {int(Reduce::Mean), "Mean of the heights falling into the cell", "mean"},
+      {int(Reduce::Max), "Highest (the view from above)", "max"},
+      {int(Reduce::Min), "Lowest", "min"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) {
+    GType t = g_enum_register_static("GstHeightMapReduce", values);
+    g_once_init_leave(&type, t);
+  }
+  return type;
+}
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASER3D_CLOUD_CAPS));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("video/x-raw, format = (string) { GRAY16_LE, GRAY16_BE }, width = (int) [ 1, "
+                    "16384 ], height = (int) [ 1, 16384 ], framerate = (fraction) 0/1"));
+
+#define gst_height_map_parent_class parent_class
+G_DEFINE_TYPE(GstHeightMap, gst_height_map, GST_TYPE_ELEMENT);
+GST_ELEMENT_REGISTER_DEFINE(heightmap, "heightmap", GST_RANK_NONE, GST_TYPE_HEIGHT_MAP);
+
+/* ---- the grid -------------------------------------------------------------------------- */
+
+/* Extent of one axis: the property range, or the data's range rounded out to whole pixels. */
+static void axis_extent(bool automatic, double lo, double hi, double data_lo, double data_hi,
+                        double pixel, double *first_centre, int *cells) {
+  if (automatic) {
+    lo = std::floor(data_lo / pixel) * pixel;
+    hi = (std::floor(data_hi / pixel) + 1) * pixel;
+  }
+  *cells = std::max(1, int(std::ceil((hi - lo) / pixel - 1e-9)));
+  *first_centre = lo + 0.5 * pixel;
+}
+
+static bool make_grid(GstHeightMap *self, HeightMapGrid *grid) {
+  State &st = self->state;
+  const Settings &s = st.active;
+  if (s.automatic_x() || s.automatic_y()) {
+    if (!(st.min_x <= st.max_x)) return false; /* no point yet */
+  }
+  double x_first = 0, y_low_centre = 0;
+  int w = 0, h = 0;
+  axis_extent(s.automatic_x(), s.x_min, s.x_max, st.min_x, st.max_x, s.pixel_mm, &x_first, &w);
+  axis_extent(s.automatic_y(), s.y_min, s.y_max, st.min_y, st.max_y, s.pixel_mm, &y_low_centre,
+              &h);
+  if (int64_t(w) * h > kMaxCells || w > 16384 || h > 16384) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                      ("heightmap: a %dx%d grid is too large (at most 16384 per side and %lld "
+                       "cells): raise pixel-size or set x-min/x-max/y-min/y-max",
+                       w, h, (long long)kMaxCells),
+                      (nullptr));
+    return false;
+  }
+  grid->width = w;
+  grid->height = h;
+  grid->pixel_mm = s.pixel_mm;
+  grid->x_first_mm = x_first;
+  grid->y_first_mm = y_low_centre + (h - 1) * s.pixel_mm; /* row 0 = the largest y */
+  grid->z_offset_mm = s.z_offset;
+  grid->z_scale_mm = s.z_scale;
+  return true;
+}
+
+/* ---- output ---------------------------------------------------------------------------- */
+
+static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
+  State &st = self->state;
+  const Settings &s = st.active;
+  if (st.points_seen == 0) {
+    if (at_eos)
+      GST_ELEMENT_WARNING(self, STREAM, FAILED, ("heightmap: no valid point in the scan"),
+                          ("%zu clouds, all empty", st.clouds_seen));
+    return GST_FLOW_OK;
+  }
+  Resampler replay;
+  const Resampler *acc = &st.fixed;
+  if (s.automatic_x() || s.automatic_y()) {
+    HeightMapGrid grid;
+    if (!make_grid(self, &grid)) return GST_FLOW_ERROR;
+    replay.reset(grid, s);
+    for (size_t k = 0; k < st.clouds.size(); ++k) replay.add(st.clouds[k], st.organized_at[k]);
+    acc = &replay;
+  }
+  const HeightMapGrid &grid = acc->grid();
+  size_t filled = 0;
+  std::vector<uint16_t> values = acc->values(s.fill_holes, &filled);
+
+  /* caps: negotiate LE or BE with downstream */
+  CapsPtr caps(gst_caps_new_simple("video/x-raw", "format", G_TYPE_STRING, "GRAY16_LE", "width",
+                                   G_TYPE_INT, grid.width, "height", G_TYPE_INT, grid.height,
+                                   "framerate", GST_TYPE_FRACTION, 0, 1, "pixel-aspect-ratio",
+                                   GST_TYPE_FRACTION, 1, 1, nullptr));
+  grid.set_caps_fields(gst_caps_get_structure(caps.get(), 0));
+  CapsPtr peer(gst_pad_peer_query_caps(self->srcpad, nullptr));
+  bool big_endian = false;
+  if (peer && !gst_caps_can_intersect(peer.get(), caps.get())) {
+    gst_structure_set(gst_caps_get_structure(caps.get(), 0), "format", G_TYPE_STRING, "GRAY16_BE",
+                      nullptr);
+    if (!gst_caps_can_intersect(peer.get(), caps.get())) {
+      GCharPtr text(gst_caps_to_string(peer.get()));
+      GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
+                        ("heightmap: downstream accepts neither GRAY16_LE nor GRAY16_BE at %dx%d",
+                         grid.width, grid.height),
+                        ("downstream caps: %s", text.get()));
+      return GST_FLOW_NOT_NEGOTIATED;
+    }
+    big_endian = true;
+  }
+  GCharPtr caps_text(gst_caps_to_string(caps.get()));
+  if (st.caps_sent != caps_text.get()) {
+    if (!gst_pad_push_event(self->srcpad, gst_event_new_caps(caps.get()))) {
+      GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("heightmap: downstream refused %s",
+                                                  caps_text.get()),
+                        (nullptr));
+      return GST_FLOW_NOT_NEGOTIATED;
+    }
+    st.caps_sent = caps_text.get();
+  }
+  if (!st.segment_sent) {
+    GstEvent *segment = st.segment ? gst_event_ref(st.segment) : nullptr;
+    if (!segment) {
+      GstSegment seg;
+      gst_segment_init(&seg, GST_FORMAT_TIME);
+      segment = gst_event_new_segment(&seg);
+    }
+    gst_pad_push_event(self->srcpad, segment);
+    st.segment_sent = true;
+  }
+
+  GstBuffer *buffer = gst_buffer_new_allocate(nullptr, values.size() * 2, nullptr);
+  GstMapInfo map;
+  if (!gst_buffer_map(buffer, &map, GST_MAP_WRITE)) {
+    gst_buffer_unref(buffer);
+    return GST_FLOW_ERROR;
+  }
+  for (size_t i = 0; i < values.size(); ++i) {
+    const uint16_t v = values[i];
+    map.data[2 * i + (big_endian ? 1 : 0)] = uint8_t(v & 0xff);
+    map.data[2 * i + (big_endian ? 0 : 1)] = uint8_t(v >> 8);
+  }
+  gst_buffer_unmap(buffer, &map);
+  GST_BUFFER_PTS(buffer) = st.first_pts;
+  if (GST_CLOCK_TIME_IS_VALID(st.first_pts) && GST_CLOCK_TIME_IS_VALID(st.end_time) &&
+      st.end_time >= st.first_pts)
+    GST_BUFFER_DURATION(buffer) = st.end_time - st.first_pts;
+  GST_INFO_OBJECT(self, "map %dx%d (%zu of %zu cells filled) from %zu clouds", grid.width,
+                  grid.height, filled, values.size(), st.clouds_seen);
+
+  if (!s.location.empty()) {
+    try {
+      grid.save(s.location);
+    } catch (const CalibrationError &e) {
+      gst_buffer_unref(buffer);
+      GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("heightmap: %s", e.what()),
+                        ("location '%s'", s.location.c_str()));
+      return GST_FLOW_ERROR;
+    }
+  }
+  GST_OBJECT_LOCK(self);
+  self->maps_emitted++;
+  GST_OBJECT_UNLOCK(self);
+  return gst_pad_push(self->srcpad, buffer);
+}
+
+/* ---- input ----------------------------------------------------------------------------- */
+
+static GstFlowReturn gst_height_map_chain(GstPad *, GstObject *parent, GstBuffer *buffer) {
+  GstHeightMap *self = GST_HEIGHT_MAP(parent);
+  State &st = self->state;
+  const Settings &s = st.active;
+  BufferPtr owned(buffer);
+  std::vector<Point> cloud;
+  {
+    CloudView view(buffer, GST_MAP_READ);
+    if (!view.valid()) {
+      GST_ELEMENT_ERROR(self, STREAM, FORMAT,
+                        ("heightmap: cloud buffer of %zu bytes is not a whole number of 20-byte "
+                         "points",
+                         view.bytes()),
+                        (nullptr));
+      return GST_FLOW_ERROR;
+    }
+    cloud.reserve(view.size());
+    for (const CloudPoint &p : view) {
+      Point q{p.x, p.y, p.z};
+      cloud.push_back(q);
+      if (!q.valid()) continue;
+      st.points_seen++;
+      st.min_x = std::min(st.min_x, double(q.x));
+      st.max_x = std::max(st.max_x, double(q.x));
+      st.min_y = std::min(st.min_y, double(q.y));
+      st.max_y = std::max(st.max_y, double(q.y));
+    }
+  }
+  st.clouds_seen++;
+  const GstClockTime pts = GST_BUFFER_PTS(buffer);
+  if (!GST_CLOCK_TIME_IS_VALID(st.first_pts)) st.first_pts = pts;
+  if (GST_CLOCK_TIME_IS_VALID(pts))
+    st.end_time = pts + (GST_BUFFER_DURATION_IS_VALID(buffer) ? GST_BUFFER_DURATION(buffer) : 0);
+
+  if (s.automatic_x() || s.automatic_y()) {
+    st.clouds.push_back(std::move(cloud));
+    st.organized_at.push_back(st.organized);
+  } else {
+    if (!st.fixed_ready) {
+      HeightMapGrid grid;
+      if (!make_grid(self, &grid)) return GST_FLOW_ERROR;
+      st.fixed.reset(grid, s);
+      st.fixed_ready = true;
+    }
+    st.fixed.add(cloud, st.organized);
+  }
+
+  if (s.emit_interval_s > 0 && GST_CLOCK_TIME_IS_VALID(pts)) {
+    if (!GST_CLOCK_TIME_IS_VALID(st.last_emit_pts)) {
+      st.last_emit_pts = pts;
+    } else if (double(pts - st.last_emit_pts) >= s.emit_interval_s * double(GST_SECOND)) {
+      st.last_emit_pts = pts;
+      return push_map(self, false);
+    }
+  }
+  return GST_FLOW_OK;
+}
+
+static void reset_state(GstHeightMap *self) {
+  destroy_member(&self->state);
+  construct_member(&self->state);
+  GST_OBJECT_LOCK(self);
+  self->state.active = self->settings;
+  GST_OBJECT_UNLOCK(self);
+}
+
+static gboolean gst_height_map_sink_event(GstPad *pad, GstObject *parent, GstEvent *event) {
+  GstHeightMap *self = GST_HEIGHT_MAP(parent);
+  State &st = self->state;
+  switch (GST_EVENT_TYPE(event)) {
+    case GST_EVENT_CAPS: {
+      GstCaps *caps = nullptr;
+      gst_event_parse_caps(event, &caps);
+      std::string why;
+      const auto info = CloudInfo::from_caps(caps, &why);
+      gst_event_unref(event);
+      if (!info) {
+        GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("heightmap: %s", why.c_str()), (nullptr));
+        return FALSE;
+      }
+      if (info->frame != CloudFrame::Scan)
+        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                            ("heightmap: the clouds are in the camera frame; a height map is "
+                             "meant for frame=scan (z up from the belt)"),
+                            (nullptr));
+      st.organized = info->organized; /* a change of layout ends the triangle strip */
+      return TRUE; /* our own caps go out with the first map */
+    }
+    case GST_EVENT_SEGMENT:
+      if (st.segment) gst_event_unref(st.segment);
+      st.segment = event; /* forwarded after our caps */
+      st.segment_sent = false;
+      return TRUE;
+    case GST_EVENT_EOS: {
+      const GstFlowReturn ret = push_map(self, true);
+      if (ret != GST_FLOW_OK && ret != GST_FLOW_FLUSHING && ret != GST_FLOW_EOS)
+        GST_DEBUG_OBJECT(self, "pushing the map at EOS: %s", gst_flow_get_name(ret));
+      return gst_pad_push_event(self->srcpad, event);
+    }
+    case GST_EVENT_FLUSH_STOP: {
+      const Settings keep = st.active;
+      reset_state(self);
+      self->state.active = keep;
+      return gst_pad_event_default(pad, parent, event);
+    }
+    default:
+      return gst_pad_event_default(pad, parent, event);
+  }
+}
+
+static GstStateChangeReturn gst_height_map_change_state(GstElement *element,
+                                                        GstStateChange transition) {
+  GstHeightMap *self = GST_HEIGHT_MAP(element);
+  if (transition == GST_STATE_CHANGE_READY_TO_PAUSED) {
+    reset_state(self);
+    GST_OBJECT_LOCK(self);
+    self->maps_emitted = 0;
+    GST_OBJECT_UNLOCK(self);
+    if (!(self->state.active.z_scale > 0) || !(self->state.active.pixel_mm > 0))
+      return GST_STATE_CHANGE_FAILURE;
+  }
+  const GstStateChangeReturn ret = GST_ELEMENT_CLASS(parent_class)->change_state(element, transition);
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) reset_state(self);
+  return ret;
+}
+
+/* ---- GObject --------------------------------------------------------------------------- */
+
+static void gst_height_map_set_property(GObject *object, guint prop_id, const GValue *value,
+                                        GParamSpec *pspec) {
+  GstHeightMap *self = GST_HEIGHT_MAP(object);
+  GST_OBJECT_LOCK(self);
+  Settings &s = self->settings;
+  switch (prop_id) {
+    case PROP_PIXEL_SIZE: s.pixel_mm = g_value_get_double(value); break;
+    case PROP_X_MIN: s.x_min = g_value_get_double(value); break;
+    case PROP_X_MAX: s.x_max = g_value_get_double(value); break;
+    case PROP_Y_MIN: s.y_min = g_value_get_double(value); break;
+    case PROP_Y_MAX: s.y_max = g_value_get_double(value); break;
+    case PROP_Z_OFFSET: s.z_offset = g_value_get_double(value); break;
+    case PROP_Z_SCALE: s.z_scale = g_value_get_double(value); break;
+    case PROP_REDUCE: s.reduce = Reduce(g_value_get_enum(value)); break;
+    case PROP_MAX_EDGE: s.max_edge = g_value_get_double(value); break;
+    case PROP_EMIT_INTERVAL: s.emit_interval_s = g_value_get_double(value); break;
+    case PROP_FILL_HOLES: s.fill_holes = g_value_get_int(value); break;
+    case PROP_LOCATION: s.location = string_from_value(value); break;
+    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static void gst_height_map_get_property(GObject *object, guint prop_id, GValue *value,
+                                        GParamSpec *pspec) {
+  GstHeightMap *self = GST_HEIGHT_MAP(object);
+  GST_OBJECT_LOCK(self);
+  const Settings &s = self->settings;
+  switch (prop_id) {
+    case PROP_PIXEL_SIZE: g_value_set_double(value, s.pixel_mm); break;
+    case PROP_X_MIN: g_value_set_double(value, s.x_min); break;
+    case PROP_X_MAX: g_value_set_double(value, s.x_max); break;
+    case PROP_Y_MIN: g_value_set_double(value, s.y_min); break;
+    case PROP_Y_MAX: g_value_set_double(value, s.y_max); break;
+    case PROP_Z_OFFSET: g_value_set_double(value, s.z_offset); break;
+    case PROP_Z_SCALE: g_value_set_double(value, s.z_scale); break;
+    case PROP_REDUCE: g_value_set_enum(value, int(s.reduce)); break;
+    case PROP_MAX_EDGE: g_value_set_double(value, s.max_edge); break;
+    case PROP_EMIT_INTERVAL: g_value_set_double(value, s.emit_interval_s); break;
+    case PROP_FILL_HOLES: g_value_set_int(value, s.fill_holes); break;
+    case PROP_LOCATION:
+      g_value_set_string(value, s.location.empty() ? nullptr : s.location.c_str());
+      break;
+    case PROP_MAPS_EMITTED: g_value_set_uint(value, self->maps_emitted); break;
+    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static void gst_height_map_finalize(GObject *object) {
+  GstHeightMap *self = GST_HEIGHT_MAP(object);
+  destroy_member(&self->settings);
+  destroy_member(&self->state);
+  G_OBJECT_CLASS(parent_class)->finalize(object);
+}
+
+static void gst_height_map_init(GstHeightMap *self) {
+  construct_member(&self->settings);
+  construct_member(&self->state);
+  self->maps_emitted = 0;
+  self->sinkpad = gst_pad_new_from_static_template(&sink_template, "sink");
+  gst_pad_set_chain_function(self->sinkpad, GST_DEBUG_FUNCPTR(gst_height_map_chain));
+  gst_pad_set_event_function(self->sinkpad, GST_DEBUG_FUNCPTR(gst_height_map_sink_event));
+  gst_element_add_pad(GST_ELEMENT(self), self->sinkpad);
+  self->srcpad = gst_pad_new_from_static_template(&src_template, "src");
+  gst_pad_use_fixed_caps(self->srcpad);
+  gst_element_add_pad(GST_ELEMENT(self), self->srcpad);
+}
+
+static void gst_height_map_class_init(GstHeightMapClass *klass) {
+  GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
+
+  gobject_class->set_property = gst_height_map_set_property;
+  gobject_class->get_property = gst_height_map_get_property;
+  gobject_class->finalize = gst_height_map_finalize;
+
+  g_object_class_install_property(
+      gobject_class, PROP_PIXEL_SIZE,
+      g_param_spec_double("pixel-size", "Pixel size", "Grid spacing in x and y, mm", 0.001, 1000.0,
+                          0.5, kParamReadWriteReady));
+  const char *extent_blurbs[4] = {
+      "Left edge of the grid (scan x), mm; x-min >= x-max: the data's extent",
+      "Right edge of the grid (scan x), mm; x-min >= x-max: the data's extent",
+      "Lower edge of the grid (scan y, the bottom row), mm; y-min >= y-max: the data's extent",
+      "Upper edge of the grid (scan y, row 0), mm; y-min >= y-max: the data's extent"};
+  const char *extent_names[4] = {"x-min", "x-max", "y-min", "y-max"};
+  const char *extent_nicks[4] = {"X min", "X max", "Y min", "Y max"};
+  const guint extent_ids[4] = {PROP_X_MIN, PROP_X_MAX, PROP_Y_MIN, PROP_Y_MAX};
+  for (int i = 0; i < 4; ++i)
+    g_object_class_install_property(
+        gobject_class, extent_ids[i],
+        g_param_spec_double(extent_names[i], extent_nicks[i], extent_blurbs[i], -1.0e6, 1.0e6, 0.0,
+                            kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_Z_OFFSET,
+      g_param_spec_double("z-offset", "Z offset",
+                          "Height of value 0, mm: z = z-offset + value x z-scale (value 0 itself "
+                          "means no data; heights at or below z-offset are stored as 1)",
+                          -1.0e5, 1.0e5, -10.0, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_Z_SCALE,
+      g_param_spec_double("z-scale", "Z scale",
+                          "Height per count, mm (0.01: 10 um steps over 655 mm)", 1.0e-6, 1000.0,
+                          0.01, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_REDUCE,
+      g_param_spec_enum("reduce", "Reduce", "How cells covered several times are combined",
+                        GST_TYPE_HEIGHT_MAP_REDUCE, int(Reduce::Mean), kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_MAX_EDGE,
+      g_param_spec_double("max-edge", "Max edge",
+                          "Longest triangle edge filled between neighbouring samples, mm; 0 = "
+                          "automatic (4 x the median horizontal sample spacing along and between the two "
+                          "profiles)",
+                          0.0, 1.0e4, 0.0, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_EMIT_INTERVAL,
+      g_param_spec_double("emit-interval", "Emit interval",
+                          "Also push the map of the scan so far every this many seconds of "
+                          "stream time (PTS); 0 = only at EOS",
+                          0.0, 86400.0, 0.0, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_FILL_HOLES,
+      g_param_spec_int("fill-holes", "Fill holes",
+                       "Fill runs of at most this many empty cells between two cells with data "
+                       "(along a row or a column) by linear interpolation, unless the heights "
+                       "differ by more than 2 x the run length in mm (a wall); 0 = off",
+                       0, 64, 2, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_LOCATION,
+      g_param_spec_string("location", "Location",
+                          "Sidecar YAML with the grid (size, pixel size, origin, z offset and "
+                          "scale), rewritten atomically with every map; empty: none",
+                          nullptr, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_MAPS_EMITTED,
+      g_param_spec_uint("maps-emitted", "Maps emitted", "Height maps pushed since start", 0,
+                        G_MAXUINT, 0, kParamReadable));
+
+  gst_element_class_add_static_pad_template(element_class, &sink_template);
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_set_static_metadata(
+      element_class, "Height map", "Filter/Converter/Video/Laser3D",
+      "Resamples a scan's point clouds onto a regular grid seen from above: a 16-bit range "
+      "image (z = z-offset + value x z-scale mm, 0 = no data) like an industrial profiler's, "
+      "pushed at EOS or periodically",
+      "gst-laser3d developers");
+  gst_type_mark_as_plugin_api(GST_TYPE_HEIGHT_MAP_REDUCE, GstPluginAPIFlags(0));
+  element_class->change_state = GST_DEBUG_FUNCPTR(gst_height_map_change_state);
+
+  GST_DEBUG_CATEGORY_INIT(gst_height_map_debug, "heightmap", 0, "height map");
+}

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# gst-laser3d: the line-laser conveyor scanner of 000 as one gst-launch pipeline.
+#
+#   camera ! laserpeak axis=columns ! linetriangulate (000 eq. 1-3 or laser plane; eq. 4 motion)
+#     ! tee ! pointcloudsink (PLY of the whole scan)
+#           ! heightmap ! pngenc (16-bit range image + grid YAML)
+# With two cameras (CAMERAS="left right", 000 shortage 2: occlusion) each has its own
+# laserpeak ! linetriangulate branch, calibrated into the same scan frame, and cloudmerge joins
+# them without duplicates.
+#
+# Usage:   ./pipelines/conveyor-scan.sh [OUTDIR]        (inside `meson devenv -C build`)
+# Writes:  OUTDIR/scan.ply, OUTDIR/scan-map.png (GRAY16, z = z_offset + value x z_scale mm, 0 =
+#          no data) and OUTDIR/scan-map.yaml (its grid)
+# Env:     PRESET=blocks|bottle|mixed|slabs|empty   synthetic scene (default blocks), or
+#          SCENE_FILE=file      a laserscenesrc scene file listing the objects, or
+#          DEVICE=/dev/videoN   a real camera (GRAY8/YUY2 640x480; one camera)
+#          CAMERAS="left" or "left right"     (default left)
+#          MODEL=plane|poly     calibration to use (default plane)
+#          CALIB=dir            line-plane-<side>.yaml / line-poly-<side>.yaml (default OUTDIR;
+#                               made by calibrate-line-laser.sh when missing)
+#          CAMERA=file          camera intrinsics (default pipelines/calib/conveyor-camera-640x480.yaml)
+#          SPEED=50             belt speed, mm/s (000 eq. 4)
+#          FRAMES=150           frames to scan (30 fps)
+#          PIXEL=0.5            height-map pixel, mm
+#          EXTENT="x0 x1 y0 y1" height-map extent in mm (default: the data's)
+#          PEAK="axis=columns"  laserpeak properties
+set -euo pipefail
+
+here=$(cd "$(dirname "$0")" && pwd)
+OUT=${1:-.}
+PRESET=${PRESET:-blocks}
+CAMERAS=${CAMERAS:-left}
+MODEL=${MODEL:-plane}
+CALIB=${CALIB:-$OUT}
+CAMERA=${CAMERA:-$here/calib/conveyor-camera-640x480.yaml}
+SPEED=${SPEED:-50}
+FRAMES=${FRAMES:-150}
+PIXEL=${PIXEL:-0.5}
+PEAK=${PEAK:-axis=columns}
+mkdir -p "$OUT" "$CALIB"
+case "$MODEL" in
+  plane) model_file=line-plane ;;
+  poly) model_file=line-poly ;;
+  *) echo "MODEL must be plane or poly" >&2; exit 2 ;;
+esac
+
+extent=""
+if [ -n "${EXTENT:-}" ]; then
+  read -r x0 x1 y0 y1 <<< "$EXTENT"
+  extent="x-min=$x0 x-max=$x1 y-min=$y0 y-max=$y1"
+fi
+
+branches=()
+seed=1
+for side in $CAMERAS; do
+  if [ ! -f "$CALIB/$model_file-$side.yaml" ]; then
+    echo ">> no $CALIB/$model_file-$side.yaml: calibrating the $side camera first"
+    SIDE=$side CAMERA=$CAMERA PEAK=$PEAK "$here/calibrate-line-laser.sh" "$CALIB" > "$CALIB/calibration-$side.log"
+  fi
+  if [ -n "${DEVICE:-}" ]; then
+    src="v4l2src device=$DEVICE num-buffers=$FRAMES ! videoconvert ! video/x-raw,format=GRAY8,width=640,height=480"
+  else
+    src="laserscenesrc scene=conveyor conveyor-preset=$PRESET ${SCENE_FILE:+scene-file=$SCENE_FILE} camera=$side speed=$SPEED seed=$seed num-buffers=$FRAMES"
+  fi
+  branches+=("$src ! laserpeak $PEAK ! linetriangulate calibration-file=$CALIB/$model_file-$side.yaml camera-file=$CAMERA speed=$SPEED")
+  seed=$((seed + 1))
+done
+
+# the map's sink does not wait for preroll: heightmap only produces at EOS
+tail="tee name=cloud cloud. ! queue ! pointcloudsink location=$OUT/scan.ply \
+cloud. ! queue ! heightmap pixel-size=$PIXEL $extent location=$OUT/scan-map.yaml ! pngenc ! \
+filesink location=$OUT/scan-map.png async=false"
+if [ "${#branches[@]}" -eq 1 ]; then
+  pipeline="${branches[0]} ! $tail"
+else
+  pipeline="cloudmerge name=merge ! $tail"
+  for b in "${branches[@]}"; do pipeline="$pipeline $b ! merge."; done
+fi
+echo ">> gst-launch-1.0 -e $pipeline"
+# shellcheck disable=SC2086
+gst-launch-1.0 -q -e $pipeline
+echo ">> wrote $OUT/scan.ply, $OUT/scan-map.png, $OUT/scan-map.yaml"

@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# The robot side of the PIRATE pipe profiler (002 chapter 3, Fig. 3.5 and appendix C):
+#
+#   camera (or laserscenesrc) -> polarmap -> laserpeak -> conetriangulate
+#     profiles  -> rtppolarpay (X-LASER3D) -> rtpbin session 0 -> udp PROFILE_PORT
+#     points    -> rtppolarpay (X-LASER3D) -> rtpbin session 1 -> udp POINTS_PORT
+#     preview   -> videoscale + videorate + caps (002's "video send bin") -> rtpvrawpay
+#                  -> rtpbin session 2 -> udp PREVIEW_PORT
+#
+# Every session runs RTCP both ways: sender reports go to the host on port+1, the host's
+# receiver reports come back to this machine on port+11. The sender reports map capture times
+# (rtcp-sync-send-time=false), so the host can relate every profile to the robot's clock
+# (docs/streaming.md). pipelines/host-view.sh is the other end; docs/streaming.md has the
+# quick start on one machine.
+#
+# Usage: pipelines/robot-pipe-profiler.sh [HOST]
+#
+# Environment (default):
+#   HOST            host PC address (127.0.0.1, or the first argument)
+#   SOURCE          auto | camera | scene (auto: camera when DEVICE exists, else laserscenesrc)
+#   DEVICE          V4L2 camera, YUY2 640x480 (/dev/video0)
+#   CAMERA_FILE     camera calibration for polarmap (pipelines/calib/pirate-camera-640x480.yaml)
+#   SENSOR_FILE     cone sensor geometry for conetriangulate (pipelines/calib/pirate-sensor.yaml)
+#   STREAMS         which streams to send ("profiles points preview")
+#   PROFILE_PORT    RTP port of the profiles (5000); POINTS_PORT (5002); PREVIEW_PORT (5004)
+#   PREVIEW_WIDTH   preview size and rate (320, 240, PREVIEW_FPS=10)
+#   MTU             RTP packet size limit in bytes (1400); CONFIG_INTERVAL in-band caps every
+#                   N seconds (1)
+#   NUM_BUFFERS     frames to capture, then stop (-1 = until Ctrl-C). GStreamer 1.22's
+#                   rtpsession may keep its RTCP pads open after the data's EOS, so a finite run
+#                   does not listen to the host's receiver reports and ends at the latest
+#                   NUM_BUFFERS / 30 + 8 s after its start (recordings are complete by then).
+#   RECORD          also record the points on the robot to this PLY file (none)
+#   DRY_RUN=1       print the gst-launch-1.0 command instead of running it
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+
+HOST=${1:-${HOST:-127.0.0.1}}
+SOURCE=${SOURCE:-auto}
+DEVICE=${DEVICE:-/dev/video0}
+CAMERA_FILE=${CAMERA_FILE:-$here/calib/pirate-camera-640x480.yaml}
+SENSOR_FILE=${SENSOR_FILE:-$here/calib/pirate-sensor.yaml}
+STREAMS=${STREAMS:-"profiles points preview"}
+PROFILE_PORT=${PROFILE_PORT:-5000}
+POINTS_PORT=${POINTS_PORT:-5002}
+PREVIEW_PORT=${PREVIEW_PORT:-5004}
+PREVIEW_WIDTH=${PREVIEW_WIDTH:-320}
+PREVIEW_HEIGHT=${PREVIEW_HEIGHT:-240}
+PREVIEW_FPS=${PREVIEW_FPS:-10}
+MTU=${MTU:-1400}
+CONFIG_INTERVAL=${CONFIG_INTERVAL:-1}
+NUM_BUFFERS=${NUM_BUFFERS:--1}
+RECORD=${RECORD:-}
+
+wants() { [[ " $STREAMS " == *" $1 "* ]]; }
+
+if [ "$SOURCE" = auto ]; then
+  if [ -e "$DEVICE" ]; then SOURCE=camera; else SOURCE=scene; fi
+fi
+case "$SOURCE" in
+  camera) src="v4l2src device=$DEVICE num-buffers=$NUM_BUFFERS" ;;
+  scene) src="laserscenesrc scene=pipe is-live=true num-buffers=$NUM_BUFFERS" ;;
+  *) echo "robot-pipe-profiler.sh: SOURCE must be auto, camera or scene" >&2; exit 2 ;;
+esac
+for f in "$CAMERA_FILE" "$SENSOR_FILE"; do
+  [ -f "$f" ] || { echo "robot-pipe-profiler.sh: missing calibration file $f" >&2; exit 2; }
+done
+
+# One rtpbin session: its RTP and RTCP sockets (RTCP out on port+1, back in on port+11).
+session() { # id port
+  echo "rtpbin.send_rtp_src_$1 ! udpsink host=$HOST port=$2" \
+       "rtpbin.send_rtcp_src_$1 ! udpsink host=$HOST port=$(($2 + 1)) sync=false async=false processing-deadline=0"
+  [ "$NUM_BUFFERS" -lt 0 ] && echo "udpsrc port=$(($2 + 11)) ! rtpbin.recv_rtcp_sink_$1"
+  return 0
+}
+
+p="rtpbin name=rtpbin rtcp-sync-send-time=false"
+p+=" $src ! video/x-raw,format=YUY2,width=640,height=480,framerate=30/1 ! tee name=cam"
+p+=" cam. ! queue max-size-buffers=2 ! polarmap camera-file=$CAMERA_FILE ! laserpeak"
+p+=" ! tee name=profiles"
+if wants profiles; then
+  p+=" profiles. ! queue ! rtppolarpay pt=96 mtu=$MTU config-interval=$CONFIG_INTERVAL"
+  p+=" ! rtpbin.send_rtp_sink_0 $(session 0 "$PROFILE_PORT")"
+fi
+if wants points || [ -n "$RECORD" ]; then
+  p+=" profiles. ! queue ! conetriangulate sensor-file=$SENSOR_FILE ! tee name=points"
+  if wants points; then
+    p+=" points. ! queue ! rtppolarpay pt=97 mtu=$MTU config-interval=$CONFIG_INTERVAL"
+    p+=" ! rtpbin.send_rtp_sink_1 $(session 1 "$POINTS_PORT")"
+  fi
+  [ -n "$RECORD" ] && p+=" points. ! queue ! pointcloudsink location=$RECORD"
+fi
+if ! wants profiles && ! wants points && [ -z "$RECORD" ]; then
+  p+=" profiles. ! queue ! fakesink sync=false"
+fi
+if wants preview; then
+  # 002's video send bin: down-scale and rate-limit the raw camera image (cheaper than a codec).
+  p+=" cam. ! queue leaky=downstream max-size-buffers=1 ! videoscale ! videorate drop-only=true"
+  p+=" ! video/x-raw,width=$PREVIEW_WIDTH,height=$PREVIEW_HEIGHT,framerate=$PREVIEW_FPS/1"
+  p+=" ! videoconvert ! video/x-raw,format=I420 ! rtpvrawpay pt=98 mtu=$MTU"
+  p+=" ! rtpbin.send_rtp_sink_2 $(session 2 "$PREVIEW_PORT")"
+fi
+
+if [ "${DRY_RUN:-0}" = 1 ]; then
+  echo gst-launch-1.0 -e $p
+  exit 0
+fi
+echo ">> robot: $SOURCE -> $HOST (streams: $STREAMS; RTP ports $PROFILE_PORT $POINTS_PORT $PREVIEW_PORT)" >&2
+# shellcheck disable=SC2086  # the pipeline is a list of words on purpose
+if [ "$NUM_BUFFERS" -lt 0 ]; then
+  exec gst-launch-1.0 -e $p
+fi
+status=0
+timeout -k 2 -s INT $((NUM_BUFFERS / 30 + 8)) gst-launch-1.0 -e $p || status=$?
+case $status in
+  0 | 124 | 137) exit 0 ;; # ended, or stopped after the frames were sent (see NUM_BUFFERS)
+  *) exit "$status" ;;
+esac

@@ -1,0 +1,290 @@
+/* heightmap: clouds sampled from known surfaces (a tilted plane, a block on the belt) are
+ * resampled onto the grid; every cell is decoded with the documented formula and compared with
+ * the surface at the cell centre; caps fields, sidecar YAML, timestamps, periodic maps, the
+ * big-endian path through pngenc, refusals. */
+#include <laser3d/gst_util.h>
+#include <laser3d/line_models.h>
+#include <laser3d/media.h>
+
+#include <gst/check/gstharness.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <functional>
+
+#include "test_util.h"
+
+using namespace laser3d;
+using laser3d::test::TempDir;
+
+namespace {
+
+using Surface = std::function<double(double, double)>;
+
+/* An organized profile at scan y = y: samples x = x0 + i * dx, z = surface(x, y); NaN where the
+ * surface function returns NaN. */
+GstBuffer *profile_cloud(const Surface &surface, double y, double x0, double dx, int n,
+                         GstClockTime pts) {
+  GstBuffer *b = new_cloud_buffer(n);
+  {
+    CloudView v(b, GST_MAP_WRITE);
+    for (int i = 0; i < n; ++i) {
+      const double x = x0 + i * dx, z = surface(x, y);
+      if (std::isnan(z)) continue;
+      v[size_t(i)] = CloudPoint{float(x), float(y), float(z), 100.0f, 0};
+    }
+  }
+  GST_BUFFER_PTS(b) = pts;
+  GST_BUFFER_DURATION(b) = GST_SECOND / 10;
+  return b;
+}
+
+GstHarness *make_harness(const std::string &element, int points, bool organized = true) {
+  GstHarness *h = gst_harness_new_parse(element.c_str());
+  CloudInfo info;
+  info.organized = organized;
+  info.points = organized ? points : 0;
+  info.frame = CloudFrame::Scan;
+  gst_harness_set_src_caps(h, info.to_caps());
+  return h;
+}
+
+struct Map {
+  HeightMapGrid grid;
+  std::vector<uint16_t> values;
+  std::string format;
+  GstClockTime pts = GST_CLOCK_TIME_NONE, duration = GST_CLOCK_TIME_NONE;
+  uint16_t at(int c, int r) const { return values[size_t(r) * size_t(grid.width) + size_t(c)]; }
+  double z(int c, int r) const { return grid.z_of_value(at(c, r)); }
+};
+
+Map pull_map(GstHarness *h) {
+  Map m;
+  GstBuffer *b = gst_harness_pull(h);
+  EXPECT_TRUE(b);
+  if (!b) return m;
+  GstCaps *caps = gst_pad_get_current_caps(h->sinkpad);
+  const GstStructure *s = gst_caps_get_structure(caps, 0);
+  m.format = gst_structure_get_string(s, "format");
+  const auto grid = HeightMapGrid::from_caps_fields(s);
+  EXPECT_TRUE(grid.has_value());
+  if (grid) m.grid = *grid;
+  gst_caps_unref(caps);
+  GstMapInfo map;
+  gst_buffer_map(b, &map, GST_MAP_READ);
+  EXPECT_EQ(map.size, size_t(m.grid.width) * size_t(m.grid.height) * 2);
+  m.values.resize(map.size / 2);
+  const bool be = m.format == "GRAY16_BE";
+  for (size_t i = 0; i < m.values.size(); ++i)
+    m.values[i] = be ? uint16_t(map.data[2 * i] << 8 | map.data[2 * i + 1])
+                     : uint16_t(map.data[2 * i + 1] << 8 | map.data[2 * i]);
+  gst_buffer_unmap(b, &map);
+  m.pts = GST_BUFFER_PTS(b);
+  m.duration = GST_BUFFER_DURATION(b);
+  gst_buffer_unref(b);
+  return m;
+}
+
+double tilted(double x, double y) { return 5.0 + 0.1 * x + 0.05 * y; }
+
+}  // namespace
+
+TEST(HeightMap, TiltedPlaneEveryCell) {
+  /* profiles 1.5 mm apart along y, samples 0.4 mm apart along x, grid 0.5 mm: a plane is
+   * reproduced exactly by the linear triangles, so every covered cell decodes to the plane at
+   * its centre within half a count (0.005 mm) plus float rounding */
+  TempDir dir;
+  const std::string yaml = dir.file("map.yaml");
+  GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-40 y-max=0 "
+                               "location=" + yaml,
+                               151);
+  for (int k = 0; k < 30; ++k)
+    ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.5 * k, -30, 0.4, 151,
+                                                GST_SECOND + k * GST_SECOND / 10)),
+              GST_FLOW_OK);
+  EXPECT_EQ(gst_harness_buffers_received(h), 0u) << "nothing before EOS";
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+  const Map m = pull_map(h);
+  EXPECT_EQ(m.format, "GRAY16_LE");
+  EXPECT_EQ(m.grid.width, 80);
+  EXPECT_EQ(m.grid.height, 80);
+  EXPECT_DOUBLE_EQ(m.grid.x_first_mm, -19.75);
+  EXPECT_DOUBLE_EQ(m.grid.y_first_mm, -0.25);
+  EXPECT_DOUBLE_EQ(m.grid.z_offset_mm, -10.0);
+  EXPECT_DOUBLE_EQ(m.grid.z_scale_mm, 0.01);
+  EXPECT_EQ(m.pts, GST_SECOND);
+  EXPECT_EQ(m.duration, 30 * GST_SECOND / 10) << "first PTS to the end of the last cloud";
+  int checked = 0;
+  for (int r = 0; r < m.grid.height; ++r)
+    for (int c = 0; c < m.grid.width; ++c) {
+      const double x = m.grid.x_of_column(c), y = m.grid.y_of_row(r);
+      if (y < -43.5) continue; /* beyond the last profile */
+      ASSERT_NE(m.at(c, r), 0) << "cell " << c << "," << r << " covered";
+      EXPECT_NEAR(m.z(c, r), tilted(x, y), 0.0051) << "cell " << c << "," << r;
+      ++checked;
+    }
+  EXPECT_EQ(checked, 80 * 80);
+  /* the sidecar says the same */
+  const HeightMapGrid file = HeightMapGrid::load(yaml);
+  EXPECT_EQ(file.width, 80);
+  EXPECT_DOUBLE_EQ(file.x_first_mm, m.grid.x_first_mm);
+  EXPECT_DOUBLE_EQ(file.y_first_mm, m.grid.y_first_mm);
+  EXPECT_DOUBLE_EQ(file.pixel_mm, 0.5);
+  EXPECT_NE(test::read_file(yaml).find("no_data_value: 0"), std::string::npos);
+  guint maps = 0;
+  g_object_get(test::harness_element(h, "heightmap"), "maps-emitted", &maps, nullptr);
+  EXPECT_EQ(maps, 1u);
+  gst_harness_teardown(h);
+}
+
+TEST(HeightMap, BlockEdgesAreNotBridged) {
+  /* a 20 mm block (x in [-10, 10], y in [-25, -5]) on the belt: no cell between belt and top
+   * heights, and its width and length measured on the map within one pixel */
+  auto block = [](double x, double y) {
+    return (std::abs(x) <= 10 && y >= -25 && y <= -5) ? 20.0 : 0.0;
+  };
+  GstHarness *h = make_harness("heightmap pixel-size=0.25", 201);
+  for (int k = 0; k <= 40; ++k)
+    ASSERT_EQ(gst_harness_push(h, profile_cloud(block, -0.75 * k, -20, 0.2, 201, k * GST_SECOND)),
+              GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+  const Map m = pull_map(h);
+  /* automatic extents: the data's box rounded out to whole pixels */
+  EXPECT_DOUBLE_EQ(m.grid.x_first_mm, -20 + 0.125);
+  EXPECT_DOUBLE_EQ(m.grid.y_first_mm, 0 + 0.125);
+  EXPECT_EQ(m.grid.width, 161);
+  int intermediate = 0;
+  double top_area = 0;
+  for (int r = 0; r < m.grid.height; ++r)
+    for (int c = 0; c < m.grid.width; ++c) {
+      if (m.at(c, r) == 0) continue;
+      const double z = m.z(c, r);
+      if (z > 0.1 && z < 19.9) ++intermediate;
+      if (z > 10) top_area += 0.25 * 0.25;
+    }
+  EXPECT_EQ(intermediate, 0) << "walls are not bridged";
+  EXPECT_NEAR(top_area, 20.0 * 20.0, 20.0 * 0.25 * 2 + 20.0 * 0.75 * 2) << "block top area";
+  /* width along the middle row */
+  const int row = int(std::lround(m.grid.row_of_y(-15)));
+  int top_cells = 0;
+  for (int c = 0; c < m.grid.width; ++c)
+    if (m.at(c, row) && m.z(c, row) > 10) ++top_cells;
+  EXPECT_NEAR(top_cells * 0.25, 20.0, 0.25 + 0.2);
+  gst_harness_teardown(h);
+}
+
+TEST(HeightMap, ReduceAndUnorganizedPoints) {
+  /* two unorganized point sets over the same cells at z = 1 and z = 3 */
+  for (const char *reduce : {"mean", "max", "min"}) {
+    GstHarness *h = make_harness(std::string("heightmap pixel-size=1 x-min=0 x-max=4 y-min=0 "
+                                             "y-max=4 reduce=") + reduce,
+                                 0, false);
+    for (double z : {1.0, 3.0}) {
+      GstBuffer *b = new_cloud_buffer(16);
+      {
+        CloudView v(b, GST_MAP_WRITE);
+        for (int i = 0; i < 16; ++i)
+          v[size_t(i)] = CloudPoint{float(i % 4 + 0.5), float(i / 4 + 0.5), float(z), 50, 0};
+      }
+      GST_BUFFER_PTS(b) = 0;
+      ASSERT_EQ(gst_harness_push(h, b), GST_FLOW_OK);
+    }
+    ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+    const Map m = pull_map(h);
+    ASSERT_EQ(m.grid.width, 4);
+    const double expected = std::string(reduce) == "mean" ? 2.0 : std::string(reduce) == "max" ? 3.0 : 1.0;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) EXPECT_NEAR(m.z(c, r), expected, 0.006) << reduce;
+    gst_harness_teardown(h);
+  }
+}
+
+TEST(HeightMap, PeriodicMaps) {
+  GstHarness *h = make_harness("heightmap emit-interval=1.0 x-min=-30 x-max=30 y-min=-20 y-max=1", 151);
+  for (int k = 0; k <= 6; ++k)
+    ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.0 * k, -30, 0.4, 151, k * GST_SECOND / 2)),
+              GST_FLOW_OK);
+  /* maps at 1.0, 2.0 and 3.0 s */
+  EXPECT_EQ(gst_harness_buffers_received(h), 3u);
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+  EXPECT_EQ(gst_harness_buffers_received(h), 4u);
+  /* the first periodic map covers the first three profiles only (y >= -2) */
+  const Map first = pull_map(h);
+  int filled_low = 0;
+  for (int r = 0; r < first.grid.height; ++r)
+    for (int c = 0; c < first.grid.width; ++c)
+      if (first.at(c, r) && first.grid.y_of_row(r) < -2.5) ++filled_low;
+  EXPECT_EQ(filled_low, 0);
+  gst_harness_teardown(h);
+}
+
+TEST(HeightMap, BigEndianThroughPngenc) {
+  /* heightmap ! pngenc: GRAY16_BE is negotiated and the PNG holds the same counts */
+  TempDir dir;
+  const std::string png = dir.file("map.png");
+  auto r = test::run_pipeline(
+      "appsrc name=src format=time caps=\"application/x-point-cloud,version=1,organized=true,"
+      "points=151,frame=scan\" ! heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-10 "
+      "y-max=0 ! pngenc ! filesink location=" + png,
+      20, [&](GstElement *pipeline) {
+        gst_element_set_state(pipeline, GST_STATE_PAUSED);
+        for (int k = 0; k < 10; ++k)
+          test::appsrc_push(pipeline, "src",
+                            profile_cloud(tilted, -1.5 * k, -30, 0.4, 151, k * GST_SECOND / 10));
+        test::appsrc_eos(pipeline, "src");
+      });
+  ASSERT_TRUE(r.eos) << r.error_text;
+  const cv::Mat image = cv::imread(png, cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(image.empty());
+  ASSERT_EQ(image.type(), CV_16UC1);
+  ASSERT_EQ(image.cols, 80);
+  ASSERT_EQ(image.rows, 20);
+  HeightMapGrid g;
+  g.pixel_mm = 0.5;
+  g.x_first_mm = -19.75;
+  g.y_first_mm = -0.25;
+  for (int row = 0; row < 20; ++row)
+    for (int c = 0; c < 80; ++c)
+      EXPECT_NEAR(g.z_of_value(image.at<uint16_t>(row, c)), tilted(g.x_of_column(c), g.y_of_row(row)),
+                  0.0051);
+}
+
+TEST(HeightMap, Refusals) {
+  /* a grid far too large for the pixel size */
+  auto r = test::run_pipeline(
+      "appsrc name=src format=time caps=\"application/x-point-cloud,version=1,organized=true,"
+      "points=151,frame=scan\" ! heightmap pixel-size=0.001 x-min=-500 x-max=500 y-min=-500 "
+      "y-max=500 ! fakesink",
+      20, [&](GstElement *pipeline) {
+        gst_element_set_state(pipeline, GST_STATE_PAUSED);
+        test::appsrc_push(pipeline, "src", profile_cloud(tilted, 0, -30, 0.4, 151, 0));
+        test::appsrc_eos(pipeline, "src");
+      });
+  EXPECT_TRUE(r.error);
+  EXPECT_NE(r.error_text.find("too large"), std::string::npos) << r.error_text;
+
+  /* a buffer that is not a whole number of points */
+  r = test::run_pipeline(
+      "appsrc name=src format=time caps=\"application/x-point-cloud,version=1,organized=false,"
+      "frame=scan\" ! heightmap ! fakesink",
+      20, [&](GstElement *pipeline) {
+        gst_element_set_state(pipeline, GST_STATE_PAUSED);
+        test::appsrc_push(pipeline, "src", gst_buffer_new_allocate(nullptr, 30, nullptr));
+        test::appsrc_eos(pipeline, "src");
+      });
+  EXPECT_TRUE(r.error);
+  EXPECT_NE(r.error_text.find("20-byte"), std::string::npos) << r.error_text;
+
+  /* no valid point: a warning, EOS, no map */
+  r = test::run_pipeline(
+      "appsrc name=src format=time caps=\"application/x-point-cloud,version=1,organized=true,"
+      "points=4,frame=scan\" ! heightmap ! fakesink",
+      20, [&](GstElement *pipeline) {
+        gst_element_set_state(pipeline, GST_STATE_PAUSED);
+        test::appsrc_push(pipeline, "src", new_cloud_buffer(4));
+        test::appsrc_eos(pipeline, "src");
+      });
+  EXPECT_TRUE(r.eos);
+  ASSERT_EQ(r.warnings.size(), 1u);
+}

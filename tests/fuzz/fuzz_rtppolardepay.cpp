@@ -1,0 +1,129 @@
+/* libFuzzer target: hostile packet streams into rtppolardepay (GstHarness, like GStreamer's
+ * ci/fuzzing targets push data through appsrc ! element ! fakesink).
+ *
+ * Input: one option byte, then chunks [control:1][length:2 big-endian][bytes]. The control byte
+ * picks how the chunk becomes an RTP packet: as our payload under a generated RTP header
+ * (marker bit, sequence step +1/0/-1/+3, timestamp step, SSRC switch) or as a raw RTP packet.
+ * Options: partial=drop|fill, whether the RTP caps carry SDP caps, max-samples, timestamps.
+ *
+ * Invariants checked on every output buffer (abort = finding): its caps parse as laser3d media
+ * caps, its size is a whole number of records and equals the caps' record count when fixed,
+ * and it is never larger than max-samples records. */
+#include "fuzz_common.h"
+
+#include <laser3d/gst_util.h>
+#include <laser3d/media.h>
+
+#include <gst/check/gstharness.h>
+#include <gst/rtp/gstrtpbuffer.h>
+
+#include <cstdint>
+#include <cstring>
+
+using namespace laser3d;
+
+namespace {
+
+/* A valid 720-sample polar profile caps string, base64, as an SDP would carry it (id 1). */
+GstCaps *rtp_caps(bool with_sdp_caps) {
+  GstCaps *caps = gst_caps_from_string(
+      "application/x-rtp, media=(string)application, clock-rate=(int)90000, "
+      "encoding-name=(string)X-LASER3D, payload=(int)96");
+  if (with_sdp_caps) {
+    ProfileInfo info;
+    info.samples = 720;
+    info.geometry = ProfileGeometry::Columns;
+    info.image_width = 720;
+    info.image_height = 256;
+    CapsPtr media(info.to_caps());
+    GCharPtr text(gst_caps_to_string(media.get()));
+    GCharPtr b64(g_base64_encode(reinterpret_cast<const guchar *>(text.get()), strlen(text.get())));
+    gst_caps_set_simple(caps, "caps", G_TYPE_STRING, b64.get(), "capsid", G_TYPE_STRING, "1",
+                        nullptr);
+  }
+  return caps;
+}
+
+void check_output(GstHarness *h, guint max_samples) {
+  while (GstBuffer *b = gst_harness_try_pull(h)) {
+    CapsPtr caps(gst_pad_get_current_caps(h->sinkpad));
+    if (!caps) laser3d::fuzz::fail("buffer without caps");
+    const gsize size = gst_buffer_get_size(b);
+    const GstStructure *s = gst_caps_get_structure(caps.get(), 0);
+    if (gst_structure_has_name(s, kProfileMediaType)) {
+      auto info = ProfileInfo::from_caps(caps.get());
+      if (!info) laser3d::fuzz::fail("profile caps that media.h refuses");
+      if (size != info->buffer_size()) laser3d::fuzz::fail("profile size != samples x 16");
+    } else {
+      auto info = CloudInfo::from_caps(caps.get());
+      if (!info) laser3d::fuzz::fail("cloud caps that media.h refuses");
+      if (!info->accepts_size(size)) laser3d::fuzz::fail("cloud size disagrees with the caps");
+    }
+    if (size > gsize(max_samples) * sizeof(CloudPoint)) laser3d::fuzz::fail("over max-samples");
+    gst_buffer_unref(b);
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int *, char ***) {
+  laser3d::fuzz::init_gstreamer();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  if (size < 1) return 0;
+  const uint8_t options = data[0];
+  static const guint kMaxSamples[] = {16, 1000, 262144, 4194304};
+  const guint max_samples = kMaxSamples[(options >> 2) & 3];
+
+  GstHarness *h = gst_harness_new("rtppolardepay");
+  g_object_set(h->element, "max-samples", max_samples, "stats-interval", 0u, nullptr);
+  gst_util_set_object_arg(G_OBJECT(h->element), "partial", options & 1 ? "fill" : "drop");
+  gst_util_set_object_arg(G_OBJECT(h->element), "timestamps", options & 16 ? "sender" : "rtp");
+  gst_harness_set_src_caps(h, rtp_caps(options & 2));
+
+  uint16_t seq = 1000;
+  uint32_t timestamp = 0, ssrc = 0x11223344;
+  size_t pos = 1, packets = 0;
+  while (pos + 3 <= size && packets++ < 512) {
+    const uint8_t control = data[pos];
+    const size_t length = std::min<size_t>(size_t(data[pos + 1]) << 8 | data[pos + 2], size - pos - 3);
+    const uint8_t *bytes = data + pos + 3;
+    pos += 3 + length;
+    GstBuffer *packet = nullptr;
+    if (control & 0x80) {
+      /* raw RTP, as received from the network */
+      packet = gst_buffer_new_allocate(nullptr, length, nullptr);
+      if (length) gst_buffer_fill(packet, 0, bytes, length);
+      GstRTPBuffer check = GST_RTP_BUFFER_INIT;
+      if (!gst_rtp_buffer_map(packet, GST_MAP_READ, &check)) {
+        gst_buffer_unref(packet);
+        continue; /* udpsrc/rtpbin would not pass it on either */
+      }
+      gst_rtp_buffer_unmap(&check);
+    } else {
+      static const int kSeqStep[] = {1, 0, -1, 3};
+      seq = uint16_t(seq + kSeqStep[(control >> 1) & 3]);
+      if (control & 8) timestamp += 3000;
+      if (control & 16) ssrc ^= 0x5a5a;
+      packet = gst_rtp_buffer_new_allocate(guint(length), 0, 0);
+      GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+      gst_rtp_buffer_map(packet, GST_MAP_WRITE, &rtp);
+      gst_rtp_buffer_set_payload_type(&rtp, 96);
+      gst_rtp_buffer_set_seq(&rtp, seq);
+      gst_rtp_buffer_set_timestamp(&rtp, timestamp);
+      gst_rtp_buffer_set_ssrc(&rtp, ssrc);
+      gst_rtp_buffer_set_marker(&rtp, control & 1);
+      if (length) std::memcpy(gst_rtp_buffer_get_payload(&rtp), bytes, length);
+      gst_rtp_buffer_unmap(&rtp);
+    }
+    GST_BUFFER_PTS(packet) = GstClockTime(timestamp) * 100000 / 9;
+    gst_harness_push(h, packet);
+    check_output(h, max_samples);
+  }
+  gst_harness_push_event(h, gst_event_new_eos());
+  check_output(h, max_samples);
+  gst_harness_teardown(h);
+  return 0;
+}

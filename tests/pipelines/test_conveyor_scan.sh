@@ -1,0 +1,160 @@
+#!/usr/bin/env bash
+# The line-laser conveyor scanner of 000 end to end, as a user runs it (issue 5 targets):
+#  - pipelines/calibrate-line-laser.sh calibrates both models from calibration frames only
+#    (slabs of known size, checkerboards), never from the scene's true parameters;
+#  - a scene of three blocks (listed here, so the truth is known) is scanned once; the same
+#    profiles go through the polynomial and the plane model;
+#  - every block's height is within 0.25 mm, its width and length within 0.5 mm, for both
+#    models (000: 2 mm and 3 mm);
+#  - both models agree within 0.2 mm (95th percentile) point by point over the calibrated
+#    volume (0..60 mm, |x| <= 140 mm), and within 0.3 mm everywhere in it;
+#  - the height map holds the block tops at their heights;
+#  - a missing calibration file stops the pipeline with a one-line error naming it.
+set -euo pipefail
+root=${LASER3D_SOURCE_ROOT:-$(cd "$(dirname "$0")/../.." && pwd)}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+camera="$root/pipelines/calib/conveyor-camera-640x480.yaml"
+
+echo "== calibration (left camera)"
+SIDE=left "$root/pipelines/calibrate-line-laser.sh" "$work/calib" > calibration.log || {
+  cat calibration.log; fail "calibration"; }
+grep -E "height RMS|laser plane:|camera centre" calibration.log
+
+# the blocks: x, y (centre at t = 0), length (y), width (x), height, mm
+cat > blocks.yaml <<'EOF'
+%YAML:1.0
+---
+objects:
+  - { type: "box", x_mm: -75, y_mm: -40.1, length_mm: 50, width_mm: 40, height_mm: 20 }
+  - { type: "box", x_mm: 10, y_mm: -55.2, length_mm: 40, width_mm: 30, height_mm: 45 }
+  - { type: "box", x_mm: 85, y_mm: -35.15, length_mm: 30, width_mm: 34, height_mm: 58 }
+EOF
+speed=10
+echo "== scan at $speed mm/s, one profile stream into both models"
+gst-launch-1.0 -q -e laserscenesrc scene=conveyor scene-file=blocks.yaml camera=left \
+  speed=$speed num-buffers=270 ! laserpeak axis=columns ! tee name=t \
+  t. ! queue ! linetriangulate calibration-file=calib/line-plane-left.yaml camera-file="$camera" \
+    speed=$speed ! pointcloudsink format=csv location=plane.csv \
+  t. ! queue ! linetriangulate calibration-file=calib/line-poly-left.yaml camera-file="$camera" \
+    speed=$speed ! tee name=p p. ! queue ! pointcloudsink format=csv location=poly.csv \
+  p. ! queue ! heightmap pixel-size=0.5 location=map.yaml ! pngenc ! \
+    filesink location=map.png async=false
+
+python3 - "$speed" <<'PY' || fail "measurements"
+import csv, math, struct, sys, zlib
+speed, fps = float(sys.argv[1]), 30.0
+blocks = [(-75, -40.1, 50, 40, 20), (10, -55.2, 40, 30, 45), (85, -35.15, 30, 34, 58)]
+def load(name):
+    pts = {}
+    for r in csv.DictReader(open(name)):
+        pts[(int(r["frame"]), int(r["index"]))] = (float(r["x_mm"]), float(r["y_mm"]),
+                                                   float(r["z_mm"]), float(r["strength"]))
+    return pts
+def median(v):
+    v = sorted(v)
+    return v[len(v) // 2]
+ok = True
+def check(label, value, truth, tol):
+    global ok
+    good = abs(value - truth) <= tol
+    ok &= good
+    print("  %-34s %8.3f  truth %7.2f  error %+6.3f  (limit %.2f) %s"
+          % (label, value, truth, value - truth, tol, "ok" if good else "FAIL"))
+for model in ("plane", "poly"):
+    pts = load(model + ".csv")
+    print(model, "model:", len(pts), "points")
+    frames = {}
+    for (f, i), p in pts.items():
+        frames.setdefault(f, []).append((i, p))
+    for (cx, cy, length, width, height) in blocks:
+        top = [p[2] for p in pts.values()
+               if abs(p[0] - cx) < width / 2 - 2 and abs(p[1] - cy) < length / 2 - 2]
+        check("block %g mm: height" % height, median(top), height, 0.25)
+        # width, per profile: at a wall the laser lights (the side facing the laser), the wall's
+        # points stand at the edge; at a side in the laser's shadow the stripe on the top fades
+        # out past the edge, which lies where its strength falls to half
+        def fade(run, m):
+            prev_x = run[0][0] - (run[1][0] - run[0][0])  # one sample beyond, no light
+            prev_s = 0.0
+            for x, s in run[:6]:
+                if s >= m / 2:
+                    return prev_x + (m / 2 - prev_s) / (s - prev_s) * (x - prev_x)
+                prev_x, prev_s = x, s
+            return run[0][0]
+        widths, ys = [], []
+        for f, samples in frames.items():
+            by_index = dict(samples)
+            run = sorted((i, p) for i, p in samples
+                         if abs(p[2] - height) < 2 and abs(p[0] - cx) < width / 2 + 4
+                         and abs(p[1] - cy) < length / 2 + 1)
+            if len(run) < 10:
+                continue
+            ys.append(run[0][1][1])
+            if abs(run[0][1][1] - cy) > length / 2 - 2:
+                continue
+            m = median([p[3] for _, p in run[6:-6]])
+            ends = []
+            for end, step in ((run[0][0], -1), (run[-1][0], 1)):
+                wall = [by_index[end + step * k][0] for k in range(1, 12)
+                        if end + step * k in by_index and 2 < by_index[end + step * k][2] < height - 2]
+                if len(wall) >= 3:
+                    ends.append(median(wall))
+                else:
+                    side = run if step < 0 else list(reversed(run))
+                    xs = [(p[0], p[3]) for _, p in side]
+                    flip = -1 if xs[0][0] > xs[-1][0] else 1  # walk in increasing x
+                    ends.append(flip * fade([(flip * x, s) for x, s in xs], m))
+            widths.append(abs(ends[1] - ends[0]))
+        check("block %g mm: width" % height, median(widths), width, 0.5)
+        # length: first and last profile on the top, each edge half a profile step beyond
+        check("block %g mm: length" % height, max(ys) - min(ys) + speed / fps, length, 0.5)
+# both models, point by point, over the calibrated volume
+plane, poly = load("plane.csv"), load("poly.csv")
+d = []
+for key, p in plane.items():
+    q = poly.get(key)
+    if q and -1 <= p[2] <= 61 and abs(p[0]) <= 140:
+        d.append(math.dist(p[:3], q[:3]))
+d.sort()
+p95, worst = d[int(0.95 * len(d))], d[-1]
+print("models: %d common points, median %.3f, 95th percentile %.3f, max %.3f mm"
+      % (len(d), d[len(d) // 2], p95, worst))
+ok &= p95 <= 0.2 and worst <= 0.3 and len(d) > 50000
+# the height map: block tops at their heights
+grid = {}
+for line in open("map.yaml"):
+    if ":" in line and not line.startswith(("%", "#")):
+        k, v = line.split(":", 1)
+        grid[k.strip()] = v.strip()
+data = open("map.png", "rb").read()
+i, idat = 8, b""
+while i < len(data):
+    n = struct.unpack(">I", data[i:i + 4])[0]
+    if data[i + 4:i + 8] == b"IHDR":
+        w, h, depth = struct.unpack(">IIB", data[i + 8:i + 17])
+    if data[i + 4:i + 8] == b"IDAT":
+        idat += data[i + 8:i + 8 + n]
+    i += 12 + n
+assert depth == 16, "a 16-bit map"
+raw = zlib.decompress(idat)
+stride = 1 + 2 * w
+assert all(raw[r * stride] == 0 for r in range(h)), "unfiltered rows"
+px, x0, y0 = float(grid["pixel_size_mm"]), float(grid["x_first_mm"]), float(grid["y_first_mm"])
+zo, zs = float(grid["z_offset_mm"]), float(grid["z_scale_mm"])
+for (cx, cy, length, width, height) in blocks:
+    c, r = round((cx - x0) / px), round((y0 - cy) / px)
+    v = struct.unpack(">H", raw[r * stride + 1 + 2 * c:r * stride + 3 + 2 * c])[0]
+    check("map at block %g mm" % height, zo + v * zs, height, 0.25)
+sys.exit(0 if ok else 1)
+PY
+
+echo "== a missing calibration file"
+if gst-launch-1.0 -q laserscenesrc scene=conveyor num-buffers=1 ! laserpeak ! \
+    linetriangulate calibration-file=nowhere.yaml ! fakesink > err.log 2>&1; then
+  fail "a missing calibration file must stop the pipeline"
+fi
+grep -q "nowhere.yaml" err.log || { cat err.log; fail "the error names the file"; }
+echo "PASS"

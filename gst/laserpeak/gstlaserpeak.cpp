@@ -105,7 +105,8 @@ struct State {
   BackgroundMode last_mode = BackgroundMode::None;
 
   std::vector<uint8_t> subtracted, blurred; /* packed work frames */
-  std::vector<uint32_t> blur_scratch;
+  std::vector<uint8_t> blur_scratch8;    /* padded row of the horizontal blur */
+  std::vector<uint16_t> blur_scratch16;
   std::optional<laserpeak::GaussianKernel> kernel;
   double kernel_sigma = 0;
 };
@@ -536,7 +537,10 @@ static laserpeak::ImageView<Pixel> prepare_image(GstLaserPeak *self,
     }
     st.blurred.resize(size_t(w) * size_t(h) * sizeof(Pixel));
     Pixel *out = reinterpret_cast<Pixel *>(st.blurred.data());
-    laserpeak::blur_along_axis(view, settings.detector.axis, *st.kernel, out, &st.blur_scratch);
+    if constexpr (sizeof(Pixel) == 1)
+      laserpeak::blur_along_axis(view, settings.detector.axis, *st.kernel, out, &st.blur_scratch8);
+    else
+      laserpeak::blur_along_axis(view, settings.detector.axis, *st.kernel, out, &st.blur_scratch16);
     view = packed_view<Pixel>(st.blurred, w, h);
   }
   return view;

@@ -3,14 +3,31 @@
  * A "line" is one image column (axis = Columns, also every polar column = one angle) or one
  * image row (axis = Rows). Detection runs in two passes:
  *
- *  1. a full-frame scan that, for every line at once, finds the brightest sample and its first
- *     index, counts the samples above the threshold and (when asked) the first/last such sample
- *     and the threshold-weighted moments of the whole line. For columns it walks the frame row by
- *     row with one state lane per column, so the compiler vectorises across 16/32 columns; for
- *     rows it runs vectorised reductions along each row. The portable per-line reference scan
- *     (Implementation::Reference) gives bit-identical results; the unit test proves it.
- *  2. a per-line refinement that touches only the few samples around the chosen peak: the
- *     sub-pixel estimator of the chosen method, background, strength, FWHM, flags.
+ *  1. a full-frame scan that, for every line, finds the brightest sample and its first index,
+ *     counts the samples above the threshold and (when asked) the first/last such sample and
+ *     the threshold-weighted moments of the whole line. Columns: the frame is walked in strips
+ *     of 64 bytes of columns, every column's state is one lane of a small array the compiler
+ *     keeps in vector registers (SSE2/AVX2/NEON), rows are taken in blocks of 255 so that row
+ *     indices and counts fit the pixel's own lane width (no widening). Rows: vectorised
+ *     reductions along each row.
+ *  2. a refinement that touches only the samples around each line's maximum. Columns: all
+ *     columns at once, SIMD across 32 (8-bit) or 16 (16-bit) columns: for each block of
+ *     columns only the band of rows holding their windows [m - h, m + h] is walked, and every
+ *     lane accumulates its own masked window sums (sum w, and sum of the prefix sums of w from
+ *     which sum i w follows exactly), its above-threshold count and first/last above-threshold
+ *     row. With half-window >= 4 (the default 10) the block then also finishes its lines in
+ *     SIMD: the four background samples at the window's ends give each lane its half-maximum
+ *     level, a second walk over the band finds both half-maximum crossings, and position,
+ *     strength and FWHM come out of one vectorised loop with the scalar code's own expressions.
+ *     Rows: the same window sums with vector loads over the window. A line whose window
+ *     holds every above-threshold sample of the line as one stripe (the common case) is then
+ *     finished with a few scalar operations (background, strength, FWHM from the samples next
+ *     to the peak); every other line (several stripes, a saturated top, a window reaching past
+ *     the data, a stripe wider than the window) takes the per-line scalar refinement.
+ *
+ * Implementation::Reference runs the straightforward per-line scalar scan and the scalar
+ * refinement for every line; both implementations give bit-identical profiles (the unit test
+ * and tests/cross/peak_kernels_selftest.cpp prove it, also on aarch64 and armhf NEON).
  *
  * The estimators (x = sample index along the line, g = grey value, T = threshold, m = index of
  * the chosen maximum, h = half-window):
@@ -23,7 +40,7 @@
  *                     of d next to m (Blais & Rioux 4th-order FIR derivative)
  *
  * Nothing here depends on GStreamer (records.h holds the record layouts), so the kernels build
- * and are tested on their own (also cross-compiled for aarch64).
+ * and are tested on their own (also cross-compiled for aarch64 and armhf).
  */
 #pragma once
 
@@ -108,10 +125,7 @@ class PeakDetector {
 
  private:
   std::vector<LineScan> scan_;
-  /* vectorised column-scan lanes */
-  std::vector<uint8_t> max8_;
-  std::vector<uint16_t> max16_, argmax_, above_, first_, last_, range_first_, range_last_;
-  std::vector<uint64_t> moment0_, moment1_;
+  std::vector<uint16_t> range_first_, range_last_;
   std::vector<uint8_t> threshold_scratch8_;
   std::vector<uint16_t> threshold_scratch16_;
 };
@@ -133,10 +147,12 @@ struct GaussianKernel {
 };
 
 /* Blurs along the search axis (columns: vertically, rows: horizontally), edges replicated;
- * out packed. `scratch` is reused between calls. */
+ * out packed. Exact fixed point: out = (sum_k w_k in_k + 2^13) >> 14 with 32-bit sums, SIMD
+ * across 32 outputs (columns: across x; rows: along x over a padded copy of the row).
+ * `scratch` (the padded row) is reused between calls. */
 template <class Pixel>
 void blur_along_axis(const ImageView<Pixel> &in, Axis axis, const GaussianKernel &kernel,
-                     Pixel *out, std::vector<uint32_t> *scratch);
+                     Pixel *out, std::vector<Pixel> *scratch);
 
 /* Sum of all pixels (the memory-bandwidth reference, and the laser-on/off test). */
 template <class Pixel>

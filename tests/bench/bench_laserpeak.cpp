@@ -130,7 +130,7 @@ std::vector<Variant> variants(std::map<Axis, TestFrame> &frames) {
   static std::vector<ProfileSample> out(1024);
   static std::vector<float> horus_out;
   static std::vector<uint8_t> work, work2;
-  static std::vector<uint32_t> scratch;
+  static std::vector<uint8_t> scratch;
   (void)frames;
   std::vector<Variant> v;
   for (Axis axis : {Axis::Rows, Axis::Columns}) {

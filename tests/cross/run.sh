@@ -15,7 +15,7 @@ SELFTESTS=(
   "tests/cross/polar_kernels_selftest.cpp:ext/polarmap/polar_kernels.cpp:ext/polarmap"
 )
 if [ -f tests/cross/peak_kernels_selftest.cpp ]; then
-  SELFTESTS+=("tests/cross/peak_kernels_selftest.cpp:gst/laserpeak/peak_detect.cpp:gst/laserpeak")
+  SELFTESTS+=("tests/cross/peak_kernels_selftest.cpp:gst/laserpeak/peak_detect.cpp:gst/laserpeak gst-libs")
 fi
 
 TARGETS=(
@@ -31,7 +31,8 @@ for t in "${TARGETS[@]}"; do
     IFS=':' read -r main sources includes <<< "$s"
     exe="$out/$(basename "$main" .cpp)-$name"
     # shellcheck disable=SC2086
-    $cxx -std=c++17 -Wall -Wextra -Werror $flags -I"$includes" "$main" $sources -o "$exe"
+    incflags=(); for i in $includes; do incflags+=("-I$i"); done # space-separated list
+    $cxx -std=c++17 -Wall -Wextra -Werror $flags "${incflags[@]}" "$main" $sources -o "$exe"
     if ! ${runner:+$runner} "$exe"; then
       echo "FAILED: $exe ($name)"
       status=1

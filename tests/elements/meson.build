@@ -7,6 +7,7 @@ element_tests = {
   'laserscenesrc' : ['laserscene'],
   'polarmap' : ['polarmap'],
   'laserpeak' : ['laserpeak'],
+  'laserpeak_scene' : ['laserpeak', 'laserscene', 'polarmap'],
   'rtppolar' : ['rtppolar'],
   'conetriangulate' : ['triangulate', 'laserscene', 'polarmap', 'laserpeak'],
   'linetriangulate' : ['linescan', 'laserscene', 'laserpeak'],

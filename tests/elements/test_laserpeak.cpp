@@ -74,7 +74,12 @@ ProfileInfo src_profile(GstHarness *h) {
 struct BusWatch {
   GstBus *bus;
   explicit BusWatch(GstHarness *h) : bus(gst_bus_new()) { gst_element_set_bus(h->element, bus); }
-  ~BusWatch() { gst_object_unref(bus); }
+  /* Pending messages hold references to the element, which holds the bus: flush them so the
+   * element (and with it this bus) is really freed after gst_harness_teardown(). */
+  ~BusWatch() {
+    gst_bus_set_flushing(bus, TRUE);
+    gst_object_unref(bus);
+  }
   std::string first_error() {
     while (GstMessage *m = gst_bus_pop(bus)) {
       if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {

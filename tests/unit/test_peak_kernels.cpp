@@ -173,6 +173,8 @@ void check_implementations_agree(Axis axis, uint32_t seed) {
   std::uniform_int_distribution<int> edge(-3, frame.height + 3);
   for (auto &r : ranges) r = {edge(rng), edge(rng)}; /* some empty, some out of bounds */
 
+  /* h = 2: the generic window pass; 4, 10, 37: the column fast path (h >= 4) */
+  for (int half_window : {2, 4, 10, 37})
   for (Method method : {Method::WeightedAverage, Method::WindowCentroid, Method::Gaussian,
                         Method::Parabolic, Method::BlaisRioux}) {
     for (PeakPolicy policy : {PeakPolicy::Strongest, PeakPolicy::First, PeakPolicy::Last}) {
@@ -180,11 +182,13 @@ void check_implementations_agree(Axis axis, uint32_t seed) {
         if (with_ranges && axis == Axis::Rows) continue;
         for (double threshold : {-1.0, 40.0 * scale}) {
           SCOPED_TRACE(std::string(to_string(method)) + " " + to_string(policy) +
-                       (with_ranges ? " ranges" : "") + " threshold " + std::to_string(threshold));
+                       (with_ranges ? " ranges" : "") + " threshold " + std::to_string(threshold) +
+                       " half-window " + std::to_string(half_window));
           DetectorSettings s;
           s.axis = axis;
           s.method = method;
           s.policy = policy;
+          s.half_window = half_window;
           s.threshold = threshold;
           s.max_width = policy == PeakPolicy::First ? 6.0 : 0.0; /* exercise the gating path */
           s.max_gap = 3;
@@ -534,7 +538,7 @@ TEST(Blur, UnitGainAndWidening) {
     std::mt19937 rng(9);
     for (int l = 0; l < 90; ++l) frame.render_line(axis, l, {{45.3, 1.0, 200}}, 0, 256, &rng);
     std::vector<uint16_t> blurred(frame.pixels.size());
-    std::vector<uint32_t> scratch;
+    std::vector<uint16_t> scratch;
     blur_along_axis(frame.view(), axis, k, blurred.data(), &scratch);
     ImageView<uint16_t> view{blurred.data(), 90, 90, 90};
     DetectorSettings s;

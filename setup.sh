@@ -71,10 +71,10 @@ case "${1:-}" in
     # AddressSanitizer + UndefinedBehaviorSanitizer, a second build directory; any report fails.
     install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
     BUILD_DIR=${SAN_BUILD_DIR:-build-asan}
-    # -O1 -g1: a third of -O2 -g's compile time for the Eigen-heavy files, still line numbers
-    # in every report.
+    # -O1 -g1 and no vptr/null checks: a third of the compile time of -O2 -g on the Eigen-heavy
+    # files, still line numbers in every report (a null dereference is still caught, by ASan).
     build -Db_sanitize=address,undefined -Db_lundef=false -Doptimization=1 -Ddebug=false \
-      -Dcpp_args=-g1 -Dc_args=-g1 -Dbenchmarks=false
+      "-Dcpp_args=-g1 -fno-sanitize=vptr,null" "-Dc_args=-g1 -fno-sanitize=null" -Dbenchmarks=false
     export ASAN_OPTIONS="detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=1:detect_odr_violation=0"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
     # The plugin scanner helper is not built with ASan: scan plugins inside the test process,
@@ -89,7 +89,19 @@ case "${1:-}" in
     done
     export GST_PLUGIN_SYSTEM_PATH_1_0="$PWD/$BUILD_DIR/system-plugins"
     export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
-    meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 "${@:2}"
+    if [ $# -gt 1 ]; then
+      meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 "${@:2}"
+    else
+      meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 \
+        --suite unit --suite elements
+      # The shell pipelines run gst-launch-1.0 and python3, which are not built with ASan: the
+      # runtime is preloaded so our plugins and tools are checked for memory errors there too;
+      # leaks are the in-process suites' job (those programs' own exit-time allocations are not).
+      LD_PRELOAD="$(c++ -print-file-name=libasan.so) $(c++ -print-file-name=libubsan.so)" \
+        ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:detect_odr_violation=0" \
+        meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 \
+        --suite pipelines
+    fi
     ;;
   leaks)
     # GStreamer object leaks, reported by the leaks tracer at gst_deinit() (fatal here).

@@ -32,7 +32,14 @@ foreach name, needs : element_tests
     exe = executable('element-' + name, src,
       dependencies : [test_common_dep, opencv_dep, eigen_dep, gstrtp_dep, gstvideo_dep] + element_private_deps,
       cpp_args : ['-DLASER3D_TEST_DATA="' + meson.project_source_root() / 'tests' / 'data' + '"'])
-    test(name, exe, env : test_env, suite : 'elements', timeout : 300,
+    env = test_env
+    if name == 'documentation' and get_option('b_sanitize') != 'none'
+      # Under meson test (only there), GCC 12's LeakSanitizer crashes at exit ("Tracer caught
+      # signal 11") in the one process that instantiates every element of every plugin. Memory
+      # errors are still checked here; each element's leaks are checked by its own test.
+      env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1:detect_odr_violation=0')
+    endif
+    test(name, exe, env : env, suite : 'elements', timeout : 300,
          depends : plugin_targets, protocol : 'gtest')
   endif
 endforeach

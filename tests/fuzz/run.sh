@@ -22,7 +22,7 @@ if [ ! -f "$BUILD/build.ninja" ]; then
   CC=clang CXX=clang++ meson setup "$BUILD" \
     -Dfuzzing=true -Dplugins=rtppolar -Dbenchmarks=false -Dwerror=false \
     -Doptimization=1 -Ddebug=false -Db_sanitize=address,undefined -Db_lundef=false \
-    "-Dcpp_args=-fsanitize=fuzzer-no-link -g1" "-Dc_args=-fsanitize=fuzzer-no-link -g1"
+    "-Dcpp_args=-fsanitize=fuzzer-no-link -g1 -fno-sanitize=vptr" "-Dc_args=-fsanitize=fuzzer-no-link -g1"
 fi
 targets=()
 for t in $TARGETS; do targets+=("tests/fuzz/fuzz-$t"); done

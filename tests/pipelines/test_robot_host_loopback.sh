@@ -114,12 +114,17 @@ ROBOT=127.0.0.1 PROFILE_PORT=$A POINTS_PORT=$B PREVIEW_PORT=$C VIDEO_SINK=fakesi
   RECORD="$work/host.ply" DURATION=14 "$ROOT/pipelines/host-view.sh" >"$work/host.out" 2>&1 &
 host_pid=$!
 pids+=("$host_pid")
-sleep 1
+# The robot starts once the host listens (a loaded machine can take seconds to get there).
+for _ in $(seq 100); do
+  grep -q "Setting pipeline to PLAYING" "$work/host.out" 2>/dev/null && break
+  sleep 0.2
+done
+sleep 0.5
 HOST=127.0.0.1 PROFILE_PORT=$A POINTS_PORT=$B PREVIEW_PORT=$C SOURCE=scene NUM_BUFFERS=150 \
   "$ROOT/pipelines/robot-pipe-profiler.sh" >"$work/robot.out" 2>&1 \
   || { cat "$work/robot.out"; fail "robot-pipe-profiler.sh failed"; }
 wait "$host_pid" || { cat "$work/host.out"; fail "host-view.sh failed"; }
-[ -s "$work/host.ply" ] || { cat "$work/host.out"; fail "host-view.sh wrote no PLY"; }
+[ -s "$work/host.ply" ] || { cat "$work/host.out" "$work/robot.out"; fail "host-view.sh wrote no PLY"; }
 vertices=$(grep -a -m1 '^element vertex' "$work/host.ply" | awk '{print $3}')
 echo "host PLY: $vertices points"
 [ "${vertices:-0}" -gt 1000 ] || fail "too few points recorded on the host ($vertices)"

@@ -84,24 +84,13 @@ case "${1:-}" in
     sysdir=$(pkg-config --variable=pluginsdir gstreamer-1.0)
     mkdir -p "$BUILD_DIR/system-plugins"
     for p in coreelements app videoconvertscale videorate videotestsrc png multifile rtp \
-             rtpmanager udp netsim debugutilsbad; do
+             rtpmanager udp netsim debugutilsbad playback typefindfunctions; do
       ln -sf "$sysdir/libgst$p.so" "$BUILD_DIR/system-plugins/"
     done
     export GST_PLUGIN_SYSTEM_PATH_1_0="$PWD/$BUILD_DIR/system-plugins"
     export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
-    if [ $# -gt 1 ]; then
-      meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 "${@:2}"
-    else
-      meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 \
-        --suite unit --suite elements
-      # The shell pipelines run gst-launch-1.0 and python3, which are not built with ASan: the
-      # runtime is preloaded so our plugins and tools are checked for memory errors there too;
-      # leaks are the in-process suites' job (those programs' own exit-time allocations are not).
-      LD_PRELOAD="$(c++ -print-file-name=libasan.so) $(c++ -print-file-name=libubsan.so)" \
-        ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:detect_odr_violation=0" \
-        meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 \
-        --suite pipelines
-    fi
+    # (the pipeline tests preload the sanitizer runtimes into gst-launch-1.0: tests/pipelines)
+    meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --timeout-multiplier 4 "${@:2}"
     ;;
   leaks)
     # GStreamer object leaks, reported by the leaks tracer at gst_deinit() (fatal here).

@@ -17,6 +17,20 @@ pipeline_tests = {
   'mushroom_bottle_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
 }
+pipeline_env = test_env
+if get_option('b_sanitize') != 'none'
+  # gst-launch-1.0, python3 and bash are not built with the sanitizers: preload the runtimes so
+  # our plugins and tools are checked for memory errors inside them too. Leaks are the in-process
+  # suites' job (those programs' own exit-time allocations are not ours).
+  runtimes = []
+  foreach lib : ['libasan.so', 'libubsan.so']
+    if get_option('b_sanitize').contains(lib.substring(3, -3).replace('asan', 'address').replace('ubsan', 'undefined'))
+      runtimes += run_command(cxx.cmd_array() + ['-print-file-name=' + lib], check : true).stdout().strip()
+    endif
+  endforeach
+  pipeline_env.set('LD_PRELOAD', ' '.join(runtimes))
+  pipeline_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1:detect_odr_violation=0')
+endif
 foreach name, needs : pipeline_tests
   src = 'test_' + name + '.sh'
   enabled = fs.exists(src)
@@ -24,7 +38,7 @@ foreach name, needs : pipeline_tests
     enabled = enabled and get_option('plugins').contains(p)
   endforeach
   if enabled
-    test(name, bash, args : [files(src)], env : test_env, suite : 'pipelines', timeout : 600,
+    test(name, bash, args : [files(src)], env : pipeline_env, suite : 'pipelines', timeout : 600,
          depends : plugin_targets, is_parallel : false)
   endif
 endforeach

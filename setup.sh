@@ -19,6 +19,7 @@ BUILD_PACKAGES=(
 )
 TEST_PACKAGES=(
   libgtest-dev gstreamer1.0-plugins-bad python3
+  opencv-doc   # its 640x480 checkerboard photographs: the real-image camera calibration test
 )
 CI_PACKAGES=(
   clang libclang-rt-14-dev valgrind

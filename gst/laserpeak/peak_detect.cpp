@@ -41,7 +41,17 @@ using LineScan = PeakDetector::LineScan;
  * over small lane arrays with no dependency between lanes; GCC turns them into vector code
  * (checked with -fopt-info-vec for x86-64, aarch64 and armhf Cortex-A8, see
  * docs/benchmarks.md). */
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if defined(__SANITIZE_ADDRESS__)
+#define LASERPEAK_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LASERPEAK_SANITIZED 1
+#endif
+#endif
+/* Sanitizer builds compile the portable (SSE2 / NEON) version only: the AVX2 clone doubles the
+ * slowest compile of the ASan build and is held bit-identical to the reference by the unit tests
+ * of the normal build. */
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(LASERPEAK_SANITIZED)
 #define LASERPEAK_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define LASERPEAK_VECTOR_CLONES

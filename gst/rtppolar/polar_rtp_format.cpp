@@ -85,12 +85,19 @@ bool caps_text_is_plain(const std::string &text, std::string *why) {
       set_why(why, "caps string has more than one structure");
       return false;
     }
-    if (c == '(' || c == '{' || c == '[' || c == '<') {
+    if (c == '{' || c == '[' || c == '<') {
+      /* A sender's caps are fixed and our media types have only scalar fields: a list, range
+       * or array is malformed here, and GStreamer 1.22's parser leaks on some malformed lists
+       * (found by tests/fuzz), so they never reach it. */
+      set_why(why, "caps string holds a list, range or array (caps on the wire are fixed)");
+      return false;
+    }
+    if (c == '(') {
       if (++depth > kMaxCapsNesting) {
         set_why(why, "caps string is nested too deeply");
         return false;
       }
-    } else if (c == ')' || c == '}' || c == ']' || c == '>') {
+    } else if (c == ')') {
       depth = std::max(0, depth - 1);
     }
   }

@@ -3,8 +3,11 @@
 # Sanitizer, coverage on the element code) in their own build directory and runs each for a
 # bounded time. Any crash, leak, sanitizer report or timeout fails (exit status != 0).
 #
-#   tests/fuzz/run.sh                      CI: 30 s per target (2 targets)
-#   FUZZ_SECONDS=3600 tests/fuzz/run.sh    longer runs; FUZZ_JOBS=2 for two workers each
+#   tests/fuzz/run.sh                      CI: a fixed number of inputs per target from seed 1
+#                                          (100000 depayloader, 25000 round trip: ~20-30 s
+#                                          each here), the same inputs on every run
+#   FUZZ_SECONDS=3600 tests/fuzz/run.sh    longer, time-bounded runs with random seeds;
+#                                          FUZZ_JOBS=2 for two workers each
 #   FUZZ_TARGETS=rtppolardepay tests/fuzz/run.sh
 #
 # New inputs found go to build-fuzz/corpus/<target>/ (kept between runs); the committed seeds
@@ -14,7 +17,9 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 
 BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
-SECONDS_PER_TARGET=${FUZZ_SECONDS:-30}
+SECONDS_PER_TARGET=${FUZZ_SECONDS:-}
+# inputs per target in the deterministic (CI) mode; FUZZ_RUNS overrides both
+runs_for() { case $1 in rtppolar_roundtrip) echo "${FUZZ_RUNS:-25000}" ;; *) echo "${FUZZ_RUNS:-100000}" ;; esac; }
 JOBS=${FUZZ_JOBS:-1}
 TARGETS=${FUZZ_TARGETS:-"rtppolardepay rtppolar_roundtrip"}
 
@@ -36,10 +41,16 @@ export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressi
 for t in $TARGETS; do
   corpus="$BUILD/corpus/$t"
   mkdir -p "$corpus"
-  echo ">> fuzz-$t for ${SECONDS_PER_TARGET}s (seeds: tests/fuzz/corpus/$t)"
+  if [ -n "$SECONDS_PER_TARGET" ]; then
+    bound=(-max_total_time="$SECONDS_PER_TARGET")
+    echo ">> fuzz-$t for ${SECONDS_PER_TARGET}s (seeds: tests/fuzz/corpus/$t)"
+  else
+    bound=(-runs="$(runs_for "$t")" -seed="${FUZZ_SEED:-1}")
+    echo ">> fuzz-$t: $(runs_for "$t") inputs from seed ${FUZZ_SEED:-1} (seeds: tests/fuzz/corpus/$t)"
+  fi
   parallel=()
   if [ "$JOBS" -gt 1 ]; then parallel=(-jobs="$JOBS" -workers="$JOBS"); fi
-  (cd "$BUILD" && "./tests/fuzz/fuzz-$t" -max_total_time="$SECONDS_PER_TARGET" -timeout=20 \
+  (cd "$BUILD" && "./tests/fuzz/fuzz-$t" "${bound[@]}" -timeout=20 \
       -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 "${parallel[@]}" \
       "corpus/$t" "$OLDPWD/tests/fuzz/corpus/$t")
 done

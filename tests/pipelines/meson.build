@@ -38,7 +38,9 @@ foreach name, needs : pipeline_tests
     enabled = enabled and get_option('plugins').contains(p)
   endforeach
   if enabled
+    # Each test works in its own temporary directory on free ports; only the loopback test, which
+    # times RTCP-mapped timestamps to 1 ms, runs alone.
     test(name, bash, args : [files(src)], env : pipeline_env, suite : 'pipelines', timeout : 600,
-         depends : plugin_targets, is_parallel : false)
+         depends : plugin_targets, is_parallel : name != 'robot_host_loopback')
   endif
 endforeach

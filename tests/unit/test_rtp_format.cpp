@@ -257,6 +257,16 @@ TEST(RtpFormat, CapsStringsFromTheNetworkAreValidated) {
   EXPECT_NE(why.find("max-samples"), std::string::npos) << why;
   EXPECT_FALSE(describe_stream_string("application/x-laser-profile, samples=(int){{{{1}}}}",
                                       kDefaultMaxSamples, &why));
+  EXPECT_NE(why.find("list, range or array"), std::string::npos) << why;
+  /* fixed caps only: GStreamer 1.22's parser leaks on this malformed list (found by the fuzzer) */
+  EXPECT_FALSE(describe_stream_string(
+      "application/x-point-cloud, version=(int)1, organized=(boolean)false, frame={(tring)camera}",
+      kDefaultMaxSamples, &why));
+  EXPECT_FALSE(describe_stream_string("application/x-laser-profile, samples=(int)[1, 8]",
+                                      kDefaultMaxSamples, &why));
+  EXPECT_FALSE(describe_stream_string(std::string("application/x-laser-profile, a=") +
+                                          std::string(64, '(') + "int)1",
+                                      kDefaultMaxSamples, &why));
   EXPECT_NE(why.find("nested"), std::string::npos) << why;
   EXPECT_FALSE(describe_stream_string(std::string("video/x-raw\n"), kDefaultMaxSamples, &why));
   EXPECT_FALSE(describe_stream_string("video/x-raw, format=GRAY8", kDefaultMaxSamples, &why));

@@ -1023,58 +1023,15 @@ LASERPEAK_VECTOR_CLONES void refine_column_block(const LineGeometry<Pixel> &geom
  * half-maximum crossings inside the window. Every other line takes refine_line(): the results are
  * bit-identical to the reference by construction (same integer inputs, same double expressions).
  * ------------------------------------------------------------------------------------------- */
+/* The band lanes of walk_band (walk 1, same fields and code) plus the half-maximum walk's. */
 template <class Pixel>
-struct FastLanes {
+struct FastLanes : BandLanes<Pixel> {
   using Sum = typename BandLanes<Pixel>::Sum;
   static constexpr int kLanes = BandLanes<Pixel>::kLanes;
-  Pixel lo[kLanes], span[kLanes]; /* in: range [lo, lo + span] in band rows; lo max: none */
-  Pixel level[kLanes];            /* in (walk 2): half-maximum level; 0: none */
-  Pixel first[kLanes], last[kLanes], not_above[kLanes]; /* walk 1 out */
-  Sum s0[kLanes], prefix[kLanes];
+  Pixel level[kLanes];     /* in (walk 2): half-maximum level; 0: none */
   Pixel left_next[kLanes]; /* walk 2 out: r* + 1 (0: none) */
   Pixel right[kLanes];     /* r** (max: none) */
 };
-
-template <class Pixel, bool kMoments>
-LASERPEAK_INLINE void walk_band_window(const Pixel *__restrict top, const size_t stride,
-                                       const int rows, const Pixel level,
-                                       FastLanes<Pixel> *__restrict lanes) {
-  constexpr int kLanes = FastLanes<Pixel>::kLanes;
-  using Sum = typename FastLanes<Pixel>::Sum;
-  constexpr Pixel kNone = std::numeric_limits<Pixel>::max();
-  Pixel lo[kLanes], span[kLanes], first[kLanes], last[kLanes] = {}, not_above[kLanes] = {};
-  Sum s0[kLanes] = {}, prefix[kLanes] = {};
-  for (int k = 0; k < kLanes; ++k) {
-    lo[k] = lanes->lo[k];
-    span[k] = lanes->span[k];
-    first[k] = kNone;
-  }
-  const Pixel *__restrict row = top;
-  Pixel index = 0;
-  for (int r = 0; r < rows; ++r, row += stride, ++index) {
-    for (int k = 0; k < kLanes; ++k) {
-      const Pixel v = row[k];
-      /* lo <= index <= lo + span in one unsigned comparison (lo + span <= 254: no wrap) */
-      const Pixel inside = Pixel(-Pixel(Pixel(index - lo[k]) <= span[k]));
-      const Pixel w = Pixel(Pixel(std::max(v, level) - level) & inside);
-      const Pixel above = Pixel(-Pixel(w != 0));
-      not_above[k] = Pixel(not_above[k] + Pixel(above + 1));
-      first[k] = std::min(first[k], Pixel(index | Pixel(~above)));
-      last[k] = std::max(last[k], Pixel(index & above));
-      if constexpr (kMoments) {
-        s0[k] = Sum(s0[k] + w);
-        prefix[k] = Sum(prefix[k] + s0[k]);
-      }
-    }
-  }
-  for (int k = 0; k < kLanes; ++k) {
-    lanes->first[k] = first[k];
-    lanes->last[k] = last[k];
-    lanes->not_above[k] = not_above[k];
-    lanes->s0[k] = s0[k];
-    lanes->prefix[k] = prefix[k];
-  }
-}
 
 template <class Pixel>
 LASERPEAK_INLINE void walk_band_crossings(const Pixel *__restrict top, const size_t stride,
@@ -1182,7 +1139,7 @@ LASERPEAK_VECTOR_CLONES void refine_column_block_fast(const LineGeometry<Pixel> 
     }
     const int rows = end - start + 1;
     const Pixel *band = image.row(start) + x0;
-    walk_band_window<Pixel, kMoments>(band, image.stride, rows, level, &lanes);
+    walk_band<Pixel, kMoments>(band, image.stride, rows, level, &lanes);
     /* background_around(): the two samples at each end of the window */
     const ptrdiff_t stride = ptrdiff_t(image.stride);
     int32_t quads[kLanes];

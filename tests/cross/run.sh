@@ -21,7 +21,7 @@ fi
 TARGETS=(
   "native|g++|-O3|"
   "aarch64|aarch64-linux-gnu-g++|-O3 -static|qemu-aarch64-static"
-  "armhf-cortex-a8|arm-linux-gnueabihf-g++|-O3 -static -mcpu=cortex-a8 -mfpu=neon -mfloat-abi=hard|qemu-arm-static"
+  "armhf-cortex-a8|arm-linux-gnueabihf-g++|-O3 -static -mcpu=cortex-a8 -mfpu=neon -mfloat-abi=hard -Wno-psabi|qemu-arm-static"
 )
 
 status=0

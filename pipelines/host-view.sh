@@ -85,7 +85,9 @@ fi
 echo ">> host: receiving $STREAMS (RTP ports $PROFILE_PORT $POINTS_PORT $PREVIEW_PORT), RTCP to $ROBOT" >&2
 if [ -n "$DURATION" ]; then
   # SIGINT makes gst-launch-1.0 -e send EOS: recordings are complete when it exits.
-  eval "timeout -s INT $DURATION gst-launch-1.0 -e $p" || [ $? -eq 124 ]
+  # --preserve-status: gst-launch-1.0's own exit status (0 after a clean EOS), so a failure
+  # while stopping is reported instead of passing for a timeout.
+  eval "timeout --preserve-status -s INT $DURATION gst-launch-1.0 -e $p"
 else
   eval "exec gst-launch-1.0 -e $p"
 fi

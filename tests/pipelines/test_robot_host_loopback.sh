@@ -123,7 +123,7 @@ sleep 0.5
 HOST=127.0.0.1 PROFILE_PORT=$A POINTS_PORT=$B PREVIEW_PORT=$C SOURCE=scene NUM_BUFFERS=150 \
   "$ROOT/pipelines/robot-pipe-profiler.sh" >"$work/robot.out" 2>&1 \
   || { cat "$work/robot.out"; fail "robot-pipe-profiler.sh failed"; }
-wait "$host_pid" || { cat "$work/host.out"; fail "host-view.sh failed"; }
+wait "$host_pid" || { status=$?; cat "$work/host.out"; fail "host-view.sh failed (exit status $status)"; }
 [ -s "$work/host.ply" ] || { cat "$work/host.out" "$work/robot.out"; fail "host-view.sh wrote no PLY"; }
 vertices=$(grep -a -m1 '^element vertex' "$work/host.ply" | awk '{print $3}')
 echo "host PLY: $vertices points"

@@ -1,7 +1,7 @@
 #include "cone_tool_util.h"
 
-#include <laser3d/cone_model.h>
-#include <laser3d/gst_util.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/gst/gst_util.h>
 
 #include <gst/app/gstappsink.h>
 #include <gst/video/video.h>

@@ -4,8 +4,8 @@
  * plumbing (launch, error text) is also what line_tool_util builds on. */
 #pragma once
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <opencv2/core.hpp>
 

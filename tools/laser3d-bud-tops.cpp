@@ -12,8 +12,9 @@
  * optionally as CSV, and drawn on a picture of the map (false colour, tops circled and
  * numbered). Files are written atomically. Exit status 1 on errors, 3 when no top is found.
  */
-#include <laser3d/calib_file.h>
-#include <laser3d/line_models.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/line_models.h>
 
 #include "tool_args.h"
 
@@ -71,7 +72,7 @@ int main(int argc, char **argv) {
   if (map_file.empty() || grid_file.empty() || !(radius > 0) || !(fit_radius > 0))
     return args.usage_error("need --map and --grid, and a positive --radius and --fit-radius");
   try {
-    const HeightMapGrid grid = HeightMapGrid::load(grid_file);
+    const HeightMapGrid grid = load_height_map_grid(grid_file);
     const cv::Mat raw = cv::imread(map_file, cv::IMREAD_UNCHANGED);
     if (raw.empty()) throw std::runtime_error(map_file + ": not an image");
     if (raw.type() != CV_16UC1)

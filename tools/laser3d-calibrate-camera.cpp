@@ -13,8 +13,9 @@
  * 640x480: the elements scale the file to the stream themselves (CameraModel::scaled_to).
  * Exit status 1 when the calibration fails or its RMS exceeds --max-rms.
  */
-#include <laser3d/calib_file.h>
-#include <laser3d/calibration.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/calibration.h>
+#include <laser3d/calibration/model_files.h>
 
 #include "cone_tool_util.h"
 #include "tool_args.h"
@@ -114,7 +115,7 @@ int main(int argc, char **argv) {
                    c.rms_px, max_rms);
       return 1;
     }
-    c.camera.save(output, "gst-laser3d camera from laser3d-calibrate-camera: " + std::to_string(c.used_views) + " of " +
+    save_model_file(c.camera, output, "gst-laser3d camera from laser3d-calibrate-camera: " + std::to_string(c.used_views) + " of " +
                               std::to_string(views.size()) + " views, reprojection RMS " + std::to_string(c.rms_px) +
                               " px, board " + std::to_string(board.cols) + "x" + std::to_string(board.rows) + " x " +
                               std::to_string(board.square_mm) + " mm");

@@ -22,9 +22,11 @@
  * Inputs are image files (patterns expanded) or gst-launch sources. Exit status 1 when the
  * calibration fails or the plane RMS exceeds --max-rms.
  */
-#include <laser3d/calib_file.h>
-#include <laser3d/calibration.h>
-#include <laser3d/line_calibration.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/calibration.h>
+#include <laser3d/calibration/line_calibration.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/simulation/calibration_slabs.h>
 
 #include "line_tool_util.h"
 #include "tool_args.h"
@@ -123,7 +125,7 @@ int main(int argc, char **argv) {
       (view_inputs.empty() && slab_inputs.empty()))
     return args.usage_error("needs -o, --camera, --floor and --views and/or --slab-frames");
   try {
-    const CameraModel calibrated = CameraModel::load(camera_file);
+    const CameraModel calibrated = load_camera_model(camera_file);
     /* 1. the board on the belt */
     const std::vector<tools::Frame> floor = tools::read_frames(floor_inputs);
     const CameraModel camera = calibrated.scaled_to(floor.front().gray.cols, floor.front().gray.rows);
@@ -229,7 +231,7 @@ int main(int argc, char **argv) {
     model.set_camera_to_world(world.camera_to_world);
     model.rms_mm = plane.rms;
     model.fit_points = plane.inliers;
-    model.save(output);
+    save_model_file(model, output);
     const Eigen::Vector3d c = world.camera_to_world.translation();
     std::printf("laser plane: n = (%s, %s, %s), d = %s mm (camera frame), RMS %.4f mm over %d points\n",
                 fixed(plane.normal.x(), 5).c_str(), fixed(plane.normal.y(), 5).c_str(),

@@ -16,8 +16,10 @@
  * reference point is the principal point. The report gives the residuals per slab; exit status
  * 1 when the calibration fails or the height RMS exceeds --max-rms.
  */
-#include <laser3d/calib_file.h>
-#include <laser3d/line_calibration.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/line_calibration.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/simulation/calibration_slabs.h>
 
 #include "line_tool_util.h"
 #include "tool_args.h"
@@ -107,7 +109,7 @@ int main(int argc, char **argv) {
         throw std::runtime_error("all frames must have the same size and profile geometry");
     std::optional<CameraModel> camera;
     if (!camera_file.empty()) {
-      camera = CameraModel::load(camera_file).scaled_to(info.image_width, info.image_height);
+      camera = load_camera_model(camera_file).scaled_to(info.image_width, info.image_height);
       options.reference_along_px = info.geometry == ProfileGeometry::Rows ? camera->cy : camera->cx;
     }
     std::vector<CalibrationProfile> calibration;
@@ -119,7 +121,7 @@ int main(int argc, char **argv) {
                                                    info.image_height, camera.has_value(), options);
     const std::string report = format_poly_report(c);
     std::printf("%s", report.c_str());
-    c.model.save(output);
+    save_model_file(c.model, output);
     std::printf("wrote %s\n", output.c_str());
     if (!report_file.empty()) {
       std::string error;

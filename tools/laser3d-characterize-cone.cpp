@@ -14,8 +14,9 @@
  * squares (calibration.h). The sensor file (cone_model.h keys, units in the names) is written
  * atomically; the report goes to standard output.
  */
-#include <laser3d/calib_file.h>
-#include <laser3d/calibration.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/calibration.h>
+#include <laser3d/calibration/model_files.h>
 
 #include "cone_tool_util.h"
 #include "tool_args.h"
@@ -87,7 +88,7 @@ int main(int argc, char **argv) {
     }
     const ConeCharacterization c = characterize_cone(observations, *intrinsics);
     std::fputs(format_characterization_report(c).c_str(), stdout);
-    c.sensor.save(output, "gst-laser3d cone sensor from laser3d-characterize-cone (002 G.0.3): " +
+    save_model_file(c.sensor, output, "gst-laser3d cone sensor from laser3d-characterize-cone (002 G.0.3): " +
                               std::to_string(rings.size()) + " rings, residual RMS " + std::to_string(c.rms_mm) +
                               " mm; X_p = R_y(omega) R_x(phi) X_c + [t_x, t_y, t_z]");
     std::printf("wrote %s\n", output.c_str());

@@ -10,7 +10,7 @@
  * and Z (eq. 13, 14) for the given sampling error; plus the eq. 13 figure at --rc (default 002
  * III.D.3: r = 172 px, 0.4 px). docs/design-calculator.md explains every line.
  */
-#include <laser3d/cone_design.h>
+#include <laser3d/geometry/cone_design.h>
 
 #include "tool_args.h"
 

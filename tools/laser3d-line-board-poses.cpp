@@ -12,7 +12,7 @@
  * R_y(tilt_y) R_x(tilt_x)). --camera is left, right or 'x,y,z,yaw,pitch,roll' as laserscenesrc's
  * camera-pose.
  */
-#include <laser3d/scene.h>
+#include <laser3d/simulation/scene.h>
 
 #include "tool_args.h"
 

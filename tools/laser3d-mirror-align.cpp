@@ -15,7 +15,7 @@
  * major = minor (002: "the calibration is performed by equalizing the major and minor radii").
  * Ctrl-C ends it; --frames N stops after N frames.
  */
-#include <laser3d/calibration.h>
+#include <laser3d/calibration/calibration.h>
 
 #include "cone_tool_util.h"
 #include "tool_args.h"

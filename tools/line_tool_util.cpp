@@ -3,7 +3,7 @@
 #include "cone_tool_util.h"
 #include "tool_args.h"
 
-#include <laser3d/gst_util.h>
+#include <laser3d/gst/gst_util.h>
 
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>

@@ -4,9 +4,9 @@
  * the calibration sees the stripe exactly as the scanner will. */
 #pragma once
 
-#include <laser3d/calibration.h>
-#include <laser3d/line_calibration.h>
-#include <laser3d/media.h>
+#include <laser3d/calibration/calibration.h>
+#include <laser3d/calibration/line_calibration.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/gst.h>
 

@@ -23,7 +23,7 @@
  * Every buffer carries a Laser3dSceneTruthMeta and (with `truth-messages`) the element posts a
  * `laserscene-truth` element message with the same fields: the scene kind, frame numbers, PTS,
  * the camera (at the output size), the cone sensor, the pipe, the conveyor objects, the plane
- * pose, the image model; laser3d::SceneParams::from_structure() turns it back into the
+ * pose, the image model; laser3d::scene_params_from_structure() turns it back into the
  * parameters, and laser3d::Scene::truth() gives the exact curve (docs/elements/laserscenesrc.md).
  *
  * Timestamps are a camera's: PTS = frame number x frame duration (live: plus the running time at
@@ -45,11 +45,13 @@
  */
 #include "gstlaserscenesrc.h"
 
-#include <laser3d/calib_file.h>
-#include <laser3d/cone_model.h>
-#include <laser3d/gst_util.h>
-#include <laser3d/meta.h>
-#include <laser3d/scene.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/gst/scene_structure.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/video/video.h>
 
@@ -524,7 +526,7 @@ static bool rebuild_scene(GstLaserSceneSrc *self) {
   SceneParams described = st.scene->params();
   described.camera = st.scene->camera();
   st.truth_template.reset(gst_structure_new_empty("laserscene-truth"));
-  described.write_structure(st.truth_template.get());
+  scene_params_to_structure(described, st.truth_template.get());
   st.luma.assign(size_t(GST_VIDEO_INFO_WIDTH(&st.info)) * size_t(GST_VIDEO_INFO_HEIGHT(&st.info)),
                  0.0f);
   GST_INFO_OBJECT(self, "scene %s at %dx%d", to_string(described.kind),
@@ -542,8 +544,8 @@ static gboolean gst_laser_scene_src_start(GstBaseSrc *src) {
   GST_OBJECT_UNLOCK(self);
   st = State{};
   try {
-    if (!camera_file.empty()) st.file_camera = CameraModel::load(camera_file);
-    if (!sensor_file.empty()) st.file_sensor = ConeSensor::load(sensor_file);
+    if (!camera_file.empty()) st.file_camera = load_camera_model(camera_file);
+    if (!sensor_file.empty()) st.file_sensor = load_cone_sensor(sensor_file);
     if (!scene_file.empty()) {
       SceneParams probe; /* reads the whole file now so a bad file stops the pipeline at once */
       probe.load_scene_file(scene_file);

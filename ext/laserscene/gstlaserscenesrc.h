@@ -1,5 +1,5 @@
 /* laserscenesrc: a synthetic camera rendering laser scenes (cone in a pipe, line over objects on
- * a conveyor, calibration planes) with their exact ground truth (laser3d/scene.h). */
+ * a conveyor, calibration planes) with their exact ground truth (laser3d/simulation/scene.h). */
 #pragma once
 
 #include <gst/base/gstpushsrc.h>

@@ -3,7 +3,7 @@ laserscene_plugin = shared_library('gstlaserscene',
   'gstlaserscenesrc.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
-  dependencies : [laser3d_dep, gstbase_dep, gstvideo_dep],
+  dependencies : [laser3d_scene_structure_dep, gstbase_dep, gstvideo_dep],
   install : true,
   install_dir : plugins_install_dir,
 )

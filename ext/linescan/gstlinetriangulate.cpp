@@ -46,9 +46,12 @@
 
 #include "line_lut.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/line_models.h>
-#include <laser3d/media.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/line_scan.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
 
 #include <cmath>
 #include <memory>
@@ -417,7 +420,7 @@ static gboolean gst_line_triangulate_start(GstBaseTransform *trans) {
   }
   try {
     auto model = std::make_shared<LineModel>(
-        LineModel::load(st.active.calibration_file, st.active.camera_file));
+        load_line_model(st.active.calibration_file, st.active.camera_file));
     const bool is_plane = model->kind == LineModelKind::Plane;
     if ((st.active.model == ModelChoice::Polynomial && is_plane) ||
         (st.active.model == ModelChoice::Plane && !is_plane))

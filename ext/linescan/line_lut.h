@@ -14,7 +14,8 @@
  */
 #pragma once
 
-#include <laser3d/media.h>
+#include <laser3d/core/profile_geometry.h>
+#include <laser3d/core/records.h>
 
 #include <Eigen/Core>
 

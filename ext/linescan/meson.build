@@ -2,13 +2,13 @@
 linescan_kernels = static_library('linescan-kernels',
   'line_lut.cpp',
   include_directories : [config_inc],
-  dependencies : [laser3d_dep],
+  dependencies : [laser3d_geometry_dep],
   pic : true,
 )
 linescan_kernels_dep = declare_dependency(
   link_with : linescan_kernels,
   include_directories : include_directories('.'),
-  dependencies : [laser3d_dep],
+  dependencies : [laser3d_geometry_dep],
 )
 
 linescan_plugin = shared_library('gstlaser3dlinescan',
@@ -16,7 +16,7 @@ linescan_plugin = shared_library('gstlaser3dlinescan',
   'gstlinetriangulate.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
-  dependencies : [linescan_kernels_dep, gstbase_dep],
+  dependencies : [linescan_kernels_dep, laser3d_gst_dep, laser3d_calibration_dep, gstbase_dep],
   install : true,
   install_dir : plugins_install_dir,
 )

@@ -2,14 +2,13 @@
 #ifdef HAVE_CONFIG_H
 #include "config.h"
 #endif
-#include <laser3d/line_models.h>
-#include <laser3d/meta.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/meta.h>
 
 #include "gstlinetriangulate.h"
 
 static gboolean plugin_init(GstPlugin *plugin) {
   laser3d::register_metas();
-  laser3d::register_scan_position_meta();
   return GST_ELEMENT_REGISTER(linetriangulate, plugin);
 }
 

@@ -39,10 +39,11 @@
 #include "band_pool.h"
 #include "polar_lut.h"
 
-#include <laser3d/camera_model.h>
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
 
 #include <gst/video/video.h>
 
@@ -224,7 +225,7 @@ static std::shared_ptr<const CameraModel> camera_for(GstPolarMap *self, const st
   std::lock_guard<std::mutex> lock(self->camera.mutex);
   if (path.empty()) return nullptr;
   if (self->camera.model && self->camera.path == path) return self->camera.model;
-  auto model = std::make_shared<const CameraModel>(CameraModel::load(path));
+  auto model = std::make_shared<const CameraModel>(load_camera_model(path));
   self->camera.model = model;
   self->camera.path = path;
   return model;

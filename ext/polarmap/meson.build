@@ -5,13 +5,13 @@ polarmap_kernels_lib = static_library('polarmap-kernels',
   'polar_kernels.cpp',
   'polar_lut.cpp',
   include_directories : [config_inc],
-  dependencies : [laser3d_dep, eigen_dep, thread_dep],
+  dependencies : [laser3d_geometry_dep, thread_dep],
   pic : true,
 )
 polarmap_kernels_dep = declare_dependency(
   link_with : polarmap_kernels_lib,
   include_directories : include_directories('.'),
-  dependencies : [laser3d_dep, eigen_dep, thread_dep],
+  dependencies : [laser3d_geometry_dep, thread_dep],
 )
 
 polarmap_plugin = shared_library('gstpolarmap',
@@ -19,7 +19,7 @@ polarmap_plugin = shared_library('gstpolarmap',
   'gstpolarmap.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
-  dependencies : [polarmap_kernels_dep, gstbase_dep, gstvideo_dep],
+  dependencies : [polarmap_kernels_dep, laser3d_gst_dep, laser3d_calibration_dep, gstbase_dep, gstvideo_dep],
   install : true,
   install_dir : plugins_install_dir,
 )

@@ -1,7 +1,7 @@
 /* polarmap geometry and LUT builder (see polar_lut.h for the chain). */
 #include "polar_lut.h"
 
-#include <laser3d/cone_model.h>
+#include <laser3d/geometry/cone_model.h>
 
 #include <Eigen/Dense>
 

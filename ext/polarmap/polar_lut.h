@@ -21,9 +21,9 @@
 
 #include "polar_kernels.h"
 
-#include <laser3d/camera_model.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
+#include <laser3d/core/profile_geometry.h>
+#include <laser3d/core/records.h>
+#include <laser3d/geometry/camera_model.h>
 
 #include <Eigen/Core>
 

@@ -40,10 +40,11 @@
 
 #include "plot_render.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
-#include <laser3d/pipe_fit.h>
+#include <laser3d/geometry/pipe_fit.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/gst/pipe_fit_structure.h>
 
 #include <gst/video/video.h>
 

@@ -5,7 +5,7 @@ profileplot_plugin = shared_library('gstprofileplot',
   'plot_render.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
-  dependencies : [laser3d_dep, gstbase_dep, gstvideo_dep, opencv_dep],
+  dependencies : [laser3d_gst_dep, gstbase_dep, gstvideo_dep, opencv_dep],
   install : true,
   install_dir : plugins_install_dir,
 )

@@ -11,8 +11,8 @@
  */
 #pragma once
 
-#include <laser3d/media.h>
-#include <laser3d/pipe_fit.h>
+#include <laser3d/geometry/pipe_fit.h>
+#include <laser3d/gst/media.h>
 
 #include <opencv2/core.hpp>
 

@@ -26,8 +26,9 @@
  */
 #pragma once
 
-#include <laser3d/cone_model.h>
-#include <laser3d/media.h>
+#include <laser3d/core/profile_geometry.h>
+#include <laser3d/core/records.h>
+#include <laser3d/geometry/cone_model.h>
 
 #include <cstdint>
 #include <vector>

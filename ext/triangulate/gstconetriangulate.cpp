@@ -40,12 +40,14 @@
 
 #include "gstconetriangulate.h"
 
-#include <laser3d/camera_model.h>
-#include <laser3d/cone_model.h>
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
-#include <laser3d/pipe_fit.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/geometry/pipe_fit.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/gst/pipe_fit_structure.h>
 
 #include "cone_kernels.h"
 
@@ -255,13 +257,13 @@ static gboolean gst_cone_triangulate_start(GstBaseTransform *trans) {
   State &st = self->state;
   try {
     if (!s.sensor_file.empty()) {
-      st.sensor = ConeSensor::load(s.sensor_file);
+      st.sensor = load_cone_sensor(s.sensor_file);
     } else {
       GST_INFO_OBJECT(self, "no sensor-file: 002 Table I aligned sensor (alpha %.1f deg, t_z %.1f mm)",
                       st.sensor.half_angle_deg, st.sensor.tz_mm);
     }
     if (!s.camera_file.empty()) {
-      CameraModel camera = CameraModel::load(s.camera_file);
+      CameraModel camera = load_camera_model(s.camera_file);
       if (s.image_width > 0 && s.image_height > 0)
         camera = camera.scaled_to(s.image_width, s.image_height);
       st.camera = camera;

@@ -6,13 +6,13 @@ triangulate_kernels_lib = static_library('triangulate-kernels',
   'cone_kernels.cpp',
   cpp_args : cxx.get_supported_arguments(['-O3', '-fno-math-errno', '-fno-trapping-math']),
   include_directories : [config_inc],
-  dependencies : [laser3d_dep],
+  dependencies : [laser3d_geometry_dep],
   pic : true,
 )
 triangulate_kernels_dep = declare_dependency(
   link_with : triangulate_kernels_lib,
   include_directories : include_directories('.'),
-  dependencies : [laser3d_dep],
+  dependencies : [laser3d_geometry_dep],
 )
 
 triangulate_plugin = shared_library('gstlaser3dtriangulate',
@@ -20,7 +20,7 @@ triangulate_plugin = shared_library('gstlaser3dtriangulate',
   'gstconetriangulate.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
-  dependencies : [triangulate_kernels_dep, gstbase_dep],
+  dependencies : [triangulate_kernels_dep, laser3d_gst_dep, laser3d_calibration_dep, gstbase_dep],
   install : true,
   install_dir : plugins_install_dir,
 )

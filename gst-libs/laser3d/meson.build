@@ -1,74 +1,102 @@
-# The one shared library every element and tool links: media types, metas, camera model,
-# calibration files, scene model and geometry. Nothing in it is written twice elsewhere.
-# Two layers, so a plugin that needs only the media types (rtppolar, and the fuzz build that
-# compiles it with clang) does not build the sensor models:
-#  - liblaser3d: media types, metas, camera model, calibration files, PLY (GStreamer, OpenCV core);
-#  - liblaser3d-models: cone and line sensor models, pipe fit, design calculator, calibrations,
-#    synthetic scenes (Eigen, OpenCV calib3d/imgproc), on top of liblaser3d.
-laser3d_core_sources = files(
-  'calib_file.cpp',
-  'camera_model.cpp',
-  'gst_util.cpp',
-  'media.cpp',
-  'meta.cpp',
-  'ply.cpp',
-)
-laser3d_model_sources = files(
-  'calibration.cpp',
-  'cone_design.cpp',
-  'cone_model.cpp',
-  'line_calibration.cpp',
-  'line_models.cpp',
-  'pipe_fit.cpp',
-  'scene.cpp',
-  'scene_params.cpp',
-)
+# The laser3d library, layered by dependency (docs/architecture.md has the picture). Each
+# layer is one shared library that links only the layers below it:
+#
+#   core/         records, profile geometry, errors, atomic files, PLY     (C++ standard library)
+#   geometry/     camera, cone and line-laser models, pipe fit, design     (+ Eigen)
+#   calibration/  calibration files and the model files, calibrations      (+ OpenCV)
+#   simulation/   the synthetic scenes of laserscenesrc                    (+ OpenCV imgproc)
+#   gst/          media types, metas, GStreamer helpers, serialisers       (+ GStreamer)
+#
+# gst/ is the only layer that knows GStreamer, and its shared library (liblaser3d-gst) is the
+# one place that registers the metas, once per process. It links core and geometry only, so a
+# plugin that needs the media types alone (rtppolar, and the fuzz build that compiles it with
+# clang) links no OpenCV. The scene's structure serialiser needs the simulator: it is a static
+# helper (laser3d_scene_structure_dep) linked by laserscenesrc, the tests and the tools.
+#
+# The headers are internal (no pkg-config file, no stated API): they are not installed.
+lib_inc = include_directories('..')
+lib_args = ['-DG_LOG_DOMAIN="laser3d"']
 
-laser3d_headers = files(
-  'calib_file.h',
-  'calibration.h',
-  'camera_model.h',
-  'cone_design.h',
-  'cone_model.h',
-  'gst_util.h',
-  'line_calibration.h',
-  'line_models.h',
-  'media.h',
-  'meta.h',
-  'pipe_fit.h',
-  'ply.h',
-  'records.h',
-  'scene.h',
-)
-
-laser3d_core_lib = shared_library('laser3d',
-  laser3d_core_sources,
-  cpp_args : ['-DG_LOG_DOMAIN="laser3d"'],
-  include_directories : [config_inc, include_directories('..')],
-  dependencies : [gst_dep, gstbase_dep, gstvideo_dep, opencv_dep, eigen_dep, thread_dep],
+laser3d_core_lib = shared_library('laser3d-core',
+  'core/atomic_file.cpp',
+  'core/ply.cpp',
+  'core/profile_geometry.cpp',
+  cpp_args : lib_args,
+  include_directories : lib_inc,
   version : meson.project_version(),
   soversion : '0',
   install : true,
 )
-laser3d_core_dep = declare_dependency(
-  link_with : laser3d_core_lib,
-  include_directories : include_directories('..'),
-  dependencies : [gst_dep, gstbase_dep, gstvideo_dep, opencv_dep, eigen_dep, thread_dep],
-)
+laser3d_core_dep = declare_dependency(link_with : laser3d_core_lib,
+  include_directories : lib_inc)
 
-laser3d_models_lib = shared_library('laser3d-models',
-  laser3d_model_sources,
-  cpp_args : ['-DG_LOG_DOMAIN="laser3d"'],
-  include_directories : [config_inc, include_directories('..')],
-  dependencies : [laser3d_core_dep],
+laser3d_geometry_lib = shared_library('laser3d-geometry',
+  'geometry/camera_model.cpp',
+  'geometry/cone_design.cpp',
+  'geometry/cone_model.cpp',
+  'geometry/line_models.cpp',
+  'geometry/pipe_fit.cpp',
+  cpp_args : lib_args,
+  dependencies : [laser3d_core_dep, eigen_dep],
   version : meson.project_version(),
   soversion : '0',
   install : true,
 )
-install_headers(laser3d_headers, subdir : 'laser3d')
+laser3d_geometry_dep = declare_dependency(link_with : laser3d_geometry_lib,
+  dependencies : [laser3d_core_dep, eigen_dep])
 
-# Everything (what elements, tools and tests use unless they need only the core).
+laser3d_calibration_lib = shared_library('laser3d-calibration',
+  'calibration/calib_file.cpp',
+  'calibration/calibration.cpp',
+  'calibration/line_calibration.cpp',
+  'calibration/model_files.cpp',
+  cpp_args : lib_args,
+  dependencies : [laser3d_geometry_dep, opencv_dep],
+  version : meson.project_version(),
+  soversion : '0',
+  install : true,
+)
+laser3d_calibration_dep = declare_dependency(link_with : laser3d_calibration_lib,
+  dependencies : [laser3d_geometry_dep, opencv_dep])
+
+laser3d_simulation_lib = shared_library('laser3d-simulation',
+  'simulation/calibration_slabs.cpp',
+  'simulation/scene.cpp',
+  'simulation/scene_params.cpp',
+  cpp_args : lib_args,
+  dependencies : [laser3d_calibration_dep, opencv_dep, thread_dep],
+  version : meson.project_version(),
+  soversion : '0',
+  install : true,
+)
+laser3d_simulation_dep = declare_dependency(link_with : laser3d_simulation_lib,
+  dependencies : [laser3d_calibration_dep])
+
+laser3d_gst_lib = shared_library('laser3d-gst',
+  'gst/gst_util.cpp',
+  'gst/line_scan.cpp',
+  'gst/media.cpp',
+  'gst/meta.cpp',
+  'gst/pipe_fit_structure.cpp',
+  cpp_args : lib_args,
+  dependencies : [laser3d_geometry_dep, gst_dep, gstbase_dep, gstvideo_dep],
+  version : meson.project_version(),
+  soversion : '0',
+  install : true,
+)
+laser3d_gst_dep = declare_dependency(link_with : laser3d_gst_lib,
+  dependencies : [laser3d_geometry_dep, gst_dep, gstbase_dep, gstvideo_dep])
+
+laser3d_scene_structure_lib = static_library('laser3d-scene-structure',
+  'gst/scene_structure.cpp',
+  cpp_args : lib_args,
+  dependencies : [laser3d_gst_dep, laser3d_simulation_dep],
+  pic : true,
+)
+laser3d_scene_structure_dep = declare_dependency(link_with : laser3d_scene_structure_lib,
+  dependencies : [laser3d_gst_dep, laser3d_simulation_dep])
+
+# Every layer (the tests and tools use most of them).
 laser3d_dep = declare_dependency(
-  link_with : laser3d_models_lib,
-  dependencies : [laser3d_core_dep],
-)
+  dependencies : [laser3d_gst_dep, laser3d_calibration_dep, laser3d_simulation_dep,
+                  laser3d_scene_structure_dep])

@@ -44,10 +44,10 @@
 #include "gstlaserpeak.h"
 
 #include <gst/video/video.h>
-#include <laser3d/calib_file.h>
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
 
 #include <opencv2/imgcodecs.hpp>
 

@@ -4,13 +4,13 @@ laserpeak_kernels = static_library('laserpeak-kernels',
   'peak_detect.cpp',
   'stripe_render.cpp',
   include_directories : [config_inc],
-  dependencies : [laser3d_dep],
+  dependencies : [laser3d_core_dep],
   pic : true,
 )
 laserpeak_kernels_dep = declare_dependency(
   link_with : laserpeak_kernels,
   include_directories : include_directories('.'),
-  dependencies : [laser3d_dep],
+  dependencies : [laser3d_core_dep],
 )
 
 laserpeak_plugin = shared_library('gstlaserpeak',
@@ -18,7 +18,7 @@ laserpeak_plugin = shared_library('gstlaserpeak',
   'gstlaserpeak.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
-  dependencies : [laserpeak_kernels_dep, gstbase_dep, gstvideo_dep, opencv_dep],
+  dependencies : [laserpeak_kernels_dep, laser3d_gst_dep, gstbase_dep, gstvideo_dep, opencv_dep],
   install : true,
   install_dir : plugins_install_dir,
 )

@@ -44,7 +44,7 @@
  */
 #pragma once
 
-#include <laser3d/records.h>
+#include <laser3d/core/records.h>
 
 #include <cstddef>
 #include <cstdint>

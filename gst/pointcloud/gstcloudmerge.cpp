@@ -37,8 +37,8 @@
  */
 #include "gstcloudmerge.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <algorithm>
 #include <cmath>

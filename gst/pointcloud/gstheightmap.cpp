@@ -39,9 +39,11 @@
  */
 #include "gstheightmap.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/line_models.h>
-#include <laser3d/media.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/line_scan.h>
+#include <laser3d/gst/media.h>
 
 
 #include <algorithm>
@@ -459,7 +461,7 @@ static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
                                    G_TYPE_INT, grid.width, "height", G_TYPE_INT, grid.height,
                                    "framerate", GST_TYPE_FRACTION, 0, 1, "pixel-aspect-ratio",
                                    GST_TYPE_FRACTION, 1, 1, nullptr));
-  grid.set_caps_fields(gst_caps_get_structure(caps.get(), 0));
+  height_map_grid_to_caps_fields(grid, gst_caps_get_structure(caps.get(), 0));
   CapsPtr peer(gst_pad_peer_query_caps(self->srcpad, nullptr));
   bool big_endian = false;
   if (peer && !gst_caps_can_intersect(peer.get(), caps.get())) {
@@ -517,7 +519,7 @@ static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
 
   if (!s.location.empty()) {
     try {
-      grid.save(s.location);
+      save_height_map_grid(grid, s.location);
     } catch (const CalibrationError &e) {
       gst_buffer_unref(buffer);
       GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("heightmap: %s", e.what()),

@@ -20,9 +20,10 @@
  */
 #include "gstpointcloudsink.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/ply.h>
+#include <laser3d/core/atomic_file.h>
+#include <laser3d/core/ply.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <cmath>
 #include <cstdio>

@@ -5,7 +5,7 @@ pointcloud_plugin = shared_library('gstlaser3dcloud',
   'gstcloudmerge.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
-  dependencies : [laser3d_dep, gstbase_dep],
+  dependencies : [laser3d_gst_dep, laser3d_calibration_dep, gstbase_dep],
   install : true,
   install_dir : plugins_install_dir,
 )

@@ -2,7 +2,7 @@
 #ifdef HAVE_CONFIG_H
 #include "config.h"
 #endif
-#include <laser3d/meta.h>
+#include <laser3d/gst/meta.h>
 
 #include "gstcloudmerge.h"
 #include "gstheightmap.h"

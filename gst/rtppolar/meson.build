@@ -4,13 +4,13 @@
 rtppolar_format_lib = static_library('rtppolar-format',
   'polar_rtp_format.cpp',
   include_directories : [config_inc],
-  dependencies : [laser3d_core_dep, gstrtp_dep],
+  dependencies : [laser3d_gst_dep, gstrtp_dep],
   pic : true,
 )
 rtppolar_format_dep = declare_dependency(
   link_with : rtppolar_format_lib,
   include_directories : include_directories('.'),
-  dependencies : [laser3d_core_dep, gstrtp_dep],
+  dependencies : [laser3d_gst_dep, gstrtp_dep],
 )
 
 # The element sources, also compiled into the fuzz targets (tests/fuzz), which register the

@@ -25,8 +25,8 @@
 
 #include <gst/gst.h>
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <bitset>
 #include <cstddef>

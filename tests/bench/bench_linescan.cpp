@@ -22,11 +22,12 @@
  *   bench-linescan --list
  * GST_PLUGIN_PATH must hold the laserpeak and linescan plugins (meson devenv, tests/bench/run.sh).
  */
-#include <laser3d/camera_model.h>
-#include <laser3d/gst_util.h>
-#include <laser3d/line_models.h>
-#include <laser3d/media.h>
-#include <laser3d/scene.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/gst.h>
 
@@ -88,7 +89,7 @@ Setup make_setup(Size size) {
   s.camera_file = s.dir + "/camera.yaml";
   s.plane_file = s.dir + "/plane.yaml";
   s.poly_file = s.dir + "/poly.yaml";
-  conveyor_camera().save(s.camera_file);
+  save_model_file(conveyor_camera(), s.camera_file);
   /* the true sheet and pose (speed matters here, not calibration) */
   const Eigen::Isometry3d c2w = params.conveyor.camera.camera_to_world();
   const Eigen::Vector3d n_w = params.conveyor.laser.normal();
@@ -96,7 +97,7 @@ Setup make_setup(Size size) {
   plane.normal = c2w.linear().transpose() * n_w;
   plane.distance_mm = n_w.dot(params.conveyor.laser.origin_mm - c2w.translation());
   plane.set_camera_to_world(c2w);
-  plane.save(s.plane_file);
+  save_model_file(plane, s.plane_file);
   /* a quadratic of the size of the calibrated one (000 eq. 1-3) */
   s.poly.image_width = size.width;
   s.poly.image_height = size.height;
@@ -108,7 +109,7 @@ Setup make_setup(Size size) {
   s.poly.height_mm = {0.024, -1.372 / k, -0.00312 / (k * k)};
   s.poly.ratio_mm_per_px = {0.7386 / k, 0.00214 / (k * k), 6.8e-6 / (k * k * k)};
   s.poly.x_offset_range_px = std::make_pair(-60.0 * k, 2.0 * k);
-  s.poly.save(s.poly_file);
+  save_model_file(s.poly, s.poly_file);
   return s;
 }
 

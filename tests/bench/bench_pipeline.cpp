@@ -20,10 +20,11 @@
  *           bench-pipeline --only ours --frames 50
  *       (instructions per frame = Ir / N); docs/benchmarks.md has the figures.
  */
-#include <laser3d/camera_model.h>
-#include <laser3d/cone_model.h>
-#include <laser3d/media.h>
-#include <laser3d/scene.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
@@ -110,7 +111,7 @@ struct Baseline {
   Baseline() {
     convert = gst_harness_new_parse("videoconvert ! capsfilter caps=video/x-raw,format=Y42B");
     gst_harness_set_src_caps_str(convert, "video/x-raw,format=YUY2,width=640,height=480,framerate=30/1");
-    const CameraModel camera = CameraModel::load(calib_dir() + "pirate-camera-640x480.yaml");
+    const CameraModel camera = load_camera_model(calib_dir() + "pirate-camera-640x480.yaml");
     const cv::Mat k = (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
     cv::Mat d(1, 5, CV_64F);
     for (int i = 0; i < 5; ++i) d.at<double>(i) = camera.dist[size_t(i)];

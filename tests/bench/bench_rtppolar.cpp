@@ -12,8 +12,8 @@
  *
  * Usage: bench-rtppolar [frames=3000] [latency-frames=600]; GST_PLUGIN_PATH must reach the
  * rtppolar plugin (meson devenv, or tests/bench/run.sh). Ratios matter, not absolutes. */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>

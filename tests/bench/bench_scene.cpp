@@ -11,7 +11,7 @@
  * (cv::polylines anti-aliased at 1/16 px + cv::GaussianBlur + cv::randn: what one would write
  * first; its stripe centre is only as good as the line rasteriser), and GStreamer's
  * videotestsrc pattern=snow (random pixels) through the same pipeline as laserscenesrc. */
-#include <laser3d/scene.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/gst.h>
 #include <opencv2/core.hpp>

@@ -4,9 +4,9 @@
  * know the answer to machine precision. Header-only; used by tests/unit and tests/elements. */
 #pragma once
 
-#include <laser3d/camera_model.h>
-#include <laser3d/line_models.h>
-#include <laser3d/media.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/media.h>
 
 #include <Eigen/Geometry>
 

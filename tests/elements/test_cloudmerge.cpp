@@ -2,8 +2,8 @@
  * guarantees are checked point by point: no two points of different inputs closer than the
  * tolerance, the stronger input keeps the overlap at full density, nothing outside the overlap
  * is lost, organized slots in pad order, time steps paired by PTS, refusals. */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/app/gstappsink.h>
 #include <gtest/gtest.h>

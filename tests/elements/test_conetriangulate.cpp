@@ -7,12 +7,15 @@
  *    (its laserscene-truth messages): diameter within 0.1 mm and RMS point-to-wall <= 0.2 mm on
  *    pipes of 57-119 mm with the sensor offset and tilted, a 2 mm dent at its angle and depth
  *    (+-0.3 mm), a misaligned cone (exact vs aligned model), the occluded sector, ovality. */
-#include <laser3d/cone_model.h>
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
-#include <laser3d/pipe_fit.h>
-#include <laser3d/scene.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/geometry/pipe_fit.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/gst/pipe_fit_structure.h>
+#include <laser3d/gst/scene_structure.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/check/gstharness.h>
 #include <gtest/gtest.h>
@@ -204,7 +207,7 @@ TEST(ConeTriangulate, NeedsIntrinsicsOrACameraFile) {
     /* with a camera file at another resolution, scaled with image-width/height */
     TempDir dir;
     CameraModel camera = CameraModel::ideal(1280, 960, 751.0, 2 * kK.cx + 0.5, 2 * kK.cy + 0.5);
-    camera.save(dir.file("camera.yaml"));
+    save_model_file(camera, dir.file("camera.yaml"));
     Harness t("camera-file=" + dir.file("camera.yaml") + " image-width=640 image-height=480", &info);
     GstBuffer *out = gst_harness_push_and_pull(t.h, ring_profile(info, 59, 0));
     ASSERT_TRUE(out);
@@ -314,7 +317,7 @@ std::vector<CloudPoint> triangulate_with(const std::string &sensor_file, const c
 TEST(ConeTriangulate, ModelPropertyExactVsAligned) {
   TempDir dir;
   const ConeSensor sensor = ConeSensor::pirate_prototype();
-  sensor.save(dir.file("sensor.yaml"));
+  save_model_file(sensor, dir.file("sensor.yaml"));
   const ProfileInfo info = polar_info();
   GstBuffer *profile = ring_profile(info, 59.0, 0);
   const auto exact = triangulate_with(dir.file("sensor.yaml"), "exact", info, profile);
@@ -416,7 +419,7 @@ TEST(ConeTriangulate, DistortedInputIsUndistortedWithTheCameraFile) {
    * distorted image and conetriangulate undistorts them with camera-file */
   TempDir dir;
   const CameraModel camera = pirate_camera();
-  camera.save(dir.file("camera.yaml"));
+  save_model_file(camera, dir.file("camera.yaml"));
   ProfileInfo info = polar_info(720, false);
   info.undistorted = false;
   info.polar->center_x = camera.cx;
@@ -489,7 +492,7 @@ SceneRun run_scene(const std::string &scene_props, const std::string &triangulat
     if (f) run.fits.push_back(*f);
   }
   for (const GstStructure *s : run.result.structures("laserscene-truth")) {
-    run.truth.push_back(SceneParams::from_structure(s));
+    run.truth.push_back(scene_params_from_structure(s));
     double t = 0;
     gst_structure_get_double(s, "time", &t);
     run.truth_time.push_back(t);
@@ -563,7 +566,7 @@ TEST(ConeTriangulateScene, SmallPipeWithAWideLens) {
   TempDir dir;
   CameraModel wide = CameraModel::ideal(640, 480, 150.0, 319.5, 239.5);
   wide.dist = {-0.02, 0.001, 0, 0, 0, 0, 0, 0};
-  wide.save(dir.file("wide.yaml"));
+  save_model_file(wide, dir.file("wide.yaml"));
   SceneRun run;
   const std::string line = "laserscenesrc scene=pipe num-buffers=2 pipe-radius=28.5 pipe-offset-x=1 pipe-tilt-y=1 "
                            "camera-file=" + dir.file("wide.yaml") + " ! polarmap radius-min=150 radius-max=390 camera-file=" + dir.file("wide.yaml") +
@@ -603,7 +606,7 @@ TEST(ConeTriangulateScene, MisalignedConeNeedsTheExactModel) {
   /* 002 Table I's misalignment (phi 1.0, omega 0.1 deg, t_x 1.4, t_y 0.8 mm) in the scene and in
    * the sensor file */
   TempDir dir;
-  ConeSensor::pirate_prototype().save(dir.file("sensor.yaml"));
+  save_model_file(ConeSensor::pirate_prototype(), dir.file("sensor.yaml"));
   const std::string scene = "sensor-file=" + dir.file("sensor.yaml") + " pipe-offset-x=1 pipe-tilt-y=1";
   const SceneRun exact = run_scene(scene, "model=exact sensor-file=" + dir.file("sensor.yaml"), 2);
   const SceneRun aligned = run_scene(scene, "model=aligned sensor-file=" + dir.file("sensor.yaml"), 2);

@@ -2,9 +2,11 @@
  * resampled onto the grid; every cell is decoded with the documented formula and compared with
  * the surface at the cell centre; caps fields, sidecar YAML, timestamps, periodic maps, the
  * big-endian path through pngenc, refusals. */
-#include <laser3d/gst_util.h>
-#include <laser3d/line_models.h>
-#include <laser3d/media.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/line_scan.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/check/gstharness.h>
 #include <gtest/gtest.h>
@@ -67,7 +69,7 @@ Map pull_map(GstHarness *h) {
   GstCaps *caps = gst_pad_get_current_caps(h->sinkpad);
   const GstStructure *s = gst_caps_get_structure(caps, 0);
   m.format = gst_structure_get_string(s, "format");
-  const auto grid = HeightMapGrid::from_caps_fields(s);
+  const auto grid = height_map_grid_from_caps_fields(s);
   EXPECT_TRUE(grid.has_value());
   if (grid) m.grid = *grid;
   gst_caps_unref(caps);
@@ -126,7 +128,7 @@ TEST(HeightMap, TiltedPlaneEveryCell) {
     }
   EXPECT_EQ(checked, 80 * 80);
   /* the sidecar says the same */
-  const HeightMapGrid file = HeightMapGrid::load(yaml);
+  const HeightMapGrid file = load_height_map_grid(yaml);
   EXPECT_EQ(file.width, 80);
   EXPECT_DOUBLE_EQ(file.x_first_mm, m.grid.x_first_mm);
   EXPECT_DOUBLE_EQ(file.y_first_mm, m.grid.y_first_mm);

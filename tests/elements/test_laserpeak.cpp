@@ -6,9 +6,9 @@
 #include <gst/video/video.h>
 #include <gtest/gtest.h>
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
 
 #include <opencv2/imgcodecs.hpp>
 

@@ -1,9 +1,9 @@
 /* laserpeak end to end on laserscenesrc's rendered scenes, against the scene's exact truth
- * (gst-libs/laser3d/scene.h): the detected stripe must lie on the analytic stripe curve within
+ * (gst-libs/laser3d/simulation/scene.h): the detected stripe must lie on the analytic stripe curve within
  * the error the scene's own noise and speckle allow. */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/scene.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/app/gstappsink.h>
 #include <gtest/gtest.h>

@@ -1,8 +1,9 @@
 /* laserscenesrc: camera-like timestamps (non-live and live), every format carries the same luma,
  * seed determinism, the frame cache, the truth message/meta reconstructs the exact frame and
  * curve, files and properties are checked, negotiation failures name what is accepted. */
-#include <laser3d/meta.h>
-#include <laser3d/scene.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/gst/scene_structure.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/app/gstappsink.h>
 #include <gst/check/gstharness.h>
@@ -264,7 +265,7 @@ TEST(LaserSceneSrc, TruthMessageReconstructsTheFrameAndTheCurve) {
   ASSERT_EQ(frames.size(), 3u);
   for (const Frame &f : frames) {
     ASSERT_TRUE(f.meta);
-    const SceneParams from_truth = SceneParams::from_structure(f.meta);
+    const SceneParams from_truth = scene_params_from_structure(f.meta);
     guint64 content = 0;
     double t = 0;
     ASSERT_TRUE(gst_structure_get_uint64(f.meta, "scene-frame", &content));
@@ -331,7 +332,7 @@ TEST(LaserSceneSrc, ConveyorTruthCarriesTheMovingObjects) {
       pull_frames("scene-file=" + path + " camera=right", "video/x-raw,width=640,height=480,framerate=10/1", 4);
   ASSERT_EQ(frames.size(), 4u);
   for (size_t i = 0; i < frames.size(); ++i) {
-    const SceneParams p = SceneParams::from_structure(frames[i].meta);
+    const SceneParams p = scene_params_from_structure(frames[i].meta);
     EXPECT_EQ(p.kind, SceneKind::Conveyor);
     ASSERT_EQ(p.conveyor.objects.size(), 1u);
     EXPECT_DOUBLE_EQ(p.conveyor.objects[0].height_mm, 20);

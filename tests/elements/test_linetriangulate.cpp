@@ -1,10 +1,12 @@
 /* linetriangulate: profiles made by projecting exact sheet points (tests/common/line_rig.h)
  * come back as the same world points; eq. 1-3 and eq. 4 against hand computations; every
  * position source; timestamps pass through; refusals name what is wrong. */
-#include <laser3d/gst_util.h>
-#include <laser3d/line_models.h>
-#include <laser3d/media.h>
-#include <laser3d/scene.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/app/gstappsink.h>
 #include <gst/check/gstharness.h>
@@ -52,8 +54,8 @@ struct Files {
 
 Files write_rig_files(const TempDir &dir, const LineRig &rig) {
   Files f{dir.file("camera.yaml"), dir.file("plane.yaml")};
-  rig.camera.save(f.camera);
-  rig.plane_model().save(f.plane);
+  save_model_file(rig.camera, f.camera);
+  save_model_file(rig.plane_model(), f.plane);
   return f;
 }
 
@@ -259,7 +261,7 @@ TEST(LineTriangulate, PolynomialModelEq1to3) {
   m.height_mm = {0.0, -0.35, 0.0009};
   m.ratio_mm_per_px = {0.55, -0.0012, 1.0e-6};
   m.line_origin_x_mm = 2.0;
-  m.save(dir.file("poly.yaml"));
+  save_model_file(m, dir.file("poly.yaml"));
   ProfileInfo info;
   info.samples = 480;
   info.geometry = ProfileGeometry::Columns;
@@ -370,7 +372,7 @@ TEST(LineTriangulate, Refusals) {
 
   /* a polynomial calibrated for columns refuses rows */
   LinePolynomialModel m;
-  m.save(dir.file("poly.yaml"));
+  save_model_file(m, dir.file("poly.yaml"));
   ProfileInfo rows = rig.profile_info();
   rows.geometry = ProfileGeometry::Rows;
   rows.samples = 480;
@@ -412,8 +414,8 @@ TEST(LineTriangulate, SceneTruthWithTheTrueSheet) {
   plane.normal = camera_to_world.linear().transpose() * n_w;
   plane.distance_mm = n_w.dot(scene.conveyor.laser.origin_mm - camera_to_world.translation());
   plane.set_camera_to_world(camera_to_world);
-  plane.save(dir.file("plane.yaml"));
-  conveyor_camera().save(dir.file("camera.yaml"));
+  save_model_file(plane, dir.file("plane.yaml"));
+  save_model_file(conveyor_camera(), dir.file("camera.yaml"));
   const Scene truth(scene, 640, 480);
 
   std::vector<GstBuffer *> clouds;

@@ -1,7 +1,7 @@
 /* pointcloudsink: the PLY it writes is parsed by an independent reader written here (not the
  * writer's code) and every value is checked; snapshots, CSV/XYZ, refusals. */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/check/gstharness.h>
 #include <gtest/gtest.h>

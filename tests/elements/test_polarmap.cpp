@@ -2,10 +2,11 @@
  * bit-identical (odd sizes, padded strides through GstVideoMeta), GRAY16, camera files, the
  * errors (missing/malformed file, radius-max beyond the image, unsupported caps, zero
  * angles), and property changes while buffers flow (no torn frame). */
-#include <laser3d/camera_model.h>
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
 
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>
@@ -128,7 +129,7 @@ void write_camera(const std::string &path, bool fisheye = false) {
   } else {
     c.dist = {-0.28, 0.09, 0.0008, -0.0005, -0.012, 0, 0, 0};
   }
-  c.save(path);
+  save_model_file(c, path);
 }
 
 /* Runs a pipeline expected to fail; returns the error text. */

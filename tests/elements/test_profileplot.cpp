@@ -6,10 +6,11 @@
  *    not longer than W/4.
  *  - polar and line views: the axis limits span pixel columns 56 .. W-17 and rows 24 .. H-37.
  */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
-#include <laser3d/pipe_fit.h>
+#include <laser3d/geometry/pipe_fit.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/gst/pipe_fit_structure.h>
 
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>

@@ -6,8 +6,8 @@
  * reference timestamp metas, errors and the stats message. The expected packet contents are
  * derived here from the documented byte offsets (docs/rtp-payload.md), not from the format
  * library. */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>

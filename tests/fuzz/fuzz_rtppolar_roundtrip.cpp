@@ -6,8 +6,8 @@
  * (at most 8192). */
 #include "fuzz_common.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/check/gstharness.h>
 

@@ -11,8 +11,8 @@
  * and it is never larger than max-samples records. */
 #include "fuzz_common.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/check/gstharness.h>
 #include <gst/rtp/gstrtpbuffer.h>

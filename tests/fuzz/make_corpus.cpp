@@ -3,8 +3,8 @@
  *   build-fuzz/tests/fuzz/fuzz-make-corpus tests/fuzz/corpus */
 #include "fuzz_common.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/check/gstharness.h>
 #include <gst/rtp/gstrtpbuffer.h>

@@ -13,8 +13,8 @@
  *     receiver PTS and whether the records equal the known function of the frame index.
  *
  * Exit status 0 when every frame was sent / received, 1 otherwise. */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>

@@ -1,6 +1,7 @@
 /* Calibration-file errors name the file and the key; writes are atomic. */
-#include <laser3d/calib_file.h>
-#include <laser3d/camera_model.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/camera_model.h>
 
 #include <gtest/gtest.h>
 
@@ -38,7 +39,7 @@ std::string replace(std::string text, const std::string &from, const std::string
 /* Loads and returns the error; fails the test when loading succeeds. */
 CalibrationError load_error(const std::string &path) {
   try {
-    CameraModel::load(path);
+    laser3d::load_camera_model(path);
   } catch (const CalibrationError &e) {
     return e;
   }
@@ -60,7 +61,7 @@ void expect_names(const CalibrationError &e, const std::string &file, const std:
 TEST(CalibFile, GoodFileLoads) {
   laser3d::test::TempDir dir;
   write(dir.file("cam.yaml"), kGoodCamera);
-  const CameraModel m = CameraModel::load(dir.file("cam.yaml"));
+  const CameraModel m = laser3d::load_camera_model(dir.file("cam.yaml"));
   EXPECT_DOUBLE_EQ(m.fx, 375.5);
   EXPECT_DOUBLE_EQ(m.dist[0], -0.3);
 }

@@ -7,8 +7,9 @@
  *  - cone characterisation: rings on planes at known distances recover the sensor of 002
  *    Table I with its misalignment: half angle within 0.02 deg, t_z within 0.2 mm, tilt within
  *    0.05 deg (issue 7). */
-#include <laser3d/calibration.h>
-#include <laser3d/scene.h>
+#include <laser3d/calibration/calibration.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gtest/gtest.h>
 
@@ -128,8 +129,8 @@ TEST(CameraCalibration, SyntheticViewsRecoverTheSceneCamera) {
   EXPECT_NE(report.find("REJECTED smeared"), std::string::npos) << report;
   /* the camera file round-trips */
   test::TempDir dir;
-  cal.camera.save(dir.file("camera.yaml"));
-  const CameraModel back = CameraModel::load(dir.file("camera.yaml"));
+  save_model_file(cal.camera, dir.file("camera.yaml"));
+  const CameraModel back = load_camera_model(dir.file("camera.yaml"));
   EXPECT_EQ(back.fx, cal.camera.fx);
   EXPECT_EQ(back.dist, cal.camera.dist);
 }
@@ -196,7 +197,7 @@ TEST(CameraCalibration, OpenCvDocPhotographs) {
   views.push_back(smeared);
   const CameraCalibration cal = calibrate_camera(views, board, cv::Size(640, 480));
   /* OpenCV's own calibration of these photographs (its sample, fixed aspect ratio) */
-  const CameraModel reference = CameraModel::load(dir + "/left_intrinsics.yml");
+  const CameraModel reference = load_camera_model(dir + "/left_intrinsics.yml");
   EXPECT_NEAR(cal.camera.fx, reference.fx, 0.02 * reference.fx);
   EXPECT_NEAR(cal.camera.fy, reference.fy, 0.02 * reference.fy);
   EXPECT_NEAR(cal.camera.cx, reference.cx, 6.0);
@@ -300,8 +301,8 @@ TEST(ConeCharacterization, RecoversTableIWithItsMisalignment) {
   EXPECT_LT(std::abs(c.sensor.phi_deg - truth.phi_deg), 5 * c.phi_sigma_deg + 0.002);
   /* the sensor file it writes loads back (atomically written by ConeSensor::save) */
   test::TempDir dir;
-  c.sensor.save(dir.file("sensor.yaml"));
-  const ConeSensor back = ConeSensor::load(dir.file("sensor.yaml"));
+  save_model_file(c.sensor, dir.file("sensor.yaml"));
+  const ConeSensor back = load_cone_sensor(dir.file("sensor.yaml"));
   EXPECT_EQ(back.half_angle_deg, c.sensor.half_angle_deg);
   EXPECT_EQ(back.omega_deg, c.sensor.omega_deg);
 }

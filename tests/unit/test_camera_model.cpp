@@ -1,8 +1,9 @@
 /* Camera model against OpenCV: projectPoints, undistortPoints and cv::fisheye on random points
  * must agree to 1e-6 px; scaling 1280x960 -> 640x480 keeps every 3D point on the same place of
  * the sensor. */
-#include <laser3d/calib_file.h>
-#include <laser3d/camera_model.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/camera_model.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -171,8 +172,8 @@ TEST(CameraFile, RoundTripYamlAndXml) {
   laser3d::test::TempDir dir;
   for (const char *name : {"cam.yaml", "cam.xml"}) {
     for (const CameraModel &m : {webcam(5), webcam(8), fisheye()}) {
-      m.save(dir.file(name));
-      const CameraModel r = CameraModel::load(dir.file(name));
+      laser3d::save_model_file(m, dir.file(name));
+      const CameraModel r = laser3d::load_camera_model(dir.file(name));
       EXPECT_EQ(r.width, m.width);
       EXPECT_EQ(r.height, m.height);
       EXPECT_EQ(r.lens, m.lens);
@@ -198,7 +199,7 @@ TEST(CameraFile, ReadsOpenCVTutorialOutput) {
         "   data: [ -0.31, 0.12, 0.0011, -0.0007, -0.021 ]\n"
         "avg_reprojection_error: 0.21\n", f);
   fclose(f);
-  const CameraModel m = CameraModel::load(path);
+  const CameraModel m = laser3d::load_camera_model(path);
   EXPECT_EQ(m.width, 1280);
   EXPECT_DOUBLE_EQ(m.fx, 751.0);
   EXPECT_DOUBLE_EQ(m.dist[4], -0.021);

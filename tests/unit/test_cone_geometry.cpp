@@ -2,8 +2,9 @@
  * closed form of eq. 10, points on the cone satisfy eq. 5, sensor files round-trip; the polar
  * ray map (profile sample -> camera ray, polarmap's rectification undone) and eq. 10 in the
  * projector-oriented frame, which is exact for a tilted cone whose apex is on the axis. */
-#include <laser3d/calib_file.h>
-#include <laser3d/cone_model.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/cone_model.h>
 
 #include <gtest/gtest.h>
 
@@ -62,8 +63,8 @@ TEST(ConeModel, GeneratorsStartAtTheApexAndLieOnTheCone) {
 TEST(ConeModel, SensorFileRoundTripAndErrors) {
   laser3d::test::TempDir dir;
   const ConeSensor s = ConeSensor::pirate_prototype();
-  s.save(dir.file("sensor.yaml"));
-  const ConeSensor r = ConeSensor::load(dir.file("sensor.yaml"));
+  laser3d::save_model_file(s, dir.file("sensor.yaml"));
+  const ConeSensor r = laser3d::load_cone_sensor(dir.file("sensor.yaml"));
   EXPECT_EQ(r.half_angle_deg, s.half_angle_deg);
   EXPECT_EQ(r.tz_mm, s.tz_mm);
   EXPECT_EQ(r.tx_mm, s.tx_mm);
@@ -72,7 +73,7 @@ TEST(ConeModel, SensorFileRoundTripAndErrors) {
   fputs("%YAML:1.0\n---\ncone_half_angle_deg: 17.4\n", f);
   fclose(f);
   try {
-    ConeSensor::load(dir.file("bad.yaml"));
+    laser3d::load_cone_sensor(dir.file("bad.yaml"));
     ADD_FAILURE() << "missing base distance must fail";
   } catch (const laser3d::CalibrationError &e) {
     EXPECT_EQ(e.key(), "base_distance_tz_mm");

@@ -3,9 +3,9 @@
  * aligned loop equals 002 eq. 10 (laser3d::triangulate_aligned), the two agree whenever
  * t_x = t_y = 0 (also tilted) and differ by a known amount otherwise; NaN samples, flags,
  * strengths, rectified grids and distorted input. */
-#include <laser3d/camera_model.h>
-#include <laser3d/cone_model.h>
-#include <laser3d/media.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/gst/media.h>
 
 #include <gtest/gtest.h>
 

@@ -3,8 +3,9 @@
  * positions; the laser plane comes back from checkerboard views and from slabs of known height;
  * the world frame from a board on the belt and a translated board; robust fits reject
  * outliers; bad inputs get one-line reasons. */
-#include <laser3d/line_calibration.h>
-#include <laser3d/line_models.h>
+#include <laser3d/calibration/line_calibration.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/simulation/calibration_slabs.h>
 
 #include <gtest/gtest.h>
 

@@ -2,8 +2,11 @@
  * inverts CameraModel::project exactly (rows and columns, with distortion, at another stream
  * size); 000 eq. 1-3 with hand-computed offsets; eq. 4; file round trips and precise errors;
  * the encoder meta. */
-#include <laser3d/calib_file.h>
-#include <laser3d/line_models.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/line_scan.h>
+#include <laser3d/gst/meta.h>
 
 #include <gtest/gtest.h>
 
@@ -103,8 +106,8 @@ TEST(LineModels, PolynomialFileRoundTripAndErrors) {
   TempDir dir;
   const LinePolynomialModel m = sample_polynomial();
   const std::string path = dir.file("poly.yaml");
-  m.save(path);
-  const LinePolynomialModel r = LinePolynomialModel::load(path);
+  save_model_file(m, path);
+  const LinePolynomialModel r = load_line_polynomial(path);
   EXPECT_EQ(r.image_width, 480);
   EXPECT_EQ(r.image_height, 360);
   EXPECT_EQ(r.geometry, ProfileGeometry::Columns);
@@ -123,7 +126,7 @@ TEST(LineModels, PolynomialFileRoundTripAndErrors) {
       "profile_geometry: \"columns\"\nreference_along_px: 240\n";
   write_text(dir.file("missing.yaml"), head + "height_coefficients_mm: [0, 1]\n"
                                               "ratio_coefficients_mm_per_px: [1]\n");
-  auto e = expect_calibration_error([&] { LinePolynomialModel::load(dir.file("missing.yaml")); });
+  auto e = expect_calibration_error([&] { load_line_polynomial(dir.file("missing.yaml")); });
   EXPECT_EQ(e.kind(), CalibrationError::Kind::MissingKey);
   EXPECT_EQ(e.key(), "reference_across_px");
   EXPECT_NE(std::string(e.what()).find("missing.yaml"), std::string::npos) << e.what();
@@ -131,25 +134,25 @@ TEST(LineModels, PolynomialFileRoundTripAndErrors) {
   write_text(dir.file("geometry.yaml"),
              "%YAML:1.0\n---\nmodel: \"polynomial\"\nimage_width: 480\nimage_height: 360\n"
              "profile_geometry: \"polar\"\n");
-  e = expect_calibration_error([&] { LinePolynomialModel::load(dir.file("geometry.yaml")); });
+  e = expect_calibration_error([&] { load_line_polynomial(dir.file("geometry.yaml")); });
   EXPECT_EQ(e.key(), "profile_geometry");
 
   write_text(dir.file("degree.yaml"), head + "reference_across_px: 250\n"
                                              "height_coefficients_mm: [0,1,2,3,4,5,6,7,8,9]\n"
                                              "ratio_coefficients_mm_per_px: [1]\n");
-  e = expect_calibration_error([&] { LinePolynomialModel::load(dir.file("degree.yaml")); });
+  e = expect_calibration_error([&] { load_line_polynomial(dir.file("degree.yaml")); });
   EXPECT_EQ(e.key(), "height_coefficients_mm");
 
   write_text(dir.file("nan.yaml"), head + "reference_across_px: .nan\n"
                                           "height_coefficients_mm: [0, 1]\n"
                                           "ratio_coefficients_mm_per_px: [1]\n");
-  e = expect_calibration_error([&] { LinePolynomialModel::load(dir.file("nan.yaml")); });
+  e = expect_calibration_error([&] { load_line_polynomial(dir.file("nan.yaml")); });
   EXPECT_EQ(e.key(), "reference_across_px");
 
   /* the wrong model kind is named */
   LaserPlaneModel plane;
-  plane.save(dir.file("plane.yaml"));
-  e = expect_calibration_error([&] { LinePolynomialModel::load(dir.file("plane.yaml")); });
+  save_model_file(plane, dir.file("plane.yaml"));
+  e = expect_calibration_error([&] { load_line_polynomial(dir.file("plane.yaml")); });
   EXPECT_EQ(e.key(), "model");
 }
 
@@ -212,8 +215,8 @@ TEST(LineModels, PlaneFileRoundTripAndErrors) {
   m.rms_mm = 0.031;
   m.fit_points = 1234;
   const std::string path = dir.file("plane.yaml");
-  m.save(path);
-  const LaserPlaneModel r = LaserPlaneModel::load(path);
+  save_model_file(m, path);
+  const LaserPlaneModel r = load_laser_plane(path);
   EXPECT_NEAR((r.normal - m.normal).norm(), 0.0, 1e-12);
   EXPECT_NEAR(r.distance_mm, m.distance_mm, 1e-12);
   EXPECT_TRUE(r.rotation.isApprox(m.rotation, 1e-12));
@@ -223,15 +226,15 @@ TEST(LineModels, PlaneFileRoundTripAndErrors) {
   EXPECT_FALSE(r.camera.has_value());
 
   /* LineModel: the plane model without a camera is refused naming camera_matrix */
-  auto e = expect_calibration_error([&] { LineModel::load(path, ""); });
+  auto e = expect_calibration_error([&] { load_line_model(path, ""); });
   EXPECT_EQ(e.key(), "camera_matrix");
-  rig.camera.save(dir.file("camera.yaml"));
-  const LineModel lm = LineModel::load(path, dir.file("camera.yaml"));
+  save_model_file(rig.camera, dir.file("camera.yaml"));
+  const LineModel lm = load_line_model(path, dir.file("camera.yaml"));
   EXPECT_EQ(lm.kind, LineModelKind::Plane);
   ASSERT_TRUE(lm.camera.has_value());
   EXPECT_EQ(lm.calibrated_width(), 640);
   /* missing camera file */
-  e = expect_calibration_error([&] { LineModel::load(path, dir.file("nope.yaml")); });
+  e = expect_calibration_error([&] { load_line_model(path, dir.file("nope.yaml")); });
   EXPECT_EQ(e.kind(), CalibrationError::Kind::FileNotFound);
 
   /* a camera embedded in the plane file is used */
@@ -247,7 +250,7 @@ TEST(LineModels, PlaneFileRoundTripAndErrors) {
              "camera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
              "  data: [400, 0, 240, 0, 400, 180, 0, 0, 1]\n"
              "distortion_coefficients: [0, 0, 0, 0, 0]\n");
-  const LineModel em = LineModel::load(dir.file("embedded.yaml"), "");
+  const LineModel em = load_line_model(dir.file("embedded.yaml"), "");
   ASSERT_TRUE(em.camera.has_value());
   EXPECT_EQ(em.camera->width, 480);
   EXPECT_EQ(em.calibrated_height(), 360);
@@ -257,15 +260,15 @@ TEST(LineModels, PlaneFileRoundTripAndErrors) {
   std::string bad = text;
   bad.replace(bad.find("[0, 0.6, -0.8]"), 14, "[0, 0.6, -0.9]");
   write_text(dir.file("bad_normal.yaml"), bad);
-  e = expect_calibration_error([&] { LineModel::load(dir.file("bad_normal.yaml"), ""); });
+  e = expect_calibration_error([&] { load_line_model(dir.file("bad_normal.yaml"), ""); });
   EXPECT_EQ(e.key(), "laser_plane_normal");
   bad = text;
   bad.replace(bad.find("[1, 0, 0, 0, 1, 0, 0, 0, 1]"), 27, "[1, 0, 0, 0, 1, 0, 0, 0, -1]");
   write_text(dir.file("bad_rotation.yaml"), bad);
-  e = expect_calibration_error([&] { LineModel::load(dir.file("bad_rotation.yaml"), ""); });
+  e = expect_calibration_error([&] { load_line_model(dir.file("bad_rotation.yaml"), ""); });
   EXPECT_EQ(e.key(), "camera_to_world_rotation");
   write_text(dir.file("bad_model.yaml"), "%YAML:1.0\n---\nmodel: \"cone\"\n");
-  e = expect_calibration_error([&] { LineModel::load(dir.file("bad_model.yaml"), ""); });
+  e = expect_calibration_error([&] { load_line_model(dir.file("bad_model.yaml"), ""); });
   EXPECT_EQ(e.key(), "model");
 }
 
@@ -273,13 +276,13 @@ TEST(LineModels, PolynomialUndistortedNeedsCamera) {
   TempDir dir;
   LinePolynomialModel m = sample_polynomial();
   m.undistorted = true;
-  m.save(dir.file("poly.yaml"));
-  auto e = expect_calibration_error([&] { LineModel::load(dir.file("poly.yaml"), ""); });
+  save_model_file(m, dir.file("poly.yaml"));
+  auto e = expect_calibration_error([&] { load_line_model(dir.file("poly.yaml"), ""); });
   EXPECT_EQ(e.key(), "undistorted");
   /* with a camera calibrated at 640x480 the model keeps it at its own 480x360 */
   const LineRig rig = LineRig::conveyor();
-  rig.camera.save(dir.file("camera.yaml"));
-  const LineModel lm = LineModel::load(dir.file("poly.yaml"), dir.file("camera.yaml"));
+  save_model_file(rig.camera, dir.file("camera.yaml"));
+  const LineModel lm = load_line_model(dir.file("poly.yaml"), dir.file("camera.yaml"));
   ASSERT_TRUE(lm.camera.has_value());
   EXPECT_EQ(lm.camera->width, 480);
   EXPECT_EQ(lm.camera->height, 360);

@@ -1,7 +1,7 @@
 /* Media types: caps round trips, refusals with reasons, buffer views and size checks. */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
 
 #include <gtest/gtest.h>
 

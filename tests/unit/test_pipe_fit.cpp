@@ -5,9 +5,10 @@
  * Targets (issue 7): diameter within 0.1 mm, RMS point-to-wall <= 0.2 mm, a 2 mm dent at the
  * right angle and depth (+-0.3 mm), partial rings of small pipes, outlier/gap sectors,
  * 002's regression (r-bar, sigma_est), ovality. */
-#include <laser3d/cone_model.h>
-#include <laser3d/meta.h>
-#include <laser3d/pipe_fit.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/geometry/pipe_fit.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/gst/pipe_fit_structure.h>
 
 #include <gtest/gtest.h>
 

@@ -6,7 +6,7 @@
 #include "polar_kernels.h"
 #include "polar_lut.h"
 
-#include <laser3d/camera_model.h>
+#include <laser3d/geometry/camera_model.h>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>

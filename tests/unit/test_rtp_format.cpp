@@ -4,7 +4,7 @@
  * with write_header and hand-made bytes, independently of the payloader element. */
 #include "polar_rtp_format.h"
 
-#include <laser3d/media.h>
+#include <laser3d/gst/media.h>
 
 #include <gtest/gtest.h>
 

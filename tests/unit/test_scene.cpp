@@ -1,13 +1,15 @@
-/* The scene model (laser3d/scene.h) against independent computations: stripe points lie on the
+/* The scene model (laser3d/simulation/scene.h) against independent computations: stripe points lie on the
  * cone (ConeSensor::cone_residual, 002 eq. 5) and on the pipe wall / object surfaces / target,
  * cv::projectPoints of them gives the image points, shadowing and occlusion checked by marching
  * along the rays, 002 eq. 10 for the aligned ring; the rendered stripe centre (intensity
  * centroid across the stripe, noise-free) within 0.02 px of the analytic curve; checkerboard
  * corners found by cv::findChessboardCorners + cornerSubPix within 0.05 px of their
  * projections; seed determinism; scene files and the truth structure round trip. */
-#include <laser3d/calib_file.h>
-#include <laser3d/cone_model.h>
-#include <laser3d/scene.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/gst/scene_structure.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gtest/gtest.h>
 
@@ -862,12 +864,12 @@ TEST(SceneStructure, RoundTripGivesTheSameTruth) {
     }
     p.camera = p.camera.scaled_to(800, 600);
     GstStructure *s = gst_structure_new_empty("laserscene-truth");
-    p.write_structure(s);
+    scene_params_to_structure(p, s);
     /* through the text form too, as a test that reads a log would */
     gchar *text = gst_structure_to_string(s);
     GstStructure *parsed = gst_structure_from_string(text, nullptr);
     ASSERT_TRUE(parsed) << text;
-    const SceneParams q = SceneParams::from_structure(parsed);
+    const SceneParams q = scene_params_from_structure(parsed);
     g_free(text);
     gst_structure_free(parsed);
     gst_structure_free(s);
@@ -888,7 +890,7 @@ TEST(SceneStructure, RoundTripGivesTheSameTruth) {
 
 TEST(SceneDefaults, CalibrationFilesEqualTheBuiltInDefaults) {
   const std::string root = test::source_root() + "/pipelines/calib/";
-  const CameraModel cam = CameraModel::load(root + "pirate-camera-640x480.yaml");
+  const CameraModel cam = load_camera_model(root + "pirate-camera-640x480.yaml");
   const CameraModel def = pirate_camera();
   EXPECT_EQ(cam.width, def.width);
   EXPECT_EQ(cam.height, def.height);
@@ -897,10 +899,10 @@ TEST(SceneDefaults, CalibrationFilesEqualTheBuiltInDefaults) {
   EXPECT_EQ(cam.cx, def.cx);
   EXPECT_EQ(cam.cy, def.cy);
   EXPECT_EQ(cam.dist, def.dist);
-  const CameraModel conv = CameraModel::load(root + "conveyor-camera-640x480.yaml");
+  const CameraModel conv = load_camera_model(root + "conveyor-camera-640x480.yaml");
   EXPECT_EQ(conv.fx, conveyor_camera().fx);
   EXPECT_EQ(conv.dist, conveyor_camera().dist);
-  const ConeSensor s = ConeSensor::load(root + "pirate-sensor.yaml");
+  const ConeSensor s = load_cone_sensor(root + "pirate-sensor.yaml");
   const ConeSensor d = SceneParams::defaults(SceneKind::Pipe).cone;
   EXPECT_EQ(s.half_angle_deg, d.half_angle_deg);
   EXPECT_EQ(s.tz_mm, d.tz_mm);

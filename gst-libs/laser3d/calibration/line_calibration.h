@@ -20,10 +20,10 @@
  */
 #pragma once
 
-#include "calibration.h"
-#include "camera_model.h"
-#include "line_models.h"
-#include "media.h"
+#include <laser3d/calibration/calibration.h>
+#include <laser3d/core/profile_geometry.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/line_models.h>
 
 #include <opencv2/core.hpp>
 
@@ -77,9 +77,7 @@ struct CalibrationSlab {
   double height_mm = 0;
   double x_min_mm = 0, x_max_mm = 0;
 };
-/* The slabs of a laserscenesrc scene file (objects of type slab or box, yaw 0), or of the
- * built-in `slabs` preset when path is empty. Throws CalibrationError. */
-std::vector<CalibrationSlab> load_calibration_slabs(const std::string &scene_file);
+/* The slabs of a laserscenesrc scene file: simulation/calibration_slabs.h. */
 
 enum class CameraSide { Upstream, Downstream };
 

@@ -66,23 +66,6 @@ GstBuffer *new_nan_buffer(size_t count, size_t record_bytes, size_t floats_per_n
 
 }  // namespace
 
-const char *to_string(ProfileGeometry g) {
-  switch (g) {
-    case ProfileGeometry::Polar: return "polar";
-    case ProfileGeometry::Rows: return "rows";
-    case ProfileGeometry::Columns: return "columns";
-  }
-  return "columns";
-}
-
-std::optional<ProfileGeometry> profile_geometry_from_string(const char *s) {
-  if (!s) return std::nullopt;
-  if (!std::strcmp(s, "polar")) return ProfileGeometry::Polar;
-  if (!std::strcmp(s, "rows")) return ProfileGeometry::Rows;
-  if (!std::strcmp(s, "columns")) return ProfileGeometry::Columns;
-  return std::nullopt;
-}
-
 const char *to_string(CloudFrame f) { return f == CloudFrame::Scan ? "scan" : "camera"; }
 
 void set_polar_fields(GstStructure *s, const PolarImageInfo &info) {

@@ -4,9 +4,8 @@
  * (k1 k2 p1 p2 [k3 [k4 k5 k6]]) or OpenCV's 4-coefficient fisheye (equidistant) model, in double
  * precision. Pixel convention is OpenCV's: the centre of pixel (col, row) is at (col, row).
  *
- * Files are the OpenCV calibration-sample format (cv::FileStorage YAML/XML):
- *   image_width, image_height, camera_matrix (3x3), distortion_coefficients (4, 5 or 8; 4 for
- *   fisheye), fisheye_model (0/1, optional; as OpenCV's camera_calibration tutorial writes it).
+ * Files are the OpenCV calibration-sample format (cv::FileStorage YAML/XML, as OpenCV's
+ * camera_calibration tutorial writes them): calibration/model_files.h reads and writes them.
  */
 #pragma once
 
@@ -32,11 +31,6 @@ class CameraModel {
 
   /* An ideal (distortion-free) camera. */
   static CameraModel ideal(int width, int height, double f, double cx, double cy);
-  /* Loads a calibration file; throws CalibrationError naming the file and the key. */
-  static CameraModel load(const std::string &path);
-  /* Writes atomically in the same format; `comment` goes on top of the file. */
-  void save(const std::string &path, const std::string &comment = "") const;
-
   /* The same camera at another stream resolution (binning or scaling of the whole sensor
    * area): focal lengths scale with the size ratio, and the principal point keeps its place
    * on the sensor, which in pixel-centre coordinates is (c + 0.5) * s - 0.5 (002 calibrates at

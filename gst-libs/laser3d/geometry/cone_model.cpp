@@ -1,7 +1,5 @@
 #include "cone_model.h"
 
-#include "calib_file.h"
-
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -22,38 +20,6 @@ ConeSensor ConeSensor::pirate_prototype() {
   s.tx_mm = 1.4;
   s.ty_mm = 0.8;
   return s;
-}
-
-ConeSensor ConeSensor::load(const std::string &path) {
-  CalibReader file(path);
-  ConeSensor s;
-  s.half_angle_deg = file.real("cone_half_angle_deg");
-  if (!(s.half_angle_deg > 0 && s.half_angle_deg < 89))
-    file.fail("cone_half_angle_deg", "must be in (0, 89) degrees");
-  s.tz_mm = file.real("base_distance_tz_mm");
-  s.tx_mm = file.real_or("apex_offset_tx_mm", 0.0);
-  s.ty_mm = file.real_or("apex_offset_ty_mm", 0.0);
-  s.phi_deg = file.real_or("axis_tilt_phi_deg", 0.0);
-  s.omega_deg = file.real_or("axis_tilt_omega_deg", 0.0);
-  if (std::abs(s.phi_deg) > 45) file.fail("axis_tilt_phi_deg", "must be within +-45 degrees");
-  if (std::abs(s.omega_deg) > 45)
-    file.fail("axis_tilt_omega_deg", "must be within +-45 degrees");
-  /* The camera centre must lie inside the cone (one-to-one reconstruction, 002 II.C). */
-  if (s.cone_residual(Eigen::Vector3d::Zero()) >= 0)
-    file.fail("base_distance_tz_mm",
-              "the camera centre is not inside the cone (t_z must be > 0 and the offsets small)");
-  return s;
-}
-
-void ConeSensor::save(const std::string &path, const std::string &comment) const {
-  CalibWriter w(path);
-  w.comment(comment.empty() ? "gst-laser3d cone-laser sensor (002 eq. 3-7; X_p = R_y(omega) "
-                              "R_x(phi) X_c + [t_x, t_y, t_z])"
-                            : comment);
-  w.fs() << "cone_half_angle_deg" << half_angle_deg << "base_distance_tz_mm" << tz_mm
-         << "apex_offset_tx_mm" << tx_mm << "apex_offset_ty_mm" << ty_mm << "axis_tilt_phi_deg"
-         << phi_deg << "axis_tilt_omega_deg" << omega_deg;
-  w.commit();
 }
 
 Eigen::Matrix3d ConeSensor::rotation() const {

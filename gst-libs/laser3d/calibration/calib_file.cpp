@@ -2,11 +2,9 @@
 
 #include <opencv2/core.hpp>
 
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -16,41 +14,6 @@
 namespace laser3d {
 
 namespace {
-
-std::string describe(CalibrationError::Kind kind, const std::string &file, const std::string &key,
-                     const std::string &what) {
-  std::string text = file.empty() ? std::string("(no file)") : file;
-  if (!key.empty()) text += ": key '" + key + "'";
-  (void)kind;
-  return text + ": " + what;
-}
-
-std::string directory_of(const std::string &path) {
-  const auto slash = path.rfind('/');
-  return slash == std::string::npos ? std::string(".") : path.substr(0, slash == 0 ? 1 : slash);
-}
-
-std::string base_of(const std::string &path) {
-  const auto slash = path.rfind('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-
-/* A unique name beside `path`: same directory so rename() is atomic (same file system). */
-std::string temporary_name(const std::string &path) {
-  static std::atomic<unsigned> counter{0};
-  std::ostringstream name;
-  name << directory_of(path) << "/." << base_of(path) << ".tmp-" << getpid() << "-"
-       << counter.fetch_add(1);
-  return name.str();
-}
-
-bool fsync_path(const std::string &path, int flags) {
-  const int fd = ::open(path.c_str(), flags);
-  if (fd < 0) return false;
-  const bool ok = ::fsync(fd) == 0 || errno == EINVAL; /* directories on some fs: EINVAL */
-  ::close(fd);
-  return ok;
-}
 
 bool ends_with(const std::string &s, const char *suffix) {
   const size_t n = std::strlen(suffix);
@@ -70,13 +33,6 @@ const char *type_name(int type) {
 }
 
 }  // namespace
-
-CalibrationError::CalibrationError(Kind kind, std::string file, std::string key,
-                                   const std::string &what)
-    : std::runtime_error(describe(kind, file, key, what)),
-      kind_(kind),
-      file_(std::move(file)),
-      key_(std::move(key)) {}
 
 CalibReader::CalibReader(const std::string &path) : path_(path) {
   if (path.empty())
@@ -218,7 +174,7 @@ std::vector<double> CalibReader::vector(const std::string &key,
   return out;
 }
 
-CalibWriter::CalibWriter(const std::string &path) : path_(path), temp_(temporary_name(path)) {
+CalibWriter::CalibWriter(const std::string &path) : path_(path), temp_(temporary_path_beside(path)) {
   const int format = ends_with(path, ".xml") ? cv::FileStorage::FORMAT_XML
                                              : cv::FileStorage::FORMAT_YAML;
   try {
@@ -245,34 +201,9 @@ void CalibWriter::commit() {
   } catch (const cv::Exception &e) {
     throw CalibrationError(CalibrationError::Kind::WriteFailed, path_, "", e.err);
   }
-  if (!fsync_path(temp_, O_RDONLY) || ::rename(temp_.c_str(), path_.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    ::unlink(temp_.c_str());
-    throw CalibrationError(CalibrationError::Kind::WriteFailed, path_, "", reason);
-  }
-  fsync_path(directory_of(path_), O_RDONLY | O_DIRECTORY);
+  if (!commit_temporary_file(temp_, path_))
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path_, "", std::strerror(errno));
   committed_ = true;
-}
-
-bool write_file_atomically(const std::string &path, const std::function<bool(FILE *)> &write,
-                           std::string *error) {
-  const std::string temp = temporary_name(path);
-  FILE *f = std::fopen(temp.c_str(), "wb");
-  if (!f) {
-    if (error) *error = "cannot create " + temp + ": " + std::strerror(errno);
-    return false;
-  }
-  bool ok = write(f);
-  ok = ok && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
-  const int saved_errno = errno;
-  ok = (std::fclose(f) == 0) && ok;
-  if (ok && ::rename(temp.c_str(), path.c_str()) == 0) {
-    fsync_path(directory_of(path), O_RDONLY | O_DIRECTORY);
-    return true;
-  }
-  if (error) *error = "cannot write " + path + ": " + std::strerror(saved_errno ? saved_errno : errno);
-  ::unlink(temp.c_str());
-  return false;
 }
 
 }  // namespace laser3d

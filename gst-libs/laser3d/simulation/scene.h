@@ -2,8 +2,8 @@
  *
  * laserscenesrc renders with this model, and the tests of every other element call the same
  * API with the same parameters (or with the parameters carried by the element's per-frame
- * `laserscene-truth` message / Laser3dSceneTruthMeta, see SceneParams::from_structure) to get
- * the exact stripe curve of a frame.
+ * `laserscene-truth` message / Laser3dSceneTruthMeta, see gst/scene_structure.h) to get the
+ * exact stripe curve of a frame.
  *
  * Units: millimetres, degrees in parameters (radians only in the theta/fan fields of
  * StripePoint), pixels with OpenCV's convention (the centre of pixel (c, r) is at (c, r)),
@@ -57,10 +57,8 @@
  */
 #pragma once
 
-#include "camera_model.h"
-#include "cone_model.h"
-
-#include <gst/gst.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/cone_model.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -189,6 +187,7 @@ struct ConveyorParams {
 
 enum class PlaneLaser { None, Cone, Line };
 const char *to_string(PlaneLaser laser);
+std::optional<PlaneLaser> plane_laser_from_string(const std::string &name);
 
 struct PlanePose {
   double distance_mm = 300;              /* target centre z in the camera frame */
@@ -249,12 +248,6 @@ struct SceneParams {
   /* Checks consistency (apex inside the pipe, positive sizes, ...); throws
    * std::invalid_argument with a one-line reason. */
   void validate() const;
-
-  /* All parameters as fields of `s` (the laserscene-truth message / meta, documented in
-   * docs/elements/laserscenesrc.md), and back. from_structure throws std::invalid_argument
-   * naming a missing or malformed field. */
-  void write_structure(GstStructure *s) const;
-  static SceneParams from_structure(const GstStructure *s);
 };
 
 /* The default cameras, equal to pipelines/calib/pirate-camera-640x480.yaml and

@@ -18,8 +18,8 @@
  */
 #pragma once
 
-#include "camera_model.h"
-#include "cone_model.h"
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/cone_model.h>
 
 #include <opencv2/core.hpp>
 

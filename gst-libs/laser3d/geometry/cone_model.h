@@ -11,13 +11,13 @@
  * Table I gives "projector fan angle 34.8 deg"; it is the full angle (seeds README): alpha =
  * 17.4 deg reproduces the document's 46.8 mm and 194 deg.
  *
- * Sensor files (cv::FileStorage YAML/XML, units in the key names):
- *   cone_half_angle_deg, base_distance_tz_mm, apex_offset_tx_mm, apex_offset_ty_mm,
- *   axis_tilt_phi_deg, axis_tilt_omega_deg
+ * Sensor files (cv::FileStorage YAML/XML, units in the key names: cone_half_angle_deg,
+ * base_distance_tz_mm, apex_offset_tx_mm, apex_offset_ty_mm, axis_tilt_phi_deg,
+ * axis_tilt_omega_deg) are read and written by calibration/model_files.h.
  */
 #pragma once
 
-#include "media.h"
+#include <laser3d/core/profile_geometry.h>
 
 #include <Eigen/Core>
 
@@ -40,9 +40,6 @@ struct ConeSensor {
   static ConeSensor pirate_aligned();
   /* 002 Table I with its misalignment: phi 1.0, omega 0.1 deg, t_x 1.4, t_y 0.8 mm. */
   static ConeSensor pirate_prototype();
-
-  static ConeSensor load(const std::string &path); /* throws CalibrationError */
-  void save(const std::string &path, const std::string &comment = "") const;
 
   Eigen::Matrix3d rotation() const;    /* R_c^p */
   Eigen::Vector3d translation() const; /* t_c^p */

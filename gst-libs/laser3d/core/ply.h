@@ -6,7 +6,7 @@
  */
 #pragma once
 
-#include "media.h"
+#include "records.h"
 
 #include <cstdint>
 #include <cstdio>

@@ -11,7 +11,8 @@
 
 #include <gst/gst.h>
 
-#include "records.h"
+#include <laser3d/core/profile_geometry.h>
+#include <laser3d/core/records.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -29,38 +30,11 @@ inline constexpr int kFormatVersion = 1;
 /* Hard upper bound for samples per profile and points per cloud buffer (allocation guard). */
 inline constexpr int kMaxRecords = 1 << 22;
 
-enum class ProfileGeometry { Polar, Rows, Columns };
-const char *to_string(ProfileGeometry g);
-std::optional<ProfileGeometry> profile_geometry_from_string(const char *s);
-
-/* Polar sampling grid of a polarmap output image: column j is the angle
- * angle_start + j * angle_step (degrees, image convention: x right, y down, so positive angles
- * turn clockwise on screen), row i is the radius radius_start + i * radius_step (px of the
- * undistorted image) around (center_x, center_y). */
-struct PolarGrid {
-  double center_x = 0, center_y = 0;
-  double radius_start = 0, radius_step = 1;
-  double angle_start_deg = 0, angle_step_deg = 0.5;
-  double radius_at(double row) const { return radius_start + row * radius_step; }
-  double angle_deg_at(double column) const { return angle_start_deg + column * angle_step_deg; }
-};
-
-/* Pinhole intrinsics of the (undistorted) image the positions refer to. */
-struct Intrinsics {
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-};
-
 /* polarmap's output is plain video/x-raw (GRAY8/GRAY16_LE) with these extra caps fields, so any
  * video element can take it while laserpeak recovers the grid for its profile caps:
  *   polar-center-x, polar-center-y, polar-radius-start, polar-radius-step, polar-angle-start,
  *   polar-angle-step (double), polar-undistorted (boolean), polar-fx, polar-fy, polar-cx,
  *   polar-cy (double, optional), polar-rectify-phi, polar-rectify-omega (double, degrees). */
-struct PolarImageInfo {
-  PolarGrid grid;
-  bool undistorted = false;
-  std::optional<Intrinsics> intrinsics;
-  double rectify_phi_deg = 0, rectify_omega_deg = 0;
-};
 void set_polar_fields(GstStructure *s, const PolarImageInfo &info);
 /* nullopt when the structure carries no polar fields (or malformed ones: *why says which). */
 std::optional<PolarImageInfo> get_polar_fields(const GstStructure *s, std::string *why = nullptr);

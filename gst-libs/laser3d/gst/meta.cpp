@@ -1,5 +1,7 @@
 #include "meta.h"
 
+#include <cmath>
+
 namespace laser3d {
 
 void register_metas() {
@@ -8,7 +10,7 @@ void register_metas() {
     /* No tags: the metas describe the data, not a property of it, so every transform that
      * copies metas keeps them. */
     static const gchar *no_tags[] = {nullptr};
-    for (const char *name : {kPolarValidMeta, kPipeFitMeta, kSceneTruthMeta})
+    for (const char *name : {kPolarValidMeta, kPipeFitMeta, kSceneTruthMeta, kScanPositionMeta})
       gst_meta_register_custom(name, no_tags, nullptr, nullptr, nullptr);
     g_once_init_leave(&once, 1);
   }
@@ -40,6 +42,23 @@ GBytes *find_polar_valid_ranges(GstBuffer *buffer) {
 
 GBytes *make_column_ranges(const std::vector<ColumnRange> &ranges) {
   return g_bytes_new(ranges.data(), ranges.size() * sizeof(ColumnRange));
+}
+
+void attach_scan_position(GstBuffer *buffer, double position_mm) {
+  register_metas();
+  GstCustomMeta *meta = gst_buffer_add_custom_meta(buffer, kScanPositionMeta);
+  if (meta)
+    gst_structure_set(gst_custom_meta_get_structure(meta), "position-mm", G_TYPE_DOUBLE,
+                      position_mm, nullptr);
+}
+
+std::optional<double> find_scan_position(GstBuffer *buffer) {
+  register_metas();
+  const GstStructure *s = find_structure_meta(buffer, kScanPositionMeta);
+  double position = 0;
+  if (!s || !gst_structure_get_double(s, "position-mm", &position) || !std::isfinite(position))
+    return std::nullopt;
+  return position;
 }
 
 }  // namespace laser3d

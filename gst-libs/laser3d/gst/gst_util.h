@@ -11,7 +11,7 @@
 
 #include <gst/gst.h>
 
-#include "calib_file.h"
+#include <laser3d/core/calib_error.h>
 
 #include <memory>
 #include <new>

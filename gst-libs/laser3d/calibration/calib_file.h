@@ -2,32 +2,20 @@
  *
  * Every failure is one CalibrationError whose message names the file and the key, e.g.
  *   camera.yaml: key 'camera_matrix': expected a 3x3 matrix, got 3x1
- * Elements turn it into GST_ELEMENT_ERROR with LASER3D_POST_CALIBRATION_ERROR (gst_util.h).
+ * (core/calib_error.h). Elements turn it into GST_ELEMENT_ERROR with
+ * LASER3D_POST_CALIBRATION_ERROR (gst/gst_util.h).
  */
 #pragma once
 
+#include <laser3d/core/atomic_file.h>
+#include <laser3d/core/calib_error.h>
+
 #include <opencv2/core/persistence.hpp>
 
-#include <functional>
-#include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace laser3d {
-
-class CalibrationError : public std::runtime_error {
- public:
-  enum class Kind { FileNotFound, Syntax, MissingKey, BadValue, WriteFailed };
-  CalibrationError(Kind kind, std::string file, std::string key, const std::string &what);
-  Kind kind() const { return kind_; }
-  const std::string &file() const { return file_; }
-  const std::string &key() const { return key_; }
-
- private:
-  Kind kind_;
-  std::string file_, key_;
-};
 
 /* Read access with precise errors. Keys are top-level FileStorage nodes. */
 class CalibReader {
@@ -71,11 +59,5 @@ class CalibWriter {
   cv::FileStorage fs_;
   bool committed_ = false;
 };
-
-/* Generic atomic file writer (PLY, CSV, reports): write(FILE*) fills a temporary file in the
- * same directory; it is flushed, fsync()ed and renamed over `path`. Returns false and sets
- * *error on failure, leaving any previous `path` untouched. */
-bool write_file_atomically(const std::string &path, const std::function<bool(FILE *)> &write,
-                           std::string *error);
 
 }  // namespace laser3d

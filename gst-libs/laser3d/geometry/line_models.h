@@ -29,15 +29,13 @@
  */
 #pragma once
 
-#include "calib_file.h"
-#include "camera_model.h"
-#include "media.h"
-
-#include <gst/gst.h>
+#include <laser3d/core/profile_geometry.h>
+#include <laser3d/geometry/camera_model.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -98,11 +96,6 @@ struct LinePolynomialModel {
   /* True when x_offset lies in the calibrated range widened by `margin` of its span on each
    * side (or no range is known). Polynomials extrapolate badly. */
   bool in_range(double x_offset, double margin = 0.1) const;
-
-  static LinePolynomialModel load(const std::string &path); /* throws CalibrationError */
-  void save(const std::string &path, const std::string &comment = "") const;
-  /* Reads the keys from an open file (path for the messages). */
-  static LinePolynomialModel read(const CalibReader &file);
 };
 
 /* The camera + laser-plane model (Horus / SLStudio): the viewing ray of each (undistorted)
@@ -134,27 +127,18 @@ struct LaserPlaneModel {
   std::optional<Eigen::Vector3d> intersect_ray(const Eigen::Vector3d &ray) const;
   /* The sheet in the world frame: n_w . X = d_w. */
   Eigen::Hyperplane<double, 3> world_plane() const;
-
-  static LaserPlaneModel load(const std::string &path); /* throws CalibrationError */
-  void save(const std::string &path, const std::string &comment = "") const;
-  static LaserPlaneModel read(const CalibReader &file);
 };
 
 enum class LineModelKind { Polynomial, Plane };
 
-/* Either model, loaded from one file by its `model` key, plus the camera used to undistort
- * profile positions. */
+/* Either model, loaded from one file by its `model` key (calibration/model_files.h:
+ * load_line_model), plus the camera used to undistort profile positions. */
 class LineModel {
  public:
   LineModelKind kind = LineModelKind::Polynomial;
   LinePolynomialModel polynomial;
   LaserPlaneModel plane;
   std::optional<CameraModel> camera; /* at the calibrated resolution */
-
-  /* calibration file (required) and camera file (optional: the polynomial model needs it when
-   * `undistorted: 1`; the plane model needs it unless the file embeds the camera). Throws
-   * CalibrationError naming the file and the key. */
-  static LineModel load(const std::string &calibration_file, const std::string &camera_file);
 
   /* The calibrated size the model's pixels refer to. */
   int calibrated_width() const;
@@ -167,9 +151,6 @@ class LineModel {
   std::optional<Eigen::Vector3d> world_point(const Eigen::Vector2d &pixel, ProfileGeometry geometry,
                                              bool already_undistorted) const;
 };
-
-/* 000 eq. 4: belt travel since the start, speed (mm/s) x (PTS - start) (ns). */
-double travel_from_time(double speed_mm_per_s, GstClockTime pts, GstClockTime start);
 
 struct ScanMotion {
   Eigen::Vector3d direction{0, 1, 0}; /* unit, world frame */
@@ -184,8 +165,9 @@ struct ScanMotion {
  *   row r    covers y around y = y_first_mm - r * pixel_mm   (row 0 = the largest y)
  *   z = z_offset_mm + value * z_scale_mm, value 0 = no data
  * Carried in the video caps as heightmap-pixel-size, heightmap-x-first, heightmap-y-first,
- * heightmap-z-offset, heightmap-z-scale (double, mm) and in a sidecar YAML (same keys with
- * underscores and units: pixel_size_mm, x_first_mm, ...). */
+ * heightmap-z-offset, heightmap-z-scale (double, mm: gst/line_scan.h) and in a sidecar YAML
+ * (same keys with underscores and units: pixel_size_mm, x_first_mm, ...:
+ * calibration/model_files.h). */
 struct HeightMapGrid {
   int width = 0, height = 0;
   double pixel_mm = 0.5;
@@ -199,22 +181,6 @@ struct HeightMapGrid {
   double z_of_value(uint16_t v) const { return z_offset_mm + v * z_scale_mm; }
   /* Counts for a height: rounded, clamped to [1, 65535] (0 is reserved for no data). */
   uint16_t value_of_z(double z) const;
-
-  void set_caps_fields(GstStructure *s) const;
-  /* From video caps with the heightmap-* fields (width/height from the caps). */
-  static std::optional<HeightMapGrid> from_caps_fields(const GstStructure *s,
-                                                       std::string *why = nullptr);
-  void save(const std::string &path, const std::string &image_name = "") const; /* atomic */
-  static HeightMapGrid load(const std::string &path); /* throws CalibrationError */
 };
-
-/* Encoder positions: upstream (an encoder-reading source or an application) attaches the belt
- * position of each frame as a GstCustomMeta named "Laser3dScanPositionMeta" whose structure
- * holds `position-mm` (double, mm, any zero). linetriangulate position-source=meta uses
- * position - position of the first buffer as the travel. */
-inline constexpr const char *kScanPositionMeta = "Laser3dScanPositionMeta";
-void register_scan_position_meta(); /* idempotent, thread-safe */
-void attach_scan_position(GstBuffer *buffer, double position_mm);
-std::optional<double> find_scan_position(GstBuffer *buffer);
 
 }  // namespace laser3d

@@ -26,6 +26,7 @@
 #include <laser3d/calibration/calibration.h>
 #include <laser3d/calibration/line_calibration.h>
 #include <laser3d/calibration/model_files.h>
+#include <laser3d/core/numeric.h>
 #include <laser3d/simulation/calibration_slabs.h>
 
 #include "line_tool_util.h"
@@ -66,13 +67,6 @@ void usage(FILE *out) {
       "  -o, --output FILE     plane model to write (atomically)\n");
 }
 
-std::string fixed(double v, int digits = 3) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 std::vector<Eigen::Vector2d> laser_pixels(const tools::LineProfile &p) {
   std::vector<Eigen::Vector2d> out;

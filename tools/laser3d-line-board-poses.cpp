@@ -12,6 +12,7 @@
  * R_y(tilt_y) R_x(tilt_x)). --camera is left, right or 'x,y,z,yaw,pitch,roll' as laserscenesrc's
  * camera-pose.
  */
+#include <laser3d/core/numeric.h>
 #include <laser3d/simulation/scene.h>
 
 #include "tool_args.h"
@@ -26,7 +27,6 @@ using namespace laser3d;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 void usage(FILE *out) {
   std::fprintf(out,

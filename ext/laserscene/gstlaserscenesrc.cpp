@@ -303,50 +303,26 @@ const DoubleProperty kDoubles[] = {
 
 constexpr guint kDoubleCount = G_N_ELEMENTS(kDoubles);
 
-GType scene_kind_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(scene_kind_type, "GstLaserSceneKind",
       {int(SceneKind::Pipe), "Cone laser inside a pipe (002)", "pipe"},
       {int(SceneKind::Conveyor), "Line laser over objects on a conveyor (000)", "conveyor"},
-      {int(SceneKind::Plane), "Flat target / checkerboard for calibration", "plane"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneKind", values));
-  return type;
-}
+      {int(SceneKind::Plane), "Flat target / checkerboard for calibration", "plane"})
 
-GType conveyor_preset_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(conveyor_preset_type, "GstLaserSceneConveyorPreset",
       {int(ConveyorPreset::Mixed), "Two boxes and a bottle with buds", "mixed"},
       {int(ConveyorPreset::Blocks), "Three boxes of 20, 40 and 60 mm", "blocks"},
       {int(ConveyorPreset::Bottle), "One bottle with mushroom buds", "bottle"},
       {int(ConveyorPreset::Slabs), "Calibration slabs of 10, 25, 40, 60 mm across the belt", "slabs"},
-      {int(ConveyorPreset::Empty), "The bare belt", "empty"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneConveyorPreset", values));
-  return type;
-}
+      {int(ConveyorPreset::Empty), "The bare belt", "empty"})
 
-GType camera_preset_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(camera_preset_type, "GstLaserSceneCamera",
       {int(CameraPreset::Left), "Upstream of the sheet (y < 0) looking toward +y", "left"},
-      {int(CameraPreset::Right), "Downstream of the sheet (y > 0) looking back", "right"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneCamera", values));
-  return type;
-}
+      {int(CameraPreset::Right), "Downstream of the sheet (y > 0) looking back", "right"})
 
-GType plane_laser_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(plane_laser_type, "GstLaserScenePlaneLaser",
       {int(PlaneLaser::None), "Unlit (camera calibration views)", "none"},
       {int(PlaneLaser::Cone), "The cone laser: rings (002 III.C)", "cone"},
-      {int(PlaneLaser::Line), "The conveyor rig's line laser (laser-plane calibration)", "line"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserScenePlaneLaser", values));
-  return type;
-}
+      {int(PlaneLaser::Line), "The conveyor rig's line laser (laser-plane calibration)", "line"})
 
 #define LASERSCENE_CAPS                                                                     \
   "video/x-raw, format = (string) { GRAY8, GRAY16_LE, YUY2 }, width = (int) [ 16, 16384 ], " \

@@ -128,38 +128,20 @@ enum {
 };
 
 #define GST_TYPE_LINE_TRIANGULATE_MODEL (line_triangulate_model_get_type())
-static GType line_triangulate_model_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(line_triangulate_model_get_type, "GstLineTriangulateModel",
       {int(ModelChoice::Auto), "The model named by the calibration file's 'model' key", "auto"},
       {int(ModelChoice::Polynomial), "000 eq. 1-3: height and ratio polynomials of the offsets",
        "polynomial"},
       {int(ModelChoice::Plane), "Camera rays intersected with the calibrated laser plane",
-       "plane"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstLineTriangulateModel", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+       "plane"})
 
 #define GST_TYPE_LINE_TRIANGULATE_POSITION_SOURCE (line_triangulate_position_source_get_type())
-static GType line_triangulate_position_source_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(line_triangulate_position_source_get_type, "GstLineTriangulatePositionSource",
       {int(PositionSource::Timestamp), "speed x (PTS - start) (000 eq. 4)", "timestamp"},
       {int(PositionSource::Meta),
        "Encoder: position-mm of the buffer's Laser3dScanPositionMeta minus the first buffer's",
        "meta"},
-      {int(PositionSource::Offset), "(buffer offset - first offset) x mm-per-offset", "offset"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstLineTriangulatePositionSource", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+      {int(PositionSource::Offset), "(buffer offset - first offset) x mm-per-offset", "offset"})
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASER3D_PROFILE_CAPS));

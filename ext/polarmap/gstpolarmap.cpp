@@ -160,19 +160,10 @@ enum {
 };
 
 #define GST_TYPE_POLAR_MAP_INTERPOLATION (polar_map_interpolation_get_type())
-static GType polar_map_interpolation_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(polar_map_interpolation_get_type, "GstPolarMapInterpolation",
       {int(Interpolation::Nearest), "Nearest source sample (4 table bytes per sample)", "nearest"},
       {int(Interpolation::Bilinear),
-       "Bilinear, 1/256 px positions and 8-bit fractions (6 table bytes per sample)", "bilinear"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstPolarMapInterpolation", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+       "Bilinear, 1/256 px positions and 8-bit fractions (6 table bytes per sample)", "bilinear"})
 
 #define SINK_FORMATS "{ GRAY8, GRAY16_LE, YUY2, UYVY, I420, NV12 }"
 #define SIZE_RANGE "[ 2, 32767 ]"

@@ -1,6 +1,7 @@
 /* polarmap geometry and LUT builder (see polar_lut.h for the chain). */
 #include "polar_lut.h"
 
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/cone_model.h>
 
 #include <Eigen/Dense>
@@ -15,7 +16,8 @@ namespace polarmap {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using laser3d::kDeg;
+
 constexpr int kMaxOutputSide = 16384;
 
 std::string format(const char *fmt, ...) __attribute__((format(printf, 1, 2)));

@@ -105,9 +105,7 @@ enum {
 };
 
 #define GST_TYPE_PROFILE_PLOT_VIEW (profile_plot_view_get_type())
-static GType profile_plot_view_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(profile_plot_view_get_type, "GstProfilePlotView",
       {int(View::Auto), "From the caps: polar profiles -> polar, rows/columns profiles -> line, "
                         "camera clouds -> cross-section, scan clouds -> line",
        "auto"},
@@ -115,28 +113,12 @@ static GType profile_plot_view_get_type() {
        "cross-section"},
       {int(View::Polar), "Radius against angle (polar profiles, camera-frame clouds)", "polar"},
       {int(View::Line), "Line profile: stripe position (profiles) or height z along x (clouds)",
-       "line"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstProfilePlotView", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+       "line"})
 
 #define GST_TYPE_PROFILE_PLOT_THEME (profile_plot_theme_get_type())
-static GType profile_plot_theme_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(profile_plot_theme_get_type, "GstProfilePlotTheme",
       {int(plot::Theme::Light), "Dark ink on white (snapshots, reports)", "light"},
-      {int(plot::Theme::Dark), "Light ink on black (live monitors)", "dark"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstProfilePlotTheme", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+      {int(plot::Theme::Dark), "Light ink on black (live monitors)", "dark"})
 
 /* BGRx first: what ximagesink takes on little-endian hosts; RGB and RGBA for pngenc. */
 #define PROFILE_PLOT_VIDEO_FORMATS "{ BGRx, RGB, RGBA, BGRA, RGBx, xRGB, xBGR, ARGB, ABGR, BGR }"

@@ -132,41 +132,23 @@ enum {
 };
 
 #define GST_TYPE_CONE_TRIANGULATE_MODEL (cone_triangulate_model_get_type())
-static GType cone_triangulate_model_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(cone_triangulate_model_get_type, "GstConeTriangulateModel",
       {int(ModelChoice::Auto),
        "Eq. 10 when the cone apex is on the optical axis (t_x = t_y = 0, where it is exact), "
        "else the exact intersection",
        "auto"},
       {int(ModelChoice::Aligned),
        "002 eq. 10 in the projector-oriented frame (ignores t_x, t_y)", "aligned"},
-      {int(ModelChoice::Exact), "Exact ray-cone intersection (002 eq. 3-5)", "exact"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstConeTriangulateModel", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+      {int(ModelChoice::Exact), "Exact ray-cone intersection (002 eq. 3-5)", "exact"})
 
 #define GST_TYPE_CONE_TRIANGULATE_SHAPE (cone_triangulate_shape_get_type())
-static GType cone_triangulate_shape_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(cone_triangulate_shape_get_type, "GstConeTriangulatePipeShape",
       {int(PipeShape::Round),
        "Round cylinder; ellipticity of the ring is attributed to the sensor tilt", "round"},
       {int(PipeShape::Oval),
        "Cylinder with an elliptic (2nd harmonic) cross-section; tilt from the prior or the "
        "window",
-       "oval"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstConeTriangulatePipeShape", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+       "oval"})
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASER3D_PROFILE_CAPS));

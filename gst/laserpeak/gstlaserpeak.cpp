@@ -143,22 +143,11 @@ enum {
 enum { SIGNAL_CAPTURE_BACKGROUND, LAST_SIGNAL };
 static guint laser_peak_signals[LAST_SIGNAL] = {0};
 
-#define DEFINE_ENUM_TYPE(func, name, ...)                           \
-  static GType func() {                                             \
-    static GType type = 0;                                          \
-    static const GEnumValue values[] = {__VA_ARGS__, {0, nullptr, nullptr}}; \
-    if (g_once_init_enter(&type)) {                                 \
-      GType t = g_enum_register_static(name, values);               \
-      g_once_init_leave(&type, t);                                  \
-    }                                                               \
-    return type;                                                    \
-  }
-
-DEFINE_ENUM_TYPE(laser_peak_axis_get_type, "GstLaserPeakAxis",
+LASER3D_DEFINE_ENUM_TYPE(laser_peak_axis_get_type, "GstLaserPeakAxis",
                  {int(Axis::Rows), "One sample per image row; position = column x", "rows"},
                  {int(Axis::Columns),
                   "One sample per image column (or polar angle); position = row y", "columns"})
-DEFINE_ENUM_TYPE(
+LASER3D_DEFINE_ENUM_TYPE(
     laser_peak_method_get_type, "GstLaserPeakMethod",
     {int(Method::WeightedAverage),
      "Threshold, weighted mean of the whole line (002 III.B.4-5)", "weighted-average"},
@@ -169,12 +158,12 @@ DEFINE_ENUM_TYPE(
     {int(Method::Parabolic), "3-point parabola fit around the brightest sample", "parabolic"},
     {int(Method::BlaisRioux), "Zero crossing of the 4th-order FIR derivative (Blais-Rioux)",
      "blais-rioux"})
-DEFINE_ENUM_TYPE(laser_peak_policy_get_type, "GstLaserPeakPolicy",
+LASER3D_DEFINE_ENUM_TYPE(laser_peak_policy_get_type, "GstLaserPeakPolicy",
                  {int(PeakPolicy::Strongest), "The stripe with the brightest sample", "strongest"},
                  {int(PeakPolicy::First), "The first stripe along the line (lowest index)",
                   "first"},
                  {int(PeakPolicy::Last), "The last stripe along the line (highest index)", "last"})
-DEFINE_ENUM_TYPE(laser_peak_background_get_type, "GstLaserPeakBackground",
+LASER3D_DEFINE_ENUM_TYPE(laser_peak_background_get_type, "GstLaserPeakBackground",
                  {int(BackgroundMode::None), "No background subtraction", "none"},
                  {int(BackgroundMode::Reference),
                   "Subtract a laser-off reference frame (background-file, capture-background, "
@@ -184,7 +173,7 @@ DEFINE_ENUM_TYPE(laser_peak_background_get_type, "GstLaserPeakBackground",
                   "Laser strobed on alternate frames: subtract the previous laser-off frame, "
                   "output laser-on frames only",
                   "alternate"})
-DEFINE_ENUM_TYPE(laser_peak_laser_off_get_type, "GstLaserPeakLaserOff",
+LASER3D_DEFINE_ENUM_TYPE(laser_peak_laser_off_get_type, "GstLaserPeakLaserOff",
                  {int(LaserOffRule::Auto),
                   "A frame not brighter (pixel sum) than the frame before it is laser-off",
                   "auto"},

@@ -1,5 +1,7 @@
 #include "peak_detect.h"
 
+#include <laser3d/core/numeric.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -7,6 +9,7 @@
 #include <type_traits>
 
 using laser3d::ColumnRange;
+using laser3d::kMadToSigma;
 using laser3d::ProfileSample;
 
 namespace laserpeak {
@@ -1427,7 +1430,7 @@ uint32_t automatic_threshold(const ImageView<Pixel> &image, const ColumnRange *r
     std::nth_element(begin, begin + ptrdiff_t(mid), end);
     mad = values[mid];
   }
-  const double sigma = std::max(1.4826 * double(mad), 1.0);
+  const double sigma = std::max(kMadToSigma * double(mad), 1.0);
   const double level = std::floor(double(median) + k * sigma);
   return uint32_t(std::clamp(level, 0.0, double(full_scale<Pixel>())));
 }

@@ -40,6 +40,7 @@
 #include "gstheightmap.h"
 
 #include <laser3d/calibration/model_files.h>
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/line_models.h>
 #include <laser3d/gst/gst_util.h>
 #include <laser3d/gst/line_scan.h>
@@ -216,12 +217,8 @@ class Accumulator {
   std::vector<uint32_t> surface_count_, splat_count_;
 };
 
-double median(std::vector<float> &v) {
-  if (v.empty()) return 0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
-  return v[mid];
-}
+/* The typical sample spacing: the median, 0 without samples. */
+double spacing(const std::vector<float> &v) { return v.empty() ? 0.0 : median(v); }
 
 float distance(const Point &a, const Point &b) {
   return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
@@ -247,7 +244,7 @@ void add_strip(Accumulator &acc, const std::vector<Point> &prev, const std::vect
         along.push_back(horizontal_distance(cur[i], cur[i + 1]));
     for (size_t i = 0; i < n; ++i)
       if (cur[i].valid() && prev[i].valid()) across.push_back(horizontal_distance(cur[i], prev[i]));
-    limit = 4.0 * std::max({median(along), median(across), 0.5 * pixel});
+    limit = 4.0 * std::max({spacing(along), spacing(across), 0.5 * pixel});
   }
   const float lim = float(limit);
   auto ok = [&](const Point &a, const Point &b, const Point &c) {
@@ -365,19 +362,10 @@ enum {
 };
 
 #define GST_TYPE_HEIGHT_MAP_REDUCE (height_map_reduce_get_type())
-static GType height_map_reduce_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(height_map_reduce_get_type, "GstHeightMapReduce",
       {int(Reduce::Mean), "Mean of the heights falling into the cell", "mean"},
       {int(Reduce::Max), "Highest (the view from above)", "max"},
-      {int(Reduce::Min), "Lowest", "min"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstHeightMapReduce", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+      {int(Reduce::Min), "Lowest", "min"})
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASER3D_CLOUD_CAPS));

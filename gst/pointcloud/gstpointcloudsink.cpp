@@ -93,20 +93,11 @@ enum {
 };
 
 #define GST_TYPE_POINT_CLOUD_SINK_FORMAT (point_cloud_sink_format_get_type())
-static GType point_cloud_sink_format_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(point_cloud_sink_format_get_type, "GstPointCloudSinkFormat",
       {int(OutputFormat::PlyBinary), "PLY, binary little-endian", "ply"},
       {int(OutputFormat::PlyAscii), "PLY, ASCII", "ply-ascii"},
       {int(OutputFormat::Xyz), "XYZ text: x y z per line (points only)", "xyz"},
-      {int(OutputFormat::Csv), "CSV text with a header (points or profiles)", "csv"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstPointCloudSinkFormat", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+      {int(OutputFormat::Csv), "CSV text with a header (points or profiles)", "csv"})
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS,

@@ -135,33 +135,15 @@ enum {
 };
 
 #define GST_TYPE_RTP_POLAR_DEPAY_PARTIAL (rtp_polar_depay_partial_get_type())
-static GType rtp_polar_depay_partial_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(rtp_polar_depay_partial_get_type, "GstRtpPolarDepayPartial",
       {int(PartialMode::Drop), "Drop frames that missed packets", "drop"},
-      {int(PartialMode::Fill), "Emit them with the lost records NaN and flagged lost", "fill"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstRtpPolarDepayPartial", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+      {int(PartialMode::Fill), "Emit them with the lost records NaN and flagged lost", "fill"})
 
 #define GST_TYPE_RTP_POLAR_DEPAY_TIMESTAMPS (rtp_polar_depay_timestamps_get_type())
-static GType rtp_polar_depay_timestamps_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(rtp_polar_depay_timestamps_get_type, "GstRtpPolarDepayTimestamps",
       {int(TimestampMode::Rtp),
        "Receiver timestamps from the RTP timestamps (rtpbin / jitterbuffer, RTCP-synced)", "rtp"},
-      {int(TimestampMode::Sender), "The sender's PTS, unchanged (for recording)", "sender"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstRtpPolarDepayTimestamps", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+      {int(TimestampMode::Sender), "The sender's PTS, unchanged (for recording)", "sender"})
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS,

@@ -8,6 +8,7 @@
  *    pipes of 57-119 mm with the sensor offset and tilted, a 2 mm dent at its angle and depth
  *    (+-0.3 mm), a misaligned cone (exact vs aligned model), the occluded sector, ovality. */
 #include <laser3d/calibration/model_files.h>
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/cone_model.h>
 #include <laser3d/geometry/pipe_fit.h>
 #include <laser3d/gst/gst_util.h>
@@ -33,7 +34,6 @@ using laser3d::test::TempDir;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 const Intrinsics kK{375.5, 375.5, 321.8, 241.3};
 
 ProfileInfo polar_info(int samples = 720, bool intrinsics = true) {

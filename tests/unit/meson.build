@@ -2,6 +2,7 @@
 # plugins whose private kernels the test links (empty: the laser3d library alone).
 fs = import('fs')
 unit_tests = {
+  'numeric' : [],
   'media' : [],
   'calib_file' : [],
   'camera_model' : [],

@@ -9,6 +9,7 @@
  *    0.05 deg (issue 7). */
 #include <laser3d/calibration/calibration.h>
 #include <laser3d/calibration/model_files.h>
+#include <laser3d/core/numeric.h>
 #include <laser3d/simulation/scene.h>
 
 #include <gtest/gtest.h>
@@ -24,7 +25,6 @@ using namespace laser3d;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 /* Synthetic checkerboard views from the scene model: 9x6 inner corners, 20 mm squares. */
 std::vector<cv::Mat> render_board_views(const std::vector<PlanePose> &poses, const CameraModel &camera) {

@@ -3,6 +3,7 @@
  * aligned loop equals 002 eq. 10 (laser3d::triangulate_aligned), the two agree whenever
  * t_x = t_y = 0 (also tilted) and differ by a known amount otherwise; NaN samples, flags,
  * strengths, rectified grids and distorted input. */
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/camera_model.h>
 #include <laser3d/geometry/cone_model.h>
 #include <laser3d/gst/media.h>
@@ -18,7 +19,6 @@ using namespace laser3d;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 PolarGrid grid_640x480() {
   PolarGrid g;

@@ -2,6 +2,7 @@
  * Table I (f_c = 375.5 px, alpha = 17.4 deg = half of the 34.8 deg fan, t_z = 76.3 mm, 640x480):
  * the 46.8 mm minimum full-circle radius, 194 deg of a 37.8 mm pipe, and the ~0.35 mm
  * resolution; eq. 13/14 are checked against numerical derivatives of eq. 10. */
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/cone_design.h>
 #include <laser3d/geometry/cone_model.h>
 
@@ -13,7 +14,6 @@ using namespace laser3d;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 TEST(ConeDesign, FieldOfViewIsEquation15) {
   const ConeDesign d = ConeDesign::pirate();

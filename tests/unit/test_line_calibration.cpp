@@ -4,6 +4,7 @@
  * the world frame from a board on the belt and a translated board; robust fits reject
  * outliers; bad inputs get one-line reasons. */
 #include <laser3d/calibration/line_calibration.h>
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/line_models.h>
 #include <laser3d/simulation/calibration_slabs.h>
 
@@ -21,7 +22,6 @@ using laser3d::test::LineRig;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 /* Profiles of slabs of the given heights spanning |x| <= half_width, plus empty-belt frames;
  * positions with Gaussian noise (px). The strength is what a renderer and a stripe detector

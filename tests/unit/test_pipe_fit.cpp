@@ -5,6 +5,7 @@
  * Targets (issue 7): diameter within 0.1 mm, RMS point-to-wall <= 0.2 mm, a 2 mm dent at the
  * right angle and depth (+-0.3 mm), partial rings of small pipes, outlier/gap sectors,
  * 002's regression (r-bar, sigma_est), ovality. */
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/cone_model.h>
 #include <laser3d/geometry/pipe_fit.h>
 #include <laser3d/gst/meta.h>
@@ -23,7 +24,6 @@ using namespace laser3d;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 struct Wall {
   double radius = 59;

@@ -6,6 +6,7 @@
 #include "polar_kernels.h"
 #include "polar_lut.h"
 
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/camera_model.h>
 
 #include <Eigen/Geometry>
@@ -18,10 +19,10 @@
 
 using namespace polarmap;
 using laser3d::CameraModel;
+using laser3d::kDeg;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 /* A realistic barrel-distorted 1280x960 calibration (002 calibrates at 1280x960). */
 CameraModel pirate_like_camera() {

@@ -7,6 +7,7 @@
  * projections; seed determinism; scene files and the truth structure round trip. */
 #include <laser3d/calibration/calib_file.h>
 #include <laser3d/calibration/model_files.h>
+#include <laser3d/core/numeric.h>
 #include <laser3d/geometry/cone_model.h>
 #include <laser3d/gst/scene_structure.h>
 #include <laser3d/simulation/scene.h>
@@ -32,7 +33,6 @@ using namespace laser3d;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180;
 
 SceneParams noise_free(SceneParams p) {
   p.image.noise_sigma = 0;

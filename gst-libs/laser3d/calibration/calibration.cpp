@@ -1,5 +1,7 @@
 #include "calibration.h"
 
+#include <laser3d/core/numeric.h>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -15,22 +17,6 @@ namespace laser3d {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
-double median_value(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
-  return v[mid];
-}
-
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 /* ---- camera helpers ---- */
 
@@ -250,7 +236,7 @@ CameraCalibration calibrate_camera(const std::vector<CalibrationView> &views, co
     std::vector<double> rms(used.size());
     for (size_t u = 0; u < used.size(); ++u)
       rms[u] = view_rms(object, img[u], solution.rvecs[u], solution.tvecs[u], solution.k, solution.d, opt.lens);
-    const double med = median_value(rms);
+    const double med = median(rms);
     const size_t worst = size_t(std::max_element(rms.begin(), rms.end()) - rms.begin());
     const double limit = std::max(opt.reject_above_px, opt.reject_factor * med);
     if (rms[worst] > limit && int(used.size()) > min_views) {
@@ -369,7 +355,7 @@ EllipseFit fit_ellipse(const std::vector<Eigen::Vector2d> &points) {
   if (!e.valid) return e;
   std::vector<double> dist(points.size());
   for (size_t i = 0; i < points.size(); ++i) dist[i] = std::abs(ellipse_distance(e, points[i]));
-  const double limit = std::max(4 * 1.4826 * median_value(dist), 1e-6);
+  const double limit = std::max(4 * kMadToSigma * median(dist), 1e-6);
   std::vector<Eigen::Vector2d> kept;
   for (size_t i = 0; i < points.size(); ++i)
     if (dist[i] <= limit) kept.push_back(points[i]);

@@ -1,5 +1,7 @@
 #include "line_calibration.h"
 
+#include <laser3d/core/numeric.h>
+
 #include "calib_file.h"
 
 #include <opencv2/calib3d.hpp>
@@ -20,13 +22,6 @@ namespace laser3d {
 namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return kNan;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
-  return v[mid];
-}
 
 bool finite(const Eigen::Vector2d &v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
 
@@ -61,13 +56,6 @@ struct LineSums {
   }
 };
 
-std::string fixed(double v, int digits = 3) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 /* Plane through centred points by SVD: returns the normal (smallest singular vector) and the
  * singular values. */
@@ -261,7 +249,7 @@ LevelSegmentation segment_levels(const std::vector<CalibrationProfile> &profiles
         if (finite(p[size_t(i)]))
           offsets.push_back(p[size_t(i)].y() - (seg.belt_a + seg.belt_b * p[size_t(i)].x()));
     }
-    candidates.push_back({c, median_of(offsets)});
+    candidates.push_back({c, median(offsets)});
   }
   int positive = 0, negative = 0;
   for (const Candidate &c : candidates) (c.offset > 0 ? positive : negative)++;
@@ -433,7 +421,7 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
       if (p.strength.size() == p.samples.size())
         for (int i = left->first; i <= right->last; ++i)
           if (finite(p.samples[size_t(i)])) strengths.push_back(p.strength[size_t(i)]);
-      const double median_strength = median_of(strengths);
+      const double median_strength = median(strengths);
       const auto &ext = extent.at(seg.levels[size_t(l)].height_mm);
       /* ends at the profile border are not slab edges */
       if (left->first > 2)
@@ -539,7 +527,7 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
     }
     std::sort(frames.begin(), frames.end());
     r.frames = int(std::unique(frames.begin(), frames.end()) - frames.begin());
-    r.x_offset_px = median_of(offsets);
+    r.x_offset_px = median(offsets);
     r.height_rms_mm = r.samples ? std::sqrt(ss / r.samples) : 0;
     ss_h += ss;
     n_h += r.samples;
@@ -618,9 +606,9 @@ PlaneFit fit_plane_ransac(const std::vector<Eigen::Vector3d> &points,
       std::vector<double> r;
       r.reserve(g.size());
       for (size_t i : g) r.push_back(std::abs(n.dot(points[i]) - d));
-      medians.push_back(median_of(r));
+      medians.push_back(median(r));
     }
-    return median_of(medians);
+    return median(medians);
   };
   std::uniform_int_distribution<size_t> pick_point(0, points.size() - 1);
   std::uniform_int_distribution<size_t> pick_group(0, by_group.size() - 1);
@@ -664,7 +652,7 @@ PlaneFit fit_plane_ransac(const std::vector<Eigen::Vector3d> &points,
   if (!std::isfinite(best_score)) throw std::runtime_error("the points are collinear");
   PlaneFit fit;
   fit.points = int(points.size());
-  fit.threshold = std::max(min_threshold, 4.0 * 1.4826 * best_score);
+  fit.threshold = std::max(min_threshold, 4.0 * kMadToSigma * best_score);
   Eigen::Vector3d n = best_n;
   double d = best_d;
   std::vector<Eigen::Vector3d> inliers;
@@ -686,7 +674,7 @@ PlaneFit fit_plane_ransac(const std::vector<Eigen::Vector3d> &points,
     /* the threshold follows the refined residuals */
     std::vector<double> r;
     for (const auto &p : inliers) r.push_back(std::abs(n.dot(p) - d));
-    fit.threshold = std::max(min_threshold, 4.0 * 1.4826 * median_of(r));
+    fit.threshold = std::max(min_threshold, 4.0 * kMadToSigma * median(r));
   }
   double ss = 0;
   for (const auto &p : inliers) ss += std::pow(n.dot(p) - d, 2);

@@ -1,13 +1,11 @@
 #include "cone_design.h"
 
+#include <laser3d/core/numeric.h>
+
 #include <algorithm>
 #include <cmath>
 
 namespace laser3d {
-
-namespace {
-constexpr double kDeg = M_PI / 180.0;
-}
 
 double ConeDesign::tan_alpha() const { return std::tan(half_angle_deg * kDeg); }
 double ConeDesign::principal_x() const { return cx >= 0 ? cx : (image_width - 1) / 2.0; }

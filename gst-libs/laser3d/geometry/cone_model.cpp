@@ -1,15 +1,13 @@
 #include "cone_model.h"
 
+#include <laser3d/core/numeric.h>
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
 
 namespace laser3d {
-
-namespace {
-constexpr double kDeg = M_PI / 180.0;
-}
 
 ConeSensor ConeSensor::pirate_aligned() { return ConeSensor{}; }
 

@@ -1,5 +1,7 @@
 #include "pipe_fit.h"
 
+#include <laser3d/core/numeric.h>
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -12,9 +14,7 @@ namespace laser3d {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kMadToSigma = 1.4826; /* sigma of a normal distribution per MAD */
 constexpr double kHuberK = 1.345;      /* 95 % efficiency at the normal */
 constexpr int kHuberPasses = 1;        /* convex weights first: no local minimum from a rough start */
 constexpr int kMaxPasses = 30;
@@ -26,27 +26,10 @@ enum Param { kCx = 0, kCy, kA, kB, kR, kC2, kS2, kParams };
 using Vec = Eigen::Matrix<double, kParams, 1>;
 using Mat = Eigen::Matrix<double, kParams, kParams>;
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
-  double m = v[mid];
-  if (v.size() % 2 == 0) {
-    m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + long(mid)));
-  }
-  return m;
-}
-
 /* R_y(tilt_y) R_x(tilt_x) e_z */
 Eigen::Vector3d axis_from_tilts(double tilt_x_deg, double tilt_y_deg) {
   const double tx = tilt_x_deg * kDeg, ty = tilt_y_deg * kDeg;
   return Eigen::Vector3d(std::sin(ty) * std::cos(tx), -std::sin(tx), std::cos(ty) * std::cos(tx));
-}
-
-double wrap_deg(double a) {
-  a = std::fmod(a, 360.0);
-  if (a < 0) a += 360.0;
-  return a;
 }
 
 /* Circle through three points (2D); false when they are (nearly) collinear. */
@@ -400,7 +383,7 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
     if (!kasa_circle(xy, use, &centre, &radius)) return false;
     std::vector<double> dev(n);
     for (size_t i = 0; i < n; ++i) dev[i] = std::abs((xy[i] - centre).norm() - radius);
-    const double threshold = std::clamp(3 * kMadToSigma * median_of(dev), 0.2, 5.0);
+    const double threshold = std::clamp(3 * kMadToSigma * median(dev), 0.2, 5.0);
     const size_t third = std::max<size_t>(1, n / 3);
     const size_t hypotheses = std::min<size_t>(32, n);
     int best = -1;
@@ -435,7 +418,7 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   /* --- Robust 3D cylinder fit --------------------------------------------------------------- */
   std::vector<double> zs(n);
   for (size_t i = 0; i < n; ++i) zs[i] = pts[i]->position.z();
-  const double z0 = median_of(zs);
+  const double z0 = median(zs);
   fit.ring_depth_mm = z0;
 
   const bool fixed_tilt = !(opt.tilt_sigma_deg > 0);
@@ -506,10 +489,10 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
     for (int pass = 0; pass < kMaxPasses; ++pass) {
       model.set(p);
       for (size_t i = 0; i < n; ++i) residual[i] = model.evaluate(pts[i]->position, false).residual;
-      const double med = median_of(residual);
+      const double med = median(residual);
       std::vector<double> absdev(n);
       for (size_t i = 0; i < n; ++i) absdev[i] = std::abs(residual[i] - med);
-      scale = std::max(kMadToSigma * median_of(absdev), opt.min_scale_mm);
+      scale = std::max(kMadToSigma * median(absdev), opt.min_scale_mm);
       const bool huber = pass < huber_passes;
       int used = 0;
       for (size_t i = 0; i < n; ++i) {
@@ -634,10 +617,10 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
     residual[i] = geo[i].residual;
   }
   {
-    const double med = median_of(residual);
+    const double med = median(residual);
     std::vector<double> absdev(n);
     for (size_t i = 0; i < n; ++i) absdev[i] = std::abs(residual[i] - med);
-    scale = std::max(kMadToSigma * median_of(absdev), opt.min_scale_mm);
+    scale = std::max(kMadToSigma * median(absdev), opt.min_scale_mm);
   }
   Mat h = Mat::Zero();
   double wsum = 0, wsse = 0;

@@ -6,6 +6,7 @@
  *   finalize (one place instead of ad hoc new/delete in every element).
  * - LASER3D_POST_CALIBRATION_ERROR: a CalibrationError becomes one GST_ELEMENT_ERROR naming
  *   the file and the key.
+ * - LASER3D_DEFINE_ENUM_TYPE: the GType of an enum property, registered once.
  */
 #pragma once
 
@@ -112,3 +113,15 @@ bool catch_all(Fn &&fn, std::string *error) {
     }                                                                                         \
   }                                                                                           \
   G_STMT_END
+
+/* A GEnumValue table registered once as a GType (thread-safe), for enum properties:
+ *   LASER3D_DEFINE_ENUM_TYPE(my_mode_get_type, "GstMyElementMode",
+ *                            {int(Mode::A), "Description of a", "a"}, ...)
+ * defines `static GType my_mode_get_type()`. */
+#define LASER3D_DEFINE_ENUM_TYPE(func, name, ...)                                   \
+  static GType func() {                                                             \
+    static GType type = 0;                                                          \
+    static const GEnumValue values[] = {__VA_ARGS__, {0, nullptr, nullptr}};        \
+    if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static(name, values)); \
+    return type;                                                                    \
+  }

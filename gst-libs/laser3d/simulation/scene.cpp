@@ -3,6 +3,8 @@
  * scene_params.cpp. */
 #include "scene.h"
 
+#include <laser3d/core/numeric.h>
+
 #include <Eigen/Dense>
 
 #include <opencv2/imgproc.hpp>
@@ -18,7 +20,6 @@ namespace laser3d {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kTwoPi = 2 * M_PI;
 /* Stripe polylines: neighbours at most this far apart in the image (the chord of a 200 px
  * ring over 0.75 px deviates from the arc by 0.0004 px). */

@@ -3,6 +3,7 @@
 #include "scene.h"
 
 #include <laser3d/calibration/calib_file.h>
+#include <laser3d/core/numeric.h>
 
 #include <opencv2/core.hpp>
 
@@ -20,7 +21,6 @@ namespace laser3d {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 std::string format_double(double v) {
   char text[40];

@@ -23,9 +23,18 @@
 #   PARTIAL         rtppolardepay partial=fill|drop for frames that lost packets (fill)
 #   VIDEO_SINK      where the pictures go (autovideosink; fakesink for headless runs)
 #   PLOT_WIDTH      profileplot picture size (640, PLOT_HEIGHT=480)
-#   RECORD          record the points to this PLY file (written at Ctrl-C / end; none)
-#   DURATION        stop after this many seconds (EOS, files complete; none = until Ctrl-C)
-#   DRY_RUN=1       print the gst-launch-1.0 command instead of running it
+#   RECORD          record the points to this PLY file (none): complete on disk up to the last
+#                   second at every moment (pointcloudsink snapshot-interval), finished at the stop
+#   RECORD_OPTIONS  more pointcloudsink properties, e.g. "timestamps=true indices=true" (none)
+#   DURATION        stop after this many seconds of PLAYING (none = until Ctrl-C or SIGTERM)
+#   STOP_TIMEOUT    seconds the EOS may take to reach every sink at a stop before the stop is
+#                   forced (10); either way the recording is complete when the script exits
+#   DRY_RUN=1       print the command instead of running it
+#
+# Stopping: Ctrl-C (SIGINT), SIGTERM or SIGHUP send EOS through the pipeline; the script ends with
+# one line: "host-view.sh: stopped cleanly in T s (...)" or "host-view.sh: forced stop after T s:
+# ..." (exit status 3). A stream the robot does not send does not hold the others or the stop
+# (tools/laser3d-launch.cpp, docs/streaming.md "Stopping").
 set -euo pipefail
 
 ROBOT=${1:-${ROBOT:-127.0.0.1}}
@@ -41,7 +50,9 @@ VIDEO_SINK=${VIDEO_SINK:-autovideosink}
 PLOT_WIDTH=${PLOT_WIDTH:-640}
 PLOT_HEIGHT=${PLOT_HEIGHT:-480}
 RECORD=${RECORD:-}
+RECORD_OPTIONS=${RECORD_OPTIONS:-}
 DURATION=${DURATION:-}
+STOP_TIMEOUT=${STOP_TIMEOUT:-10}
 
 wants() { [[ " $STREAMS " == *" $1 "* ]]; }
 
@@ -66,7 +77,7 @@ if wants points; then
   p+=" $(session rpoints "$POINTS_PORT" "$laser_caps,payload=97")"
   p+=" rpoints. ! rtppolardepay partial=$PARTIAL ! tee name=points"
   p+=" points. ! queue ! $(view)"
-  [ -n "$RECORD" ] && p+=" points. ! queue ! pointcloudsink location=$RECORD"
+  [ -n "$RECORD" ] && p+=" points. ! queue ! pointcloudsink location=$RECORD $RECORD_OPTIONS"
 fi
 if wants profiles; then
   p+=" $(session rprofiles "$PROFILE_PORT" "$laser_caps,payload=96")"
@@ -78,16 +89,17 @@ if wants preview; then
 fi
 [ -n "$p" ] || { echo "host-view.sh: STREAMS names none of profiles points preview" >&2; exit 2; }
 
+# laser3d-launch instead of gst-launch-1.0 -e: one EOS per stop request however many signals
+# come, a deadline, and sinks that never wait for a stream that may not come (--no-preroll).
+launch="laser3d-launch --name host-view.sh --no-preroll --stop-timeout $STOP_TIMEOUT"
+[ -n "$DURATION" ] && launch+=" --duration $DURATION"
 if [ "${DRY_RUN:-0}" = 1 ]; then
-  echo gst-launch-1.0 -e "$p"
+  echo "$launch -- $p"
   exit 0
 fi
+command -v laser3d-launch >/dev/null || {
+  echo "host-view.sh: laser3d-launch not found (run inside meson devenv -C build -w ., or install)" >&2
+  exit 2
+}
 echo ">> host: receiving $STREAMS (RTP ports $PROFILE_PORT $POINTS_PORT $PREVIEW_PORT), RTCP to $ROBOT" >&2
-if [ -n "$DURATION" ]; then
-  # SIGINT makes gst-launch-1.0 -e send EOS: recordings are complete when it exits.
-  # --preserve-status: gst-launch-1.0's own exit status (0 after a clean EOS), so a failure
-  # while stopping is reported instead of passing for a timeout.
-  eval "timeout --preserve-status -s INT $DURATION gst-launch-1.0 -e $p"
-else
-  eval "exec gst-launch-1.0 -e $p"
-fi
+eval "exec $launch -- $p"

@@ -26,12 +26,18 @@
 #   PREVIEW_WIDTH   preview size and rate (320, 240, PREVIEW_FPS=10)
 #   MTU             RTP packet size limit in bytes (1400); CONFIG_INTERVAL in-band caps every
 #                   N seconds (1)
-#   NUM_BUFFERS     frames to capture, then stop (-1 = until Ctrl-C). GStreamer 1.22's
-#                   rtpsession may keep its RTCP pads open after the data's EOS, so a finite run
-#                   does not listen to the host's receiver reports and ends at the latest
-#                   NUM_BUFFERS / 30 + 8 s after its start (recordings are complete by then).
-#   RECORD          also record the points on the robot to this PLY file (none)
-#   DRY_RUN=1       print the gst-launch-1.0 command instead of running it
+#   NUM_BUFFERS     frames to capture, then stop (-1 = until Ctrl-C or SIGTERM)
+#   RECORD          also record the points on the robot to this PLY file (none); complete on disk
+#                   up to the last second at every moment, finished at the stop
+#   STOP_TIMEOUT    seconds the EOS may take to reach every sink at a stop before the stop is
+#                   forced (10)
+#   DRY_RUN=1       print the command instead of running it
+#
+# Stopping: Ctrl-C (SIGINT), SIGTERM or SIGHUP send EOS (the end of NUM_BUFFERS does too); the
+# script ends with one line, "robot-pipe-profiler.sh: stopped cleanly ..." / "ended: ..." or
+# "... forced stop after T s: ..." (exit status 3). GStreamer 1.22's rtpsession can miss the EOS
+# of an RTCP pad (its RTCP thread sends the BYE before the data pad is flagged EOS): laser3d-launch
+# ends the run 1 s after every data sink had its EOS (docs/streaming.md "Stopping").
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 
@@ -51,6 +57,7 @@ MTU=${MTU:-1400}
 CONFIG_INTERVAL=${CONFIG_INTERVAL:-1}
 NUM_BUFFERS=${NUM_BUFFERS:--1}
 RECORD=${RECORD:-}
+STOP_TIMEOUT=${STOP_TIMEOUT:-10}
 
 wants() { [[ " $STREAMS " == *" $1 "* ]]; }
 
@@ -70,8 +77,7 @@ done
 session() { # id port
   echo "rtpbin.send_rtp_src_$1 ! udpsink host=$HOST port=$2" \
        "rtpbin.send_rtcp_src_$1 ! udpsink host=$HOST port=$(($2 + 1)) sync=false async=false processing-deadline=0"
-  [ "$NUM_BUFFERS" -lt 0 ] && echo "udpsrc port=$(($2 + 11)) ! rtpbin.recv_rtcp_sink_$1"
-  return 0
+  echo "udpsrc port=$(($2 + 11)) ! rtpbin.recv_rtcp_sink_$1"
 }
 
 p="rtpbin name=rtpbin rtcp-sync-send-time=false"
@@ -101,18 +107,17 @@ if wants preview; then
   p+=" ! rtpbin.send_rtp_sink_2 $(session 2 "$PREVIEW_PORT")"
 fi
 
+# laser3d-launch instead of gst-launch-1.0 -e: one EOS per stop request however many signals
+# come, and a deadline (tools/laser3d-launch.cpp).
+launch="laser3d-launch --name robot-pipe-profiler.sh --stop-timeout $STOP_TIMEOUT"
 if [ "${DRY_RUN:-0}" = 1 ]; then
-  echo gst-launch-1.0 -e $p
+  echo $launch -- $p
   exit 0
 fi
+command -v laser3d-launch >/dev/null || {
+  echo "robot-pipe-profiler.sh: laser3d-launch not found (run inside meson devenv -C build -w ., or install)" >&2
+  exit 2
+}
 echo ">> robot: $SOURCE -> $HOST (streams: $STREAMS; RTP ports $PROFILE_PORT $POINTS_PORT $PREVIEW_PORT)" >&2
 # shellcheck disable=SC2086  # the pipeline is a list of words on purpose
-if [ "$NUM_BUFFERS" -lt 0 ]; then
-  exec gst-launch-1.0 -e $p
-fi
-status=0
-timeout -k 2 -s INT $((NUM_BUFFERS / 30 + 8)) gst-launch-1.0 -e $p || status=$?
-case $status in
-  0 | 124 | 137) exit 0 ;; # ended, or stopped after the frames were sent (see NUM_BUFFERS)
-  *) exit "$status" ;;
-esac
+exec $launch -- $p

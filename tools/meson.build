@@ -24,3 +24,8 @@ foreach tool : ['laser3d-calibrate-line-poly', 'laser3d-calibrate-laser-plane',
   executable(tool, tool + '.cpp', link_with : [line_tool_util, cone_tool_util, tool_args],
     dependencies : [laser3d_dep, gstapp_dep, gstvideo_dep, opencv_dep], install : true)
 endforeach
+
+# The launcher of the streaming scripts: a gst-launch-1.0 that stops without losing recordings
+# (SIGINT/SIGTERM -> EOS with a deadline, then a forced stop; one status line).
+executable('laser3d-launch', 'laser3d-launch.cpp', link_with : tool_args,
+  dependencies : [gst_dep], install : true)

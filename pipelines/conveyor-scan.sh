@@ -66,10 +66,12 @@ for side in $CAMERAS; do
   seed=$((seed + 1))
 done
 
-# the map's sink does not wait for preroll: heightmap only produces at EOS
+# heightmap writes the PNG and its grid itself (atomically; with a live camera also a snapshot
+# every 10 s, like the PLY's every second): a scan stopped early keeps both. Its sink does not wait
+# for preroll: heightmap only produces at EOS.
 tail="tee name=cloud cloud. ! queue ! pointcloudsink location=$OUT/scan.ply \
-cloud. ! queue ! heightmap pixel-size=$PIXEL $extent location=$OUT/scan-map.yaml ! pngenc ! \
-filesink location=$OUT/scan-map.png async=false"
+cloud. ! queue ! heightmap pixel-size=$PIXEL $extent location=$OUT/scan-map.yaml \
+image-location=$OUT/scan-map.png ! fakesink async=false"
 if [ "${#branches[@]}" -eq 1 ]; then
   pipeline="${branches[0]} ! $tail"
 else

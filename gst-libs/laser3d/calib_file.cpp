@@ -25,33 +25,6 @@ std::string describe(CalibrationError::Kind kind, const std::string &file, const
   return text + ": " + what;
 }
 
-std::string directory_of(const std::string &path) {
-  const auto slash = path.rfind('/');
-  return slash == std::string::npos ? std::string(".") : path.substr(0, slash == 0 ? 1 : slash);
-}
-
-std::string base_of(const std::string &path) {
-  const auto slash = path.rfind('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-
-/* A unique name beside `path`: same directory so rename() is atomic (same file system). */
-std::string temporary_name(const std::string &path) {
-  static std::atomic<unsigned> counter{0};
-  std::ostringstream name;
-  name << directory_of(path) << "/." << base_of(path) << ".tmp-" << getpid() << "-"
-       << counter.fetch_add(1);
-  return name.str();
-}
-
-bool fsync_path(const std::string &path, int flags) {
-  const int fd = ::open(path.c_str(), flags);
-  if (fd < 0) return false;
-  const bool ok = ::fsync(fd) == 0 || errno == EINVAL; /* directories on some fs: EINVAL */
-  ::close(fd);
-  return ok;
-}
-
 bool ends_with(const std::string &s, const char *suffix) {
   const size_t n = std::strlen(suffix);
   return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
@@ -70,6 +43,34 @@ const char *type_name(int type) {
 }
 
 }  // namespace
+
+std::string directory_of(const std::string &path) {
+  const auto slash = path.rfind('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash == 0 ? 1 : slash);
+}
+
+namespace {
+std::string base_of(const std::string &path) {
+  const auto slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+}  // namespace
+
+std::string temporary_name(const std::string &path) {
+  static std::atomic<unsigned> counter{0};
+  std::ostringstream name;
+  name << directory_of(path) << "/." << base_of(path) << ".tmp-" << getpid() << "-"
+       << counter.fetch_add(1);
+  return name.str();
+}
+
+bool fsync_path(const std::string &path, int flags) {
+  const int fd = ::open(path.c_str(), flags);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0 || errno == EINVAL; /* directories on some fs: EINVAL */
+  ::close(fd);
+  return ok;
+}
 
 CalibrationError::CalibrationError(Kind kind, std::string file, std::string key,
                                    const std::string &what)

@@ -78,4 +78,12 @@ class CalibWriter {
 bool write_file_atomically(const std::string &path, const std::function<bool(FILE *)> &write,
                            std::string *error);
 
+/* The helpers of the atomic writers (write_file_atomically, CalibWriter, RecordingFile in
+ * ply.h): a unique temporary name beside `path` (the same directory, so rename() is atomic),
+ * the directory of a path ("." for a bare name), and fsync() of a path opened with `flags`
+ * (O_RDONLY | O_DIRECTORY: a directory after a rename). */
+std::string temporary_name(const std::string &path);
+std::string directory_of(const std::string &path);
+bool fsync_path(const std::string &path, int flags);
+
 }  // namespace laser3d

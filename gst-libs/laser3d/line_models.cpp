@@ -4,6 +4,7 @@
 #include "meta.h"
 
 #include <Eigen/Dense>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <sstream>
@@ -339,6 +340,25 @@ void HeightMapGrid::save(const std::string &path, const std::string &image_name)
      << x_first_mm << "y_first_mm" << y_first_mm << "z_offset_mm" << z_offset_mm << "z_scale_mm"
      << z_scale_mm << "no_data_value" << 0 << "frame" << "scan";
   w.commit();
+}
+
+void HeightMapGrid::save_image(const std::string &path, const std::vector<uint16_t> &values) const {
+  if (values.size() != size_t(width) * size_t(height))
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "",
+                           "the map has " + std::to_string(values.size()) + " values for a " +
+                               std::to_string(width) + "x" + std::to_string(height) + " grid");
+  std::vector<uchar> png;
+  try {
+    const cv::Mat map(height, width, CV_16UC1, const_cast<uint16_t *>(values.data()));
+    cv::imencode(".png", map, png);
+  } catch (const cv::Exception &e) {
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", e.err);
+  }
+  std::string error;
+  if (!write_file_atomically(
+          path, [&](FILE *f) { return std::fwrite(png.data(), 1, png.size(), f) == png.size(); },
+          &error))
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", error);
 }
 
 HeightMapGrid HeightMapGrid::load(const std::string &path) {

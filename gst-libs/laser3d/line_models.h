@@ -205,6 +205,9 @@ struct HeightMapGrid {
   static std::optional<HeightMapGrid> from_caps_fields(const GstStructure *s,
                                                        std::string *why = nullptr);
   void save(const std::string &path, const std::string &image_name = "") const; /* atomic */
+  /* The map's counts (width x height, row 0 first) as a 16-bit grey PNG, written atomically;
+   * throws CalibrationError (WriteFailed). */
+  void save_image(const std::string &path, const std::vector<uint16_t> &values) const;
   static HeightMapGrid load(const std::string &path); /* throws CalibrationError */
 };
 

@@ -24,6 +24,11 @@
  * spans the clouds it contains. The output format is GRAY16_LE, or GRAY16_BE when downstream
  * wants it (pngenc), with the same values.
  *
+ * With `image-location` the element also writes the map itself as a 16-bit PNG (atomically,
+ * with the sidecar), at EOS, when it stops without EOS, and as a snapshot every
+ * `snapshot-interval` seconds of stream time (by default 10 s when the source is live), so a
+ * scan stopped by SIGTERM, a crash or a power cut keeps its map up to the last snapshot.
+ *
  * ## Example launch lines
  * |[
  * gst-launch-1.0 -e laserscenesrc scene=conveyor conveyor-preset=bottle speed=20 \
@@ -59,6 +64,13 @@ namespace {
 
 enum class Reduce { Mean, Max, Min };
 
+/* The automatic snapshot interval of a live scan, s of stream time. A snapshot rasterises the
+ * whole scan so far (with automatic extents it replays every cloud), so it is also spaced to at
+ * least kSnapshotCostFactor x its own last duration: snapshots take at most 1/20 of the
+ * streaming thread however long the scan grows. */
+constexpr double kLiveSnapshotInterval = 10.0;
+constexpr double kSnapshotCostFactor = 20.0;
+
 /* Grids larger than this are refused (memory: 14 bytes per cell while accumulating). */
 constexpr int64_t kMaxCells = int64_t(1) << 24;
 
@@ -69,8 +81,10 @@ struct Settings {
   Reduce reduce = Reduce::Mean;
   double max_edge = 0; /* 0: automatic */
   double emit_interval_s = 0;
+  double snapshot_interval_s = -1; /* < 0: automatic (kLiveSnapshotInterval when live, else 0) */
   int fill_holes = 2;
   std::string location;
+  std::string image_location;
   bool automatic_x() const { return !(x_min < x_max); }
   bool automatic_y() const { return !(y_min < y_max); }
 };
@@ -325,6 +339,11 @@ struct State {
   size_t clouds_seen = 0, points_seen = 0;
   GstClockTime first_pts = GST_CLOCK_TIME_NONE, end_time = GST_CLOCK_TIME_NONE;
   GstClockTime last_emit_pts = GST_CLOCK_TIME_NONE;
+  GstClockTime last_snapshot_pts = GST_CLOCK_TIME_NONE;
+  double snapshot_interval_s = 0;  /* resolved at the first cloud (live or not) */
+  bool snapshot_interval_known = false;
+  gint64 next_snapshot_us = 0;     /* monotonic: not before, see kSnapshotCostFactor */
+  bool unsaved = false;            /* clouds since the map files were last written */
   GstEvent *segment = nullptr; /* held until our caps are out */
   bool segment_sent = false;
   std::string caps_sent;       /* the last caps pushed, as a string */
@@ -359,6 +378,8 @@ enum {
   PROP_EMIT_INTERVAL,
   PROP_FILL_HOLES,
   PROP_LOCATION,
+  PROP_IMAGE_LOCATION,
+  PROP_SNAPSHOT_INTERVAL,
   PROP_MAPS_EMITTED,
 };
 
@@ -432,27 +453,70 @@ static bool make_grid(GstHeightMap *self, HeightMapGrid *grid) {
 
 /* ---- output ---------------------------------------------------------------------------- */
 
-static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
+/* The map of the scan so far into *grid and *values; FALSE with *ret set when there is none
+ * (no valid point yet: GST_FLOW_OK) or the grid cannot be made. */
+static bool build_map(GstHeightMap *self, HeightMapGrid *grid, std::vector<uint16_t> *values,
+                      size_t *filled, GstFlowReturn *ret) {
   State &st = self->state;
   const Settings &s = st.active;
-  if (st.points_seen == 0) {
-    if (at_eos)
-      GST_ELEMENT_WARNING(self, STREAM, FAILED, ("heightmap: no valid point in the scan"),
-                          ("%zu clouds, all empty", st.clouds_seen));
-    return GST_FLOW_OK;
-  }
+  *ret = GST_FLOW_OK;
+  if (st.points_seen == 0) return false;
   Resampler replay;
   const Resampler *acc = &st.fixed;
   if (s.automatic_x() || s.automatic_y()) {
-    HeightMapGrid grid;
-    if (!make_grid(self, &grid)) return GST_FLOW_ERROR;
-    replay.reset(grid, s);
+    HeightMapGrid g;
+    if (!make_grid(self, &g)) {
+      *ret = GST_FLOW_ERROR;
+      return false;
+    }
+    replay.reset(g, s);
     for (size_t k = 0; k < st.clouds.size(); ++k) replay.add(st.clouds[k], st.organized_at[k]);
     acc = &replay;
   }
-  const HeightMapGrid &grid = acc->grid();
+  *grid = acc->grid();
+  *values = acc->values(s.fill_holes, filled);
+  return true;
+}
+
+static std::string base_name(const std::string &path) {
+  const size_t slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+/* The sidecar YAML (naming the image when there is one) and the PNG, each atomically. */
+static bool write_map_files(GstHeightMap *self, const HeightMapGrid &grid,
+                            const std::vector<uint16_t> &values) {
+  State &st = self->state;
+  const Settings &s = st.active;
+  const std::string *current = &s.image_location;
+  try {
+    if (!s.image_location.empty()) grid.save_image(s.image_location, values);
+    current = &s.location;
+    if (!s.location.empty())
+      grid.save(s.location, s.image_location.empty() ? "" : base_name(s.image_location));
+  } catch (const CalibrationError &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("heightmap: %s", e.what()),
+                      ("location '%s'", current->c_str()));
+    return false;
+  }
+  st.unsaved = false;
+  return true;
+}
+
+static bool writes_files(const Settings &s) { return !s.location.empty() || !s.image_location.empty(); }
+
+static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
+  State &st = self->state;
+  HeightMapGrid grid;
+  std::vector<uint16_t> values;
   size_t filled = 0;
-  std::vector<uint16_t> values = acc->values(s.fill_holes, &filled);
+  GstFlowReturn built = GST_FLOW_OK;
+  if (!build_map(self, &grid, &values, &filled, &built)) {
+    if (built == GST_FLOW_OK && at_eos)
+      GST_ELEMENT_WARNING(self, STREAM, FAILED, ("heightmap: no valid point in the scan"),
+                          ("%zu clouds, all empty", st.clouds_seen));
+    return built;
+  }
 
   /* caps: negotiate LE or BE with downstream */
   CapsPtr caps(gst_caps_new_simple("video/x-raw", "format", G_TYPE_STRING, "GRAY16_LE", "width",
@@ -515,20 +579,64 @@ static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
   GST_INFO_OBJECT(self, "map %dx%d (%zu of %zu cells filled) from %zu clouds", grid.width,
                   grid.height, filled, values.size(), st.clouds_seen);
 
-  if (!s.location.empty()) {
-    try {
-      grid.save(s.location);
-    } catch (const CalibrationError &e) {
-      gst_buffer_unref(buffer);
-      GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("heightmap: %s", e.what()),
-                        ("location '%s'", s.location.c_str()));
-      return GST_FLOW_ERROR;
-    }
+  if (writes_files(st.active) && !write_map_files(self, grid, values)) {
+    gst_buffer_unref(buffer);
+    return GST_FLOW_ERROR;
   }
   GST_OBJECT_LOCK(self);
   self->maps_emitted++;
   GST_OBJECT_UNLOCK(self);
   return gst_pad_push(self->srcpad, buffer);
+}
+
+/* A snapshot: the map so far into the files only (nothing pushed). */
+static GstFlowReturn save_snapshot(GstHeightMap *self) {
+  HeightMapGrid grid;
+  std::vector<uint16_t> values;
+  size_t filled = 0;
+  GstFlowReturn ret = GST_FLOW_OK;
+  if (!build_map(self, &grid, &values, &filled, &ret)) return ret;
+  return write_map_files(self, grid, values) ? GST_FLOW_OK : GST_FLOW_ERROR;
+}
+
+/* Is the upstream source live? (its latency answer, as a sink's preroll logic asks it) */
+static bool upstream_is_live(GstHeightMap *self) {
+  GstQuery *query = gst_query_new_latency();
+  gboolean live = FALSE;
+  if (gst_pad_peer_query(self->sinkpad, query))
+    gst_query_parse_latency(query, &live, nullptr, nullptr);
+  gst_query_unref(query);
+  return live;
+}
+
+/* Every snapshot-interval s of stream time, and never more often than kSnapshotCostFactor x the
+ * last snapshot's own duration. */
+static GstFlowReturn maybe_snapshot(GstHeightMap *self, GstClockTime pts) {
+  State &st = self->state;
+  if (!st.snapshot_interval_known) {
+    st.snapshot_interval_known = true;
+    st.snapshot_interval_s = st.active.snapshot_interval_s >= 0 ? st.active.snapshot_interval_s
+                             : upstream_is_live(self)           ? kLiveSnapshotInterval
+                                                                : 0.0;
+    GST_DEBUG_OBJECT(self, "snapshot every %g s", st.snapshot_interval_s);
+  }
+  if (!(st.snapshot_interval_s > 0) || !writes_files(st.active) || !GST_CLOCK_TIME_IS_VALID(pts))
+    return GST_FLOW_OK;
+  if (!GST_CLOCK_TIME_IS_VALID(st.last_snapshot_pts)) {
+    st.last_snapshot_pts = pts;
+    return GST_FLOW_OK;
+  }
+  if (pts < st.last_snapshot_pts ||
+      double(pts - st.last_snapshot_pts) < st.snapshot_interval_s * double(GST_SECOND) ||
+      g_get_monotonic_time() < st.next_snapshot_us)
+    return GST_FLOW_OK;
+  st.last_snapshot_pts = pts;
+  const gint64 t0 = g_get_monotonic_time();
+  const GstFlowReturn ret = save_snapshot(self);
+  const gint64 t1 = g_get_monotonic_time();
+  st.next_snapshot_us = t1 + gint64(kSnapshotCostFactor * double(t1 - t0));
+  GST_DEBUG_OBJECT(self, "snapshot of %zu clouds in %.1f ms", st.clouds_seen, (t1 - t0) / 1e3);
+  return ret;
 }
 
 /* ---- input ----------------------------------------------------------------------------- */
@@ -562,6 +670,7 @@ static GstFlowReturn gst_height_map_chain(GstPad *, GstObject *parent, GstBuffer
     }
   }
   st.clouds_seen++;
+  st.unsaved = true;
   const GstClockTime pts = GST_BUFFER_PTS(buffer);
   if (!GST_CLOCK_TIME_IS_VALID(st.first_pts)) st.first_pts = pts;
   if (GST_CLOCK_TIME_IS_VALID(pts))
@@ -585,10 +694,10 @@ static GstFlowReturn gst_height_map_chain(GstPad *, GstObject *parent, GstBuffer
       st.last_emit_pts = pts;
     } else if (double(pts - st.last_emit_pts) >= s.emit_interval_s * double(GST_SECOND)) {
       st.last_emit_pts = pts;
-      return push_map(self, false);
+      return push_map(self, false); /* writes the files too */
     }
   }
-  return GST_FLOW_OK;
+  return maybe_snapshot(self, pts);
 }
 
 static void reset_state(GstHeightMap *self) {
@@ -655,7 +764,12 @@ static GstStateChangeReturn gst_height_map_change_state(GstElement *element,
       return GST_STATE_CHANGE_FAILURE;
   }
   const GstStateChangeReturn ret = GST_ELEMENT_CLASS(parent_class)->change_state(element, transition);
-  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) reset_state(self);
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) {
+    /* Stopped without EOS (a forced stop, Ctrl-C without -e): the files keep the whole scan.
+     * The pads are deactivated by now, so the streaming thread is gone. */
+    if (self->state.unsaved && writes_files(self->state.active)) save_snapshot(self);
+    reset_state(self);
+  }
   return ret;
 }
 
@@ -679,6 +793,8 @@ static void gst_height_map_set_property(GObject *object, guint prop_id, const GV
     case PROP_EMIT_INTERVAL: s.emit_interval_s = g_value_get_double(value); break;
     case PROP_FILL_HOLES: s.fill_holes = g_value_get_int(value); break;
     case PROP_LOCATION: s.location = string_from_value(value); break;
+    case PROP_IMAGE_LOCATION: s.image_location = string_from_value(value); break;
+    case PROP_SNAPSHOT_INTERVAL: s.snapshot_interval_s = g_value_get_double(value); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
@@ -704,6 +820,10 @@ static void gst_height_map_get_property(GObject *object, guint prop_id, GValue *
     case PROP_LOCATION:
       g_value_set_string(value, s.location.empty() ? nullptr : s.location.c_str());
       break;
+    case PROP_IMAGE_LOCATION:
+      g_value_set_string(value, s.image_location.empty() ? nullptr : s.image_location.c_str());
+      break;
+    case PROP_SNAPSHOT_INTERVAL: g_value_set_double(value, s.snapshot_interval_s); break;
     case PROP_MAPS_EMITTED: g_value_set_uint(value, self->maps_emitted); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
@@ -796,6 +916,19 @@ static void gst_height_map_class_init(GstHeightMapClass *klass) {
                           "Sidecar YAML with the grid (size, pixel size, origin, z offset and "
                           "scale), rewritten atomically with every map; empty: none",
                           nullptr, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_IMAGE_LOCATION,
+      g_param_spec_string("image-location", "Image location",
+                          "Also write every map as a 16-bit grey PNG here, atomically (snapshots, "
+                          "EOS, a stop without EOS); empty: none",
+                          nullptr, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_SNAPSHOT_INTERVAL,
+      g_param_spec_double("snapshot-interval", "Snapshot interval",
+                          "Write the map so far to image-location/location every this many "
+                          "seconds of stream time; -1 = 10 s when the source is live, else 0 "
+                          "(only at EOS/stop)",
+                          -1.0, 86400.0, -1.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_MAPS_EMITTED,
       g_param_spec_uint("maps-emitted", "Maps emitted", "Height maps pushed since start", 0,

@@ -1,14 +1,16 @@
 /**
  * SECTION:element-pointcloudsink
  *
- * Accumulates `application/x-point-cloud` buffers and writes them as one PLY file (binary
- * little-endian by default, ASCII on request), or as XYZ/CSV text. Profiles
- * (`application/x-laser-profile`) are accepted with format=csv. NaN points are skipped.
+ * Records `application/x-point-cloud` buffers as one PLY file (binary little-endian by default,
+ * ASCII on request), or as XYZ/CSV text. Profiles (`application/x-laser-profile`) are accepted
+ * with format=csv. NaN points are skipped.
  *
- * The file is written atomically (temporary file in the same directory, fsync, rename) at EOS,
- * when the element stops, and, if asked, as a complete snapshot every N seconds of stream time
- * or every N buffers, so a crash never leaves a half-written file. `location=-` streams text
- * formats to standard output as buffers arrive.
+ * The file is valid on disk at every moment of a recording: the points are appended as they
+ * come, and every `snapshot-interval` seconds of stream time (1 s by default) a writer thread
+ * makes them durable and then rewrites the header's counts in place, so SIGKILL, a crash or a
+ * power cut leave a complete file up to the last snapshot. EOS, or a stop without EOS, finishes
+ * the file. The recording is built under a temporary name beside `location` and renamed over it
+ * at the first snapshot. `location=-` streams text formats to standard output as buffers arrive.
  *
  * ## Example launch lines
  * |[
@@ -26,7 +28,7 @@
 
 #include <cmath>
 #include <cstdio>
-#include <mutex>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,20 +41,17 @@ namespace {
 
 enum class OutputFormat { PlyBinary, PlyAscii, Xyz, Csv };
 
+/* A snapshot a second: at 30 fps of 720-point rings about 0.6 MB appended per snapshot (binary,
+ * no timestamps), whatever the recording's length (docs/elements/pointcloudsink.md). */
+constexpr double kDefaultSnapshotInterval = 1.0;
+
 struct Settings {
   std::string location;
   OutputFormat format = OutputFormat::PlyBinary;
   bool timestamps = false;
   bool indices = false;
-  double snapshot_interval_s = 0;
+  double snapshot_interval_s = kDefaultSnapshotInterval;
   guint snapshot_frames = 0;
-};
-
-struct ProfileRow {
-  uint32_t frame;
-  double timestamp_s;
-  uint32_t index;
-  ProfileSample sample;
 };
 
 /* Everything the streaming thread owns; set up in start(), released in stop(). */
@@ -60,12 +59,13 @@ struct State {
   Settings active;      /* snapshot of the settings taken at start() */
   bool input_is_profile = false;
   bool negotiated = false;
-  std::vector<StampedPoint> points;
-  std::vector<ProfileRow> rows;
+  std::unique_ptr<RecordingFile> file; /* null for location=- */
+  std::string bytes;                   /* one buffer's records, reused */
+  std::vector<StampedPoint> points;    /* one buffer's points, reused */
   uint32_t frames = 0;
-  uint32_t frames_at_last_write = 0;
+  uint32_t frames_at_last_snapshot = 0;
   GstClockTime last_snapshot_pts = GST_CLOCK_TIME_NONE;
-  bool dirty = false; /* data arrived since the last complete write */
+  gint64 last_snapshot_us = 0;         /* monotonic clock, for buffers without PTS */
   bool streaming_header_done = false;
 };
 
@@ -74,8 +74,8 @@ struct State {
 struct _GstPointCloudSink {
   GstBaseSink parent;
   Settings settings; /* guarded by the object lock */
-  State state;       /* streaming thread only */
-  guint64 points_written; /* guarded by the object lock */
+  State state;       /* streaming thread only; state.file is replaced under the object lock */
+  guint64 points_written; /* of the last recording, once it ended (object lock) */
   guint files_written;
 };
 
@@ -118,62 +118,49 @@ GST_ELEMENT_REGISTER_DEFINE(pointcloudsink, "pointcloudsink", GST_RANK_NONE,
 
 static bool is_text(OutputFormat f) { return f == OutputFormat::Xyz || f == OutputFormat::Csv; }
 static bool to_stdout(const Settings &s) { return s.location == "-"; }
+static TextFormat text_format(const Settings &s) {
+  return s.format == OutputFormat::Xyz ? TextFormat::Xyz : TextFormat::Csv;
+}
 
 static double pts_seconds(GstBuffer *buffer) {
   const GstClockTime pts = GST_BUFFER_PTS(buffer);
   return GST_CLOCK_TIME_IS_VALID(pts) ? double(pts) / GST_SECOND : std::nan("");
 }
 
-static bool write_everything(FILE *f, const State &st) {
+/* The header of the file being recorded, for its format and input. */
+static RecordingFile::Header header_for(const State &st) {
   const Settings &s = st.active;
-  switch (s.format) {
-    case OutputFormat::PlyBinary:
-    case OutputFormat::PlyAscii: {
-      PlyOptions options;
-      options.binary = s.format == OutputFormat::PlyBinary;
-      options.timestamps = s.timestamps;
-      options.indices = s.indices;
-      options.comments.push_back("frames " + std::to_string(st.frames));
-      return write_ply(f, st.points, options);
-    }
-    case OutputFormat::Xyz:
-    case OutputFormat::Csv: {
-      const TextFormat tf = s.format == OutputFormat::Xyz ? TextFormat::Xyz : TextFormat::Csv;
-      if (st.input_is_profile) {
-        if (!write_profile_csv_header(f)) return false;
-        for (const ProfileRow &r : st.rows)
-          if (!write_profile_csv(f, r.frame, r.timestamp_s, r.index, r.sample)) return false;
-        return true;
-      }
-      if (!write_cloud_text_header(f, tf)) return false;
-      for (const StampedPoint &p : st.points)
-        if (!write_cloud_text(f, tf, p)) return false;
-      return true;
-    }
+  if (s.format == OutputFormat::PlyBinary || s.format == OutputFormat::PlyAscii) {
+    PlyOptions options;
+    options.binary = s.format == OutputFormat::PlyBinary;
+    options.timestamps = s.timestamps;
+    options.indices = s.indices;
+    return [options](uint64_t vertices, uint64_t frames) {
+      return ply_header(options, vertices, frames);
+    };
   }
-  return false;
+  const std::string text = st.input_is_profile ? profile_csv_header() : cloud_text_header(text_format(s));
+  return [text](uint64_t, uint64_t) { return text; };
 }
 
-/* Writes the complete file atomically; posts an element error on failure. */
-static bool write_file(GstPointCloudSink *self) {
+static void post_write_error(GstPointCloudSink *self, const std::string &error) {
+  GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("pointcloudsink: %s", error.c_str()),
+                    ("location '%s'", self->state.active.location.c_str()));
+}
+
+/* Finishes the file (EOS, or a stop without EOS): complete at `location` when this returns. */
+static bool finish_file(GstPointCloudSink *self) {
   State &st = self->state;
-  if (to_stdout(st.active)) return true; /* streamed already */
+  if (!st.file || st.file->finished()) return true;
+  if (!st.file->has_header()) st.file->set_header(header_for(st));
   std::string error;
-  const bool ok = write_file_atomically(
-      st.active.location, [&](FILE *f) { return write_everything(f, st); }, &error);
-  if (!ok) {
-    GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("pointcloudsink: %s", error.c_str()),
-                      ("location '%s'", st.active.location.c_str()));
+  if (!st.file->finish(&error)) {
+    post_write_error(self, error);
     return false;
   }
-  GST_OBJECT_LOCK(self);
-  self->points_written = st.input_is_profile ? st.rows.size() : st.points.size();
-  self->files_written++;
-  GST_OBJECT_UNLOCK(self);
-  GST_INFO_OBJECT(self, "wrote %s (%zu points, %u frames)", st.active.location.c_str(),
-                  st.input_is_profile ? st.rows.size() : st.points.size(), st.frames);
-  st.dirty = false;
-  st.frames_at_last_write = st.frames;
+  GST_INFO_OBJECT(self, "finished %s (%" G_GUINT64_FORMAT " points, %u frames)",
+                  st.active.location.c_str(), st.file->appended_records(), st.frames);
+  g_object_notify(G_OBJECT(self), "points-written");
   return true;
 }
 
@@ -197,6 +184,7 @@ static void gst_point_cloud_sink_get_property(GObject *object, guint prop_id, GV
                                               GParamSpec *pspec) {
   GstPointCloudSink *self = GST_POINT_CLOUD_SINK(object);
   GST_OBJECT_LOCK(self);
+  const RecordingFile *file = self->state.file.get();
   switch (prop_id) {
     case PROP_LOCATION:
       g_value_set_string(value, self->settings.location.empty() ? nullptr
@@ -207,15 +195,38 @@ static void gst_point_cloud_sink_get_property(GObject *object, guint prop_id, GV
     case PROP_INDICES: g_value_set_boolean(value, self->settings.indices); break;
     case PROP_SNAPSHOT_INTERVAL: g_value_set_double(value, self->settings.snapshot_interval_s); break;
     case PROP_SNAPSHOT_FRAMES: g_value_set_uint(value, self->settings.snapshot_frames); break;
-    case PROP_POINTS_WRITTEN: g_value_set_uint64(value, self->points_written); break;
-    case PROP_FILES_WRITTEN: g_value_set_uint(value, self->files_written); break;
+    case PROP_POINTS_WRITTEN:
+      g_value_set_uint64(value, file ? file->published_records() : self->points_written);
+      break;
+    case PROP_FILES_WRITTEN:
+      g_value_set_uint(value, file ? file->commits() : self->files_written);
+      break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
 }
 
+/* Replaces the recording (under the object lock: the counters read it), keeping the counts of
+ * the one that ends. */
+static void replace_file(GstPointCloudSink *self, std::unique_ptr<RecordingFile> file) {
+  std::unique_ptr<RecordingFile> old;
+  GST_OBJECT_LOCK(self);
+  if (self->state.file) {
+    self->points_written = self->state.file->published_records();
+    self->files_written = self->state.file->commits();
+  } else if (file) {
+    self->points_written = 0;
+    self->files_written = 0;
+  }
+  old = std::move(self->state.file);
+  self->state.file = std::move(file);
+  GST_OBJECT_UNLOCK(self);
+  /* destroyed outside the lock: an unfinished, never committed recording removes its file */
+}
+
 static gboolean gst_point_cloud_sink_start(GstBaseSink *sink) {
   GstPointCloudSink *self = GST_POINT_CLOUD_SINK(sink);
+  replace_file(self, nullptr);
   destroy_member(&self->state);
   construct_member(&self->state);
   GST_OBJECT_LOCK(self);
@@ -229,19 +240,34 @@ static gboolean gst_point_cloud_sink_start(GstBaseSink *sink) {
                       ("set location=<file>.ply (or location=- for text on stdout)"));
     return FALSE;
   }
-  if (to_stdout(s) && !is_text(s.format)) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
-                      ("pointcloudsink: location=- needs format=xyz or format=csv"), (nullptr));
+  if (to_stdout(s)) {
+    if (!is_text(s.format)) {
+      GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                        ("pointcloudsink: location=- needs format=xyz or format=csv"), (nullptr));
+      return FALSE;
+    }
+    return TRUE;
+  }
+  /* The file is created now, so an unwritable location fails before any data arrives. */
+  auto file = std::make_unique<RecordingFile>(s.location);
+  std::string error;
+  if (!file->open(&error)) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_WRITE, ("pointcloudsink: %s", error.c_str()),
+                      ("location '%s'", s.location.c_str()));
     return FALSE;
   }
+  replace_file(self, std::move(file));
   return TRUE;
 }
 
 static gboolean gst_point_cloud_sink_stop(GstBaseSink *sink) {
   GstPointCloudSink *self = GST_POINT_CLOUD_SINK(sink);
-  /* Stopped without EOS (e.g. Ctrl-C without -e): keep what arrived. */
+  /* Stopped without EOS (Ctrl-C without -e, a forced stop): finish what arrived. A recording
+   * that received nothing leaves no file (and whatever was at location untouched). */
   bool ok = true;
-  if (self->state.dirty) ok = write_file(self);
+  State &st = self->state;
+  if (st.file && !st.file->finished() && st.frames > 0) ok = finish_file(self);
+  replace_file(self, nullptr);
   destroy_member(&self->state);
   construct_member(&self->state);
   return ok;
@@ -267,7 +293,7 @@ static gboolean gst_point_cloud_sink_set_caps(GstBaseSink *sink, GstCaps *caps) 
                       (nullptr));
     return FALSE;
   }
-  if (st.negotiated && profile != st.input_is_profile && (!st.points.empty() || !st.rows.empty())) {
+  if (st.negotiated && profile != st.input_is_profile && st.frames > 0) {
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
                       ("pointcloudsink: input changed between points and profiles mid-stream"),
                       (nullptr));
@@ -278,34 +304,13 @@ static gboolean gst_point_cloud_sink_set_caps(GstBaseSink *sink, GstCaps *caps) 
   return TRUE;
 }
 
-static bool stream_text(GstPointCloudSink *self, size_t first_point, size_t first_row) {
-  State &st = self->state;
-  const TextFormat tf = st.active.format == OutputFormat::Xyz ? TextFormat::Xyz : TextFormat::Csv;
-  bool ok = true;
-  if (!st.streaming_header_done) {
-    ok = st.input_is_profile ? write_profile_csv_header(stdout) : write_cloud_text_header(stdout, tf);
-    st.streaming_header_done = true;
-  }
-  for (size_t i = first_row; ok && i < st.rows.size(); ++i) {
-    const ProfileRow &r = st.rows[i];
-    ok = write_profile_csv(stdout, r.frame, r.timestamp_s, r.index, r.sample);
-  }
-  for (size_t i = first_point; ok && i < st.points.size(); ++i)
-    ok = write_cloud_text(stdout, tf, st.points[i]);
-  ok = ok && std::fflush(stdout) == 0;
-  /* Nothing is kept once it is on stdout: memory stays flat in long shell pipelines. */
-  st.rows.clear();
-  st.points.clear();
-  return ok;
-}
-
-static GstFlowReturn gst_point_cloud_sink_render(GstBaseSink *sink, GstBuffer *buffer) {
-  GstPointCloudSink *self = GST_POINT_CLOUD_SINK(sink);
+/* The records of one buffer (NaN samples skipped) into st.bytes; their count. */
+static GstFlowReturn format_buffer(GstPointCloudSink *self, GstBuffer *buffer, uint32_t frame,
+                                   uint64_t *records) {
   State &st = self->state;
   const double t = pts_seconds(buffer);
-  const uint32_t frame = st.frames++;
-  const size_t first_point = st.points.size(), first_row = st.rows.size();
-
+  st.bytes.clear();
+  *records = 0;
   if (st.input_is_profile) {
     ProfileView view(buffer, GST_MAP_READ);
     if (!view.valid()) {
@@ -315,56 +320,117 @@ static GstFlowReturn gst_point_cloud_sink_render(GstBaseSink *sink, GstBuffer *b
                         (nullptr));
       return GST_FLOW_ERROR;
     }
-    for (size_t i = 0; i < view.size(); ++i)
-      if (std::isfinite(view[i].position)) st.rows.push_back({frame, t, uint32_t(i), view[i]});
-  } else {
-    CloudView view(buffer, GST_MAP_READ);
-    if (!view.valid()) {
-      GST_ELEMENT_ERROR(self, STREAM, FORMAT,
-                        ("pointcloudsink: cloud buffer of %zu bytes is not a whole number of "
-                         "20-byte points", view.bytes()),
-                        (nullptr));
-      return GST_FLOW_ERROR;
-    }
     for (size_t i = 0; i < view.size(); ++i) {
-      const CloudPoint &p = view[i];
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
-      st.points.push_back({p.x, p.y, p.z, p.strength, t, frame, uint32_t(i), p.flags});
+      if (!std::isfinite(view[i].position)) continue;
+      append_profile_csv(frame, t, uint32_t(i), view[i], &st.bytes);
+      ++*records;
     }
+    return GST_FLOW_OK;
   }
-  st.dirty = true;
+  CloudView view(buffer, GST_MAP_READ);
+  if (!view.valid()) {
+    GST_ELEMENT_ERROR(self, STREAM, FORMAT,
+                      ("pointcloudsink: cloud buffer of %zu bytes is not a whole number of "
+                       "20-byte points", view.bytes()),
+                      (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  st.points.clear();
+  for (size_t i = 0; i < view.size(); ++i) {
+    const CloudPoint &p = view[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    st.points.push_back({p.x, p.y, p.z, p.strength, t, frame, uint32_t(i), p.flags});
+  }
+  const Settings &s = st.active;
+  if (is_text(s.format)) {
+    for (const StampedPoint &p : st.points) append_cloud_text(text_format(s), p, &st.bytes);
+  } else {
+    PlyOptions options;
+    options.binary = s.format == OutputFormat::PlyBinary;
+    options.timestamps = s.timestamps;
+    options.indices = s.indices;
+    append_ply_records(st.points.data(), st.points.size(), options, &st.bytes);
+  }
+  *records = st.points.size();
+  return GST_FLOW_OK;
+}
+
+/* Periodic snapshot: by buffer count, or by stream time (PTS; the monotonic clock for buffers
+ * without one). */
+static bool snapshot_due(State &st, GstBuffer *buffer) {
+  const Settings &s = st.active;
+  if (s.snapshot_frames > 0 && st.frames - st.frames_at_last_snapshot >= s.snapshot_frames)
+    return true;
+  if (!(s.snapshot_interval_s > 0)) return false;
+  const GstClockTime pts = GST_BUFFER_PTS(buffer);
+  if (GST_CLOCK_TIME_IS_VALID(pts)) {
+    if (!GST_CLOCK_TIME_IS_VALID(st.last_snapshot_pts)) {
+      st.last_snapshot_pts = pts;
+      return false;
+    }
+    if (pts < st.last_snapshot_pts ||
+        double(pts - st.last_snapshot_pts) < s.snapshot_interval_s * double(GST_SECOND))
+      return false;
+    st.last_snapshot_pts = pts;
+    return true;
+  }
+  const gint64 now = g_get_monotonic_time();
+  if (st.last_snapshot_us == 0) {
+    st.last_snapshot_us = now;
+    return false;
+  }
+  if (double(now - st.last_snapshot_us) < s.snapshot_interval_s * 1e6) return false;
+  st.last_snapshot_us = now;
+  return true;
+}
+
+static GstFlowReturn gst_point_cloud_sink_render(GstBaseSink *sink, GstBuffer *buffer) {
+  GstPointCloudSink *self = GST_POINT_CLOUD_SINK(sink);
+  State &st = self->state;
+  const uint32_t frame = st.frames;
+  uint64_t records = 0;
+  const GstFlowReturn ret = format_buffer(self, buffer, frame, &records);
+  if (ret != GST_FLOW_OK) return ret;
+  st.frames++;
 
   if (to_stdout(st.active)) {
-    if (!stream_text(self, first_point, first_row)) {
+    /* Nothing is kept once it is on stdout: memory stays flat in long shell pipelines. */
+    bool ok = true;
+    if (!st.streaming_header_done) {
+      const std::string header =
+          st.input_is_profile ? profile_csv_header() : cloud_text_header(text_format(st.active));
+      ok = std::fwrite(header.data(), 1, header.size(), stdout) == header.size();
+      st.streaming_header_done = true;
+    }
+    ok = ok && std::fwrite(st.bytes.data(), 1, st.bytes.size(), stdout) == st.bytes.size() &&
+         std::fflush(stdout) == 0;
+    if (!ok) {
       GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("pointcloudsink: cannot write to stdout"),
                         (nullptr));
       return GST_FLOW_ERROR;
     }
-    st.dirty = false;
     return GST_FLOW_OK;
   }
 
-  /* Periodic complete snapshots (stream time from PTS, or buffer count). */
-  bool snapshot = st.active.snapshot_frames > 0 &&
-                  st.frames - st.frames_at_last_write >= st.active.snapshot_frames;
-  const GstClockTime pts = GST_BUFFER_PTS(buffer);
-  if (st.active.snapshot_interval_s > 0 && GST_CLOCK_TIME_IS_VALID(pts)) {
-    if (!GST_CLOCK_TIME_IS_VALID(st.last_snapshot_pts)) {
-      st.last_snapshot_pts = pts;
-    } else if (double(pts - st.last_snapshot_pts) >=
-               st.active.snapshot_interval_s * double(GST_SECOND)) {
-      snapshot = true;
-      st.last_snapshot_pts = pts;
+  RecordingFile &file = *st.file;
+  if (!file.has_header()) file.set_header(header_for(st));
+  file.append(st.bytes, records);
+  file.end_frame();
+  if (snapshot_due(st, buffer)) {
+    st.frames_at_last_snapshot = st.frames;
+    std::string error;
+    if (!file.commit(&error)) {
+      post_write_error(self, error);
+      return GST_FLOW_ERROR;
     }
   }
-  if (snapshot && !write_file(self)) return GST_FLOW_ERROR;
   return GST_FLOW_OK;
 }
 
 static gboolean gst_point_cloud_sink_event(GstBaseSink *sink, GstEvent *event) {
   GstPointCloudSink *self = GST_POINT_CLOUD_SINK(sink);
   if (GST_EVENT_TYPE(event) == GST_EVENT_EOS) {
-    if (!write_file(self)) {
+    if (!finish_file(self)) {
       gst_event_unref(event);
       return FALSE;
     }
@@ -423,30 +489,30 @@ static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_INTERVAL,
       g_param_spec_double("snapshot-interval", "Snapshot interval",
-                          "Rewrite the complete file every this many seconds of stream time "
-                          "(PTS); 0 = only at EOS/stop",
-                          0.0, 86400.0, 0.0, kParamReadWriteReady));
+                          "Make the file on disk complete up to the latest buffer every this many "
+                          "seconds of stream time (PTS); 0 = only at EOS/stop",
+                          0.0, 86400.0, kDefaultSnapshotInterval, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_FRAMES,
       g_param_spec_uint("snapshot-frames", "Snapshot frames",
-                        "Rewrite the complete file every this many buffers; 0 = only at EOS/stop",
+                        "Also make the file on disk complete every this many buffers; 0 = off",
                         0, G_MAXUINT, 0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_POINTS_WRITTEN,
       g_param_spec_uint64("points-written", "Points written",
-                          "Points (or profile samples) in the last complete file written", 0,
+                          "Points (or profile samples) the file on disk holds (last snapshot)", 0,
                           G_MAXUINT64, 0, kParamReadable));
   g_object_class_install_property(
       gobject_class, PROP_FILES_WRITTEN,
       g_param_spec_uint("files-written", "Files written",
-                        "Complete files (snapshots and final) written since start", 0, G_MAXUINT,
+                        "Snapshots made durable since start, the final file included", 0, G_MAXUINT,
                         0, kParamReadable));
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_set_static_metadata(
       element_class, "Point cloud file sink", "Sink/File/Laser3D",
-      "Writes point clouds as PLY (binary or ASCII), XYZ or CSV, and laser profiles as CSV; "
-      "atomic writes at EOS and in periodic snapshots",
+      "Records point clouds as PLY (binary or ASCII), XYZ or CSV, and laser profiles as CSV; "
+      "the file on disk is complete up to the last snapshot at every moment",
       "gst-laser3d developers");
   gst_type_mark_as_plugin_api(GST_TYPE_POINT_CLOUD_SINK_FORMAT, GstPluginAPIFlags(0));
 

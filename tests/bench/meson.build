@@ -8,6 +8,7 @@ bench_programs = {
   'rtppolar' : ['rtppolar'],
   'pipeline' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
   'linescan' : ['laserscene', 'laserpeak', 'linescan'],
+  'recording' : [],
 }
 bench_executables = {}
 foreach name, needs : bench_programs

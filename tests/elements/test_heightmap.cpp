@@ -250,6 +250,115 @@ TEST(HeightMap, BigEndianThroughPngenc) {
                   0.0051);
 }
 
+/* The map's PNG (image-location) decoded cell by cell; empty when missing. */
+cv::Mat read_png(const std::string &path) { return cv::imread(path, cv::IMREAD_UNCHANGED); }
+
+TEST(HeightMap, ImageLocationHoldsThePushedMap) {
+  TempDir dir;
+  const std::string png = dir.file("map.png"), yaml = dir.file("map.yaml");
+  GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-10 y-max=0 "
+                               "snapshot-interval=0 location=" + yaml + " image-location=" + png,
+                               151);
+  for (int k = 0; k < 10; ++k)
+    ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.5 * k, -30, 0.4, 151, k * GST_SECOND / 10)),
+              GST_FLOW_OK);
+  EXPECT_FALSE(test::file_exists(png)) << "snapshot-interval=0: nothing before EOS";
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+  const Map m = pull_map(h);
+  const cv::Mat image = read_png(png);
+  ASSERT_EQ(image.type(), CV_16UC1);
+  ASSERT_EQ(image.cols, m.grid.width);
+  ASSERT_EQ(image.rows, m.grid.height);
+  for (int r = 0; r < image.rows; ++r)
+    for (int c = 0; c < image.cols; ++c) ASSERT_EQ(image.at<uint16_t>(r, c), m.at(c, r));
+  const std::string sidecar = test::read_file(yaml);
+  EXPECT_NE(sidecar.find("image: \"map.png\""), std::string::npos)
+      << "the sidecar names its image:\n" << sidecar;
+  gst_harness_teardown(h);
+}
+
+TEST(HeightMap, SnapshotsAndStopWithoutEosKeepTheScan) {
+  /* snapshot every 0.5 s of stream time: after 0.6 s the PNG holds the first 7 profiles (y down
+   * to -6 mm); a stop without EOS then writes all 10 */
+  TempDir dir;
+  const std::string png = dir.file("map.png");
+  GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-15 y-max=0 "
+                               "snapshot-interval=0.5 image-location=" + png,
+                               151);
+  /* row r is y = -0.25 - 0.5 r */
+  const auto row_filled = [](const cv::Mat &image, int r) {
+    for (int c = 0; c < image.cols; ++c)
+      if (!image.at<uint16_t>(r, c)) return false;
+    return true;
+  };
+  const auto row_empty = [](const cv::Mat &image, int r) {
+    for (int c = 0; c < image.cols; ++c)
+      if (image.at<uint16_t>(r, c)) return false;
+    return true;
+  };
+  for (int k = 0; k < 5; ++k)
+    ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.0 * k, -30, 0.4, 151, k * GST_SECOND / 10)),
+              GST_FLOW_OK);
+  EXPECT_FALSE(test::file_exists(png)) << "0.4 s < 0.5 s";
+  for (int k = 5; k < 10; ++k)
+    ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.0 * k, -30, 0.4, 151, k * GST_SECOND / 10)),
+              GST_FLOW_OK);
+  cv::Mat image = read_png(png);
+  ASSERT_FALSE(image.empty()) << "snapshot at 0.5 s";
+  /* the snapshot at PTS 0.5 s holds profiles 0..5 (y from 0 to -5 mm) */
+  EXPECT_TRUE(row_filled(image, 9)) << "y = -4.75 mm";
+  EXPECT_TRUE(row_empty(image, 11)) << "y = -5.75 mm: profile 6 came after the snapshot";
+  EXPECT_EQ(gst_harness_buffers_received(h), 0u) << "snapshots are not pushed";
+  gst_harness_teardown(h); /* PAUSED -> READY without EOS */
+  image = read_png(png);
+  ASSERT_FALSE(image.empty());
+  EXPECT_TRUE(row_filled(image, 17)) << "y = -8.75 mm: all 10 profiles";
+  EXPECT_TRUE(row_empty(image, 20)) << "y = -10.25 mm";
+  HeightMapGrid g;
+  g.pixel_mm = 0.5;
+  g.x_first_mm = -19.75;
+  g.y_first_mm = -0.25;
+  for (int r = 0; r <= 17; ++r)
+    for (int c = 0; c < image.cols; ++c)
+      ASSERT_NEAR(g.z_of_value(image.at<uint16_t>(r, c)), tilted(g.x_of_column(c), g.y_of_row(r)),
+                  0.0051)
+          << r << "," << c;
+}
+
+TEST(HeightMap, LiveSourcesSnapshotEveryTenSecondsByDefault) {
+  /* the harness answers latency queries as a live source (gst_harness_set_live, default TRUE) */
+  TempDir dir;
+  const std::string png = dir.file("map.png");
+  GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-40 y-max=0 "
+                               "image-location=" + png,
+                               151);
+  double interval = 0;
+  g_object_get(test::harness_element(h, "heightmap"), "snapshot-interval", &interval, nullptr);
+  EXPECT_EQ(interval, -1.0);
+  for (int k = 0; k < 10; ++k)
+    ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.0 * k, -30, 0.4, 151, k * GST_SECOND)),
+              GST_FLOW_OK);
+  EXPECT_FALSE(test::file_exists(png)) << "9 s of stream time";
+  ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -10.0, -30, 0.4, 151, 10 * GST_SECOND)),
+            GST_FLOW_OK);
+  EXPECT_TRUE(test::file_exists(png)) << "a snapshot after 10 s";
+  gst_harness_teardown(h);
+
+  /* not live: no snapshot by default */
+  TempDir dir2;
+  const std::string png2 = dir2.file("map.png");
+  h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-40 y-max=0 "
+                   "image-location=" + png2,
+                   151);
+  gst_harness_set_live(h, FALSE);
+  for (int k = 0; k < 12; ++k)
+    ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.0 * k, -30, 0.4, 151, k * GST_SECOND)),
+              GST_FLOW_OK);
+  EXPECT_FALSE(test::file_exists(png2)) << "a non-live scan writes its map at EOS/stop only";
+  gst_harness_teardown(h);
+  EXPECT_TRUE(test::file_exists(png2)) << "...and at the stop";
+}
+
 TEST(HeightMap, Refusals) {
   /* a grid far too large for the pixel size */
   auto r = test::run_pipeline(

@@ -119,6 +119,19 @@ GstBuffer *make_cloud(int n, int frame, GstClockTime pts) {
   return b;
 }
 
+/* The sink makes its snapshots durable on a writer thread: wait (bounded) until the file on disk
+ * counts `points`. */
+bool wait_points_written(GstHarness *h, guint64 points) {
+  GstElement *sink = laser3d::test::harness_element(h, "pointcloudsink");
+  for (int i = 0; i < 10000; ++i) {
+    guint64 written = 0;
+    g_object_get(sink, "points-written", &written, nullptr);
+    if (written == points) return true;
+    g_usleep(1000);
+  }
+  return false;
+}
+
 GstHarness *make_sink(const std::string &props) {
   GstHarness *h = gst_harness_new_parse(("pointcloudsink " + props).c_str());
   CloudInfo info;
@@ -188,32 +201,51 @@ TEST(PointCloudSink, AsciiPlyRoundTripsFloats) {
 TEST(PointCloudSink, SnapshotsAreCompleteFiles) {
   TempDir dir;
   const std::string path = dir.file("snap.ply");
-  GstHarness *h = make_sink("location=" + path + " snapshot-frames=2");
+  GstHarness *h = make_sink("location=" + path + " snapshot-frames=2 snapshot-interval=0");
   gst_harness_push(h, make_cloud(7, 0, 0));
-  EXPECT_FALSE(laser3d::test::file_exists(path));
+  EXPECT_FALSE(laser3d::test::file_exists(path)) << "nothing at location before a snapshot";
   gst_harness_push(h, make_cloud(7, 1, GST_SECOND / 10));
-  ASSERT_TRUE(laser3d::test::file_exists(path)) << "snapshot after 2 frames";
-  EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), 10u);
+  ASSERT_TRUE(wait_points_written(h, 10)) << "snapshot after 2 frames";
+  PlyFile ply = parse_ply(laser3d::test::read_file(path));
+  EXPECT_EQ(ply.vertices.size(), 10u);
+  EXPECT_FLOAT_EQ(ply.vertices[9].x, 1006.0f) << "frame 1's last point";
   gst_harness_push(h, make_cloud(7, 2, 2 * GST_SECOND / 10));
   EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), 10u)
-      << "the file on disk is always the last complete snapshot";
+      << "the file on disk is the last complete snapshot";
   gst_harness_push(h, make_cloud(7, 3, 3 * GST_SECOND / 10));
+  ASSERT_TRUE(wait_points_written(h, 20));
   EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), 20u);
   guint files = 0;
   g_object_get(laser3d::test::harness_element(h, "pointcloudsink"), "files-written", &files, nullptr);
   EXPECT_EQ(files, 2u);
   gst_harness_teardown(h);
-  /* stopping without EOS still writes: nothing new arrived, so the file stays at 20 */
+  /* stopping without EOS finishes the file: nothing new arrived, so it stays at 20 */
   EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), 20u);
 }
 
 TEST(PointCloudSink, StopWithoutEosWritesWhatArrived) {
   TempDir dir;
   const std::string path = dir.file("stop.ply");
-  GstHarness *h = make_sink("location=" + path);
-  gst_harness_push(h, make_cloud(7, 0, 0));
+  GstHarness *h = make_sink("location=" + path + " snapshot-frames=2 snapshot-interval=0");
+  for (int f = 0; f < 3; ++f) gst_harness_push(h, make_cloud(7, f, f * GST_SECOND / 10));
   gst_harness_teardown(h);
-  EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), 5u);
+  const PlyFile ply = parse_ply(laser3d::test::read_file(path));
+  EXPECT_EQ(ply.vertices.size(), 15u) << "the third frame, after the last snapshot, too";
+  EXPECT_FLOAT_EQ(ply.vertices[14].x, 2006.0f);
+}
+
+TEST(PointCloudSink, NothingReceivedLeavesTheLocationUntouched) {
+  TempDir dir;
+  const std::string path = dir.file("old.ply");
+  {
+    FILE *f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("previous", f);
+    std::fclose(f);
+  }
+  GstHarness *h = make_sink("location=" + path);
+  gst_harness_teardown(h);
+  EXPECT_EQ(laser3d::test::read_file(path), "previous");
 }
 
 TEST(PointCloudSink, SnapshotByStreamTime) {
@@ -223,7 +255,26 @@ TEST(PointCloudSink, SnapshotByStreamTime) {
   for (int f = 0; f < 3; ++f) gst_harness_push(h, make_cloud(7, f, f * GST_SECOND / 10));
   EXPECT_FALSE(laser3d::test::file_exists(path)) << "0.2 s of stream time < 0.25 s";
   gst_harness_push(h, make_cloud(7, 3, 3 * GST_SECOND / 10));
+  ASSERT_TRUE(wait_points_written(h, 20));
   EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), 20u);
+  gst_harness_teardown(h);
+}
+
+TEST(PointCloudSink, SnapshotEverySecondByDefault) {
+  TempDir dir;
+  const std::string path = dir.file("d.ply");
+  GstHarness *h = make_sink("location=" + path);
+  double interval = 0;
+  g_object_get(laser3d::test::harness_element(h, "pointcloudsink"), "snapshot-interval", &interval,
+               nullptr);
+  EXPECT_EQ(interval, 1.0);
+  for (int f = 0; f < 10; ++f) gst_harness_push(h, make_cloud(7, f, f * GST_SECOND / 10));
+  EXPECT_FALSE(laser3d::test::file_exists(path)) << "0.9 s of stream time";
+  gst_harness_push(h, make_cloud(7, 10, GST_SECOND));
+  ASSERT_TRUE(wait_points_written(h, 55)) << "11 frames of 5 points after 1 s";
+  const std::string data = laser3d::test::read_file(path);
+  EXPECT_EQ(parse_ply(data).vertices.size(), 55u);
+  EXPECT_NE(data.find("comment frames 11\n"), std::string::npos);
   gst_harness_teardown(h);
 }
 

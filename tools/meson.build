@@ -27,5 +27,5 @@ endforeach
 
 # The launcher of the streaming scripts: a gst-launch-1.0 that stops without losing recordings
 # (SIGINT/SIGTERM -> EOS with a deadline, then a forced stop; one status line).
-executable('laser3d-launch', 'laser3d-launch.cpp', link_with : tool_args,
+launcher_tool = executable('laser3d-launch', 'laser3d-launch.cpp', link_with : tool_args,
   dependencies : [gst_dep], install : true)

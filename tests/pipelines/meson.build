@@ -11,13 +11,17 @@ pipeline_tests = {
   'pointcloudsink' : ['pointcloud'],
   'pipe_profile_demo' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'pointcloud',
                          'profileplot'],
-  # the full robot -> host part runs when the profiler's plugins are built too
   'robot_host_loopback' : ['rtppolar'],
+  # the streaming scripts: skipped (77) by the test itself when a profiler plugin is not
+  # configured (LASER3D_PLUGINS below)
+  'robot_host_scripts' : ['rtppolar'],
+  'host_recording_kill' : ['rtppolar'],
   'conveyor_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'mushroom_bottle_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
 }
 pipeline_env = test_env
+pipeline_env.set('LASER3D_PLUGINS', ','.join(get_option('plugins')))
 if get_option('b_sanitize') != 'none'
   # gst-launch-1.0, python3 and bash are not built with the sanitizers: preload the runtimes so
   # our plugins and tools are checked for memory errors inside them too. Leaks are the in-process
@@ -41,6 +45,6 @@ foreach name, needs : pipeline_tests
     # Each test works in its own temporary directory on free ports; only the loopback test, which
     # times RTCP-mapped timestamps to 1 ms, runs alone.
     test(name, bash, args : [files(src)], env : pipeline_env, suite : 'pipelines', timeout : 600,
-         depends : plugin_targets, is_parallel : name != 'robot_host_loopback')
+         depends : plugin_targets + [launcher_tool], is_parallel : name != 'robot_host_loopback')
   endif
 endforeach

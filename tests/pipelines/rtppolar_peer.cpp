@@ -163,6 +163,9 @@ int receive(FILE *log, int frames, double timeout_s, const char *description) {
     return 2;
   }
   gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  /* the sockets are bound once the state change returned (udpsrc opens in NULL -> READY): the
+   * test starts the sender on this line, not after a guessed delay */
+  std::fprintf(stderr, "rtppolar-peer: listening\n");
   CapsPtr sender_ref(gst_caps_from_string("timestamp/x-laser3d-sender-pts"));
   CapsPtr ntp_ref(gst_caps_from_string("timestamp/x-ntp"));
   const gint64 deadline = g_get_monotonic_time() + gint64(timeout_s * 1e6);

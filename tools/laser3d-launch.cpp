@@ -79,7 +79,8 @@ struct Options {
 
 double seconds_since(gint64 t0_us) { return double(g_get_monotonic_time() - t0_us) / 1e6; }
 
-/* One pipeline run; every member is used from the main loop's thread only. */
+/* One pipeline run: the main loop's thread owns it (prepare() runs in the thread that adds an
+ * element, and only reads the options). */
 class Run {
  public:
   explicit Run(const Options &o) : options_(o) {}
@@ -191,10 +192,14 @@ std::string describe(GstElement *sink) {
   return text;
 }
 
-gboolean Run::on_signal(gpointer self) {
-  /* the signal number is not passed to a GSourceFunc: one source per signal would tell, but the
-   * answer is the same for all three */
-  static_cast<Run *>(self)->request_stop("signal");
+struct SignalWatch {
+  Run *run;
+  const char *name;
+};
+
+gboolean Run::on_signal(gpointer data) {
+  const auto *watch = static_cast<const SignalWatch *>(data);
+  watch->run->request_stop(watch->name);
   return G_SOURCE_CONTINUE; /* keep handling: never fall back to SIG_DFL */
 }
 
@@ -344,7 +349,7 @@ void Run::handle(GstMessage *message) {
 void Run::request_stop(const std::string &why) {
   if (stopping_) {
     char line[160];
-    std::snprintf(line, sizeof line, "forced stop after %.1f s by a second %s: no EOS yet at ",
+    std::snprintf(line, sizeof line, "forced stop after %.1f s by %s during the stop: ",
                   seconds_since(stop_started_us_), why.c_str());
     finish(3, line + sinks_without_eos());
     return;
@@ -416,7 +421,13 @@ void Run::finish(int status, const std::string &line) {
 
 int Run::exec() {
   /* Before anything can be recorded: from here on no signal kills the process. */
-  for (int signum : {SIGINT, SIGTERM, SIGHUP}) g_unix_signal_add(signum, on_signal, this);
+  static SignalWatch watches[3];
+  const int signals[3] = {SIGINT, SIGTERM, SIGHUP};
+  const char *names[3] = {"SIGINT", "SIGTERM", "SIGHUP"};
+  for (int i = 0; i < 3; ++i) {
+    watches[i] = {this, names[i]};
+    g_unix_signal_add(signals[i], on_signal, &watches[i]);
+  }
 
   std::vector<const gchar *> words;
   for (const std::string &w : options_.pipeline) words.push_back(w.c_str());

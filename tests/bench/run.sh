@@ -25,13 +25,14 @@ per_frame() {  # per_frame FRAMES TOGGLE PROGRAM ARGS...
     awk -v n="$frames" '/Collected/ {printf "%.0f instructions/frame\n", $4 / n}'
 }
 
-for b in polarmap laserpeak pipeline linescan rtppolar scene; do
+for b in polarmap laserpeak pipeline linescan rtppolar scene recording; do
   [ -x "$bench/bench-$b" ] || { echo "(bench-$b not built: its plugins are disabled)"; continue; }
   case $b in
     laserpeak) run "$bench/bench-laserpeak"; run "$bench/bench-laserpeak" --accuracy ;;
     pipeline) run "$bench/bench-pipeline" --frames 300 ;;
     rtppolar) run "$bench/bench-rtppolar" 3000 600 ;;
     scene) run "$bench/bench-scene" 40 ;;
+    recording) run "$bench/bench-recording" --minutes 3 --dir "$PWD/$build" ;; # a real disk, not tmpfs
     *) run "$bench/bench-$b" ;;
   esac
 done

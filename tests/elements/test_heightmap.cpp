@@ -278,8 +278,9 @@ TEST(HeightMap, ImageLocationHoldsThePushedMap) {
 }
 
 TEST(HeightMap, SnapshotsAndStopWithoutEosKeepTheScan) {
-  /* snapshot every 0.5 s of stream time: after 0.6 s the PNG holds the first 7 profiles (y down
-   * to -6 mm); a stop without EOS then writes all 10 */
+  /* profiles 1 mm apart every 0.1 s, a snapshot every 0.5 s of stream time: the snapshot taken
+   * at PTS 0.5 s holds profiles 0..5 (y down to -5 mm) and nothing is written after it until the
+   * stop without EOS, which writes all 10 */
   TempDir dir;
   const std::string png = dir.file("map.png");
   GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-15 y-max=0 "

@@ -2,7 +2,10 @@
 
 #include "calib_file.h"
 
+#include <laser3d/core/atomic_file.h>
+
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <string>
@@ -277,6 +280,27 @@ void save_height_map_grid(const HeightMapGrid &g, const std::string &path, const
      << g.x_first_mm << "y_first_mm" << g.y_first_mm << "z_offset_mm" << g.z_offset_mm << "z_scale_mm"
      << g.z_scale_mm << "no_data_value" << 0 << "frame" << "scan";
   w.commit();
+}
+
+void save_height_map_image(const HeightMapGrid &grid, const std::string &path,
+                           const std::vector<uint16_t> &values) {
+  if (values.size() != size_t(grid.width) * size_t(grid.height))
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "",
+                           "the map has " + std::to_string(values.size()) + " values for a " +
+                               std::to_string(grid.width) + "x" + std::to_string(grid.height) +
+                               " grid");
+  std::vector<uchar> png;
+  try {
+    const cv::Mat map(grid.height, grid.width, CV_16UC1, const_cast<uint16_t *>(values.data()));
+    cv::imencode(".png", map, png);
+  } catch (const cv::Exception &e) {
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", e.err);
+  }
+  std::string error;
+  if (!write_file_atomically(
+          path, [&](FILE *f) { return std::fwrite(png.data(), 1, png.size(), f) == png.size(); },
+          &error))
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", error);
 }
 
 HeightMapGrid load_height_map_grid(const std::string &path) {

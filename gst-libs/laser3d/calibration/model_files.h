@@ -51,6 +51,10 @@ LineModel load_line_model(const std::string &calibration_file, const std::string
 /* The height-map sidecar (same keys with units: pixel_size_mm, x_first_mm, ...). */
 void save_height_map_grid(const HeightMapGrid &grid, const std::string &path,
                           const std::string &image_name = "");
+/* The map's counts (width x height, row 0 first) as a 16-bit grey PNG, written atomically;
+ * throws CalibrationError (WriteFailed). */
+void save_height_map_image(const HeightMapGrid &grid, const std::string &path,
+                           const std::vector<uint16_t> &values);
 HeightMapGrid load_height_map_grid(const std::string &path);
 
 }  // namespace laser3d

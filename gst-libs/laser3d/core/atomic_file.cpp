@@ -18,6 +18,8 @@ std::string base_of(const std::string &path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
+}  // namespace
+
 bool fsync_path(const std::string &path, int flags) {
   const int fd = ::open(path.c_str(), flags);
   if (fd < 0) return false;
@@ -25,8 +27,6 @@ bool fsync_path(const std::string &path, int flags) {
   ::close(fd);
   return ok;
 }
-
-}  // namespace
 
 std::string directory_of(const std::string &path) {
   const auto slash = path.rfind('/');

@@ -29,4 +29,8 @@ bool commit_temporary_file(const std::string &temp, const std::string &path);
 /* "dir" of "dir/name" ("." without a slash). */
 std::string directory_of(const std::string &path);
 
+/* fsync() of a path opened with `flags` (O_RDONLY | O_DIRECTORY: a directory after a rename);
+ * EINVAL (directories on some file systems) counts as done. */
+bool fsync_path(const std::string &path, int flags);
+
 }  // namespace laser3d

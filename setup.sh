@@ -4,7 +4,11 @@
 #   ./setup.sh demo   install what is missing, build, run the pipe-profiler demo
 #   ./setup.sh test   install what is missing, build (-Werror), run the whole test suite
 #
-# Other verbs (used by .ci/run and developers): deps, build, sanitize, leaks, fuzz, cross.
+#   ./setup.sh arm64  the whole project cross-built for arm64 boards against a Debian 12 sysroot,
+#   ./setup.sh armhf  (armhf: Cortex-A8 NEON) its unit, element and x86-golden tests and the
+#                     pipe-profiler demo run under qemu-user (cross/run.sh, docs/deploy-arm.md)
+#
+# Other verbs (used by .ci/run and developers): deps, build, sanitize, leaks, fuzz.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -20,6 +24,13 @@ BUILD_PACKAGES=(
 TEST_PACKAGES=(
   libgtest-dev gstreamer1.0-plugins-bad python3
   opencv-doc   # its 640x480 checkerboard photographs: the real-image camera calibration test
+)
+# ./setup.sh arm64|armhf: the cross compiler of that architecture is added; qemu-user-static runs
+# the tests (no binfmt_misc needed), qemu-user (dynamic, with TCG plugins) counts instructions
+# (cross/count-insns.sh). The sysroot itself comes from Debian's arm64/armhf packages
+# (cross/sysroot.sh), not from the host's package database.
+CROSS_PACKAGES=(
+  meson ninja-build pkg-config ccache python3 qemu-user-static qemu-user
 )
 CI_PACKAGES=(
   clang libclang-rt-14-dev valgrind
@@ -99,17 +110,19 @@ case "${1:-}" in
     GST_TRACERS=leaks GST_DEBUG="GST_TRACER:7,*:1" G_DEBUG=fatal-warnings \
       meson test -C "$BUILD_DIR" --print-errorlogs --num-processes 2 --suite elements "${@:2}"
     ;;
-  cross)
-    # The kernels cross-built for aarch64 and armhf (Cortex-A8 NEON), run under qemu-user.
-    install_packages g++ g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user-static
-    ./tests/cross/run.sh
+  arm64|armhf)
+    # The whole project for the robot's ARM boards: sysroot (cached), cross build with -Werror,
+    # the unit, element and x86-golden tests and the pipe-profiler demo under qemu-user.
+    if [ "$1" = arm64 ]; then compiler=g++-aarch64-linux-gnu; else compiler=g++-arm-linux-gnueabihf; fi
+    install_packages "${CROSS_PACKAGES[@]}" "$compiler"
+    ./cross/run.sh "$1" "${@:2}"
     ;;
   fuzz)
     install_packages "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}" "${CI_PACKAGES[@]}"
     ./tests/fuzz/run.sh "${@:2}"
     ;;
   *)
-    sed -n '2,9p' "$0"
+    sed -n '2,13p' "$0"
     exit 2
     ;;
 esac

@@ -2,12 +2,13 @@
 # The whole project for an ARM board, built and tested on this x86-64 machine (./setup.sh arm64,
 # ./setup.sh armhf):
 #
-#   cross/run.sh arm64|armhf [build|test|demo|all]     (default all)
+#   cross/run.sh arm64|armhf [build|test|demo|package|all]     (default all)
 #
 #   build  the sysroot (cross/sysroot.sh, cached), meson setup with cross/<arch>.ini, ninja:
 #          every plugin, tool, test and benchmark, -Werror
 #   test   meson test under qemu-user (cross/qemu-run as exe_wrapper): the unit, element and
 #          cross (x86 golden results) suites
+#   package  cross/package.sh: a tarball and a .deb of the installed tree, and their checks
 #   demo   tests/pipelines/test_pipe_profile_demo.sh with gst-launch-1.0 the sysroot's, under
 #          qemu: the synthetic pipe through polarmap ! laserpeak ! conetriangulate, the fitted
 #          diameter asserted within 0.1 mm of the truth as in the native pipeline test
@@ -18,7 +19,7 @@
 # qemu-user-static, meson, ninja, pkg-config, python3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-arch=${1:?usage: cross/run.sh arm64|armhf [build|test|demo|all]}
+arch=${1:?usage: cross/run.sh arm64|armhf [build|test|demo|package|all]}
 what=${2:-all}
 case "$arch" in
   arm64) triplet=aarch64-linux-gnu ;;
@@ -36,7 +37,10 @@ sysroot=$(cross/sysroot.sh "$arch" | tail -n 1)
 mkdir -p "$build"
 paths="$build/cross-paths.ini"
 new_paths=$(printf "[constants]\nsysroot = '%s'\ncross_dir = '%s'\n" "$sysroot" "$PWD/cross")
-setup=(meson setup "$build" --cross-file "$paths" --cross-file "cross/$arch.ini" -Dwerror=true)
+# installed as on the board: /usr, Debian's multiarch libdir (the plugins in
+# /usr/lib/<triplet>/gstreamer-1.0, where the distribution's GStreamer looks)
+setup=(meson setup "$build" --cross-file "$paths" --cross-file "cross/$arch.ini" -Dwerror=true
+       --prefix=/usr --libdir="lib/$triplet")
 if [ ! -f "$build/build.ninja" ]; then
   step "meson setup $build"
   echo "$new_paths" > "$paths"
@@ -47,7 +51,7 @@ elif [ "$(cat "$paths")" != "$new_paths" ]; then
   "${setup[@]}" --wipe
 fi
 step "ninja -C $build (every plugin, tool, test and benchmark)"
-ninja -C "$build"
+ninja -C "$build" -j "${NINJA_JOBS:-2}"
 # a registry cached by an earlier run must not leak in
 rm -f "$build"/tests/registry*.bin
 
@@ -74,5 +78,9 @@ if [ "$what" = demo ] || [ "$what" = all ]; then
   PATH="$PWD/$shims:$PATH" GST_PLUGIN_PATH_1_0="$plugin_path" \
     GST_REGISTRY_1_0="$PWD/$build/tests/registry-demo.bin" LASER3D_SOURCE_ROOT="$PWD" \
     bash tests/pipelines/test_pipe_profile_demo.sh
+fi
+if [ "$what" = package ] || [ "$what" = all ]; then
+  step "package (tarball, .deb) and its checks"
+  cross/package.sh "$arch"
 fi
 step "done"

@@ -16,6 +16,7 @@ subdir('common')
 subdir('unit')
 subdir('elements')
 subdir('pipelines')
+subdir('cross')
 if get_option('benchmarks')
   subdir('bench')
 endif

@@ -1,0 +1,18 @@
+# Same answers as x86-64 (issue 12): tests/cross/test_x86_golden.cpp compares the kernels'
+# outputs (bit-identical) and the pipe and line chains' profiles and clouds (within tolerances)
+# with tests/cross/x86-golden.txt, written by the x86-64 build. It runs natively (the file is
+# current) and under qemu-user in the arm64 / armhf cross builds (cross/run.sh), where the whole
+# unit and element suites run too.
+golden_needs = ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'triangulate_kernels_dep',
+                'linescan_kernels_dep']
+golden_enabled = true
+foreach v : golden_needs
+  golden_enabled = golden_enabled and is_variable(v)
+endforeach
+if golden_enabled
+  golden_exe = executable('cross-x86-golden', 'test_x86_golden.cpp',
+    dependencies : [test_common_dep, opencv_dep, eigen_dep, get_variable('polarmap_kernels_dep'),
+                    get_variable('laserpeak_kernels_dep')])
+  test('x86_golden', golden_exe, env : test_env, suite : 'cross', timeout : 300,
+       depends : plugin_targets, protocol : 'gtest')
+endif

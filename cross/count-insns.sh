@@ -3,6 +3,8 @@
 # plugin (cross/qemu-insn-count.c) while the benchmark programs run under qemu-user:
 #
 #   cross/count-insns.sh arm64|armhf      (after cross/run.sh <arch> build; docs/benchmarks.md)
+#   cross/count-insns.sh x86_64           the same programs of the native build (./build) counted
+#                                         by valgrind's callgrind, the project's x86 counter
 #
 # Each variant runs twice, with F1 and F2 frames; (count(F2) - count(F1)) / (F2 - F1) is the
 # steady-state cost of one frame, start-up (plugin loading, the 16 rendered scene frames, caps
@@ -15,10 +17,23 @@ arch=${1:?usage: cross/count-insns.sh arm64|armhf}
 case "$arch" in
   arm64) qemu=qemu-aarch64 ;;
   armhf) qemu=qemu-arm ;;
+  x86_64) qemu="" ;;
   *) echo "cross/count-insns.sh: unknown architecture '$arch'" >&2; exit 2 ;;
 esac
-build=${CROSS_BUILD_DIR:-build-$arch}
 F1=${F1:-10} F2=${F2:-40}
+if [ "$arch" = x86_64 ]; then
+  build=${BUILD_DIR:-build}
+  plugin_path=$(meson devenv -C "$build" --dump 2>/dev/null | sed -n 's/^GST_PLUGIN_PATH_1_0="\(.*\)"$/\1/p')
+  export GST_PLUGIN_PATH_1_0="$plugin_path" GST_REGISTRY_1_0="$PWD/$build/tests/registry-count.bin"
+  export LASER3D_SOURCE_ROOT="$PWD" GST_DEBUG='*:1'
+  count() {
+    valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 >/dev/null |
+      sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+  }
+  runner="valgrind --tool=callgrind"
+  "$build/tests/bench/bench-pipeline" --only polarmap --frames 1 >/dev/null 2>&1 # the registry
+else
+build=${CROSS_BUILD_DIR:-build-$arch}
 cache=${LASER3D_SYSROOT_CACHE:-/var/cache/gst-laser3d}
 sysroot=$(cross/sysroot.sh "$arch" | tail -n 1)
 command -v "$qemu" >/dev/null || { echo "cross/count-insns.sh: $qemu missing (apt-get install qemu-user)" >&2; exit 1; }
@@ -66,6 +81,10 @@ count() { # program args... -> instructions
   awk '{print $2}' "$out"
   rm -f "$out"
 }
+runner="$qemu TCG plugin"
+# a first run fills the registry (scanning the sysroot's plugins under qemu is not a frame)
+cross/qemu-run "$arch" "$sysroot" "$build/tests/bench/bench-pipeline" --only polarmap --frames 1 >/dev/null 2>&1
+fi
 per_frame() { # label program args-before-frames...
   local label=$1; shift
   local a b
@@ -73,10 +92,7 @@ per_frame() { # label program args-before-frames...
   b=$(count "$@" "$F2")
   printf '%-52s %12d\n' "$label" $(( (b - a) / (F2 - F1) ))
 }
-# a first run fills the registry (scanning the sysroot's plugins under qemu is not a frame)
-cross/qemu-run "$arch" "$sysroot" "$build/tests/bench/bench-pipeline" --only polarmap --frames 1 >/dev/null 2>&1
-
-echo "instructions per frame on $arch ($qemu TCG plugin, ($F2 - $F1)-frame difference)"
+echo "instructions per frame on $arch ($runner, ($F2 - $F1)-frame difference)"
 for v in polarmap laserpeak triangulate ours baseline; do
   per_frame "pipe chain --only $v (640x480 YUY2)" "$build/tests/bench/bench-pipeline" --only "$v" --frames
 done

@@ -11,7 +11,8 @@
 # - the .debs are downloaded from the host's Debian sources (/etc/apt/sources.list*) and
 #   unpacked with `dpkg -x` (no maintainer scripts run);
 # - fix-ups: /bin, /sbin, /lib merged into /usr as on an installed Debian 12 (usrmerge);
-#   absolute symlinks made relative so that they resolve inside the sysroot; opencv4.pc's Libs
+#   absolute symlinks made relative so that they resolve inside the sysroot; the BLAS / LAPACK
+#   alternatives linked (no maintainer scripts run); opencv4.pc's Libs
 #   trimmed to the OpenCV modules unpacked. The .pc files keep prefix=/usr: the meson cross files
 #   set sys_root (PKG_CONFIG_SYSROOT_DIR) and pkg_config_libdir (PKG_CONFIG_LIBDIR) instead.
 #
@@ -105,6 +106,15 @@ while IFS= read -r -d '' link; do
   fixed=$((fixed + 1))
 done < <(find "$new" -type l -lname '/*' -print0)
 log "$fixed absolute symlinks made relative"
+# Libraries Debian installs through update-alternatives (a maintainer script dpkg -x does not
+# run): the reference BLAS / LAPACK that OpenCV links, usr/lib/<triplet>/{blas,lapack}/lib*.so.3,
+# are linked from usr/lib/<triplet> as the alternatives would.
+for d in blas lapack; do
+  for f in "$new/usr/lib/$triplet/$d"/lib*.so*; do
+    [ -e "$f" ] || continue
+    [ -e "$new/usr/lib/$triplet/$(basename "$f")" ] || ln -s "$d/$(basename "$f")" "$new/usr/lib/$triplet/$(basename "$f")"
+  done
+done
 # opencv4.pc lists every OpenCV module; keep those whose library is in the sysroot.
 pc="$new/usr/lib/$triplet/pkgconfig/opencv4.pc"
 if [ -f "$pc" ]; then

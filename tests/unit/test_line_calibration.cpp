@@ -311,7 +311,11 @@ TEST(LineCalibration, LaserPlaneFromCheckerboards) {
               "mm\n",
               c.plane.inliers, c.plane.rms, angle, d - truth.distance_mm);
   EXPECT_LT(angle, 0.02);
-  EXPECT_NEAR(d, truth.distance_mm, 0.05);
+  /* The plane's distance scatters with the simulated noise: sigma 0.034 mm over seeds 1-30 of
+   * this rig (mean -0.001 mm, extremes -0.062 / +0.097 mm), and one RANSAC inlier more or less
+   * moves it by ~0.09 mm (x86-64 -0.038 mm with 1291 points, arm64 +0.050 mm with 1290: the same
+   * seed, other rounding). 0.15 mm is 4.4 sigma: a bias would still fail it. */
+  EXPECT_NEAR(d, truth.distance_mm, 0.15);
   EXPECT_LT(c.plane.rms, 0.05);
   /* one view only: refused */
   EXPECT_THROW(calibrate_laser_plane(rig.camera, board, {views[0]}), std::runtime_error);

@@ -86,7 +86,7 @@ plugindir="usr/lib/$triplet/gstreamer-1.0"
 [ "$(dpkg-deb -f "$deb" Architecture)" = "$arch" ] || fail "the .deb is not for $arch"
 mapfile -t built < <(find "$build" -path "$build/package" -prune -o -name 'libgst*.so' -type f -printf '%f\n' | sort -u)
 [ ${#built[@]} -gt 0 ] || fail "no plugins in $build"
-listing=$(dpkg-deb -c "$deb" | awk '{print $NF}')
+listing=$(dpkg-deb -c "$deb" | sed 's/ -> .*//' | awk '{print $NF}')
 for p in "${built[@]}"; do
   grep -qx "./$plugindir/$p" <<< "$listing" || fail "$p is not in /$plugindir of the .deb"
   grep -qx "./$plugindir/$p" < <(tar -tzf "$tarball") || fail "$p is not in /$plugindir of the tarball"
@@ -100,7 +100,7 @@ echo "ok: ${#built[@]} plugins in /$plugindir (${built[*]}), $machine, no RUNPAT
 provided=$(for p in "${DEPENDS[@]}"; do
   f=$(ls "$cache/apt-$arch/archives/${p}_"*.deb 2>/dev/null | head -n 1)
   [ -n "$f" ] || fail "$p: no .deb in $cache/apt-$arch/archives (is it in cross/sysroot-packages.txt's closure?)"
-  dpkg-deb -c "$f" | awk '{print $NF}' | sed 's|.*/||'
+  dpkg-deb -c "$f" | sed 's/ -> .*//' | awk '{print $NF}' | sed 's|.*/||'
 done; find "$root" -name '*.so*' -printf '%f\n')
 needed=0
 while IFS= read -r -d '' f; do
@@ -119,22 +119,29 @@ mkdir -p "$check_root"
 tar -C "$check_root" -xzf "$tarball"
 elements=0
 for p in "${built[@]}"; do
-  name=${p#libgst}; name=${name%.so}
+  file="$PWD/$check_root/$plugindir/$p"
   info=$(GST_PLUGIN_PATH_1_0="$PWD/$check_root/$plugindir" GST_REGISTRY_1_0="$PWD/$out/registry.bin" \
          LD_LIBRARY_PATH="$PWD/$check_root/usr/lib/$triplet" \
-         cross/qemu-run "$arch" "$sysroot" "$sysroot/usr/bin/gst-inspect-1.0" "$name" 2>&1) ||
-    fail "plugin $name does not load from the package: $info"
-  grep -q "Filename *$PWD/$check_root/$plugindir/$p" <<< "$info" || fail "$name was not loaded from the package"
-  n=$(grep -cE '^  [a-z0-9]+: ' <<< "$info" || true)
-  [ "$n" -gt 0 ] || fail "plugin $name registers no element"
+         cross/qemu-run "$arch" "$sysroot" "$sysroot/usr/bin/gst-inspect-1.0" "$file" 2>&1) ||
+    fail "$p does not load from the package: $info"
+  grep -q "Filename *$file" <<< "$info" || fail "$p was not loaded from the package"
+  n=$(sed -n 's/^  +-- \([0-9]*\) elements\{0,1\}$/\1/p' <<< "$info")
+  [ "${n:-0}" -gt 0 ] || fail "$p registers no element: $info"
   elements=$((elements + n))
 done
 echo "ok: every packaged plugin loads under qemu ($arch) from /$plugindir, $elements elements"
 
-# The unit file, against the unpacked tree (ExecStart must exist there and be executable)
+# The unit file, against the unpacked tree (ExecStart must exist there and be executable) plus
+# the board's own systemd units (the targets it orders itself against), from the sysroot
 if command -v systemd-analyze >/dev/null; then
-  systemd-analyze verify --root="$PWD/$check_root" /lib/systemd/system/gst-laser3d-pipe-profiler.service ||
-    fail "systemd-analyze verify gst-laser3d-pipe-profiler.service"
+  verify_root="$out/verify-root"
+  cp -a "$check_root" "$verify_root"
+  mkdir -p "$verify_root/usr/lib/systemd"
+  cp -a "$sysroot/usr/lib/systemd/system" "$verify_root/usr/lib/systemd/"
+  # a warning (an unknown key, a bad value) is a failure too: systemd would ignore that line
+  report=$(systemd-analyze verify --root="$PWD/$verify_root" \
+             /lib/systemd/system/gst-laser3d-pipe-profiler.service 2>&1) && [ -z "$report" ] ||
+    fail "systemd-analyze verify gst-laser3d-pipe-profiler.service: $report"
   echo "ok: systemd-analyze verify gst-laser3d-pipe-profiler.service"
 else
   echo "(systemd-analyze not installed: the unit file was not verified)"

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include <algorithm>
+
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 
@@ -81,6 +83,8 @@ RunResult run_pipeline(const std::string &description, double timeout_s,
   if (gst_element_set_state(pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
     /* The error message on the bus says why. */
   }
+  /* Under emulation (cross/qemu-run sets it) a pipeline runs several times slower. */
+  if (const char *m = g_getenv("LASER3D_TEST_TIMEOUT_MULTIPLIER")) timeout_s *= std::max(1.0, g_ascii_strtod(m, nullptr));
   const gint64 deadline = g_get_monotonic_time() + gint64(timeout_s * 1e6);
   while (true) {
     const gint64 now = g_get_monotonic_time();

@@ -43,7 +43,8 @@ struct RunResult {
   std::vector<const GstStructure *> structures(const char *name) const;
 };
 
-/* gst_parse_launch + PLAYING until EOS, error or timeout; `on_pipeline` runs before PLAYING. */
+/* gst_parse_launch + PLAYING until EOS, error or timeout; `on_pipeline` runs before PLAYING.
+ * The timeout is multiplied by $LASER3D_TEST_TIMEOUT_MULTIPLIER when set (qemu-user runs). */
 RunResult run_pipeline(const std::string &description, double timeout_s = 60,
                        const std::function<void(GstElement *)> &on_pipeline = nullptr);
 

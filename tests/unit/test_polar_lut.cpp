@@ -434,8 +434,9 @@ TEST(PolarKernels, EveryLayoutBitIdenticalOddSizesAndStrides) {
         const int x0 = int(p.x()), y0 = int(p.y());
         const int wx = lut->table.fx[entry], wy = lut->table.fy[entry];
         auto L = [&](int x, int y) { return int(f.luma[size_t(y) * size_t(w) + size_t(x)]); };
-        const long sum = long((L(x0, y0) * (256 - wx) + L(x0 + 1, y0) * wx)) * (256 - wy) +
-                         long((L(x0, y0 + 1) * (256 - wx) + L(x0 + 1, y0 + 1) * wx)) * wy;
+        /* int64_t, not long: 257 * sum reaches 2^32 and long is 32 bits on armhf */
+        const int64_t sum = int64_t((L(x0, y0) * (256 - wx) + L(x0 + 1, y0) * wx)) * (256 - wy) +
+                            int64_t((L(x0, y0 + 1) * (256 - wx) + L(x0 + 1, y0 + 1) * wx)) * wy;
         ASSERT_EQ(tight[idx], (sum + 32768) >> 16);
         ASSERT_EQ(v16, (257 * sum + 32768) >> 16);
         ++e;

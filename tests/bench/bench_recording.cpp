@@ -1,4 +1,4 @@
-/* Cost of pointcloudsink's snapshots (RecordingFile, gst-libs/laser3d/ply.h) over a long
+/* Cost of pointcloudsink's snapshots (RecordingFile, gst-libs/laser3d/core/ply.h) over a long
  * recording, beside the baseline they replace: rewriting the whole file atomically at every
  * snapshot (what pointcloudsink did before: header + every point so far, temp + fsync + rename).
  *

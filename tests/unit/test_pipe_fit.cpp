@@ -8,6 +8,7 @@
 #include <laser3d/core/numeric.h>
 #include <laser3d/geometry/cone_model.h>
 #include <laser3d/geometry/pipe_fit.h>
+#include <laser3d/geometry/pipe_fit_stages.h>
 #include <laser3d/gst/meta.h>
 #include <laser3d/gst/pipe_fit_structure.h>
 
@@ -487,6 +488,121 @@ TEST(PipeFit, TooFewPointsIsAnInvalidFitWithAReason) {
   EXPECT_TRUE(gst_structure_get_boolean(s, pipe_fit_field::kValid, &valid));
   EXPECT_FALSE(valid);
   gst_structure_free(s);
+}
+
+/* ---- the stages of fit_pipe (pipe_fit_stages.h), each on inputs whose answer is known ---- */
+
+TEST(PipeFitStages, ConsensusCircleIgnoresAStraySector) {
+  /* 100 samples around a circle of radius 50 about (3, -2), in angular order; samples 80..99
+   * (a 72 deg sector) are stray detections 15 mm inside the wall */
+  std::vector<Eigen::Vector2d> xy;
+  for (int i = 0; i < 100; ++i) {
+    const double a = i * 2 * M_PI / 100, r = i >= 80 ? 35 : 50;
+    xy.emplace_back(3 + r * std::cos(a), -2 + r * std::sin(a));
+  }
+  const auto c = pipe_fit_stages::consensus_circle(xy);
+  ASSERT_TRUE(c);
+  EXPECT_NEAR(c->centre.x(), 3, 1e-9);
+  EXPECT_NEAR(c->centre.y(), -2, 1e-9);
+  EXPECT_NEAR(c->radius, 50, 1e-9);
+  /* fewer than three points: no circle */
+  EXPECT_FALSE(pipe_fit_stages::consensus_circle({Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1)}));
+}
+
+TEST(PipeFitStages, RobustScaleIsTheMadOfANormalSample) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.7, 0.3);
+  std::vector<double> r(20001);
+  for (double &v : r) v = g(rng);
+  const double clean = pipe_fit_stages::robust_scale(r, 0.005);
+  EXPECT_NEAR(clean, 0.3, 0.01);
+  for (size_t i = 0; i < r.size(); i += 20) r[i] = 50; /* 5 % gross outliers: ~7 % more */
+  const double dirty = pipe_fit_stages::robust_scale(r, 0.005);
+  EXPECT_GT(dirty, clean);
+  EXPECT_LT(dirty, 1.1 * clean);
+  EXPECT_EQ(pipe_fit_stages::robust_scale(std::vector<double>(10, 1.0), 0.005), 0.005);
+}
+
+TEST(PipeFitStages, WallDiametersOfAnEllipse) {
+  /* rho(phi) of an ellipse with semi-axes 61 (at 30 deg) and 57: D_max 122, D_min 114 */
+  std::vector<pipe_fit_stages::PointOnWall> wall;
+  for (int i = 0; i < 720; ++i) {
+    const double phi = -M_PI + i * M_PI / 360, psi = phi - 30 * kDeg;
+    const double rho = 61.0 * 57.0 / std::hypot(57.0 * std::cos(psi), 61.0 * std::sin(psi));
+    wall.push_back({0, 1, rho, phi});
+  }
+  const auto d = pipe_fit_stages::wall_diameters(wall, 59);
+  EXPECT_NEAR(d.max_mm, 122, 0.02);
+  EXPECT_NEAR(d.min_mm, 114, 0.02);
+  EXPECT_NEAR(d.max_angle_deg, 30, 0.5);
+  /* no inlier: both diameters are the fitted 2 R */
+  for (auto &p : wall) p.weight = 0;
+  const auto none = pipe_fit_stages::wall_diameters(wall, 59);
+  EXPECT_EQ(none.max_mm, 118);
+  EXPECT_EQ(none.min_mm, 118);
+}
+
+TEST(PipeFitStages, DeepestPointIsARunningMedianSoASpikeIsIgnored) {
+  std::vector<float> dev(100, 0.f);
+  dev[10] = -5.f;                                   /* one stray sample: the median removes it */
+  for (int i = 40; i <= 44; ++i) dev[size_t(i)] = -1.f - 0.1f * float(i == 42); /* a dent */
+  dev[70] = std::numeric_limits<float>::quiet_NaN();
+  const auto d = pipe_fit_stages::deepest_point(dev, true);
+  EXPECT_GE(d.index, 40); /* the first sample whose window holds three dent samples */
+  EXPECT_LE(d.index, 44);
+  EXPECT_FLOAT_EQ(float(d.deviation_mm), -1.f);
+  EXPECT_EQ(pipe_fit_stages::deepest_point(std::vector<float>(4, NAN), true).index, -1);
+}
+
+TEST(PipeFitStages, SectorsWrapAroundTheFullCircle) {
+  /* 8 samples at 45 deg; samples 7, 0, 1 have no point: one gap from 315 to 45 deg */
+  std::vector<double> angle;
+  for (int i = 0; i < 8; ++i) angle.push_back(i * 45.0);
+  std::vector<uint8_t> has_point = {0, 0, 1, 1, 1, 1, 1, 0};
+  auto gaps = pipe_fit_stages::gap_sectors(has_point, angle, true, 3);
+  ASSERT_EQ(gaps.size(), 1u);
+  EXPECT_EQ(gaps[0].start_deg, 315);
+  EXPECT_EQ(gaps[0].end_deg, 45);
+  EXPECT_EQ(gaps[0].samples, 3);
+  EXPECT_TRUE(pipe_fit_stages::gap_sectors(has_point, angle, false, 3).empty()); /* 2 + 1 */
+  /* rejected samples 3, 4 and 6 with 5 missing between them: one run of 3 rejected */
+  std::vector<uint8_t> outlier = {0, 0, 0, 1, 1, 0, 1, 0};
+  std::vector<uint8_t> points = {1, 1, 1, 1, 1, 0, 1, 1};
+  auto out = pipe_fit_stages::outlier_sectors(outlier, points, angle, true, 3);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].start_deg, 135);
+  EXPECT_EQ(out[0].end_deg, 270);
+  EXPECT_EQ(out[0].samples, 3);
+}
+
+TEST(PipeFitStages, CylinderFitRecoversATiltedCylinderFromExactPoints) {
+  /* points on a cylinder of radius 59, axis through (2, -1, 0) along R_y(3 deg) e_z */
+  const Eigen::Vector3d w = Eigen::AngleAxisd(3 * kDeg, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d e1 = (Eigen::Vector3d::UnitX() - w.x() * w).normalized(), e2 = w.cross(e1);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 360; ++i) {
+    const double phi = i * kDeg, s = 100 + 15 * std::sin(3 * phi);
+    pts.push_back(Eigen::Vector3d(2, -1, 0) + s * w + 59 * (std::cos(phi) * e1 + std::sin(phi) * e2));
+  }
+  PipeFitOptions options;
+  options.tilt_sigma_deg = 10;
+  std::vector<double> z;
+  for (const auto &p : pts) z.push_back(p.z());
+  const double z0 = median(z);
+  const auto c = pipe_fit_stages::fit_cylinder(pts, z0, options);
+  ASSERT_TRUE(c.ok) << c.failure;
+  EXPECT_FALSE(c.warm_start);
+  EXPECT_NEAR(c.p(pipe_fit_stages::kR), 59, 1e-3);
+  EXPECT_NEAR(c.p(pipe_fit_stages::kA), std::tan(3 * kDeg), 1e-4);
+  EXPECT_NEAR(c.p(pipe_fit_stages::kB), 0, 1e-4);
+  EXPECT_NEAR(c.p(pipe_fit_stages::kCx) - c.p(pipe_fit_stages::kA) * z0, 2, 1e-3);
+  PipeFit out;
+  const auto wall = pipe_fit_stages::estimate_cylinder(pts, z0, c, options, &out);
+  EXPECT_NEAR(out.tilt_y_deg, 3, 1e-3);
+  EXPECT_NEAR(out.axis_x_mm, 2, 1e-3);
+  EXPECT_NEAR(out.axis_y_mm, -1, 1e-3);
+  EXPECT_EQ(out.inliers, 360);
+  for (const auto &p : wall) EXPECT_NEAR(p.residual, 0, 1e-3);
 }
 
 }  // namespace

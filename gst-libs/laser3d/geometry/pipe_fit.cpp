@@ -1,5 +1,7 @@
 #include "pipe_fit.h"
 
+#include "pipe_fit_stages.h"
+
 #include <laser3d/core/numeric.h>
 
 #include <Eigen/Dense>
@@ -12,6 +14,8 @@
 
 namespace laser3d {
 
+using namespace pipe_fit_stages;
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -20,10 +24,6 @@ constexpr int kHuberPasses = 1;        /* convex weights first: no local minimum
 constexpr int kMaxPasses = 30;
 constexpr int kMaxInner = 3;         /* LM steps per reweighting pass: the passes continue anyway */
 
-/* Parameter vector of the cylinder: centre at z_0 (x, y), axis slopes (a, b) = tan(tilt),
- * radius, oval harmonics. */
-enum Param { kCx = 0, kCy, kA, kB, kR, kC2, kS2, kParams };
-using Vec = Eigen::Matrix<double, kParams, 1>;
 using Mat = Eigen::Matrix<double, kParams, kParams>;
 
 /* R_y(tilt_y) R_x(tilt_x) e_z */
@@ -265,6 +265,35 @@ double huber_weight(double r, double c) {
   return a <= c ? 1.0 : c / a;
 }
 
+}  // namespace
+
+const char *to_string(PipeShape shape) { return shape == PipeShape::Oval ? "oval" : "round"; }
+
+double TrigRegression::evaluate(double t) const {
+  Harmonics h;
+  h.order = 4;
+  h.mean = mean;
+  h.c = cos;
+  h.s = sin;
+  return h(t);
+}
+
+TrigRegression fit_trigonometric(const std::vector<double> &theta, const std::vector<double> &value,
+                                 const std::vector<uint8_t> &use) {
+  return to_regression(fit_harmonics(theta, value, use, 4));
+}
+
+Eigen::Vector3d PipeFit::axis_direction() const { return axis_from_tilts(tilt_x_deg, tilt_y_deg); }
+
+double PipeFit::wall_radius(double phi) const {
+  if (shape == PipeShape::Round) return radius_mm;
+  return radius_mm + oval_cos_mm * std::cos(2 * phi) + oval_sin_mm * std::sin(2 * phi);
+}
+
+/* ---- the stages (pipe_fit_stages.h) --------------------------------------------------------- */
+
+namespace pipe_fit_stages {
+
 /* Runs of set entries of `mask` (inclusive index pairs); with `wrap` a run may continue from the
  * last sample to the first (then first > last). */
 std::vector<std::pair<int, int>> find_runs(const std::vector<uint8_t> &mask, bool wrap) {
@@ -305,338 +334,348 @@ int run_length(const std::pair<int, int> &run, int n) {
   return run.second >= run.first ? run.second - run.first + 1 : n - run.first + run.second + 1;
 }
 
+
+std::vector<AngularSector> gap_sectors(const std::vector<uint8_t> &has_point,
+                                       const std::vector<double> &sample_angle_deg,
+                                       bool full_circle, int min_samples) {
+  const int samples = int(has_point.size());
+  std::vector<uint8_t> missing(static_cast<size_t>(samples));
+  for (int i = 0; i < samples; ++i) missing[size_t(i)] = has_point[size_t(i)] ? 0 : 1;
+  std::vector<AngularSector> sectors;
+  for (const auto &run : find_runs(missing, full_circle)) {
+    const int len = run_length(run, samples);
+    if (len < min_samples) continue;
+    sectors.push_back({wrap_deg(sample_angle_deg[size_t(run.first)]),
+                       wrap_deg(sample_angle_deg[size_t(run.second)]), len});
+  }
+  return sectors;
+}
+
+std::optional<Circle> consensus_circle(const std::vector<Eigen::Vector2d> &xy) {
+  const size_t n = xy.size();
+  std::vector<uint8_t> use(n, 1);
+  Circle circle;
+  if (!kasa_circle(xy, use, &circle.centre, &circle.radius)) return std::nullopt;
+  std::vector<double> dev(n);
+  for (size_t i = 0; i < n; ++i) dev[i] = std::abs((xy[i] - circle.centre).norm() - circle.radius);
+  const double threshold = std::clamp(3 * kMadToSigma * median(dev), 0.2, 5.0);
+  const size_t third = std::max<size_t>(1, n / 3);
+  const size_t hypotheses = std::min<size_t>(32, n);
+  int best = -1;
+  Circle best_circle = circle;
+  for (size_t h = 0; h < hypotheses; ++h) {
+    const size_t i = (h * n) / hypotheses;
+    Eigen::Vector2d c;
+    double r;
+    if (!circle_through(xy[i], xy[(i + third) % n], xy[(i + 2 * third) % n], &c, &r)) continue;
+    int count = 0;
+    for (size_t k = 0; k < n; ++k) count += std::abs((xy[k] - c).norm() - r) < threshold;
+    if (count > best) {
+      best = count;
+      best_circle = {c, r};
+    }
+  }
+  for (size_t k = 0; k < n; ++k)
+    use[k] = std::abs((xy[k] - best_circle.centre).norm() - best_circle.radius) < threshold;
+  if (!kasa_circle(xy, use, &circle.centre, &circle.radius)) circle = best_circle;
+  return circle;
+}
+
+TiltPrior TiltPrior::from_options(const PipeFitOptions &opt) {
+  TiltPrior prior;
+  prior.fixed = !(opt.tilt_sigma_deg > 0);
+  const Eigen::Vector3d w0 = axis_from_tilts(opt.tilt_x_deg, opt.tilt_y_deg);
+  prior.a0 = w0.x() / w0.z();
+  prior.b0 = w0.y() / w0.z();
+  prior.inv_var = prior.fixed
+                      ? 0.0
+                      : 1.0 / std::pow(std::tan(std::min(opt.tilt_sigma_deg, 80.0) * kDeg), 2);
+  return prior;
+}
+
+std::vector<int> TiltPrior::active_params(PipeShape shape) const {
+  std::vector<int> a = {kCx, kCy};
+  if (!fixed) {
+    a.push_back(kA);
+    a.push_back(kB);
+  }
+  a.push_back(kR);
+  if (shape == PipeShape::Oval) {
+    a.push_back(kC2);
+    a.push_back(kS2);
+  }
+  return a;
+}
+
+double robust_scale(const std::vector<double> &residual, double min_scale) {
+  const double med = median(residual);
+  std::vector<double> absdev(residual.size());
+  for (size_t i = 0; i < residual.size(); ++i) absdev[i] = std::abs(residual[i] - med);
+  return std::max(kMadToSigma * median(absdev), min_scale);
+}
+
+}  // namespace pipe_fit_stages
+
+namespace {
+
+/* The weighted least-squares problem of one reweighting pass: the cylinder's residuals with
+ * fixed weights, plus the tilt prior scaled by the robust scale. */
+class WeightedCylinder {
+ public:
+  WeightedCylinder(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape shape,
+                   const TiltPrior &prior, const std::vector<double> &weight, double scale)
+      : points_(points), model_(z0, shape), active_(prior.active_params(shape)), prior_(prior),
+        weight_(weight), scale_(scale) {}
+
+  int unknowns() const { return int(active_.size()); }
+
+  double cost(const Vec &q) {
+    model_.set(q);
+    double c = 0;
+    for (size_t i = 0; i < points_.size(); ++i) {
+      if (weight_[i] == 0) continue;
+      const double e = model_.evaluate(points_[i], false).residual;
+      c += weight_[i] * e * e;
+    }
+    c += scale_ * scale_ * prior_.inv_var *
+         ((q(kA) - prior_.a0) * (q(kA) - prior_.a0) + (q(kB) - prior_.b0) * (q(kB) - prior_.b0));
+    return c;
+  }
+
+  /* Gauss-Newton normal equations over the active parameters at q: hs d = -gs. */
+  void normal_equations(const Vec &q, Eigen::MatrixXd *hs, Eigen::VectorXd *gs) {
+    const int m = unknowns();
+    model_.set(q);
+    /* in plain arrays (hot loop) */
+    double hh[kParams][kParams] = {}, gg[kParams] = {};
+    double jac[kParams];
+    for (size_t i = 0; i < points_.size(); ++i) {
+      if (weight_[i] == 0) continue;
+      const PointGeometry geo = model_.evaluate(points_[i], true);
+      for (int r = 0; r < m; ++r) jac[r] = geo.jacobian.coeff(active_[size_t(r)]);
+      const double we = weight_[i] * geo.residual;
+      for (int r = 0; r < m; ++r) {
+        gg[r] += we * jac[r];
+        const double wj = weight_[i] * jac[r];
+        for (int c = r; c < m; ++c) hh[r][c] += wj * jac[c];
+      }
+    }
+    hs->resize(m, m);
+    gs->resize(m);
+    for (int r = 0; r < m; ++r) {
+      (*gs)(r) = gg[r];
+      for (int c = 0; c < m; ++c) (*hs)(r, c) = c >= r ? hh[r][c] : hh[c][r];
+    }
+    const double prior_w = scale_ * scale_ * prior_.inv_var;
+    for (int r = 0; r < m; ++r) {
+      if (active_[size_t(r)] == kA) {
+        (*hs)(r, r) += prior_w;
+        (*gs)(r) += prior_w * (q(kA) - prior_.a0);
+      } else if (active_[size_t(r)] == kB) {
+        (*hs)(r, r) += prior_w;
+        (*gs)(r) += prior_w * (q(kB) - prior_.b0);
+      }
+    }
+  }
+
+  /* Levenberg-Marquardt from p: at most kMaxInner accepted steps (fewer once a step gains
+   * less than a millionth of the cost). Returns the sum of the accepted steps; p and *cost hold
+   * the result. */
+  Vec minimise(Vec *p, double *cost) {
+    const int m = unknowns();
+    double lambda = 1e-4;
+    *cost = this->cost(*p);
+    Vec step_total = Vec::Zero();
+    for (int inner = 0; inner < kMaxInner; ++inner) {
+      Eigen::MatrixXd hs;
+      Eigen::VectorXd gs;
+      normal_equations(*p, &hs, &gs);
+      bool accepted = false;
+      for (int tries = 0; tries < 10 && !accepted; ++tries) {
+        Eigen::MatrixXd damped = hs;
+        for (int r = 0; r < m; ++r) damped(r, r) += lambda * std::max(hs(r, r), 1e-12);
+        const Eigen::VectorXd d = damped.ldlt().solve(-gs);
+        Vec trial = *p;
+        for (int r = 0; r < m; ++r) trial(active_[size_t(r)]) += d(r);
+        const double trial_cost = d.allFinite() ? this->cost(trial) : HUGE_VAL;
+        if (trial_cost <= *cost) {
+          /* Gauss-Newton converges in a few steps here; once a step gains less than a
+           * millionth of the cost the weights, not the parameters, limit the fit */
+          const bool settled =
+              d.norm() < 1e-9 * std::max(1.0, (*p)(kR)) || *cost - trial_cost <= 1e-6 * *cost;
+          step_total += trial - *p;
+          *p = trial;
+          *cost = trial_cost;
+          lambda = std::max(lambda / 10, 1e-9);
+          accepted = true;
+          if (settled) inner = kMaxInner;
+        } else {
+          lambda *= 10;
+        }
+      }
+      if (!accepted) break;
+    }
+    return step_total;
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d> &points_;
+  CylinderModel model_;
+  std::vector<int> active_;
+  TiltPrior prior_;
+  const std::vector<double> &weight_;
+  double scale_;
+};
+
+/* One IRLS stage from fit->p: reweight (Huber for the first `huber_passes`, then Tukey) and
+ * minimise the weighted problem, until the inlier set and the parameters settle. Updates
+ * p, residual, weight, scale and passes of *fit; false (with fit->failure when the support was
+ * lost) when the stage failed. */
+bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape shape,
+                int huber_passes, const TiltPrior &prior, const PipeFitOptions &opt,
+                CylinderFit *fit) {
+  const size_t n = points.size();
+  CylinderModel model(z0, shape);
+  const int m = int(prior.active_params(shape).size());
+  double previous_cost = HUGE_VAL;
+  for (int pass = 0; pass < kMaxPasses; ++pass) {
+    model.set(fit->p);
+    for (size_t i = 0; i < n; ++i) fit->residual[i] = model.evaluate(points[i], false).residual;
+    fit->scale = robust_scale(fit->residual, opt.min_scale_mm);
+    const bool huber = pass < huber_passes;
+    int used = 0;
+    for (size_t i = 0; i < n; ++i) {
+      fit->weight[i] = huber ? huber_weight(fit->residual[i], kHuberK * fit->scale)
+                             : tukey_weight(fit->residual[i], opt.tukey_k * fit->scale);
+      used += fit->weight[i] > 0;
+    }
+    if (used < m + 3) {
+      fit->failure = "robust fit lost its support (" + std::to_string(used) + " inliers)";
+      return false;
+    }
+    WeightedCylinder problem(points, z0, shape, prior, fit->weight, fit->scale);
+    double cost = 0;
+    const Vec step_total = problem.minimise(&fit->p, &cost);
+    fit->passes += 1;
+    /* settled: the pass moved the parameters by less than 0.5 % of the robust scale (the
+     * noise of one point), or the scale-normalised cost no longer moves. Points flipping
+     * across the Tukey threshold do not keep it going (their weight is ~0 there), nor does
+     * the MAD scale creeping by parts in 10^4. A stage that used all passes still holds its
+     * best estimate. */
+    const double normalised = cost / (fit->scale * fit->scale);
+    const bool still = std::abs(previous_cost - normalised) <= 1e-4 * normalised;
+    previous_cost = normalised;
+    if (!huber && (still || step_total.norm() < 0.005 * fit->scale)) break;
+  }
+  return fit->p.allFinite() && fit->p(kR) > 0;
+}
+
+Vec cold_start_parameters(const Circle &circle, const TiltPrior &prior) {
+  Vec p = Vec::Zero();
+  p(kCx) = circle.centre.x();
+  p(kCy) = circle.centre.y();
+  p(kA) = prior.a0;
+  p(kB) = prior.b0;
+  p(kR) = circle.radius;
+  return p;
+}
+
+/* the previous axis, moved to this ring's depth */
+Vec warm_start_parameters(const PipeFit &previous, const TiltPrior &prior, double z0) {
+  Vec p = Vec::Zero();
+  const Eigen::Vector3d w = previous.axis_direction();
+  p(kA) = prior.fixed ? prior.a0 : w.x() / w.z();
+  p(kB) = prior.fixed ? prior.b0 : w.y() / w.z();
+  p(kCx) = previous.axis_x_mm + p(kA) * z0;
+  p(kCy) = previous.axis_y_mm + p(kB) * z0;
+  p(kR) = previous.radius_mm;
+  p(kC2) = previous.oval_cos_mm;
+  p(kS2) = previous.oval_sin_mm;
+  return p;
+}
+
+std::vector<Eigen::Vector2d> camera_xy(const std::vector<Eigen::Vector3d> &points) {
+  std::vector<Eigen::Vector2d> xy(points.size());
+  for (size_t i = 0; i < points.size(); ++i) xy[i] = points[i].head<2>();
+  return xy;
+}
+
 }  // namespace
 
-const char *to_string(PipeShape shape) { return shape == PipeShape::Oval ? "oval" : "round"; }
+namespace pipe_fit_stages {
 
-double TrigRegression::evaluate(double t) const {
-  Harmonics h;
-  h.order = 4;
-  h.mean = mean;
-  h.c = cos;
-  h.s = sin;
-  return h(t);
-}
-
-TrigRegression fit_trigonometric(const std::vector<double> &theta, const std::vector<double> &value,
-                                 const std::vector<uint8_t> &use) {
-  return to_regression(fit_harmonics(theta, value, use, 4));
-}
-
-Eigen::Vector3d PipeFit::axis_direction() const { return axis_from_tilts(tilt_x_deg, tilt_y_deg); }
-
-double PipeFit::wall_radius(double phi) const {
-  if (shape == PipeShape::Round) return radius_mm;
-  return radius_mm + oval_cos_mm * std::cos(2 * phi) + oval_sin_mm * std::sin(2 * phi);
-}
-
-PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
-                 const std::vector<double> &sample_angle_deg, bool full_circle,
-                 const PipeFitOptions &opt) {
-  PipeFit fit;
-  fit.shape = opt.shape;
-  fit.samples = samples;
-  fit.deviation_mm.assign(size_t(samples), std::numeric_limits<float>::quiet_NaN());
-  fit.outlier.assign(size_t(samples), 0);
-
-  std::vector<const RingPoint *> pts;
-  pts.reserve(points.size());
-  for (const RingPoint &p : points)
-    if (p.position.allFinite()) pts.push_back(&p);
-  fit.points = int(pts.size());
-
-  std::vector<uint8_t> has_point(size_t(samples), 0);
-  for (const RingPoint *p : pts)
-    if (p->index >= 0 && p->index < samples) has_point[size_t(p->index)] = 1;
-  {
-    std::vector<uint8_t> missing(static_cast<size_t>(samples));
-    for (int i = 0; i < samples; ++i) missing[size_t(i)] = has_point[size_t(i)] ? 0 : 1;
-    for (const auto &run : find_runs(missing, full_circle)) {
-      const int len = run_length(run, samples);
-      if (len < opt.min_sector_samples) continue;
-      fit.gap_sectors.push_back({wrap_deg(sample_angle_deg[size_t(run.first)]),
-                                 wrap_deg(sample_angle_deg[size_t(run.second)]), len});
-    }
-  }
-
-  if (fit.points < std::max(opt.min_points, 8)) {
-    fit.reason = "too few points (" + std::to_string(fit.points) + ", need " +
-                 std::to_string(std::max(opt.min_points, 8)) + ")";
-    return fit;
-  }
-  const size_t n = pts.size();
-
-  /* --- Start: consensus circle in the camera's x-y plane ----------------------------------
-   * Triples a third of the ring apart (well conditioned, deterministic) propose circles; the
-   * one with most points within the threshold wins, and a Kasa fit on its consensus starts
-   * the 3D fit. The threshold follows the spread of a first all-points fit, within limits. */
-  std::vector<Eigen::Vector2d> xy(n);
-  for (size_t i = 0; i < n; ++i) xy[i] = pts[i]->position.head<2>();
-  std::vector<uint8_t> use(n, 1);
-  Eigen::Vector2d centre;
-  double radius = 0;
+CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
+                         const PipeFitOptions &opt) {
+  const size_t n = points.size();
+  const TiltPrior prior = TiltPrior::from_options(opt);
+  CylinderFit fit;
+  fit.residual.assign(n, 0.0);
+  fit.weight.assign(n, 1.0);
   const bool warm = opt.previous && opt.previous->valid && opt.previous->shape == opt.shape &&
                     opt.previous->radius_mm > 0;
-  /* sets centre / radius; false for a degenerate ring */
-  auto consensus = [&]() -> bool {
-    std::fill(use.begin(), use.end(), uint8_t(1));
-    if (!kasa_circle(xy, use, &centre, &radius)) return false;
-    std::vector<double> dev(n);
-    for (size_t i = 0; i < n; ++i) dev[i] = std::abs((xy[i] - centre).norm() - radius);
-    const double threshold = std::clamp(3 * kMadToSigma * median(dev), 0.2, 5.0);
-    const size_t third = std::max<size_t>(1, n / 3);
-    const size_t hypotheses = std::min<size_t>(32, n);
-    int best = -1;
-    Eigen::Vector2d best_centre = centre;
-    double best_radius = radius;
-    for (size_t h = 0; h < hypotheses; ++h) {
-      const size_t i = (h * n) / hypotheses;
-      Eigen::Vector2d c;
-      double r;
-      if (!circle_through(xy[i], xy[(i + third) % n], xy[(i + 2 * third) % n], &c, &r)) continue;
-      int count = 0;
-      for (size_t k = 0; k < n; ++k) count += std::abs((xy[k] - c).norm() - r) < threshold;
-      if (count > best) {
-        best = count;
-        best_centre = c;
-        best_radius = r;
-      }
-    }
-    for (size_t k = 0; k < n; ++k)
-      use[k] = std::abs((xy[k] - best_centre).norm() - best_radius) < threshold;
-    if (!kasa_circle(xy, use, &centre, &radius)) {
-      centre = best_centre;
-      radius = best_radius;
-    }
-    return true;
-  };
-  if (!warm && !consensus()) {
-    fit.reason = "degenerate ring (collinear points)";
-    return fit;
-  }
-
-  /* --- Robust 3D cylinder fit --------------------------------------------------------------- */
-  std::vector<double> zs(n);
-  for (size_t i = 0; i < n; ++i) zs[i] = pts[i]->position.z();
-  const double z0 = median(zs);
-  fit.ring_depth_mm = z0;
-
-  const bool fixed_tilt = !(opt.tilt_sigma_deg > 0);
-  /* prior mean as axis slopes (w_x / w_z, w_y / w_z) */
-  const Eigen::Vector3d w0 = axis_from_tilts(opt.tilt_x_deg, opt.tilt_y_deg);
-  const double a0 = w0.x() / w0.z(), b0 = w0.y() / w0.z();
-  const double prior_inv_var =
-      fixed_tilt ? 0.0 : 1.0 / std::pow(std::tan(std::min(opt.tilt_sigma_deg, 80.0) * kDeg), 2);
-  auto active_params = [&](PipeShape shape) {
-    std::vector<int> a = {kCx, kCy};
-    if (!fixed_tilt) {
-      a.push_back(kA);
-      a.push_back(kB);
-    }
-    a.push_back(kR);
-    if (shape == PipeShape::Oval) {
-      a.push_back(kC2);
-      a.push_back(kS2);
-    }
-    return a;
-  };
-
-  Vec p = Vec::Zero();
-  auto cold_start = [&]() {
-    p = Vec::Zero();
-    p(kCx) = centre.x();
-    p(kCy) = centre.y();
-    p(kA) = a0;
-    p(kB) = b0;
-    p(kR) = radius;
-  };
-  if (warm) {
-    /* the previous axis, moved to this ring's depth */
-    const Eigen::Vector3d w = opt.previous->axis_direction();
-    p(kA) = fixed_tilt ? a0 : w.x() / w.z();
-    p(kB) = fixed_tilt ? b0 : w.y() / w.z();
-    p(kCx) = opt.previous->axis_x_mm + p(kA) * z0;
-    p(kCy) = opt.previous->axis_y_mm + p(kB) * z0;
-    p(kR) = opt.previous->radius_mm;
-    p(kC2) = opt.previous->oval_cos_mm;
-    p(kS2) = opt.previous->oval_sin_mm;
-  } else {
-    cold_start();
-  }
-
-  std::vector<double> weight(n, 1.0), residual(n, 0.0);
-  double scale = 1.0;
-
-  /* One IRLS stage: reweight (Huber for the first `huber_passes`, then Tukey), LM on the
-   * weighted problem, until the inlier set and the parameters settle. */
-  auto irls = [&](PipeShape shape, int huber_passes) -> bool {
-    CylinderModel model(z0, shape);
-    const std::vector<int> active = active_params(shape);
-    const int m = int(active.size());
-    auto cost_of = [&](const Vec &q) {
-      model.set(q);
-      double c = 0;
-      for (size_t i = 0; i < n; ++i) {
-        if (weight[i] == 0) continue;
-        const double e = model.evaluate(pts[i]->position, false).residual;
-        c += weight[i] * e * e;
-      }
-      c += scale * scale * prior_inv_var *
-           ((q(kA) - a0) * (q(kA) - a0) + (q(kB) - b0) * (q(kB) - b0));
-      return c;
-    };
-    double previous_cost = HUGE_VAL;
-    for (int pass = 0; pass < kMaxPasses; ++pass) {
-      model.set(p);
-      for (size_t i = 0; i < n; ++i) residual[i] = model.evaluate(pts[i]->position, false).residual;
-      const double med = median(residual);
-      std::vector<double> absdev(n);
-      for (size_t i = 0; i < n; ++i) absdev[i] = std::abs(residual[i] - med);
-      scale = std::max(kMadToSigma * median(absdev), opt.min_scale_mm);
-      const bool huber = pass < huber_passes;
-      int used = 0;
-      for (size_t i = 0; i < n; ++i) {
-        weight[i] = huber ? huber_weight(residual[i], kHuberK * scale)
-                          : tukey_weight(residual[i], opt.tukey_k * scale);
-        used += weight[i] > 0;
-      }
-      if (used < m + 3) {
-        fit.reason = "robust fit lost its support (" + std::to_string(used) + " inliers)";
-        return false;
-      }
-      /* Levenberg-Marquardt on the weighted problem */
-      double lambda = 1e-4;
-      double cost = cost_of(p);
-      Vec step_total = Vec::Zero();
-      for (int inner = 0; inner < kMaxInner; ++inner) {
-        model.set(p);
-        /* normal equations over the active parameters, in plain arrays (hot loop) */
-        double hh[kParams][kParams] = {}, gg[kParams] = {};
-        double jac[kParams];
-        for (size_t i = 0; i < n; ++i) {
-          if (weight[i] == 0) continue;
-          const PointGeometry geo = model.evaluate(pts[i]->position, true);
-          for (int r = 0; r < m; ++r) jac[r] = geo.jacobian.coeff(active[size_t(r)]);
-          const double we = weight[i] * geo.residual;
-          for (int r = 0; r < m; ++r) {
-            gg[r] += we * jac[r];
-            const double wj = weight[i] * jac[r];
-            for (int c = r; c < m; ++c) hh[r][c] += wj * jac[c];
-          }
-        }
-        Eigen::MatrixXd hs(m, m);
-        Eigen::VectorXd gs(m);
-        for (int r = 0; r < m; ++r) {
-          gs(r) = gg[r];
-          for (int c = 0; c < m; ++c) hs(r, c) = c >= r ? hh[r][c] : hh[c][r];
-        }
-        const double prior_w = scale * scale * prior_inv_var;
-        for (int r = 0; r < m; ++r) {
-          if (active[size_t(r)] == kA) {
-            hs(r, r) += prior_w;
-            gs(r) += prior_w * (p(kA) - a0);
-          } else if (active[size_t(r)] == kB) {
-            hs(r, r) += prior_w;
-            gs(r) += prior_w * (p(kB) - b0);
-          }
-        }
-        bool accepted = false;
-        for (int tries = 0; tries < 10 && !accepted; ++tries) {
-          Eigen::MatrixXd damped = hs;
-          for (int r = 0; r < m; ++r) damped(r, r) += lambda * std::max(hs(r, r), 1e-12);
-          const Eigen::VectorXd d = damped.ldlt().solve(-gs);
-          Vec trial = p;
-          for (int r = 0; r < m; ++r) trial(active[size_t(r)]) += d(r);
-          const double trial_cost = d.allFinite() ? cost_of(trial) : HUGE_VAL;
-          if (trial_cost <= cost) {
-            /* Gauss-Newton converges in a few steps here; once a step gains less than a
-             * millionth of the cost the weights, not the parameters, limit the fit */
-            const bool settled = d.norm() < 1e-9 * std::max(1.0, p(kR)) || cost - trial_cost <= 1e-6 * cost;
-            step_total += trial - p;
-            p = trial;
-            cost = trial_cost;
-            lambda = std::max(lambda / 10, 1e-9);
-            accepted = true;
-            if (settled) inner = kMaxInner;
-          } else {
-            lambda *= 10;
-          }
-        }
-        if (!accepted) break;
-      }
-      fit.iterations += 1;
-      /* settled: the pass moved the parameters by less than 0.5 % of the robust scale (the
-       * noise of one point), or the scale-normalised cost no longer moves. Points flipping
-       * across the Tukey threshold do not keep it going (their weight is ~0 there), nor does
-       * the MAD scale creeping by parts in 10^4. A stage that used all passes still holds its
-       * best estimate. */
-      const double normalised = cost / (scale * scale);
-      const bool still = std::abs(previous_cost - normalised) <= 1e-4 * normalised;
-      previous_cost = normalised;
-      if (!huber && (still || step_total.norm() < 0.005 * scale)) break;
-    }
-    return p.allFinite() && p(kR) > 0;
-  };
-
   /* The round fit is well conditioned and finds the outliers; the oval model (whose extra
    * freedom could otherwise bend towards a dent) continues from it with Tukey weights. A warm
    * start runs the final model directly and must keep 80 % of the points. */
-  bool ok = false;
   if (warm) {
-    ok = irls(opt.shape, 0);
+    fit.p = warm_start_parameters(*opt.previous, prior, z0);
+    fit.ok = irls_stage(points, z0, opt.shape, 0, prior, opt, &fit);
     int kept = 0;
-    for (double w : weight) kept += w > 0;
-    fit.warm_start = ok && kept >= int(0.8 * double(n));
-    if (!fit.warm_start) {
-      fit.reason.clear();
-      std::fill(weight.begin(), weight.end(), 1.0);
-      if (!consensus()) {
-        fit.reason = "degenerate ring (collinear points)";
-        return fit;
-      }
-      cold_start();
-    }
+    for (double w : fit.weight) kept += w > 0;
+    fit.warm_start = fit.ok && kept >= int(0.8 * double(n));
+    if (fit.warm_start) return fit;
+    fit.failure.clear();
+    std::fill(fit.weight.begin(), fit.weight.end(), 1.0);
   }
-  if (!fit.warm_start) {
-    ok = irls(PipeShape::Round, kHuberPasses);
-    if (ok && opt.shape == PipeShape::Oval) ok = irls(PipeShape::Oval, 0);
-  }
-  if (!ok) {
-    if (fit.reason.empty()) fit.reason = "fit diverged";
+  const std::optional<Circle> circle = consensus_circle(camera_xy(points));
+  if (!circle) {
+    fit.ok = false;
+    fit.failure = "degenerate ring (collinear points)";
     return fit;
   }
+  fit.p = cold_start_parameters(*circle, prior);
+  fit.ok = irls_stage(points, z0, PipeShape::Round, kHuberPasses, prior, opt, &fit);
+  if (fit.ok && opt.shape == PipeShape::Oval)
+    fit.ok = irls_stage(points, z0, PipeShape::Oval, 0, prior, opt, &fit);
+  if (!fit.ok && fit.failure.empty()) fit.failure = "fit diverged";
+  return fit;
+}
+
+std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
+                                           const CylinderFit &cylinder,
+                                           const PipeFitOptions &opt, PipeFit *fit) {
+  const size_t n = points.size();
+  const Vec &p = cylinder.p;
+  const TiltPrior prior = TiltPrior::from_options(opt);
   CylinderModel model(z0, opt.shape);
-  const std::vector<int> active = active_params(opt.shape);
+  const std::vector<int> active = prior.active_params(opt.shape);
   const int m = int(active.size());
 
-  /* --- Final residuals, weights, covariance ------------------------------------------------- */
   model.set(p);
   std::vector<PointGeometry> geo(n);
+  std::vector<double> residual(n);
   for (size_t i = 0; i < n; ++i) {
-    geo[i] = model.evaluate(pts[i]->position, true, true);
+    geo[i] = model.evaluate(points[i], true, true);
     residual[i] = geo[i].residual;
   }
-  {
-    const double med = median(residual);
-    std::vector<double> absdev(n);
-    for (size_t i = 0; i < n; ++i) absdev[i] = std::abs(residual[i] - med);
-    scale = std::max(kMadToSigma * median(absdev), opt.min_scale_mm);
-  }
+  const double scale = robust_scale(residual, opt.min_scale_mm);
+  std::vector<PointOnWall> wall(n);
   Mat h = Mat::Zero();
   double wsum = 0, wsse = 0;
   int inliers = 0;
   for (size_t i = 0; i < n; ++i) {
-    weight[i] = tukey_weight(residual[i], opt.tukey_k * scale);
-    if (weight[i] == 0) continue;
+    wall[i] = {residual[i], tukey_weight(residual[i], opt.tukey_k * scale), geo[i].distance,
+               geo[i].phi};
+    const double weight = wall[i].weight;
+    if (weight == 0) continue;
     ++inliers;
-    wsum += weight[i];
-    wsse += weight[i] * residual[i] * residual[i];
-    h.selfadjointView<Eigen::Upper>().rankUpdate(geo[i].jacobian, weight[i]);
+    wsum += weight;
+    wsse += weight * residual[i] * residual[i];
+    h.selfadjointView<Eigen::Upper>().rankUpdate(geo[i].jacobian, weight);
   }
   h = h.selfadjointView<Eigen::Upper>();
-  fit.inliers = inliers;
+  fit->inliers = inliers;
   const double sigma2 = wsse / std::max(1.0, wsum - m);
-  const double prior_w = sigma2 * prior_inv_var;
+  const double prior_w = sigma2 * prior.inv_var;
   h(kA, kA) += prior_w;
   h(kB, kB) += prior_w;
   Eigen::MatrixXd hs(m, m);
@@ -657,20 +696,20 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
     return ra >= 0 && rb >= 0 ? cov(ra, rb) : 0.0;
   };
 
-  fit.radius_mm = p(kR);
-  fit.radius_error_mm = std::sqrt(variance_of(kR));
-  fit.center_x_mm = p(kCx);
-  fit.center_y_mm = p(kCy);
-  fit.axis_x_mm = p(kCx) - p(kA) * z0;
-  fit.axis_y_mm = p(kCy) - p(kB) * z0;
+  fit->radius_mm = p(kR);
+  fit->radius_error_mm = std::sqrt(variance_of(kR));
+  fit->center_x_mm = p(kCx);
+  fit->center_y_mm = p(kCy);
+  fit->axis_x_mm = p(kCx) - p(kA) * z0;
+  fit->axis_y_mm = p(kCy) - p(kB) * z0;
   {
     const Eigen::Vector3d w = Eigen::Vector3d(p(kA), p(kB), 1.0).normalized();
     /* w = R_y(ty) R_x(tx) e_z = (sin ty cos tx, -sin tx, cos ty cos tx) */
-    fit.tilt_x_deg = -std::asin(std::clamp(w.y(), -1.0, 1.0)) / kDeg;
-    fit.tilt_y_deg = std::atan2(w.x(), w.z()) / kDeg;
+    fit->tilt_x_deg = -std::asin(std::clamp(w.y(), -1.0, 1.0)) / kDeg;
+    fit->tilt_y_deg = std::atan2(w.x(), w.z()) / kDeg;
   }
   const double slope = std::hypot(p(kA), p(kB));
-  fit.tilt_deg = std::atan(slope) / kDeg;
+  fit->tilt_deg = std::atan(slope) / kDeg;
   {
     double var;
     if (slope > 1e-9) {
@@ -680,140 +719,209 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
     } else {
       var = 0.5 * (variance_of(kA) + variance_of(kB));
     }
-    fit.tilt_error_deg = std::atan(std::sqrt(std::max(var, 0.0))) / (1 + slope * slope) / kDeg;
+    fit->tilt_error_deg = std::atan(std::sqrt(std::max(var, 0.0))) / (1 + slope * slope) / kDeg;
   }
-  fit.oval_cos_mm = opt.shape == PipeShape::Oval ? p(kC2) : 0.0;
-  fit.oval_sin_mm = opt.shape == PipeShape::Oval ? p(kS2) : 0.0;
-  fit.sigma_mm = scale;
+  fit->oval_cos_mm = opt.shape == PipeShape::Oval ? p(kC2) : 0.0;
+  fit->oval_sin_mm = opt.shape == PipeShape::Oval ? p(kS2) : 0.0;
+  fit->sigma_mm = scale;
+  return wall;
+}
 
-  /* Per-sample deviation and rejection (current ring). */
+WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radius_mm) {
+  /* D(phi) = rho(phi) + rho(phi + pi) only sees the even harmonics; odd ones (residual offset,
+   * trefoil) are fitted so that they do not leak into the even ones on partial rings. */
+  std::vector<double> phi, rho;
+  std::array<uint8_t, 72> bins{};
+  for (const PointOnWall &p : points) {
+    if (p.weight == 0) continue;
+    phi.push_back(p.phi);
+    rho.push_back(p.distance);
+    bins[size_t(std::clamp(int((p.phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
+  }
+  const int covered = std::accumulate(bins.begin(), bins.end(), 0) * 5;
+  Harmonics wall = fit_harmonics(phi, rho, {}, covered >= 300 ? 4 : 2);
+  if (!wall.valid && wall.order > 2) wall = fit_harmonics(phi, rho, {}, 2);
+  double dmax = -HUGE_VAL, dmin = HUGE_VAL, amax = 0;
+  if (wall.valid) {
+    for (int k = 0; k < 360; ++k) { /* 0.5 deg steps over half a turn */
+      const double a = k * M_PI / 360;
+      const double d = wall(a) + wall(a + M_PI);
+      if (d > dmax) {
+        dmax = d;
+        amax = a;
+      }
+      dmin = std::min(dmin, d);
+    }
+  } else {
+    dmax = dmin = 2 * radius_mm;
+  }
+  return {dmax, dmin, amax / kDeg};
+}
+
+RingRegression ring_regression(const std::vector<const RingPoint *> &points,
+                               const std::vector<double> &weight) {
+  std::vector<double> theta, radius_mm, radius_px;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const RingPoint &rp = *points[i];
+    if (rp.index < 0 || weight[i] == 0) continue;
+    theta.push_back(rp.polar_angle_deg * kDeg);
+    radius_mm.push_back(std::hypot(rp.position.x(), rp.position.y())); /* R_c, eq. 8 */
+    radius_px.push_back(rp.image_radius_px);
+  }
+  /* one design for both series when every radius is known (conetriangulate) */
+  bool px_known = true;
+  for (double r : radius_px) px_known = px_known && std::isfinite(r);
+  RingRegression out;
+  if (px_known) {
+    Harmonics both[2];
+    fit_harmonics_series(theta, {&radius_mm, &radius_px}, {}, 4, both);
+    out.radius_mm = to_regression(both[0]);
+    out.radius_px = to_regression(both[1]);
+  } else {
+    out.radius_mm = fit_trigonometric(theta, radius_mm);
+    out.radius_px = fit_trigonometric(theta, radius_px);
+  }
+  return out;
+}
+
+DeepestPoint deepest_point(const std::vector<float> &deviation, bool full_circle) {
+  const int samples = int(deviation.size());
+  double deepest = HUGE_VAL;
+  int at = -1;
+  for (int i = 0; i < samples; ++i) {
+    if (!std::isfinite(deviation[size_t(i)])) continue;
+    double window[5];
+    int count = 0;
+    for (int k = -2; k <= 2; ++k) {
+      int j = i + k;
+      if (full_circle) j = (j + samples) % samples;
+      if (j < 0 || j >= samples) continue;
+      if (std::isfinite(deviation[size_t(j)])) window[count++] = deviation[size_t(j)];
+    }
+    if (count < 3) continue;
+    /* Insertion sort of <= 5 values (std::sort here trips GCC 12's -Warray-bounds under ASan). */
+    for (int a = 1; a < count; ++a)
+      for (int b = a; b > 0 && window[b - 1] > window[b]; --b) std::swap(window[b - 1], window[b]);
+    const double med =
+        count % 2 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
+    if (med < deepest) {
+      deepest = med;
+      at = i;
+    }
+  }
+  DeepestPoint d;
+  if (at >= 0) d = {at, deepest};
+  return d;
+}
+
+std::vector<AngularSector> outlier_sectors(const std::vector<uint8_t> &outlier,
+                                           const std::vector<uint8_t> &has_point,
+                                           const std::vector<double> &sample_angle_deg,
+                                           bool full_circle, int min_samples) {
+  const int samples = int(outlier.size());
+  std::vector<uint8_t> mask(static_cast<size_t>(samples));
+  for (int i = 0; i < samples; ++i) mask[size_t(i)] = outlier[size_t(i)] || !has_point[size_t(i)];
+  std::vector<AngularSector> sectors;
+  for (auto run : find_runs(mask, full_circle)) {
+    /* trim samples without a point at both ends; count rejected ones */
+    const int len = run_length(run, samples);
+    int first = 0, last = len - 1, rejected = 0;
+    auto at = [&](int k) { return (run.first + k) % samples; };
+    while (first <= last && !outlier[size_t(at(first))]) ++first;
+    while (last >= first && !outlier[size_t(at(last))]) --last;
+    for (int k = first; k <= last; ++k) rejected += outlier[size_t(at(k))];
+    if (rejected < min_samples) continue;
+    sectors.push_back({wrap_deg(sample_angle_deg[size_t(at(first))]),
+                       wrap_deg(sample_angle_deg[size_t(at(last))]), rejected});
+  }
+  return sectors;
+}
+
+}  // namespace pipe_fit_stages
+
+/* ---- fit_pipe: the stages in order ---------------------------------------------------------- */
+
+PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
+                 const std::vector<double> &sample_angle_deg, bool full_circle,
+                 const PipeFitOptions &opt) {
+  PipeFit fit;
+  fit.shape = opt.shape;
+  fit.samples = samples;
+  fit.deviation_mm.assign(size_t(samples), std::numeric_limits<float>::quiet_NaN());
+  fit.outlier.assign(size_t(samples), 0);
+
+  std::vector<const RingPoint *> pts;
+  pts.reserve(points.size());
+  for (const RingPoint &p : points)
+    if (p.position.allFinite()) pts.push_back(&p);
+  fit.points = int(pts.size());
+  std::vector<uint8_t> has_point(size_t(samples), 0);
+  for (const RingPoint *p : pts)
+    if (p->index >= 0 && p->index < samples) has_point[size_t(p->index)] = 1;
+  fit.gap_sectors = gap_sectors(has_point, sample_angle_deg, full_circle, opt.min_sector_samples);
+
+  if (fit.points < std::max(opt.min_points, 8)) {
+    fit.reason = "too few points (" + std::to_string(fit.points) + ", need " +
+                 std::to_string(std::max(opt.min_points, 8)) + ")";
+    return fit;
+  }
+  const size_t n = pts.size();
+  std::vector<Eigen::Vector3d> position(n);
+  std::vector<double> zs(n);
+  for (size_t i = 0; i < n; ++i) {
+    position[i] = pts[i]->position;
+    zs[i] = position[i].z();
+  }
+  const double z0 = median(zs);
+  fit.ring_depth_mm = z0;
+
+  const CylinderFit cylinder = fit_cylinder(position, z0, opt);
+  fit.iterations = cylinder.passes;
+  fit.warm_start = cylinder.warm_start;
+  if (!cylinder.ok) {
+    fit.reason = cylinder.failure;
+    return fit;
+  }
+  const std::vector<PointOnWall> wall = estimate_cylinder(position, z0, cylinder, opt, &fit);
+
+  /* per-sample deviation and rejection (current ring) */
   double sse_ring = 0;
   int n_ring = 0;
+  std::vector<double> weight(n);
   for (size_t i = 0; i < n; ++i) {
+    weight[i] = wall[i].weight;
     const int idx = pts[i]->index;
     if (idx < 0 || idx >= samples) continue;
-    fit.deviation_mm[size_t(idx)] = float(residual[i]);
-    fit.outlier[size_t(idx)] = weight[i] == 0 ? 1 : 0;
-    if (weight[i] > 0) {
-      sse_ring += residual[i] * residual[i];
+    fit.deviation_mm[size_t(idx)] = float(wall[i].residual);
+    fit.outlier[size_t(idx)] = wall[i].weight == 0 ? 1 : 0;
+    if (wall[i].weight > 0) {
+      sse_ring += wall[i].residual * wall[i].residual;
       ++n_ring;
     }
   }
   fit.rms_mm = n_ring > 0 ? std::sqrt(sse_ring / n_ring) : 0.0;
 
-  /* --- Ovality from the wall profile around the axis -----------------------------------------
-   * D(phi) = rho(phi) + rho(phi + pi) only sees the even harmonics; odd ones (residual offset,
-   * trefoil) are fitted so that they do not leak into the even ones on partial rings. */
-  {
-    std::vector<double> phi, rho;
-    std::array<uint8_t, 72> bins{};
-    for (size_t i = 0; i < n; ++i) {
-      if (weight[i] == 0) continue;
-      phi.push_back(geo[i].phi);
-      rho.push_back(geo[i].distance);
-      bins[size_t(std::clamp(int((geo[i].phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
-    }
-    const int covered = std::accumulate(bins.begin(), bins.end(), 0) * 5;
-    Harmonics wall = fit_harmonics(phi, rho, {}, covered >= 300 ? 4 : 2);
-    if (!wall.valid && wall.order > 2) wall = fit_harmonics(phi, rho, {}, 2);
-    double dmax = -HUGE_VAL, dmin = HUGE_VAL, amax = 0;
-    if (wall.valid) {
-      for (int k = 0; k < 360; ++k) { /* 0.5 deg steps over half a turn */
-        const double a = k * M_PI / 360;
-        const double d = wall(a) + wall(a + M_PI);
-        if (d > dmax) {
-          dmax = d;
-          amax = a;
-        }
-        dmin = std::min(dmin, d);
-      }
-    } else {
-      dmax = dmin = 2 * fit.radius_mm;
-    }
-    fit.diameter_max_mm = dmax;
-    fit.diameter_min_mm = dmin;
-    fit.ovality_angle_deg = amax / kDeg;
-    fit.nominal_diameter_mm =
-        opt.nominal_diameter_mm > 0 ? opt.nominal_diameter_mm : 2 * fit.radius_mm;
-    fit.ovality = (dmax - dmin) / fit.nominal_diameter_mm;
+  const WallDiameters d = wall_diameters(wall, fit.radius_mm);
+  fit.diameter_max_mm = d.max_mm;
+  fit.diameter_min_mm = d.min_mm;
+  fit.ovality_angle_deg = d.max_angle_deg;
+  fit.nominal_diameter_mm = opt.nominal_diameter_mm > 0 ? opt.nominal_diameter_mm : 2 * fit.radius_mm;
+  fit.ovality = (d.max_mm - d.min_mm) / fit.nominal_diameter_mm;
+
+  const RingRegression regression = ring_regression(pts, weight);
+  fit.fourier_mm = regression.radius_mm;
+  fit.fourier_px = regression.radius_px;
+
+  const DeepestPoint deepest = deepest_point(fit.deviation_mm, full_circle);
+  if (deepest.index >= 0) {
+    fit.deepest_deviation_mm = deepest.deviation_mm;
+    fit.deepest_index = deepest.index;
+    for (size_t i = 0; i < n; ++i)
+      if (pts[i]->index == deepest.index) fit.deepest_angle_deg = wrap_deg(wall[i].phi / kDeg);
   }
 
-  /* --- 002 III.D.1 trigonometric regression of the current ring ------------------------------ */
-  {
-    std::vector<double> theta, radius_mm, radius_px;
-    std::vector<uint8_t> use_px;
-    for (size_t i = 0; i < n; ++i) {
-      const RingPoint &rp = *pts[i];
-      if (rp.index < 0 || weight[i] == 0) continue;
-      theta.push_back(rp.polar_angle_deg * kDeg);
-      radius_mm.push_back(std::hypot(rp.position.x(), rp.position.y())); /* R_c, eq. 8 */
-      radius_px.push_back(rp.image_radius_px);
-    }
-    /* one design for both series when every radius is known (conetriangulate) */
-    bool px_known = true;
-    for (double r : radius_px) px_known = px_known && std::isfinite(r);
-    if (px_known) {
-      Harmonics both[2];
-      fit_harmonics_series(theta, {&radius_mm, &radius_px}, {}, 4, both);
-      fit.fourier_mm = to_regression(both[0]);
-      fit.fourier_px = to_regression(both[1]);
-    } else {
-      fit.fourier_mm = fit_trigonometric(theta, radius_mm);
-      fit.fourier_px = fit_trigonometric(theta, radius_px);
-    }
-  }
-
-  /* --- Deepest inward point: 5-sample running median of the deviations ------------------------ */
-  {
-    double deepest = HUGE_VAL;
-    int at = -1;
-    for (int i = 0; i < samples; ++i) {
-      if (!std::isfinite(fit.deviation_mm[size_t(i)])) continue;
-      double window[5];
-      int count = 0;
-      for (int k = -2; k <= 2; ++k) {
-        int j = i + k;
-        if (full_circle) j = (j + samples) % samples;
-        if (j < 0 || j >= samples) continue;
-        if (std::isfinite(fit.deviation_mm[size_t(j)])) window[count++] = fit.deviation_mm[size_t(j)];
-      }
-      if (count < 3) continue;
-      /* Insertion sort of <= 5 values (std::sort here trips GCC 12's -Warray-bounds under ASan). */
-      for (int a = 1; a < count; ++a)
-        for (int b = a; b > 0 && window[b - 1] > window[b]; --b) std::swap(window[b - 1], window[b]);
-      const double med = count % 2 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
-      if (med < deepest) {
-        deepest = med;
-        at = i;
-      }
-    }
-    if (at >= 0) {
-      fit.deepest_deviation_mm = deepest;
-      fit.deepest_index = at;
-      for (size_t i = 0; i < n; ++i)
-        if (pts[i]->index == at) fit.deepest_angle_deg = wrap_deg(geo[i].phi / kDeg);
-    }
-  }
-
-  /* --- Outlier sectors ------------------------------------------------------------------------ */
-  {
-    std::vector<uint8_t> mask(static_cast<size_t>(samples));
-    for (int i = 0; i < samples; ++i)
-      mask[size_t(i)] = fit.outlier[size_t(i)] || !has_point[size_t(i)];
-    for (auto run : find_runs(mask, full_circle)) {
-      /* trim samples without a point at both ends; count rejected ones */
-      const int len = run_length(run, samples);
-      int first = 0, last = len - 1, rejected = 0;
-      auto at = [&](int k) { return (run.first + k) % samples; };
-      while (first <= last && !fit.outlier[size_t(at(first))]) ++first;
-      while (last >= first && !fit.outlier[size_t(at(last))]) --last;
-      for (int k = first; k <= last; ++k) rejected += fit.outlier[size_t(at(k))];
-      if (rejected < opt.min_sector_samples) continue;
-      fit.outlier_sectors.push_back({wrap_deg(sample_angle_deg[size_t(at(first))]),
-                                     wrap_deg(sample_angle_deg[size_t(at(last))]), rejected});
-    }
-  }
-
+  fit.outlier_sectors =
+      outlier_sectors(fit.outlier, has_point, sample_angle_deg, full_circle, opt.min_sector_samples);
   fit.valid = true;
   return fit;
 }

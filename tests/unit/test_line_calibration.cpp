@@ -4,6 +4,7 @@
  * the world frame from a board on the belt and a translated board; robust fits reject
  * outliers; bad inputs get one-line reasons. */
 #include <laser3d/calibration/line_calibration.h>
+#include <laser3d/calibration/line_calibration_stages.h>
 #include <laser3d/core/numeric.h>
 #include <laser3d/geometry/line_models.h>
 #include <laser3d/simulation/calibration_slabs.h>
@@ -389,3 +390,57 @@ TEST(LineCalibration, LaserPlaneFromSlabHeights) {
     }
   EXPECT_LT(worst, 0.1);
 }
+
+/* ---- the stages of calibrate_polynomial (line_calibration_stages.h) on known answers ---- */
+
+namespace {
+
+namespace stages = laser3d::line_calibration_stages;
+
+TEST(LineCalibrationStages, SlabExtentsOnePerHeight) {
+  const auto extents = stages::slab_extents({{10, -150, 150}, {25, -140, 140}, {10, -150, 150}});
+  ASSERT_EQ(extents.size(), 2u);
+  EXPECT_EQ(extents.at(10), std::make_pair(-150.0, 150.0));
+  EXPECT_EQ(extents.at(25), std::make_pair(-140.0, 140.0));
+  EXPECT_THROW(stages::slab_extents({{10, -150, 150}, {10, -100, 150}}), std::runtime_error);
+}
+
+/* Edges on x = x0 + B_l (along - u0), x0 = 5 mm, u0 = 320 px, B = 0.5 and 0.4 mm/px. */
+std::vector<std::vector<stages::Edge>> edges_on_reference_line() {
+  auto x = [](double along, double ratio) { return 5 + ratio * (along - 320); };
+  return {{},
+          {{100, x(100, 0.5)}, {500, x(500, 0.5)}, {110, x(110, 0.5)}},
+          {{150, x(150, 0.4)}, {450, x(450, 0.4)}}};
+}
+
+TEST(LineCalibrationStages, ReferenceLineWithAKnownReference) {
+  const auto line = stages::reference_line(edges_on_reference_line(), {1, 2}, 320.0,
+                                           ProfileGeometry::Columns, 640, 480);
+  EXPECT_NEAR(line.x0, 5, 1e-9);
+  EXPECT_EQ(line.reference_along_px, 320);
+  ASSERT_EQ(line.ratio.size(), 3u);
+  EXPECT_TRUE(std::isnan(line.ratio[0])) << "the belt has no ends";
+  EXPECT_NEAR(line.ratio[1], 0.5, 1e-12);
+  EXPECT_NEAR(line.ratio[2], 0.4, 1e-12);
+}
+
+TEST(LineCalibrationStages, ReferenceLineFindsTheReferenceFromTwoLevels) {
+  const auto line = stages::reference_line(edges_on_reference_line(), {1, 2}, std::nullopt,
+                                           ProfileGeometry::Columns, 640, 480);
+  EXPECT_NEAR(line.reference_along_px, 320, 1e-9);
+  EXPECT_NEAR(line.x0, 5, 1e-9);
+  EXPECT_NEAR(line.ratio[1], 0.5, 1e-12);
+  /* one level cannot separate u0 from x0: u0 is the image centre along the line */
+  const auto one = stages::reference_line(edges_on_reference_line(), {1}, std::nullopt,
+                                          ProfileGeometry::Columns, 640, 480);
+  EXPECT_EQ(one.reference_along_px, 319.5);
+  EXPECT_NEAR(one.x0, 5 + 0.5 * (319.5 - 320), 1e-9);
+}
+
+TEST(LineCalibrationStages, LevelsWithBothEndsNeedTenPixelsOfSpan) {
+  std::vector<std::vector<stages::Edge>> edges = edges_on_reference_line();
+  edges.push_back({{300, 0}, {305, 1}}); /* level 3: ends only 5 px apart */
+  EXPECT_EQ(stages::levels_with_both_ends(edges), (std::vector<int>{1, 2}));
+}
+
+}  // namespace

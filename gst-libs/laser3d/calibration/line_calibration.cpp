@@ -1,5 +1,7 @@
 #include "line_calibration.h"
 
+#include "line_calibration_stages.h"
+
 #include <laser3d/core/numeric.h>
 
 #include "calib_file.h"
@@ -339,37 +341,20 @@ double edge_along(const CalibrationProfile &p, const FlatRun &run, bool left, do
 
 }  // namespace
 
-PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &profiles,
-                                     const std::vector<CalibrationSlab> &slabs,
-                                     ProfileGeometry geometry, int image_width, int image_height,
-                                     bool undistorted, const PolyCalibrationOptions &o) {
-  if (o.degree < 1 || o.degree > 6)
-    throw std::runtime_error("the polynomial degree must be in [1, 6]");
-  const LevelSegmentation seg = segment_levels(profiles, slabs, o);
-  const int nlevels = int(seg.levels.size());
-  if (nlevels < o.degree + 1)
-    throw std::runtime_error("a degree-" + std::to_string(o.degree) + " height polynomial needs " +
-                             std::to_string(o.degree + 1) + " surface levels (belt + slabs), got " +
-                             std::to_string(nlevels));
-  PolyCalibration out;
-  out.frames = int(profiles.size());
-  LinePolynomialModel &m = out.model;
-  m.image_width = image_width;
-  m.image_height = image_height;
-  m.geometry = geometry;
-  m.undistorted = undistorted;
-  m.reference_slope = seg.belt_b;
-  auto x_offset = [&](const Eigen::Vector2d &aa) {
-    return aa.y() - (seg.belt_a + seg.belt_b * aa.x());
-  };
+namespace line_calibration_stages {
 
-  /* eq. 1: Z = f(x_offset), every sample, each level weighted equally */
+double x_offset(const LevelSegmentation &seg, const Eigen::Vector2d &aa) {
+  return aa.y() - (seg.belt_a + seg.belt_b * aa.x());
+}
+
+HeightPolynomial fit_height_polynomial(const std::vector<CalibrationProfile> &profiles,
+                                       const LevelSegmentation &seg, int degree) {
   std::vector<double> xs, zs, ws;
   double lo = HUGE_VAL, hi = -HUGE_VAL;
   for (const SurfaceLevel &level : seg.levels) {
     const double w = 1.0 / std::max<size_t>(1, level.members.size());
     for (const auto &fm : level.members) {
-      const double xo = x_offset(profiles[size_t(fm.first)].samples[size_t(fm.second)]);
+      const double xo = x_offset(seg, profiles[size_t(fm.first)].samples[size_t(fm.second)]);
       xs.push_back(xo);
       zs.push_back(level.height_mm);
       ws.push_back(w);
@@ -377,19 +362,18 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
       hi = std::max(hi, xo);
     }
   }
-  m.height_mm = fit_polynomial(xs, zs, o.degree, ws);
-  m.x_offset_range_px = std::make_pair(lo, hi);
+  return {fit_polynomial(xs, zs, degree, ws), {lo, hi}};
+}
 
-  /* the direction of x along the image line (the handedness of the world frame): image
-   * right x down = viewing direction; see docs/calibration.md */
-  const double dz = evaluate_polynomial(m.height_mm, 1.0) - evaluate_polynomial(m.height_mm, -1.0);
+double x_direction(const std::vector<double> &height_mm, ProfileGeometry geometry, CameraSide side) {
+  const double dz = evaluate_polynomial(height_mm, 1.0) - evaluate_polynomial(height_mm, -1.0);
   const double s_h = dz > 0 ? 1.0 : -1.0;
-  const double f_y = o.side == CameraSide::Upstream ? 1.0 : -1.0;
-  const double s_x = (geometry == ProfileGeometry::Columns ? -f_y : f_y) / s_h;
+  const double f_y = side == CameraSide::Upstream ? 1.0 : -1.0;
+  return (geometry == ProfileGeometry::Columns ? -f_y : f_y) / s_h;
+}
 
-  /* eq. 2-3: slab ends at known x. Per level a line x = A + B along (B = ratio); then
-   * A = x0 - u0 B over the levels gives the reference point u0 and its x0. */
-  std::map<double, std::pair<double, double>> extent; /* height -> (x_min, x_max) */
+std::map<double, std::pair<double, double>> slab_extents(const std::vector<CalibrationSlab> &slabs) {
+  std::map<double, std::pair<double, double>> extent;
   for (const CalibrationSlab &s : slabs) {
     auto it = extent.find(s.height_mm);
     if (it == extent.end()) {
@@ -400,11 +384,14 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
                                " mm with different x extents: give each height one extent");
     }
   }
-  struct Edge {
-    double along, x;
-  };
+  return extent;
+}
+
+std::vector<std::vector<Edge>> slab_edges(
+    const std::vector<CalibrationProfile> &profiles, const LevelSegmentation &seg,
+    const std::map<double, std::pair<double, double>> &extent, double s_x) {
+  const int nlevels = int(seg.levels.size());
   std::vector<std::vector<Edge>> edges(static_cast<size_t>(nlevels));
-  std::vector<double> level_b(static_cast<size_t>(nlevels), kNan); /* ratio per level */
   for (size_t f = 0; f < profiles.size(); ++f) {
     const CalibrationProfile &p = profiles[f];
     const int n = int(p.samples.size());
@@ -432,9 +419,12 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
             {edge_along(p, *right, false, median_strength), s_x > 0 ? ext.second : ext.first});
     }
   }
-  /* levels with both ends seen */
+  return edges;
+}
+
+std::vector<int> levels_with_both_ends(const std::vector<std::vector<Edge>> &edges) {
   std::vector<int> used_levels;
-  for (int l = 1; l < nlevels; ++l) {
+  for (int l = 1; l < int(edges.size()); ++l) {
     double a_min = HUGE_VAL, a_max = -HUGE_VAL;
     for (const Edge &e : edges[size_t(l)]) {
       a_min = std::min(a_min, e.along);
@@ -442,13 +432,18 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
     }
     if (edges[size_t(l)].size() >= 2 && a_max - a_min >= 10) used_levels.push_back(l);
   }
-  if (used_levels.empty())
-    throw std::runtime_error("no slab shows both of its ends inside the image: the ratio of "
-                             "eq. 3 needs slabs narrower than the field of view");
-  double x0 = 0;
-  if (o.reference_along_px) {
+  return used_levels;
+}
+
+ReferenceLine reference_line(const std::vector<std::vector<Edge>> &edges,
+                             const std::vector<int> &used_levels,
+                             std::optional<double> reference_along_px, ProfileGeometry geometry,
+                             int image_width, int image_height) {
+  ReferenceLine line;
+  line.ratio.assign(edges.size(), kNan);
+  if (reference_along_px) {
     /* x_e = x0 + B_l (along_e - u0): one linear least-squares problem in (x0, B_1..B_L) */
-    m.reference_along_px = *o.reference_along_px;
+    line.reference_along_px = *reference_along_px;
     const int unknowns = 1 + int(used_levels.size());
     int rows = 0;
     for (int l : used_levels) rows += int(edges[size_t(l)].size());
@@ -458,58 +453,67 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
     for (size_t j = 0; j < used_levels.size(); ++j)
       for (const Edge &e : edges[size_t(used_levels[j])]) {
         a(row, 0) = 1;
-        a(row, 1 + int(j)) = e.along - m.reference_along_px;
+        a(row, 1 + int(j)) = e.along - line.reference_along_px;
         b(row) = e.x;
         ++row;
       }
     const Eigen::VectorXd sol = a.colPivHouseholderQr().solve(b);
-    x0 = sol(0);
+    line.x0 = sol(0);
     for (size_t j = 0; j < used_levels.size(); ++j)
-      level_b[size_t(used_levels[j])] = sol(1 + int(j));
-  } else {
-    /* per level x = A + B along, then A = x0 - u0 B over the levels */
-    LineSums intercepts;
-    for (int l : used_levels) {
-      LineSums sums;
-      for (const Edge &e : edges[size_t(l)]) sums.add(e.along, e.x);
-      double a = 0, b = 0;
-      sums.solve(&a, &b);
-      level_b[size_t(l)] = b;
-      intercepts.add(b, a);
-    }
-    double minus_u0 = 0;
-    if (used_levels.size() >= 2 && intercepts.solve(&x0, &minus_u0)) {
-      m.reference_along_px = -minus_u0;
-    } else {
-      /* one level: u0 cannot be separated from x0; take the image centre */
-      m.reference_along_px =
-          0.5 * ((geometry == ProfileGeometry::Rows ? image_height : image_width) - 1);
-      x0 = intercepts.sy / intercepts.n + m.reference_along_px * intercepts.sx / intercepts.n;
-    }
+      line.ratio[size_t(used_levels[j])] = sol(1 + int(j));
+    return line;
   }
-  /* eq. 3: the ratio is the point's depth over the focal length, linear in the height for
-   * 000's geometry, so the measured ratios are fitted as ratio = a + b Z against the known
-   * slab heights, and ratio(x_offset) = a + b Z(x_offset) is the polynomial of eq. 3 (of the
-   * degree of eq. 1). This extrapolates to the belt, where no slab edge can be seen. */
+  /* per level x = A + B along, then A = x0 - u0 B over the levels */
+  LineSums intercepts;
+  for (int l : used_levels) {
+    LineSums sums;
+    for (const Edge &e : edges[size_t(l)]) sums.add(e.along, e.x);
+    double a = 0, b = 0;
+    sums.solve(&a, &b);
+    line.ratio[size_t(l)] = b;
+    intercepts.add(b, a);
+  }
+  double minus_u0 = 0;
+  if (used_levels.size() >= 2 && intercepts.solve(&line.x0, &minus_u0)) {
+    line.reference_along_px = -minus_u0;
+  } else {
+    /* one level: u0 cannot be separated from x0; take the image centre */
+    line.reference_along_px =
+        0.5 * ((geometry == ProfileGeometry::Rows ? image_height : image_width) - 1);
+    line.x0 = intercepts.sy / intercepts.n + line.reference_along_px * intercepts.sx / intercepts.n;
+  }
+  return line;
+}
+
+std::vector<double> ratio_polynomial(const LevelSegmentation &seg,
+                                     const std::vector<int> &used_levels,
+                                     const ReferenceLine &line,
+                                     const std::vector<std::vector<Edge>> &edges,
+                                     const std::vector<double> &height_mm) {
+  /* the ratio is the point's depth over the focal length, linear in the height for 000's
+   * geometry */
   std::vector<double> ratio_h, ratio_y, ratio_w;
   for (int l : used_levels) {
     ratio_h.push_back(seg.levels[size_t(l)].height_mm);
-    ratio_y.push_back(level_b[size_t(l)]);
+    ratio_y.push_back(line.ratio[size_t(l)]);
     ratio_w.push_back(double(edges[size_t(l)].size()));
   }
   const std::vector<double> linear =
       fit_polynomial(ratio_h, ratio_y, ratio_h.size() >= 2 ? 1 : 0, ratio_w);
-  m.ratio_mm_per_px.assign(m.height_mm.size(), 0.0);
-  for (size_t k = 0; k < m.height_mm.size(); ++k)
-    m.ratio_mm_per_px[k] = (linear.size() > 1 ? linear[1] : 0.0) * m.height_mm[k];
-  m.ratio_mm_per_px[0] += linear[0];
-  m.line_origin_x_mm = x0;
-  m.reference_across_px = seg.belt_a + seg.belt_b * m.reference_along_px;
+  std::vector<double> ratio(height_mm.size(), 0.0);
+  for (size_t k = 0; k < height_mm.size(); ++k)
+    ratio[k] = (linear.size() > 1 ? linear[1] : 0.0) * height_mm[k];
+  ratio[0] += linear[0];
+  return ratio;
+}
 
-  /* residuals per level */
+void level_reports(const std::vector<CalibrationProfile> &profiles, const LevelSegmentation &seg,
+                   const std::vector<std::vector<Edge>> &edges, const ReferenceLine &line,
+                   PolyCalibration *out) {
+  const LinePolynomialModel &m = out->model;
   double ss_h = 0, ss_e = 0;
   int n_h = 0, n_e = 0;
-  for (int l = 0; l < nlevels; ++l) {
+  for (int l = 0; l < int(seg.levels.size()); ++l) {
     const SurfaceLevel &level = seg.levels[size_t(l)];
     LevelReport r;
     r.height_mm = level.height_mm;
@@ -519,7 +523,7 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
     double ss = 0;
     for (const auto &fm : level.members) {
       frames.push_back(fm.first);
-      const double xo = x_offset(profiles[size_t(fm.first)].samples[size_t(fm.second)]);
+      const double xo = x_offset(seg, profiles[size_t(fm.first)].samples[size_t(fm.second)]);
       offsets.push_back(xo);
       const double e = evaluate_polynomial(m.height_mm, xo) - level.height_mm;
       ss += e * e;
@@ -533,7 +537,7 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
     n_h += r.samples;
     if (l > 0) {
       r.edges = int(edges[size_t(l)].size());
-      r.ratio_mm_per_px = level_b[size_t(l)];
+      r.ratio_mm_per_px = line.ratio[size_t(l)];
       const double ratio = evaluate_polynomial(m.ratio_mm_per_px, level.x_offset_px);
       double se = 0;
       for (const Edge &e : edges[size_t(l)]) {
@@ -545,10 +549,54 @@ PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &prof
       ss_e += se;
       n_e += r.edges;
     }
-    out.levels.push_back(r);
+    out->levels.push_back(r);
   }
-  out.height_rms_mm = n_h ? std::sqrt(ss_h / n_h) : 0;
-  out.edge_rms_mm = n_e ? std::sqrt(ss_e / n_e) : 0;
+  out->height_rms_mm = n_h ? std::sqrt(ss_h / n_h) : 0;
+  out->edge_rms_mm = n_e ? std::sqrt(ss_e / n_e) : 0;
+}
+
+}  // namespace line_calibration_stages
+
+PolyCalibration calibrate_polynomial(const std::vector<CalibrationProfile> &profiles,
+                                     const std::vector<CalibrationSlab> &slabs,
+                                     ProfileGeometry geometry, int image_width, int image_height,
+                                     bool undistorted, const PolyCalibrationOptions &o) {
+  using namespace line_calibration_stages;
+  if (o.degree < 1 || o.degree > 6)
+    throw std::runtime_error("the polynomial degree must be in [1, 6]");
+  const LevelSegmentation seg = segment_levels(profiles, slabs, o);
+  const int nlevels = int(seg.levels.size());
+  if (nlevels < o.degree + 1)
+    throw std::runtime_error("a degree-" + std::to_string(o.degree) + " height polynomial needs " +
+                             std::to_string(o.degree + 1) + " surface levels (belt + slabs), got " +
+                             std::to_string(nlevels));
+  PolyCalibration out;
+  out.frames = int(profiles.size());
+  LinePolynomialModel &m = out.model;
+  m.image_width = image_width;
+  m.image_height = image_height;
+  m.geometry = geometry;
+  m.undistorted = undistorted;
+  m.reference_slope = seg.belt_b;
+
+  const HeightPolynomial height = fit_height_polynomial(profiles, seg, o.degree); /* eq. 1 */
+  m.height_mm = height.coefficients;
+  m.x_offset_range_px = height.x_offset_range;
+
+  const std::vector<std::vector<Edge>> edges =
+      slab_edges(profiles, seg, slab_extents(slabs), x_direction(m.height_mm, geometry, o.side));
+  const std::vector<int> used_levels = levels_with_both_ends(edges);
+  if (used_levels.empty())
+    throw std::runtime_error("no slab shows both of its ends inside the image: the ratio of "
+                             "eq. 3 needs slabs narrower than the field of view");
+  const ReferenceLine line = reference_line(edges, used_levels, o.reference_along_px, geometry,
+                                            image_width, image_height); /* eq. 2 */
+  m.reference_along_px = line.reference_along_px;
+  m.ratio_mm_per_px = ratio_polynomial(seg, used_levels, line, edges, m.height_mm); /* eq. 3 */
+  m.line_origin_x_mm = line.x0;
+  m.reference_across_px = seg.belt_a + seg.belt_b * m.reference_along_px;
+
+  level_reports(profiles, seg, edges, line, &out);
   return out;
 }
 

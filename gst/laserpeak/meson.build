@@ -2,6 +2,7 @@
 # their own so the unit test and the benchmark link exactly the code the element runs.
 laserpeak_kernels = static_library('laserpeak-kernels',
   'peak_detect.cpp',
+  'peak_frame.cpp',
   'stripe_render.cpp',
   include_directories : [config_inc],
   dependencies : [laser3d_core_dep],

@@ -1,16 +1,8 @@
 #include "peak_detect.h"
 
-#include <laser3d/core/numeric.h>
-
-#include <algorithm>
-#include <cmath>
-#include <cstring>
-#include <limits>
-#include <type_traits>
-
-using laser3d::ColumnRange;
-using laser3d::kMadToSigma;
-using laser3d::ProfileSample;
+#include "peak_estimators.h"
+#include "peak_kernel_config.h"
+#include "peak_scan.h"
 
 namespace laserpeak {
 
@@ -34,697 +26,7 @@ const char *to_string(PeakPolicy policy) {
   return "strongest";
 }
 
-namespace {
-
-using LineScan = PeakDetector::LineScan;
-
-/* x86-64: the vector kernels are compiled twice, for the SSE2 baseline and for AVX2, and the
- * dynamic loader picks the clone the CPU supports (GCC/clang function multi-versioning).
- * AArch64 / ARMv7 NEON: one version for the target's vector unit. The kernels are plain loops
- * over small lane arrays with no dependency between lanes; GCC turns them into vector code
- * (checked with -fopt-info-vec for x86-64, aarch64 and armhf Cortex-A8, see
- * docs/benchmarks.md). */
-#if defined(__SANITIZE_ADDRESS__)
-#define LASERPEAK_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define LASERPEAK_SANITIZED 1
-#endif
-#endif
-/* Sanitizer builds compile the portable (SSE2 / NEON) version only: the AVX2 clone doubles the
- * slowest compile of the ASan build and is held bit-identical to the reference by the unit tests
- * of the normal build. */
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(LASERPEAK_SANITIZED)
-#define LASERPEAK_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define LASERPEAK_VECTOR_CLONES
-#endif
-/* Kernels inlined into the cloned functions get the clone's instruction set. */
-#if defined(__GNUC__) || defined(__clang__)
-#define LASERPEAK_INLINE inline __attribute__((always_inline))
-#else
-#define LASERPEAK_INLINE inline
-#endif
-constexpr uint16_t kNoIndex = 0xFFFF; /* lines are at most 65535 long: indices <= 65534 */
-
-template <class Pixel>
-constexpr uint32_t full_scale() {
-  return std::numeric_limits<Pixel>::max();
-}
-
-/* The column kernels walk at most this many rows with one set of lane state, so a row index
- * relative to the block start (0..254), a count of rows and the "none" marker (255) all fit
- * the pixel's own lane width: 8-bit frames are processed in 8-bit lanes without widening. */
-constexpr int kBlockRows = 255;
-/* Windows of at most this half-window take the SIMD window pass (2h + 1 <= kBlockRows). */
-constexpr int kMaxVectorHalfWindow = (kBlockRows - 1) / 2;
-
-/* ---------------------------------------------------------------------------------------------
- * Pass 1, vectorised, columns. The frame is walked in strips of kLanes adjacent columns, every
- * column's running state (maximum, its row, above-threshold count, ...) in one lane of small
- * local arrays that stay in vector registers while the strip's rows stream past; 255-row blocks
- * keep indices and counts in the pixel width, and each block is merged into the line's totals.
- * ------------------------------------------------------------------------------------------- */
-template <class Pixel, int kLanes, bool kRanges, bool kFirstLast, bool kMoments>
-LASERPEAK_VECTOR_CLONES void scan_column_strip(const Pixel *__restrict top, const size_t stride,
-                                               const int height, const Pixel level,
-                                               const uint16_t *__restrict range_first,
-                                               const uint16_t *__restrict range_last,
-                                               LineScan *__restrict out) {
-  using Index = Pixel; /* block-relative row, 0..254; kNone = 255 (65535) */
-  using Cum = std::conditional_t<sizeof(Pixel) == 1, uint16_t, uint32_t>;
-  constexpr Index kNone = std::numeric_limits<Index>::max();
-  /* The line totals, also lane arrays so that merging a block is vector code too. Lines are at
-   * most 65535 long: rows, counts and kNoIndex fit 16 bits. */
-  Pixel line_max[kLanes] = {};
-  uint16_t line_argmax[kLanes] = {}, line_above[kLanes] = {}, line_first[kLanes],
-      line_last[kLanes];
-  uint64_t line_m0[kLanes] = {}, line_m1[kLanes] = {};
-  for (int k = 0; k < kLanes; ++k) line_first[k] = line_last[k] = kNoIndex;
-  for (int b0 = 0; b0 < height; b0 += kBlockRows) {
-    const int rows = std::min(kBlockRows, height - b0);
-    Pixel block_max[kLanes] = {};
-    Index block_argmax[kLanes] = {}, block_not_above[kLanes] = {}, block_first[kLanes],
-        block_last1[kLanes] = {}, lo[kLanes], hi[kLanes];
-    Cum cum[kLanes] = {};     /* running sum of (g - T)+ down the block */
-    uint32_t tot[kLanes] = {}; /* sum of the running sums: sum_i (rows - i) (g_i - T)+ */
-    for (int k = 0; k < kLanes; ++k) block_first[k] = kNone;
-    if constexpr (kRanges) {
-      for (int k = 0; k < kLanes; ++k) {
-        const int first = range_first[k], last = range_last[k]; /* empty: 65535, 0 */
-        const int a = std::max(first - b0, 0), b = std::min(last - b0, rows - 1);
-        const bool empty = first > last || a > b;
-        lo[k] = empty ? kNone : Index(a);
-        hi[k] = empty ? Index(0) : Index(b);
-      }
-    }
-    /* The row pointer and the lane index advance with the row (recomputing them from r costs
-     * GCC a widening chain per row). */
-    const Pixel *__restrict row = top + size_t(b0) * stride;
-    Index index = 0;
-    for (int r = 0; r < rows; ++r, row += stride, ++index) {
-      for (int k = 0; k < kLanes; ++k) {
-        /* Branch-free lane arithmetic (masks are 0 or all ones) so that every variant
-         * if-converts and vectorises. */
-        Pixel v = row[k];
-        if constexpr (kRanges)
-          v = Pixel(v & Pixel(-Pixel((index >= lo[k]) & (index <= hi[k]))));
-        const Pixel greater = Pixel(-Pixel(v > block_max[k])); /* strictly: first index of the max */
-        block_argmax[k] = Pixel((block_argmax[k] & Pixel(~greater)) | (index & greater));
-        block_max[k] = std::max(block_max[k], v);
-        const Pixel not_above = Pixel(-Pixel(v <= level));
-        block_not_above[k] = Pixel(block_not_above[k] - not_above);
-        if constexpr (kFirstLast) {
-          block_first[k] = std::min(block_first[k], Pixel(index | not_above));
-          block_last1[k] = Pixel((block_last1[k] & not_above) | (Pixel(index + 1) & Pixel(~not_above)));
-        }
-        if constexpr (kMoments) {
-          cum[k] = Cum(cum[k] + Cum(std::max(v, level) - level));
-          tot[k] += cum[k];
-        }
-      }
-    }
-    const uint16_t base = uint16_t(b0);
-    for (int k = 0; k < kLanes; ++k) {
-      const bool greater = block_max[k] > line_max[k]; /* an earlier block keeps a tie */
-      line_argmax[k] = greater ? uint16_t(base + block_argmax[k]) : line_argmax[k];
-      line_max[k] = std::max(line_max[k], block_max[k]);
-      line_above[k] = uint16_t(line_above[k] + (rows - block_not_above[k]));
-      if constexpr (kFirstLast) {
-        const bool first = line_first[k] == kNoIndex && block_first[k] != kNone;
-        line_first[k] = first ? uint16_t(base + block_first[k]) : line_first[k];
-        line_last[k] = block_last1[k] != 0 ? uint16_t(base + block_last1[k] - 1) : line_last[k];
-      }
-    }
-    if constexpr (kMoments) {
-      /* sum_i (b0 + i) w_i = (b0 + rows) sum_i w_i - sum_i (rows - i) w_i; tot <= 255 x 255 x
-       * 65535 < 2^32 even for 16-bit pixels. */
-      for (int k = 0; k < kLanes; ++k) {
-        line_m0[k] += cum[k];
-        line_m1[k] += uint64_t(b0 + rows) * cum[k] - tot[k];
-      }
-    }
-  }
-  for (int k = 0; k < kLanes; ++k) {
-    out[k] = LineScan{line_max[k],
-                      line_argmax[k],
-                      line_above[k],
-                      line_first[k] == kNoIndex ? -1 : int32_t(line_first[k]),
-                      line_last[k] == kNoIndex ? -1 : int32_t(line_last[k]),
-                      line_m0[k],
-                      line_m1[k]};
-  }
-}
-
-/* Runs the strip kernel over the whole width (the last strip overlaps its neighbour, which
- * recomputes a few columns identically). false: the frame is narrower than a strip. */
-template <class Pixel, bool kRanges, bool kFirstLast, bool kMoments>
-bool scan_columns_vectorised(const ImageView<Pixel> &image, const Pixel level,
-                             const uint16_t *range_first, const uint16_t *range_last,
-                             LineScan *out) {
-  /* 64 bytes of columns per strip (two AVX2 / four SSE2 or NEON registers per state); the
-   * moment sums are wider, so their strips are half as wide. */
-  constexpr int kWide = (kMoments ? 32 : 64) / int(sizeof(Pixel));
-  const int width = image.width;
-  auto run = [&](auto lanes) {
-    constexpr int kLanes = decltype(lanes)::value;
-    for (int x = 0; x < width; x += kLanes) {
-      const int x0 = std::min(x, width - kLanes);
-      scan_column_strip<Pixel, kLanes, kRanges, kFirstLast, kMoments>(
-          image.data + x0, image.stride, image.height, level,
-          kRanges ? range_first + x0 : nullptr, kRanges ? range_last + x0 : nullptr, out + x0);
-    }
-  };
-  if (width >= kWide) {
-    run(std::integral_constant<int, kWide>{});
-  } else if (width >= kWide / 2) {
-    run(std::integral_constant<int, kWide / 2>{});
-  } else {
-    return false;
-  }
-  return true;
-}
-
-/* First index in [0, n) whose value satisfies pred, -1 if none. Blocks of 32 are tested with a
- * vectorised any-of before the scalar search inside the block that hit. */
-template <class Pixel, class Pred>
-int find_first(const Pixel *__restrict row, int n, Pred pred) {
-  constexpr int kBlock = 32;
-  int x = 0;
-  for (; x + kBlock <= n; x += kBlock) {
-    unsigned any = 0;
-    for (int k = 0; k < kBlock; ++k) any |= pred(row[x + k]) ? 1u : 0u;
-    if (any) break;
-  }
-  for (; x < n; ++x)
-    if (pred(row[x])) return x;
-  return -1;
-}
-
-template <class Pixel, class Pred>
-int find_last(const Pixel *__restrict row, int n, Pred pred) {
-  constexpr int kBlock = 32;
-  int end = n; /* search [0, end) backwards */
-  for (; end - kBlock >= 0; end -= kBlock) {
-    unsigned any = 0;
-    for (int k = 0; k < kBlock; ++k) any |= pred(row[end - kBlock + k]) ? 1u : 0u;
-    if (any) break;
-  }
-  for (int x = end - 1; x >= 0; --x)
-    if (pred(row[x])) return x;
-  return -1;
-}
-
-/* Pass 1, vectorised, rows: reductions along the row. */
-template <class Pixel, bool kFirstLast, bool kMoments>
-LASERPEAK_VECTOR_CLONES LineScan scan_row_vectorised(const Pixel *__restrict row, int n, const Pixel threshold) {
-  LineScan s{0, 0, 0, -1, -1, 0, 0};
-  /* 32 independent lanes (one AVX2 vector of 8-bit pixels, two SSE2/NEON vectors): running
-   * maximum and an 8-bit above-threshold count per lane, flushed every 255 steps so it cannot
-   * overflow; one horizontal reduction per row instead of one per vector. */
-  constexpr int kLanes = 32;
-  Pixel lane_max[kLanes] = {};
-  uint32_t above = 0;
-  int x = 0;
-  while (x + kLanes <= n) {
-    uint8_t lane_count[kLanes] = {};
-    const int steps = std::min((n - x) / kLanes, 255);
-    for (int step = 0; step < steps; ++step, x += kLanes) {
-      for (int k = 0; k < kLanes; ++k) {
-        const Pixel v = row[x + k];
-        lane_max[k] = v > lane_max[k] ? v : lane_max[k];
-        lane_count[k] = uint8_t(lane_count[k] + (v > threshold ? 1 : 0));
-      }
-    }
-    for (int k = 0; k < kLanes; ++k) above += lane_count[k];
-  }
-  Pixel max_value = 0;
-  for (int k = 0; k < kLanes; ++k) max_value = lane_max[k] > max_value ? lane_max[k] : max_value;
-  for (; x < n; ++x) {
-    max_value = row[x] > max_value ? row[x] : max_value;
-    above += row[x] > threshold ? 1u : 0u;
-  }
-  s.max_value = max_value;
-  s.above = above;
-  if (max_value > 0) {
-    if constexpr (sizeof(Pixel) == 1) { /* glibc's memchr is the vectorised first-equal search */
-      s.argmax = int(static_cast<const uint8_t *>(std::memchr(row, max_value, size_t(n))) - row);
-    } else {
-      s.argmax = find_first(row, n, [max_value](Pixel v) { return v == max_value; });
-    }
-  }
-  if (kFirstLast && above > 0) {
-    s.first_above = find_first(row, n, [threshold](Pixel v) { return v > threshold; });
-    s.last_above = find_last(row, n, [threshold](Pixel v) { return v > threshold; });
-  }
-  if (kMoments) {
-    /* 32-bit partial sums over blocks of 256 samples (sum (i - b) w < 255 x 256 x 65535 < 2^32),
-     * which vectorise; the 64-bit totals are updated once per block. */
-    uint64_t m0 = 0, m1 = 0;
-    for (int b = 0; b < n; b += 256) {
-      const int e = std::min(n, b + 256);
-      uint32_t p0 = 0, p1 = 0;
-      for (int i = b; i < e; ++i) {
-        const uint32_t weight = uint32_t(std::max(row[i], threshold) - threshold);
-        p0 += weight;
-        p1 += uint32_t(i - b) * weight;
-      }
-      m0 += p0;
-      m1 += p1 + uint64_t(b) * p0;
-    }
-    s.moment0 = m0;
-    s.moment1 = m1;
-  }
-  return s;
-}
-
-/* Pass 1, reference: one line at a time, straightforward scalar code. */
-template <class Pixel>
-LineScan scan_line_reference(const Pixel *p, ptrdiff_t step, int lo, int hi, uint32_t threshold,
-                             bool first_last, bool moments) {
-  LineScan s{0, 0, 0, -1, -1, 0, 0};
-  for (int i = lo; i <= hi; ++i) {
-    const uint32_t v = p[ptrdiff_t(i) * step];
-    if (v > s.max_value) {
-      s.max_value = v;
-      s.argmax = i;
-    }
-    if (v > threshold) {
-      ++s.above;
-      if (first_last) {
-        if (s.first_above < 0) s.first_above = i;
-        s.last_above = i;
-      }
-      if (moments) {
-        s.moment0 += v - threshold;
-        s.moment1 += uint64_t(v - threshold) * uint64_t(i);
-      }
-    }
-  }
-  return s;
-}
-
-/* ---------------------------------------------------------------------------------------------
- * Pass 2, vectorised window sums.
- *
- * Columns: blocks of kBandBytes bytes of adjacent columns, one lane per column. The rows from
- * the first window start to the last window end of the block's lines (the band) are walked
- * once; each lane masks its own window lo <= i <= hi and accumulates
- *   s0 = sum w,  prefix = sum over the band rows of the running s0 = sum_i (rows - i) w_i,
- * (w = (g - T)+ inside the window, i = band-relative row) from which
- *   sum_i (i - m) w_i = (rows - m) s0 - prefix
- * follows; computed modulo the lane width it is exact whenever |sum (i - m) w| fits the signed
- * lane type, which h s0 bounds (checked per line). The lanes also count their above-threshold
- * samples and record the first and last one, which proves (with pass 1's line count) that the
- * window holds the line's only stripe. Windows that do not fit one band of kBlockRows rows are
- * taken in further bands.
- * ------------------------------------------------------------------------------------------- */
-constexpr int kBandBytes = 32;
-
-template <class Pixel>
-struct BandLanes {
-  using Sum = std::conditional_t<sizeof(Pixel) == 1, uint16_t, uint32_t>;
-  static constexpr int kLanes = kBandBytes / int(sizeof(Pixel));
-  Pixel lo[kLanes], span[kLanes]; /* in: window [lo, lo + span] in band rows; lo = max: none */
-  Pixel first[kLanes], last[kLanes], not_above[kLanes]; /* out */
-  Sum s0[kLanes], prefix[kLanes];
-};
-
-template <class Pixel, bool kMoments>
-LASERPEAK_INLINE void walk_band(const Pixel *__restrict top, const size_t stride,
-                                       const int rows, const Pixel level,
-                                       BandLanes<Pixel> *__restrict lanes) {
-  constexpr int kLanes = BandLanes<Pixel>::kLanes;
-  using Sum = typename BandLanes<Pixel>::Sum;
-  constexpr Pixel kNone = std::numeric_limits<Pixel>::max();
-  Pixel lo[kLanes], span[kLanes], first[kLanes], last[kLanes] = {}, not_above[kLanes] = {};
-  Sum s0[kLanes] = {}, prefix[kLanes] = {};
-  for (int k = 0; k < kLanes; ++k) {
-    lo[k] = lanes->lo[k];
-    span[k] = lanes->span[k];
-    first[k] = kNone;
-  }
-  const Pixel *__restrict row = top;
-  Pixel index = 0;
-  for (int r = 0; r < rows; ++r, row += stride, ++index) {
-    for (int k = 0; k < kLanes; ++k) {
-      const Pixel v = row[k];
-      /* lo <= index <= lo + span in one unsigned comparison (lo + span <= 254: no wrap);
-       * masks are 0 or all ones (branch-free, so the loop vectorises) */
-      const Pixel inside = Pixel(-Pixel(Pixel(index - lo[k]) <= span[k]));
-      const Pixel w = Pixel(Pixel(std::max(v, level) - level) & inside);
-      const Pixel above = Pixel(-Pixel(w != 0));
-      not_above[k] = Pixel(not_above[k] + Pixel(above + 1));
-      first[k] = std::min(first[k], Pixel(index | Pixel(~above)));
-      last[k] = std::max(last[k], Pixel(index & above));
-      if constexpr (kMoments) {
-        s0[k] = Sum(s0[k] + w);
-        prefix[k] = Sum(prefix[k] + s0[k]);
-      }
-    }
-  }
-  for (int k = 0; k < kLanes; ++k) {
-    lanes->first[k] = first[k];
-    lanes->last[k] = last[k];
-    lanes->not_above[k] = not_above[k];
-    lanes->s0[k] = s0[k];
-    lanes->prefix[k] = prefix[k];
-  }
-}
-
-/* Rows: the window [lo, hi] of one row lies inside one chunk of kChunk samples (a power of two
- * >= 2h + 1, chunk[0] .. chunk[kChunk - 1] inside the row); lanes outside the window are
- * masked. Sum reductions only, which vectorise: the moments, the above-threshold count, and the
- * number of stripe starts (an above-threshold sample with none in the kStripeMergeDistance
- * samples before it), taken over a marks array with kStripeMergeDistance leading zeros. */
-struct ChunkSums {
-  uint32_t s0, s1; /* sum w, sum k w (k = chunk index) */
-  uint32_t above, starts;
-};
-
-template <class Pixel, int kChunk>
-LASERPEAK_INLINE ChunkSums sum_row_window(const Pixel *__restrict chunk, const int lo_rel, const int hi_rel,
-                                const Pixel level) {
-  constexpr int kPad = kStripeMergeDistance;
-  uint8_t marks[kChunk + kPad];
-  for (int k = 0; k < kPad; ++k) marks[k] = 0;
-  const Pixel lo = Pixel(lo_rel), span = Pixel(hi_rel - lo_rel);
-  uint32_t s0 = 0, s1 = 0, above = 0, starts = 0;
-  for (int k = 0; k < kChunk; ++k) {
-    const Pixel v = chunk[k];
-    const Pixel inside = Pixel(-Pixel(Pixel(Pixel(k) - lo) <= span));
-    const Pixel w = Pixel(Pixel(std::max(v, level) - level) & inside);
-    const uint8_t mark = uint8_t(w != 0);
-    s0 += w;
-    s1 += uint32_t(k) * w;
-    above += mark;
-    marks[k + kPad] = mark;
-  }
-  static_assert(kStripeMergeDistance == 3, "the start test below looks 3 samples back");
-  for (int k = 0; k < kChunk; ++k)
-    starts += uint32_t(marks[k + kPad] & ~(marks[k + 2] | marks[k + 1] | marks[k]) & 1);
-  return {s0, s1, above, starts};
-}
-
-/* ---------------------------------------------------------------------------------------------
- * Per-line scalar refinement around the chosen peak (every line of Implementation::Reference,
- * and the lines the window pass cannot finish).
- * ------------------------------------------------------------------------------------------- */
-template <class Pixel>
-struct Line {
-  const Pixel *p;
-  ptrdiff_t step;
-  int n;      /* samples in the line */
-  int lo, hi; /* valid samples, inclusive (polar valid range or the whole line) */
-  int operator[](int i) const { return int(p[ptrdiff_t(i) * step]); }
-};
-
-struct RefineParams {
-  PeakPolicy policy;
-  int half_window;
-  int threshold; /* integer level: samples > threshold are "above" */
-  int saturation;
-  double min_width, max_width;
-};
-
-/* What the window pass already knows about a line (null: nothing). */
-struct Known {
-  bool centroid;  /* s0, s1: the window-centroid sums over [m - h, m + h] clamped */
-  uint32_t s0;
-  int64_t s1;
-};
-
-struct Segment {
-  int begin, end; /* inclusive */
-  int peak;       /* first index of the maximum inside */
-  uint32_t above; /* above-threshold samples inside */
-};
-
-template <class Pixel>
-int first_max_in(const Line<Pixel> &line, int a, int b) {
-  int best = a;
-  for (int i = a + 1; i <= b; ++i)
-    if (line[i] > line[best]) best = i;
-  return best;
-}
-
-/* The stripe (run of above-threshold samples, gaps < kStripeMergeDistance bridged) that contains
- * the above-threshold sample `seed`. */
-template <class Pixel>
-Segment segment_containing(const Line<Pixel> &line, int seed, int threshold, bool seed_is_peak) {
-  Segment s{seed, seed, seed, 1};
-  for (int i = seed - 1; i >= line.lo && s.begin - i <= kStripeMergeDistance; --i) {
-    if (line[i] > threshold) {
-      s.begin = i;
-      ++s.above;
-    }
-  }
-  for (int i = seed + 1; i <= line.hi && i - s.end <= kStripeMergeDistance; ++i) {
-    if (line[i] > threshold) {
-      s.end = i;
-      ++s.above;
-    }
-  }
-  /* The strongest policy's seed is the line's first maximum, hence also the segment's. */
-  s.peak = seed_is_peak ? seed : first_max_in(line, s.begin, s.end);
-  return s;
-}
-
-template <class Pixel>
-std::vector<Segment> all_segments(const Line<Pixel> &line, int threshold) {
-  std::vector<Segment> segments;
-  for (int i = line.lo; i <= line.hi; ++i) {
-    if (line[i] <= threshold) continue;
-    Segment s = segment_containing(line, i, threshold, false);
-    segments.push_back(s);
-    i = s.end;
-  }
-  return segments;
-}
-
-/* Flags for an estimator that wants samples [a, b]: clamped at the image border, or at the end
- * of the valid (polar) range inside the image. */
-template <class Pixel>
-LASERPEAK_INLINE uint32_t window_flags(const Line<Pixel> &line, int a, int b) {
-  uint32_t flags = 0;
-  if (a < line.lo) flags |= line.lo == 0 ? laser3d::kFlagBorder : laser3d::kFlagOutside;
-  if (b > line.hi) flags |= line.hi == line.n - 1 ? laser3d::kFlagBorder : laser3d::kFlagOutside;
-  return flags;
-}
-
-LASERPEAK_INLINE double centroid_position(int64_t s0, int64_t s1, int fallback) {
-  return s0 > 0 ? double(s1) / double(s0) : double(fallback);
-}
-
-/* Threshold-weighted centroid over [a, b] clamped to the valid samples (000 eq. 4 with the
- * threshold subtracted, 002's recommendation "a weighted average around the peak"). */
-template <class Pixel>
-double window_centroid(const Line<Pixel> &line, int a, int b, int threshold, int fallback) {
-  a = std::max(a, line.lo);
-  b = std::min(b, line.hi);
-  int64_t s0 = 0, s1 = 0;
-  for (int i = a; i <= b; ++i) {
-    const int w = line[i] - threshold;
-    if (w > 0) {
-      s0 += w;
-      s1 += int64_t(w) * i;
-    }
-  }
-  return centroid_position(s0, s1, fallback);
-}
-
-template <class Pixel>
-LASERPEAK_INLINE double background_around(const Line<Pixel> &line, int m, int half_window) {
-  /* Mean of the two samples at each end of the +-hb window: the linear interpolation of the
-   * background under the peak when both ends exist, one side at a border. */
-  const int hb = std::max(half_window, 4);
-  const bool left = m - hb >= line.lo, right = m + hb <= line.hi;
-  if (left && right)
-    return 0.25 * (line[m - hb] + line[m - hb + 1] + line[m + hb - 1] + line[m + hb]);
-  if (left) return 0.5 * (line[m - hb] + line[m - hb + 1]);
-  if (right) return 0.5 * (line[m + hb - 1] + line[m + hb]);
-  int lowest = line[line.lo];
-  for (int i = line.lo + 1; i <= line.hi; ++i) lowest = std::min(lowest, line[i]);
-  return lowest;
-}
-
-/* Full width at half maximum with linear interpolation of both crossings; a crossing beyond the
- * valid samples is taken at their end. The walk from the peak outward visits only the samples
- * above half maximum (2-4 per side for a stripe of sigma 1.5 px). */
-template <class Pixel>
-LASERPEAK_INLINE double full_width_half_max(const Line<Pixel> &line, int m, double half) {
-  /* g >= half <=> g >= ceil(half) for integer samples: the walk compares integers (half >= 0;
-   * the truncation and one comparison are ceil without a libm call on the SSE2 baseline) */
-  int level = int(half);
-  level += double(level) < half ? 1 : 0;
-  const ptrdiff_t step = line.step;
-  const Pixel *q = line.p + ptrdiff_t(m) * step;
-  int i = m;
-  while (i > line.lo && int(q[-step]) >= level) {
-    --i;
-    q -= step;
-  }
-  const double left =
-      i > line.lo ? (i - 1) + (half - int(q[-step])) / double(int(q[0]) - int(q[-step])) : line.lo;
-  q = line.p + ptrdiff_t(m) * step;
-  int j = m;
-  while (j < line.hi && int(q[step]) >= level) {
-    ++j;
-    q += step;
-  }
-  const double right =
-      j < line.hi ? j + (int(q[0]) - half) / double(int(q[0]) - int(q[step])) : line.hi;
-  return right - left;
-}
-
-template <class Pixel>
-double three_point(const Line<Pixel> &line, int m, Method method, double background) {
-  double a = line[m - 1], b = line[m], c = line[m + 1];
-  double delta = 0;
-  if (method == Method::Gaussian) {
-    /* ln of a Gaussian is a parabola: fit it through the 3 log values (background removed;
-     * values floored at 0.5 DN so the logarithm exists). */
-    a = std::log(std::max(a - background, 0.5));
-    b = std::log(std::max(b - background, 0.5));
-    c = std::log(std::max(c - background, 0.5));
-  }
-  const double denominator = a - 2 * b + c;
-  if (denominator < 0) delta = 0.5 * (a - c) / denominator;
-  return m + std::clamp(delta, -0.5, 0.5);
-}
-
-template <class Pixel>
-double blais_rioux(const Line<Pixel> &line, int m) {
-  auto d = [&](int i) { return line[i - 2] + line[i - 1] - line[i + 1] - line[i + 2]; };
-  const int dm = d(m);
-  if (dm == 0) return m;
-  if (dm < 0) { /* the peak lies right of m: crossing in [m, m+1] */
-    const int d1 = d(m + 1);
-    const double t = d1 > dm ? double(dm) / double(dm - d1) : 1.0;
-    return m + std::clamp(t, 0.0, 1.0);
-  }
-  const int d0 = d(m - 1); /* crossing in [m-1, m] */
-  const double t = dm > d0 ? double(d0) / double(d0 - dm) : 0.0;
-  return (m - 1) + std::clamp(t, 0.0, 1.0);
-}
-
-/* Measures the stripe whose maximum is at m. false: rejected (no contrast or width gating);
- * *flags may still say why (saturated). `known` (may be null) supplies the window sums the
- * window pass computed, so the window is not read again. Compiled per method (kMethod), so the
- * per-line code has no method dispatch. */
-template <Method kMethod, class Pixel>
-LASERPEAK_INLINE bool measure(const Line<Pixel> &line, int m, const RefineParams &p,
-                              const LineScan &scan, ProfileSample *out,
-                              const Known *known = nullptr) {
-  const int peak = line[m];
-  const double background = background_around(line, m, p.half_window);
-  const double strength = peak - background;
-  const bool saturated = peak >= p.saturation;
-  uint32_t flags = saturated ? laser3d::kFlagSaturated : 0u;
-  out->flags = flags;
-  if (!(strength > 0)) return false;
-
-  const int h = p.half_window;
-  double position;
-  if (saturated) {
-    /* Flat top: the centre of the plateau of saturated samples around m. */
-    int a = m, b = m;
-    while (a > line.lo && line[a - 1] >= p.saturation) --a;
-    while (b < line.hi && line[b + 1] >= p.saturation) ++b;
-    position = 0.5 * (a + b);
-    flags |= window_flags(line, a - 1, b + 1);
-  } else if constexpr (kMethod == Method::WeightedAverage) {
-    position = centroid_position(int64_t(scan.moment0), int64_t(scan.moment1), m);
-    flags |= window_flags(line, m - h, m + h);
-  } else if constexpr (kMethod == Method::WindowCentroid) {
-    position = known && known->centroid ? centroid_position(known->s0, known->s1, m)
-                                        : window_centroid(line, m - h, m + h, p.threshold, m);
-    flags |= window_flags(line, m - h, m + h);
-  } else if constexpr (kMethod == Method::Gaussian || kMethod == Method::Parabolic) {
-    if (m - 1 >= line.lo && m + 1 <= line.hi) {
-      position = three_point(line, m, kMethod, background);
-    } else {
-      position = window_centroid(line, m - h, m + h, p.threshold, m);
-      flags |= window_flags(line, m - 1, m + 1);
-    }
-  } else {
-    if (m - 3 >= line.lo && m + 3 <= line.hi) {
-      position = blais_rioux(line, m);
-    } else {
-      position = window_centroid(line, m - h, m + h, p.threshold, m);
-      flags |= window_flags(line, m - 3, m + 3);
-    }
-  }
-  const double width = full_width_half_max(line, m, background + 0.5 * strength);
-  out->flags = flags;
-  if (p.min_width > 0 && width < p.min_width) return false;
-  if (p.max_width > 0 && width > p.max_width) return false;
-  out->position = float(position);
-  out->strength = float(strength);
-  out->width = float(width);
-  return true;
-}
-
-constexpr ProfileSample kNoStripe{std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f, 0u};
-
-template <Method kMethod, class Pixel>
-ProfileSample refine_line(const Line<Pixel> &line, const RefineParams &p, const LineScan &scan) {
-  ProfileSample sample = kNoStripe;
-  if (line.lo > line.hi || int(scan.max_value) <= p.threshold) return sample;
-
-  Segment chosen;
-  switch (p.policy) {
-    case PeakPolicy::First:
-      chosen = segment_containing(line, scan.first_above, p.threshold, false);
-      break;
-    case PeakPolicy::Last:
-      chosen = segment_containing(line, scan.last_above, p.threshold, false);
-      break;
-    case PeakPolicy::Strongest:
-    default: chosen = segment_containing(line, scan.argmax, p.threshold, true); break;
-  }
-  const bool ambiguous = scan.above > chosen.above;
-  ProfileSample measured = sample;
-  bool ok = measure<kMethod>(line, chosen.peak, p, scan, &measured);
-  if (!ok && ambiguous) {
-    /* The policy's stripe failed the gating: try the others in policy order (rare path). */
-    std::vector<Segment> segments = all_segments(line, p.threshold);
-    if (p.policy == PeakPolicy::Last) std::reverse(segments.begin(), segments.end());
-    if (p.policy == PeakPolicy::Strongest)
-      std::stable_sort(segments.begin(), segments.end(), [&](const Segment &a, const Segment &b) {
-        return line[a.peak] > line[b.peak];
-      });
-    for (const Segment &s : segments) {
-      if (s.begin == chosen.begin) continue;
-      if (measure<kMethod>(line, s.peak, p, scan, &measured)) {
-        ok = true;
-        break;
-      }
-    }
-  }
-  if (!ok) {
-    sample.flags = measured.flags & laser3d::kFlagSaturated; /* says why, position stays NaN */
-    return sample;
-  }
-  if (ambiguous) measured.flags |= laser3d::kFlagAmbiguous;
-  return measured;
-}
-
-/* A line whose window holds all of its above-threshold samples as one stripe: whatever the
- * policy, that stripe is the chosen one, its maximum is the line's first maximum m = argmax
- * (every sample equal to the maximum is above the threshold, hence inside it), it is not
- * ambiguous, and no other stripe can replace it after a failed gating. This is refine_line()
- * for exactly that case, without the segment walk and, for window-centroid, without reading
- * the window again. */
-template <Method kMethod, class Pixel>
-LASERPEAK_INLINE ProfileSample refine_single_stripe(const Line<Pixel> &line, const RefineParams &p,
-                                                    const LineScan &scan, const Known *known) {
-  ProfileSample measured = kNoStripe;
-  if (measure<kMethod>(line, scan.argmax, p, scan, &measured, known)) return measured;
-  ProfileSample sample = kNoStripe;
-  sample.flags = measured.flags & laser3d::kFlagSaturated;
-  return sample;
-}
+namespace detail {
 
 /* ---------------------------------------------------------------------------------------------
  * Pass 2 drivers: one pass over the lines, compiled per method. Lines with nothing above the
@@ -1071,199 +373,256 @@ LASERPEAK_INLINE void walk_band_crossings(const Pixel *__restrict top, const siz
   }
 }
 
+/* The lane state of one block of columns in refine_column_block_fast: per lane its maximum's
+ * row m, value and above-threshold count, valid rows, and the masks (0 / -1) of the lanes still
+ * pending, in the current band (`group`) and finished in SIMD (`fast`). Lane arrays, 32-bit
+ * masks and plain integer arithmetic: every lane loop of the stages vectorises; the scalar
+ * fallbacks run only when some lane needs them. */
+template <class Pixel>
+struct FastBlock {
+  using Lanes = FastLanes<Pixel>;
+  static constexpr int kLanes = Lanes::kLanes;
+  static constexpr int32_t kFar = std::numeric_limits<int32_t>::max();
+  Lanes lanes;
+  int32_t m[kLanes], peak[kLanes], above[kLanes], lane_lo[kLanes], lane_hi[kLanes];
+  int32_t pending[kLanes], group[kLanes], fast[kLanes];
+  int32_t quads[kLanes]; /* the four background samples' sum, per band */
+  int32_t start = kFar, end = -1; /* rows of the next band */
+};
+
+/* Stage 1: the block's lanes, and the lines that take refine_line() at once (nothing above
+ * the threshold, saturated, the window or its background outside the valid rows). */
+template <Method kMethod, class Pixel>
+LASERPEAK_INLINE void fast_block_setup(const LineGeometry<Pixel> &geometry, const RefineParams &p,
+                                       const LineScan *s, ProfileSample *out, const int x0,
+                                       const int first_lane, FastBlock<Pixel> &b) {
+  constexpr int kLanes = FastBlock<Pixel>::kLanes;
+  const int32_t h = p.half_window, n = geometry.length;
+  const int32_t threshold = p.threshold, saturation = p.saturation;
+  if (const ColumnRange *ranges = geometry.ranges) {
+    for (int k = 0; k < kLanes; ++k) {
+      b.lane_lo[k] = std::clamp(int32_t(ranges[x0 + k].first), 0, n);
+      b.lane_hi[k] = std::clamp(int32_t(ranges[x0 + k].last), -1, n - 1);
+    }
+  } else {
+    for (int k = 0; k < kLanes; ++k) {
+      b.lane_lo[k] = 0;
+      b.lane_hi[k] = n - 1;
+    }
+  }
+  for (int k = 0; k < kLanes; ++k) {
+    b.m[k] = s[k].argmax;
+    b.peak[k] = int32_t(s[k].max_value);
+    b.above[k] = int32_t(s[k].above);
+  }
+  int32_t fallback = 0;
+  for (int k = 0; k < kLanes; ++k) {
+    /* something above the threshold, unsaturated, the window and background inside */
+    const int32_t todo = -int32_t(k >= first_lane);
+    b.pending[k] = todo & -int32_t((b.peak[k] > threshold) & (b.peak[k] < saturation) &
+                                   (b.m[k] - h >= b.lane_lo[k]) & (b.m[k] + h <= b.lane_hi[k]));
+    b.start = std::min(b.start, ((b.m[k] - h) & b.pending[k]) | (b.kFar & ~b.pending[k]));
+    b.end = std::max(b.end, (b.m[k] + h) | ~b.pending[k]);
+    fallback |= todo & ~b.pending[k];
+  }
+  if (fallback) {
+    for (int k = first_lane; k < kLanes; ++k)
+      if (!b.pending[k]) out[x0 + k] = refine_line<kMethod>(geometry.line(x0 + k), p, s[k]);
+  }
+}
+
+/* Stage 2: the lanes of the next band: all pending ones when one band of kBlockRows rows holds
+ * every window, else those whose window ends within kBlockRows rows of the first start. */
+template <class Pixel>
+LASERPEAK_INLINE void select_band(const int32_t h, FastBlock<Pixel> &b) {
+  constexpr int kLanes = FastBlock<Pixel>::kLanes;
+  constexpr Pixel kNone = std::numeric_limits<Pixel>::max();
+  if (b.end - b.start < kBlockRows) { /* the common case: one band holds every window */
+    for (int k = 0; k < kLanes; ++k) b.group[k] = b.pending[k];
+  } else { /* the windows ending within kBlockRows rows of the first start */
+    b.end = b.start;
+    for (int k = 0; k < kLanes; ++k) {
+      b.group[k] = b.pending[k] & -int32_t(b.m[k] + h - b.start < kBlockRows);
+      b.end = std::max(b.end, (b.m[k] + h) | ~b.group[k]);
+    }
+  }
+  for (int k = 0; k < kLanes; ++k) {
+    b.lanes.lo[k] = b.group[k] ? Pixel(b.m[k] - h - b.start) : kNone;
+    b.lanes.span[k] = b.group[k] ? Pixel(2 * h) : Pixel(0);
+    b.pending[k] = b.pending[k] & ~b.group[k];
+  }
+}
+
+/* Stage 3 (after walk 1): background_around()'s two samples at each end of the window, and the
+ * lanes whose window holds the line's only stripe with positive contrast: their half-maximum
+ * level for walk 2. */
+template <Method kMethod, class Pixel>
+LASERPEAK_INLINE void fast_lanes_and_levels(const Pixel *band, const ptrdiff_t stride,
+                                            const int rows, const int32_t h,
+                                            const uint32_t max_s0, FastBlock<Pixel> &b) {
+  constexpr int kLanes = FastBlock<Pixel>::kLanes;
+  constexpr bool kMoments = kMethod == Method::WindowCentroid;
+  for (int k = 0; k < kLanes; ++k) {
+    b.quads[k] = 0;
+    if (!b.group[k]) continue;
+    const Pixel *c = band + k + ptrdiff_t(b.lanes.lo[k]) * stride;
+    b.quads[k] = int32_t(c[0]) + int32_t(c[stride]) + int32_t(c[(2 * h - 1) * stride]) +
+                 int32_t(c[2 * h * stride]);
+  }
+  for (int k = 0; k < kLanes; ++k) {
+    const int32_t count = rows - int32_t(b.lanes.not_above[k]);
+    const int32_t holes = int32_t(b.lanes.last[k]) - int32_t(b.lanes.first[k]) + 1 - count;
+    /* b < peak <=> 4 b < 4 peak: positive contrast */
+    const int32_t quad = b.quads[k], peak4 = 4 * b.peak[k];
+    int32_t take = b.group[k] & -int32_t((count == b.above[k]) & (holes < kStripeMergeDistance) &
+                                         (quad < peak4));
+    if constexpr (kMoments) take &= -int32_t(uint32_t(b.lanes.s0[k]) <= max_s0);
+    b.fast[k] = take;
+    /* ceil((quad + 4 peak) / 8) <= peak: fits the pixel */
+    b.lanes.level[k] = Pixel(((quad + peak4 + 7) >> 3) & take);
+  }
+}
+
+/* Stage 4 (after walk 2): measure()'s arithmetic for the fast lanes, all lanes at once (same
+ * expressions: bit-identical), width gating, stores; the other lanes of the band take
+ * refine_line() (several stripes, wrapped sums, a crossing beyond the window, no contrast). */
+template <Method kMethod, class Pixel>
+LASERPEAK_INLINE void finish_fast_band(const LineGeometry<Pixel> &geometry, const RefineParams &p,
+                                       const LineScan *s, ProfileSample *out, const int x0,
+                                       const Pixel *band, const ptrdiff_t stride, const int rows,
+                                       FastBlock<Pixel> &b) {
+  using Sum = typename FastLanes<Pixel>::Sum;
+  using SignedSum = std::make_signed_t<Sum>;
+  constexpr int kLanes = FastBlock<Pixel>::kLanes;
+  constexpr bool kMoments = kMethod == Method::WindowCentroid;
+  constexpr Pixel kNone = std::numeric_limits<Pixel>::max();
+  const int32_t start = b.start;
+  int32_t fast_count = 0, band_fallback = 0;
+  /* fast lanes need both crossings inside the window */
+  for (int k = 0; k < kLanes; ++k) {
+    b.fast[k] &= -int32_t((b.lanes.left_next[k] != 0) & (b.lanes.right[k] != kNone));
+    fast_count -= b.fast[k];
+    band_fallback |= b.group[k] & ~b.fast[k];
+  }
+  /* the samples on both sides of the two crossings (g_r*, g_r*+1, g_r**-1, g_r**) */
+  int32_t left_row[kLanes], right_row[kLanes], left_g0[kLanes], left_g1[kLanes],
+      right_g0[kLanes], right_g1[kLanes];
+  for (int k = 0; k < kLanes; ++k) {
+    left_row[k] = right_row[k] = 1;
+    left_g0[k] = right_g1[k] = 0;
+    left_g1[k] = right_g0[k] = 1;
+    if (!b.fast[k]) continue;
+    const Pixel *l = band + k + ptrdiff_t(b.lanes.left_next[k]) * stride;
+    const Pixel *r = band + k + ptrdiff_t(b.lanes.right[k]) * stride;
+    left_row[k] = b.lanes.left_next[k];
+    right_row[k] = b.lanes.right[k];
+    left_g0[k] = l[-stride];
+    left_g1[k] = l[0];
+    right_g0[k] = r[-stride];
+    right_g1[k] = r[0];
+  }
+  /* the position estimators that read 3-5 samples (scalar, fast lanes only) */
+  double position[kLanes];
+  if constexpr (kMethod != Method::WindowCentroid) {
+    for (int k = 0; k < kLanes; ++k) {
+      position[k] = 0;
+      if (!b.fast[k]) continue;
+      const Line<Pixel> line = geometry.line(x0 + k);
+      if constexpr (kMethod == Method::Gaussian || kMethod == Method::Parabolic)
+        position[k] = three_point(line, b.m[k], kMethod, 0.25 * b.quads[k]);
+      else if constexpr (kMethod == Method::BlaisRioux)
+        position[k] = blais_rioux(line, b.m[k]);
+      else
+        position[k] = centroid_position(int64_t(s[k].moment0), int64_t(s[k].moment1), b.m[k]);
+    }
+  }
+  /* rejected by the width gating: NaN without flags, as refine_line() */
+  float out_position[kLanes], out_strength[kLanes], out_width[kLanes];
+  double width_exact[kLanes];
+  for (int k = 0; k < kLanes; ++k) {
+    const double background = 0.25 * b.quads[k];
+    const double strength = b.peak[k] - background;
+    const double half = background + 0.5 * strength;
+    /* full_width_half_max(): i - 1 = r*, j = r** - 1; the runs g_r*+1 - g_r* and
+     * g_r**-1 - g_r** are > 0 on fast lanes, 1 elsewhere (nothing divides by zero) */
+    const int32_t left_i = start + left_row[k] - 1, right_j = start + right_row[k] - 1;
+    const double left = left_i + (half - left_g0[k]) / double(left_g1[k] - left_g0[k]);
+    const double right = right_j + (right_g0[k] - half) / double(right_g0[k] - right_g1[k]);
+    const double width = right - left;
+    double pos;
+    if constexpr (kMoments) {
+      const Sum s0 = b.lanes.s0[k];
+      const SignedSum centred =
+          SignedSum(Sum(uint32_t(rows - (b.m[k] - start)) * s0 - b.lanes.prefix[k]));
+      const double s1 = double(b.m[k]) * double(s0) + double(centred); /* exact integers */
+      /* s0 >= peak - T > 0 on fast lanes; elsewhere s0 | 1 keeps the division finite */
+      pos = s1 / double(int32_t(s0) | (~b.fast[k] & 1));
+    } else {
+      pos = position[k];
+    }
+    width_exact[k] = width;
+    out_position[k] = float(pos);
+    out_strength[k] = float(strength);
+    out_width[k] = float(width);
+  }
+  /* width gating (off by default; a double compare in the loop above would stop the
+   * vectoriser under -ftrapping-math) */
+  const double min_width = p.min_width, max_width = p.max_width;
+  if (min_width > 0 || max_width > 0) {
+    for (int k = 0; k < kLanes; ++k) {
+      const double width = width_exact[k];
+      if ((min_width > 0 && width < min_width) || (max_width > 0 && width > max_width)) {
+        out_position[k] = kNoStripe.position;
+        out_strength[k] = kNoStripe.strength;
+        out_width[k] = kNoStripe.width;
+      }
+    }
+  }
+  if (fast_count == kLanes) {
+    for (int k = 0; k < kLanes; ++k)
+      out[x0 + k] = ProfileSample{out_position[k], out_strength[k], out_width[k], 0u};
+  } else {
+    for (int k = 0; k < kLanes; ++k)
+      if (b.fast[k]) out[x0 + k] = ProfileSample{out_position[k], out_strength[k], out_width[k], 0u};
+  }
+  if (band_fallback) {
+    for (int k = 0; k < kLanes; ++k)
+      if (b.group[k] && !b.fast[k]) out[x0 + k] = refine_line<kMethod>(geometry.line(x0 + k), p, s[k]);
+  }
+}
+
+/* The block of columns [x0, x0 + kLanes) (lanes below x - x0 belong to the previous block):
+ * the stages above, band after band until no lane is pending. */
 template <Method kMethod, class Pixel>
 LASERPEAK_VECTOR_CLONES void refine_column_block_fast(const LineGeometry<Pixel> &geometry,
                                                       const RefineParams &p, const Pixel level,
                                                       const LineScan *scan, ProfileSample *out,
                                                       const int x0, const int x) {
-  using Lanes = FastLanes<Pixel>;
-  using Sum = typename Lanes::Sum;
+  using Sum = typename FastLanes<Pixel>::Sum;
   using SignedSum = std::make_signed_t<Sum>;
-  constexpr int kLanes = Lanes::kLanes;
+  constexpr int kLanes = FastBlock<Pixel>::kLanes;
   constexpr bool kMoments = kMethod == Method::WindowCentroid;
-  constexpr Pixel kNone = std::numeric_limits<Pixel>::max();
-  constexpr int32_t kFar = std::numeric_limits<int32_t>::max();
-  const ImageView<Pixel> &image = geometry.image;
-  const int32_t h = p.half_window, n = geometry.length;
-  const int32_t threshold = p.threshold, saturation = p.saturation;
+  const int32_t h = p.half_window;
   /* h s0 <= max <=> s0 <= max / h: |sum (i - m) w| fits the signed lane sum */
   const uint32_t max_s0 = uint32_t(std::numeric_limits<SignedSum>::max()) / uint32_t(h);
-  Lanes lanes;
-  /* Lane arrays, 32-bit masks (0 / -1) and plain integer arithmetic: every lane loop below
-   * vectorises; the scalar fallbacks run only when some lane needs them. */
-  int32_t m[kLanes], peak[kLanes], above[kLanes], lane_lo[kLanes], lane_hi[kLanes];
-  int32_t pending[kLanes], group[kLanes], fast[kLanes];
+  const ImageView<Pixel> &image = geometry.image;
+  const ptrdiff_t stride = ptrdiff_t(image.stride);
   const LineScan *s = scan + x0;
-  if (const ColumnRange *ranges = geometry.ranges) {
+  FastBlock<Pixel> b;
+  fast_block_setup<kMethod>(geometry, p, s, out, x0, x - x0, b);
+  while (b.end >= b.start) {
+    select_band(h, b);
+    const int rows = b.end - b.start + 1;
+    const Pixel *band = image.row(b.start) + x0;
+    walk_band<Pixel, kMoments>(band, image.stride, rows, level, &b.lanes); /* walk 1 */
+    fast_lanes_and_levels<kMethod>(band, stride, rows, h, max_s0, b);
+    walk_band_crossings<Pixel>(band, image.stride, rows, Pixel(h), &b.lanes); /* walk 2 */
+    finish_fast_band<kMethod>(geometry, p, s, out, x0, band, stride, rows, b);
+    b.start = b.kFar;
+    b.end = -1;
     for (int k = 0; k < kLanes; ++k) {
-      lane_lo[k] = std::clamp(int32_t(ranges[x0 + k].first), 0, n);
-      lane_hi[k] = std::clamp(int32_t(ranges[x0 + k].last), -1, n - 1);
-    }
-  } else {
-    for (int k = 0; k < kLanes; ++k) {
-      lane_lo[k] = 0;
-      lane_hi[k] = n - 1;
-    }
-  }
-  for (int k = 0; k < kLanes; ++k) {
-    m[k] = s[k].argmax;
-    peak[k] = int32_t(s[k].max_value);
-    above[k] = int32_t(s[k].above);
-  }
-  const int32_t first_lane = x - x0; /* lanes below it belong to the previous block */
-  int32_t start = kFar, end = -1, fallback = 0;
-  for (int k = 0; k < kLanes; ++k) {
-    /* something above the threshold, unsaturated, the window and background inside */
-    const int32_t todo = -int32_t(k >= first_lane);
-    pending[k] = todo & -int32_t((peak[k] > threshold) & (peak[k] < saturation) &
-                                 (m[k] - h >= lane_lo[k]) & (m[k] + h <= lane_hi[k]));
-    start = std::min(start, ((m[k] - h) & pending[k]) | (kFar & ~pending[k]));
-    end = std::max(end, (m[k] + h) | ~pending[k]);
-    fallback |= todo & ~pending[k];
-  }
-  if (fallback) {
-    for (int k = first_lane; k < kLanes; ++k)
-      if (!pending[k]) out[x0 + k] = refine_line<kMethod>(geometry.line(x0 + k), p, s[k]);
-  }
-  while (end >= start) {
-    if (end - start < kBlockRows) { /* the common case: one band holds every window */
-      for (int k = 0; k < kLanes; ++k) group[k] = pending[k];
-    } else { /* the windows ending within kBlockRows rows of the first start */
-      end = start;
-      for (int k = 0; k < kLanes; ++k) {
-        group[k] = pending[k] & -int32_t(m[k] + h - start < kBlockRows);
-        end = std::max(end, (m[k] + h) | ~group[k]);
-      }
-    }
-    for (int k = 0; k < kLanes; ++k) {
-      lanes.lo[k] = group[k] ? Pixel(m[k] - h - start) : kNone;
-      lanes.span[k] = group[k] ? Pixel(2 * h) : Pixel(0);
-      pending[k] = pending[k] & ~group[k];
-    }
-    const int rows = end - start + 1;
-    const Pixel *band = image.row(start) + x0;
-    walk_band<Pixel, kMoments>(band, image.stride, rows, level, &lanes);
-    /* background_around(): the two samples at each end of the window */
-    const ptrdiff_t stride = ptrdiff_t(image.stride);
-    int32_t quads[kLanes];
-    for (int k = 0; k < kLanes; ++k) {
-      quads[k] = 0;
-      if (!group[k]) continue;
-      const Pixel *c = band + k + ptrdiff_t(lanes.lo[k]) * stride;
-      quads[k] = int32_t(c[0]) + int32_t(c[stride]) + int32_t(c[(2 * h - 1) * stride]) +
-                 int32_t(c[2 * h * stride]);
-    }
-    for (int k = 0; k < kLanes; ++k) {
-      const int32_t count = rows - int32_t(lanes.not_above[k]);
-      const int32_t holes = int32_t(lanes.last[k]) - int32_t(lanes.first[k]) + 1 - count;
-      /* b < peak <=> 4 b < 4 peak: positive contrast */
-      const int32_t quad = quads[k], peak4 = 4 * peak[k];
-      int32_t take = group[k] & -int32_t((count == above[k]) & (holes < kStripeMergeDistance) &
-                                         (quad < peak4));
-      if constexpr (kMoments) take &= -int32_t(uint32_t(lanes.s0[k]) <= max_s0);
-      fast[k] = take;
-      /* ceil((quad + 4 peak) / 8) <= peak: fits the pixel */
-      lanes.level[k] = Pixel(((quad + peak4 + 7) >> 3) & take);
-    }
-    walk_band_crossings<Pixel>(band, image.stride, rows, Pixel(h), &lanes);
-    int32_t fast_count = 0, band_fallback = 0;
-    for (int k = 0; k < kLanes; ++k) {
-      fast[k] &= -int32_t((lanes.left_next[k] != 0) & (lanes.right[k] != kNone));
-      fast_count -= fast[k];
-      band_fallback |= group[k] & ~fast[k];
-    }
-    /* the samples on both sides of the two crossings (g_r*, g_r*+1, g_r**-1, g_r**) */
-    int32_t left_row[kLanes], right_row[kLanes], left_g0[kLanes], left_g1[kLanes],
-        right_g0[kLanes], right_g1[kLanes];
-    for (int k = 0; k < kLanes; ++k) {
-      left_row[k] = right_row[k] = 1;
-      left_g0[k] = right_g1[k] = 0;
-      left_g1[k] = right_g0[k] = 1;
-      if (!fast[k]) continue;
-      const Pixel *l = band + k + ptrdiff_t(lanes.left_next[k]) * stride;
-      const Pixel *r = band + k + ptrdiff_t(lanes.right[k]) * stride;
-      left_row[k] = lanes.left_next[k];
-      right_row[k] = lanes.right[k];
-      left_g0[k] = l[-stride];
-      left_g1[k] = l[0];
-      right_g0[k] = r[-stride];
-      right_g1[k] = r[0];
-    }
-    /* the position estimators that read 3-5 samples (scalar, fast lanes only) */
-    double position[kLanes];
-    if constexpr (kMethod != Method::WindowCentroid) {
-      for (int k = 0; k < kLanes; ++k) {
-        position[k] = 0;
-        if (!fast[k]) continue;
-        const Line<Pixel> line = geometry.line(x0 + k);
-        if constexpr (kMethod == Method::Gaussian || kMethod == Method::Parabolic)
-          position[k] = three_point(line, m[k], kMethod, 0.25 * quads[k]);
-        else if constexpr (kMethod == Method::BlaisRioux)
-          position[k] = blais_rioux(line, m[k]);
-        else
-          position[k] = centroid_position(int64_t(s[k].moment0), int64_t(s[k].moment1), m[k]);
-      }
-    }
-    /* measure()'s arithmetic, all lanes at once (same expressions: bit-identical); rejected by
-     * the width gating: NaN without flags, as refine_line() */
-    float out_position[kLanes], out_strength[kLanes], out_width[kLanes];
-    double width_exact[kLanes];
-    for (int k = 0; k < kLanes; ++k) {
-      const double background = 0.25 * quads[k];
-      const double strength = peak[k] - background;
-      const double half = background + 0.5 * strength;
-      /* full_width_half_max(): i - 1 = r*, j = r** - 1; the runs g_r*+1 - g_r* and
-       * g_r**-1 - g_r** are > 0 on fast lanes, 1 elsewhere (nothing divides by zero) */
-      const int32_t left_i = start + left_row[k] - 1, right_j = start + right_row[k] - 1;
-      const double left = left_i + (half - left_g0[k]) / double(left_g1[k] - left_g0[k]);
-      const double right = right_j + (right_g0[k] - half) / double(right_g0[k] - right_g1[k]);
-      const double width = right - left;
-      double pos;
-      if constexpr (kMoments) {
-        const Sum s0 = lanes.s0[k];
-        const SignedSum centred =
-            SignedSum(Sum(uint32_t(rows - (m[k] - start)) * s0 - lanes.prefix[k]));
-        const double s1 = double(m[k]) * double(s0) + double(centred); /* exact integers */
-        /* s0 >= peak - T > 0 on fast lanes; elsewhere s0 | 1 keeps the division finite */
-        pos = s1 / double(int32_t(s0) | (~fast[k] & 1));
-      } else {
-        pos = position[k];
-      }
-      width_exact[k] = width;
-      out_position[k] = float(pos);
-      out_strength[k] = float(strength);
-      out_width[k] = float(width);
-    }
-    /* width gating (off by default; a double compare in the loop above would stop the
-     * vectoriser under -ftrapping-math) */
-    const double min_width = p.min_width, max_width = p.max_width;
-    if (min_width > 0 || max_width > 0) {
-      for (int k = 0; k < kLanes; ++k) {
-        const double width = width_exact[k];
-        if ((min_width > 0 && width < min_width) || (max_width > 0 && width > max_width)) {
-          out_position[k] = kNoStripe.position;
-          out_strength[k] = kNoStripe.strength;
-          out_width[k] = kNoStripe.width;
-        }
-      }
-    }
-    if (fast_count == kLanes) {
-      for (int k = 0; k < kLanes; ++k)
-        out[x0 + k] = ProfileSample{out_position[k], out_strength[k], out_width[k], 0u};
-    } else {
-      for (int k = 0; k < kLanes; ++k)
-        if (fast[k]) out[x0 + k] = ProfileSample{out_position[k], out_strength[k], out_width[k], 0u};
-    }
-    /* several stripes, wrapped sums, a crossing beyond the window, no contrast: per line */
-    if (band_fallback) {
-      for (int k = 0; k < kLanes; ++k)
-        if (group[k] && !fast[k]) out[x0 + k] = refine_line<kMethod>(geometry.line(x0 + k), p, s[k]);
-    }
-    start = kFar;
-    end = -1;
-    for (int k = 0; k < kLanes; ++k) {
-      start = std::min(start, ((m[k] - h) & pending[k]) | (kFar & ~pending[k]));
-      end = std::max(end, (m[k] + h) | ~pending[k]);
+      b.start = std::min(b.start, ((b.m[k] - h) & b.pending[k]) | (b.kFar & ~b.pending[k]));
+      b.end = std::max(b.end, (b.m[k] + h) | ~b.pending[k]);
     }
   }
 }
@@ -1368,72 +727,9 @@ std::vector<uint16_t> &threshold_scratch<uint16_t>(std::vector<uint8_t> &,
   return s16;
 }
 
-}  // namespace
+}  // namespace detail
 
-/* ------------------------------------------------------------------------------------------ */
-
-/* The k-th smallest value (0-based) of a histogram. */
-static int histogram_select(const uint32_t *histogram, int bins, size_t k) {
-  size_t cumulative = 0;
-  for (int v = 0; v < bins; ++v) {
-    cumulative += histogram[v];
-    if (cumulative > k) return v;
-  }
-  return bins - 1;
-}
-
-template <class Pixel>
-uint32_t automatic_threshold(const ImageView<Pixel> &image, const ColumnRange *ranges, double k,
-                             std::vector<Pixel> *scratch) {
-  const int step_y = std::max(1, image.height / 64), step_x = std::max(1, image.width / 64);
-  size_t count = 0;
-  uint32_t median, mad;
-  auto sampled = [&](int x, int y) { return !ranges || (y >= ranges[x].first && y <= ranges[x].last); };
-  if constexpr (sizeof(Pixel) == 1) {
-    /* 8 bit: median and MAD from a 256-bin histogram filled straight from the subsample (same
-     * definition as nth_element on the sample values). */
-    uint32_t histogram[256] = {0}, deviations[256] = {0};
-    for (int y = step_y / 2; y < image.height; y += step_y) {
-      const Pixel *row = image.row(y);
-      if (!ranges) {
-        for (int x = step_x / 2; x < image.width; x += step_x) ++histogram[row[x]];
-        count += size_t((image.width - 1 - step_x / 2) / step_x + 1);
-        continue;
-      }
-      for (int x = step_x / 2; x < image.width; x += step_x) {
-        if (!sampled(x, y)) continue;
-        ++histogram[row[x]];
-        ++count;
-      }
-    }
-    if (count == 0) return full_scale<Pixel>();
-    const size_t mid = count / 2;
-    median = uint32_t(histogram_select(histogram, 256, mid));
-    for (int v = 0; v < 256; ++v) deviations[std::abs(v - int(median))] += histogram[v];
-    mad = uint32_t(histogram_select(deviations, 256, mid));
-  } else {
-    std::vector<Pixel> &values = *scratch;
-    values.resize(size_t((image.height + step_y - 1) / step_y) *
-                  size_t((image.width + step_x - 1) / step_x));
-    for (int y = step_y / 2; y < image.height; y += step_y) {
-      const Pixel *row = image.row(y);
-      for (int x = step_x / 2; x < image.width; x += step_x)
-        if (sampled(x, y)) values[count++] = row[x];
-    }
-    if (count == 0) return full_scale<Pixel>();
-    const size_t mid = count / 2;
-    const auto begin = values.begin(), end = values.begin() + ptrdiff_t(count);
-    std::nth_element(begin, begin + ptrdiff_t(mid), end);
-    median = values[mid];
-    for (auto it = begin; it != end; ++it)
-      *it = Pixel(*it > median ? *it - median : median - *it);
-    std::nth_element(begin, begin + ptrdiff_t(mid), end);
-    mad = values[mid];
-  }
-  const double sigma = std::max(kMadToSigma * double(mad), 1.0);
-  const double level = std::floor(double(median) + k * sigma);
-  return uint32_t(std::clamp(level, 0.0, double(full_scale<Pixel>())));
-}
+using namespace detail;
 
 template <class Pixel>
 uint32_t PeakDetector::detect(const ImageView<Pixel> &image, const DetectorSettings &settings,
@@ -1555,188 +851,11 @@ uint32_t PeakDetector::detect(const ImageView<Pixel> &image, const DetectorSetti
   return threshold;
 }
 
-/* ------------------------------------------------------------------------------------------ */
-
-void fill_gaps(ProfileSample *samples, int count, int max_gap, bool wrap) {
-  if (max_gap <= 0 || count < 3) return;
-  auto measured = [&](int i) { return std::isfinite(samples[i].position); };
-  auto fill = [&](int from, int to, int run) { /* from, to measured; `run` samples between */
-    const ProfileSample &a = samples[from], &b = samples[to];
-    for (int k = 1; k <= run; ++k) {
-      const float t = float(k) / float(run + 1);
-      ProfileSample &s = samples[(from + k) % count];
-      s.position = a.position + t * (b.position - a.position);
-      s.strength = a.strength + t * (b.strength - a.strength);
-      s.width = a.width + t * (b.width - a.width);
-      s.flags = laser3d::kFlagInterpolated;
-    }
-  };
-  if (!wrap) {
-    int i = 0;
-    while (i < count) {
-      if (measured(i)) {
-        ++i;
-        continue;
-      }
-      const int begin = i;
-      while (i < count && !measured(i)) ++i;
-      const int run = i - begin;
-      if (begin > 0 && i < count && run <= max_gap) fill(begin - 1, i, run);
-    }
-    return;
-  }
-  int start = -1;
-  for (int i = 0; i < count && start < 0; ++i)
-    if (measured(i)) start = i;
-  if (start < 0) return;
-  int i = start, visited = 0;
-  while (visited < count) {
-    int j = (i + 1) % count, run = 0;
-    while (!measured(j) && run < count) {
-      j = (j + 1) % count;
-      ++run;
-    }
-    if (run > 0 && run <= max_gap && j != i) fill(i, j, run);
-    visited += run + 1;
-    i = j;
-  }
-}
-
-template <class Pixel>
-LASERPEAK_VECTOR_CLONES void subtract_background(const ImageView<Pixel> &a,
-                                                 const ImageView<Pixel> &b, Pixel *out) {
-  /* Sizes in locals: 8-bit stores may alias anything, so a.width re-read from memory after
-   * every store would stop the vectoriser. */
-  const int width = a.width, height = a.height;
-  for (int y = 0; y < height; ++y) {
-    const Pixel *__restrict ra = a.row(y);
-    const Pixel *__restrict rb = b.row(y);
-    Pixel *__restrict ro = out + size_t(y) * size_t(width);
-    for (int x = 0; x < width; ++x) ro[x] = ra[x] > rb[x] ? Pixel(ra[x] - rb[x]) : Pixel(0);
-  }
-}
-
-GaussianKernel::GaussianKernel(double sigma) {
-  radius = std::max(1, int(std::ceil(3.0 * sigma)));
-  std::vector<double> g(size_t(2 * radius + 1));
-  double total = 0;
-  for (int k = -radius; k <= radius; ++k) {
-    g[size_t(k + radius)] = std::exp(-0.5 * k * k / (sigma * sigma));
-    total += g[size_t(k + radius)];
-  }
-  weights.resize(g.size());
-  uint32_t sum = 0;
-  for (size_t k = 0; k < g.size(); ++k) {
-    weights[k] = uint32_t(std::lround(16384.0 * g[k] / total));
-    sum += weights[k];
-  }
-  weights[size_t(radius)] += 16384u - sum; /* exact unit gain */
-}
-
-namespace {
-
-/* One output span of the blur: out[j] = (sum_k weights[k] taps[k][x0 + j] + 2^13) >> 14 for
- * j < kSpan, the kSpan 32-bit sums held in vector registers while the taps stream past (the
- * taps are rows for the vertical blur, shifted views of a padded row for the horizontal one). */
-constexpr int kBlurSpan = 32;
-
-template <class Pixel>
-LASERPEAK_INLINE void blur_span(const Pixel *const *taps, const uint32_t *weights, int count, int x0,
-                      Pixel *__restrict out) {
-  uint32_t acc[kBlurSpan] = {};
-  for (int k = 0; k < count; ++k) {
-    const Pixel *__restrict src = taps[k] + x0;
-    const uint32_t weight = weights[k];
-    for (int j = 0; j < kBlurSpan; ++j) acc[j] += weight * src[j];
-  }
-  for (int j = 0; j < kBlurSpan; ++j) out[x0 + j] = Pixel((acc[j] + 8192u) >> 14);
-}
-
-/* The blur of one output line of `width` samples from `count` taps (the last span overlaps its
- * neighbour when width is not a multiple of kBlurSpan). */
-template <class Pixel>
-LASERPEAK_VECTOR_CLONES void blur_line(const Pixel *const *taps, const uint32_t *weights,
-                                       int count, int width, Pixel *__restrict out) {
-  if (width >= kBlurSpan) {
-    for (int x = 0; x < width; x += kBlurSpan)
-      blur_span(taps, weights, count, std::min(x, width - kBlurSpan), out);
-    return;
-  }
-  for (int x = 0; x < width; ++x) {
-    uint32_t acc = 0;
-    for (int k = 0; k < count; ++k) acc += weights[k] * taps[k][x];
-    out[x] = Pixel((acc + 8192u) >> 14);
-  }
-}
-
-}  // namespace
-
-template <class Pixel>
-void blur_along_axis(const ImageView<Pixel> &in, Axis axis, const GaussianKernel &kernel,
-                     Pixel *out, std::vector<Pixel> *scratch) {
-  const int w = in.width, h = in.height, r = kernel.radius, taps = 2 * r + 1;
-  const uint32_t *weights = kernel.weights.data();
-  std::vector<const Pixel *> tap(static_cast<size_t>(taps));
-  if (axis == Axis::Columns) {
-    /* Vertical: taps are the 2r + 1 source rows around y (edges replicated), SIMD across x. */
-    for (int y = 0; y < h; ++y) {
-      for (int k = 0; k < taps; ++k) tap[size_t(k)] = in.row(std::clamp(y + k - r, 0, h - 1));
-      blur_line(tap.data(), weights, taps, w, out + size_t(y) * size_t(w));
-    }
-    return;
-  }
-  /* Horizontal: the row copied once with r replicated samples at each end, taps are views of
-   * it shifted by k, SIMD along x. */
-  scratch->resize(size_t(w + 2 * r));
-  Pixel *padded = scratch->data();
-  for (int k = 0; k < taps; ++k) tap[size_t(k)] = padded + k;
-  for (int y = 0; y < h; ++y) {
-    const Pixel *src = in.row(y);
-    std::fill(padded, padded + r, src[0]);
-    std::memcpy(padded + r, src, size_t(w) * sizeof(Pixel));
-    std::fill(padded + r + w, padded + 2 * r + w, src[w - 1]);
-    blur_line(tap.data(), weights, taps, w, out + size_t(y) * size_t(w));
-  }
-}
-
-template <class Pixel>
-LASERPEAK_VECTOR_CLONES uint64_t frame_sum(const ImageView<Pixel> &image) {
-  const int width = image.width, height = image.height;
-  uint64_t total = 0;
-  for (int y = 0; y < height; ++y) {
-    const Pixel *__restrict row = image.row(y);
-    if constexpr (sizeof(Pixel) == 1) {
-      /* 16-bit partial sums over blocks of 256 pixels cannot overflow (256 x 255 < 65536)
-       * and vectorise at 16/32 pixels per instruction. */
-      int x = 0;
-      for (; x < width; x += 256) {
-        const int end = std::min(width, x + 256);
-        uint16_t block = 0;
-        for (int i = x; i < end; ++i) block = uint16_t(block + row[i]);
-        total += block;
-      }
-    } else {
-      uint64_t sum = 0;
-      for (int x = 0; x < width; ++x) sum += row[x];
-      total += sum;
-    }
-  }
-  return total;
-}
-
-#define LASERPEAK_INSTANTIATE(Pixel)                                                           \
-  template uint32_t automatic_threshold<Pixel>(const ImageView<Pixel> &, const ColumnRange *,  \
-                                               double, std::vector<Pixel> *);                  \
-  template uint32_t PeakDetector::detect<Pixel>(const ImageView<Pixel> &,                      \
-                                                const DetectorSettings &, const ColumnRange *, \
-                                                ProfileSample *, Implementation);              \
-  template void subtract_background<Pixel>(const ImageView<Pixel> &, const ImageView<Pixel> &, \
-                                           Pixel *);                                           \
-  template void blur_along_axis<Pixel>(const ImageView<Pixel> &, Axis, const GaussianKernel &, \
-                                       Pixel *, std::vector<Pixel> *);                         \
-  template uint64_t frame_sum<Pixel>(const ImageView<Pixel> &);
-
-LASERPEAK_INSTANTIATE(uint8_t)
-LASERPEAK_INSTANTIATE(uint16_t)
+template uint32_t PeakDetector::detect<uint8_t>(const ImageView<uint8_t> &, const DetectorSettings &,
+                                                const ColumnRange *, ProfileSample *,
+                                                Implementation);
+template uint32_t PeakDetector::detect<uint16_t>(const ImageView<uint16_t> &,
+                                                 const DetectorSettings &, const ColumnRange *,
+                                                 ProfileSample *, Implementation);
 
 }  // namespace laserpeak

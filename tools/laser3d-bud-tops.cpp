@@ -54,159 +54,192 @@ bool write_bytes(const std::string &path, const std::vector<uchar> &bytes, std::
       path, [&](FILE *f) { return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size(); }, error);
 }
 
+struct Options {
+  std::string map_file, grid_file, picture, csv;
+  double radius = 5, prominence = 1.5, min_height = 20, fit_radius = 2;
+};
+
+/* The map as heights in mm (NaN: no data), checked against its grid. */
+cv::Mat read_heights(const std::string &map_file, const std::string &grid_file,
+                     const HeightMapGrid &grid) {
+  const cv::Mat raw = cv::imread(map_file, cv::IMREAD_UNCHANGED);
+  if (raw.empty()) throw std::runtime_error(map_file + ": not an image");
+  if (raw.type() != CV_16UC1)
+    throw std::runtime_error(map_file + ": expected a 16-bit gray height map (heightmap ! pngenc)");
+  if (raw.cols != grid.width || raw.rows != grid.height)
+    throw std::runtime_error(map_file + " is " + std::to_string(raw.cols) + "x" +
+                             std::to_string(raw.rows) + ", " + grid_file + " says " +
+                             std::to_string(grid.width) + "x" + std::to_string(grid.height));
+  cv::Mat z(raw.size(), CV_64F);
+  for (int r = 0; r < raw.rows; ++r)
+    for (int c = 0; c < raw.cols; ++c) {
+      const uint16_t v = raw.at<uint16_t>(r, c);
+      z.at<double>(r, c) = v ? grid.z_of_value(v) : std::nan("");
+    }
+  return z;
+}
+
+/* Whether cell (r, c) of height h is the highest within `rad` cells (ties go to the first cell
+ * in scan order); *ring is the highest cell between rad and 2 rad (-inf: none). */
+bool local_maximum(const cv::Mat &z, int r, int c, int rad, double *ring) {
+  const double h = z.at<double>(r, c);
+  *ring = -HUGE_VAL;
+  for (int dr = -2 * rad; dr <= 2 * rad; ++dr)
+    for (int dc = -2 * rad; dc <= 2 * rad; ++dc) {
+      const int rr = r + dr, cc = c + dc;
+      if (rr < 0 || cc < 0 || rr >= z.rows || cc >= z.cols) continue;
+      const double d2 = double(dr * dr + dc * dc);
+      if (d2 > 4.0 * rad * rad) continue;
+      const double v = z.at<double>(rr, cc);
+      if (!std::isfinite(v)) continue;
+      if (d2 <= double(rad * rad)) {
+        if (v > h || (v == h && (dr < 0 || (dr == 0 && dc < 0)))) return false;
+      } else {
+        *ring = std::max(*ring, v);
+      }
+    }
+  return true;
+}
+
+/* The top refined by a least-squares paraboloid z = a + b u + c v + d u^2 + e u v + f v^2 over
+ * the cells within `fit` cells (u, v in mm): kept when it is a maximum whose vertex lies within
+ * the fit disc. */
+void refine_top(const cv::Mat &z, const HeightMapGrid &grid, int r, int c, int fit, Top *t) {
+  std::vector<Eigen::Matrix<double, 6, 1>> rows;
+  std::vector<double> values;
+  for (int dr = -fit; dr <= fit; ++dr)
+    for (int dc = -fit; dc <= fit; ++dc) {
+      const int rr = r + dr, cc = c + dc;
+      if (rr < 0 || cc < 0 || rr >= z.rows || cc >= z.cols || dr * dr + dc * dc > fit * fit) continue;
+      const double v = z.at<double>(rr, cc);
+      if (!std::isfinite(v)) continue;
+      const double u = dc * grid.pixel_mm, w = -dr * grid.pixel_mm; /* x right, y up */
+      Eigen::Matrix<double, 6, 1> m;
+      m << 1, u, w, u * u, u * w, w * w;
+      rows.push_back(m);
+      values.push_back(v);
+    }
+  if (rows.size() < 10) return;
+  Eigen::MatrixXd a(rows.size(), 6);
+  Eigen::VectorXd b(rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    a.row(long(k)) = rows[k].transpose();
+    b(long(k)) = values[k];
+  }
+  const Eigen::VectorXd p = a.colPivHouseholderQr().solve(b);
+  Eigen::Matrix2d hess;
+  hess << 2 * p(3), p(4), p(4), 2 * p(5);
+  const Eigen::Vector2d grad(p(1), p(2));
+  /* a maximum: negative definite; the vertex must stay within the fit disc */
+  if (hess.determinant() > 0 && hess(0, 0) < 0) {
+    const Eigen::Vector2d vertex = -hess.inverse() * grad;
+    if (vertex.norm() <= fit * grid.pixel_mm) {
+      t->x += vertex.x();
+      t->y += vertex.y();
+      t->z = p(0) + grad.dot(vertex) + 0.5 * vertex.dot(hess * vertex);
+      t->column += vertex.x() / grid.pixel_mm;
+      t->row -= vertex.y() / grid.pixel_mm;
+    }
+  }
+}
+
+/* Every top (header comment), highest first. */
+std::vector<Top> find_tops(const cv::Mat &z, const HeightMapGrid &grid, const Options &o) {
+  const int rad = std::max(1, int(std::lround(o.radius / grid.pixel_mm)));
+  const int fit = std::max(1, int(std::lround(o.fit_radius / grid.pixel_mm)));
+  std::vector<Top> tops;
+  for (int r = 0; r < z.rows; ++r)
+    for (int c = 0; c < z.cols; ++c) {
+      const double h = z.at<double>(r, c);
+      if (!(h >= o.min_height)) continue;
+      double ring;
+      if (!local_maximum(z, r, c, rad, &ring) || !std::isfinite(ring) || h - ring < o.prominence)
+        continue;
+      Top t{grid.x_of_column(c), grid.y_of_row(r), h, h - ring, double(c), double(r)};
+      refine_top(z, grid, r, c, fit, &t);
+      tops.push_back(t);
+    }
+  std::sort(tops.begin(), tops.end(), [](const Top &a, const Top &b) { return a.z > b.z; });
+  return tops;
+}
+
+void write_csv(const std::string &csv, const std::vector<Top> &tops) {
+  std::string error;
+  const bool ok = write_file_atomically(
+      csv,
+      [&](FILE *f) {
+        bool good = std::fprintf(f, "index,x_mm,y_mm,z_mm,prominence_mm\n") > 0;
+        for (size_t i = 0; i < tops.size() && good; ++i)
+          good = std::fprintf(f, "%zu,%.3f,%.3f,%.3f,%.3f\n", i + 1, tops[i].x, tops[i].y, tops[i].z,
+                              tops[i].prominence) > 0;
+        return good;
+      },
+      &error);
+  if (!ok) throw std::runtime_error(error);
+}
+
+/* False colour over the valid height range (no data black), tops circled and numbered. */
+void write_picture(const std::string &picture, const cv::Mat &z, const std::vector<Top> &tops,
+                   int rad) {
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  for (int r = 0; r < z.rows; ++r)
+    for (int c = 0; c < z.cols; ++c)
+      if (std::isfinite(z.at<double>(r, c))) {
+        lo = std::min(lo, z.at<double>(r, c));
+        hi = std::max(hi, z.at<double>(r, c));
+      }
+  cv::Mat gray(z.size(), CV_8UC1, cv::Scalar(0));
+  for (int r = 0; r < z.rows; ++r)
+    for (int c = 0; c < z.cols; ++c)
+      if (std::isfinite(z.at<double>(r, c)))
+        gray.at<uint8_t>(r, c) = uint8_t(1 + 254 * (z.at<double>(r, c) - lo) / std::max(1e-9, hi - lo));
+  cv::Mat colour;
+  cv::applyColorMap(gray, colour, cv::COLORMAP_JET);
+  colour.setTo(cv::Scalar(0, 0, 0), gray == 0);
+  const int scale = std::max(1, 600 / std::max(z.cols, z.rows));
+  if (scale > 1) cv::resize(colour, colour, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  for (size_t i = 0; i < tops.size(); ++i) {
+    const cv::Point centre(int(std::lround((tops[i].column + 0.5) * scale)),
+                           int(std::lround((tops[i].row + 0.5) * scale)));
+    cv::circle(colour, centre, std::max(6, rad * scale), cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+    char label[64];
+    std::snprintf(label, sizeof label, "%zu: %.1f mm", i + 1, tops[i].z);
+    cv::putText(colour, label, centre + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
+  std::vector<uchar> png;
+  cv::imencode(".png", colour, png);
+  std::string error;
+  if (!write_bytes(picture, png, &error)) throw std::runtime_error(error);
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
-  std::string map_file, grid_file, picture, csv;
-  double radius = 5, prominence = 1.5, min_height = 20, fit_radius = 2;
+  Options o;
   tools::ArgParser args("laser3d-bud-tops", usage);
-  args.text("--map", &map_file)
-      .text("--grid", &grid_file)
-      .number("--radius", &radius)
-      .number("--prominence", &prominence)
-      .number("--min-height", &min_height)
-      .number("--fit-radius", &fit_radius)
-      .text("--picture", &picture)
-      .text("--csv", &csv);
+  args.text("--map", &o.map_file)
+      .text("--grid", &o.grid_file)
+      .number("--radius", &o.radius)
+      .number("--prominence", &o.prominence)
+      .number("--min-height", &o.min_height)
+      .number("--fit-radius", &o.fit_radius)
+      .text("--picture", &o.picture)
+      .text("--csv", &o.csv);
   if (const auto status = args.parse(argc, argv)) return *status;
-  if (map_file.empty() || grid_file.empty() || !(radius > 0) || !(fit_radius > 0))
+  if (o.map_file.empty() || o.grid_file.empty() || !(o.radius > 0) || !(o.fit_radius > 0))
     return args.usage_error("need --map and --grid, and a positive --radius and --fit-radius");
   try {
-    const HeightMapGrid grid = load_height_map_grid(grid_file);
-    const cv::Mat raw = cv::imread(map_file, cv::IMREAD_UNCHANGED);
-    if (raw.empty()) throw std::runtime_error(map_file + ": not an image");
-    if (raw.type() != CV_16UC1)
-      throw std::runtime_error(map_file + ": expected a 16-bit gray height map (heightmap ! pngenc)");
-    if (raw.cols != grid.width || raw.rows != grid.height)
-      throw std::runtime_error(map_file + " is " + std::to_string(raw.cols) + "x" +
-                               std::to_string(raw.rows) + ", " + grid_file + " says " +
-                               std::to_string(grid.width) + "x" + std::to_string(grid.height));
-    cv::Mat z(raw.size(), CV_64F);
-    for (int r = 0; r < raw.rows; ++r)
-      for (int c = 0; c < raw.cols; ++c) {
-        const uint16_t v = raw.at<uint16_t>(r, c);
-        z.at<double>(r, c) = v ? grid.z_of_value(v) : std::nan("");
-      }
-    const int rad = std::max(1, int(std::lround(radius / grid.pixel_mm)));
-    const int fit = std::max(1, int(std::lround(fit_radius / grid.pixel_mm)));
-    std::vector<Top> tops;
-    for (int r = 0; r < z.rows; ++r)
-      for (int c = 0; c < z.cols; ++c) {
-        const double h = z.at<double>(r, c);
-        if (!(h >= min_height)) continue;
-        bool is_max = true;
-        double ring = -HUGE_VAL;
-        for (int dr = -2 * rad; dr <= 2 * rad && is_max; ++dr)
-          for (int dc = -2 * rad; dc <= 2 * rad; ++dc) {
-            const int rr = r + dr, cc = c + dc;
-            if (rr < 0 || cc < 0 || rr >= z.rows || cc >= z.cols) continue;
-            const double d2 = double(dr * dr + dc * dc);
-            if (d2 > 4.0 * rad * rad) continue;
-            const double v = z.at<double>(rr, cc);
-            if (!std::isfinite(v)) continue;
-            if (d2 <= double(rad * rad)) {
-              /* ties go to the first cell in scan order */
-              if (v > h || (v == h && (dr < 0 || (dr == 0 && dc < 0)))) {
-                is_max = false;
-                break;
-              }
-            } else {
-              ring = std::max(ring, v);
-            }
-          }
-        if (!is_max || !std::isfinite(ring) || h - ring < prominence) continue;
-        /* paraboloid z = a + b u + c v + d u^2 + e u v + f v^2 around the cell (u, v in mm) */
-        std::vector<Eigen::Matrix<double, 6, 1>> rows;
-        std::vector<double> values;
-        for (int dr = -fit; dr <= fit; ++dr)
-          for (int dc = -fit; dc <= fit; ++dc) {
-            const int rr = r + dr, cc = c + dc;
-            if (rr < 0 || cc < 0 || rr >= z.rows || cc >= z.cols || dr * dr + dc * dc > fit * fit) continue;
-            const double v = z.at<double>(rr, cc);
-            if (!std::isfinite(v)) continue;
-            const double u = dc * grid.pixel_mm, w = -dr * grid.pixel_mm; /* x right, y up */
-            Eigen::Matrix<double, 6, 1> m;
-            m << 1, u, w, u * u, u * w, w * w;
-            rows.push_back(m);
-            values.push_back(v);
-          }
-        Top t{grid.x_of_column(c), grid.y_of_row(r), h, h - ring, double(c), double(r)};
-        if (rows.size() >= 10) {
-          Eigen::MatrixXd a(rows.size(), 6);
-          Eigen::VectorXd b(rows.size());
-          for (size_t k = 0; k < rows.size(); ++k) {
-            a.row(long(k)) = rows[k].transpose();
-            b(long(k)) = values[k];
-          }
-          const Eigen::VectorXd p = a.colPivHouseholderQr().solve(b);
-          Eigen::Matrix2d hess;
-          hess << 2 * p(3), p(4), p(4), 2 * p(5);
-          const Eigen::Vector2d grad(p(1), p(2));
-          /* a maximum: negative definite; the vertex must stay within the fit disc */
-          if (hess.determinant() > 0 && hess(0, 0) < 0) {
-            const Eigen::Vector2d vertex = -hess.inverse() * grad;
-            if (vertex.norm() <= fit * grid.pixel_mm) {
-              t.x += vertex.x();
-              t.y += vertex.y();
-              t.z = p(0) + grad.dot(vertex) + 0.5 * vertex.dot(hess * vertex);
-              t.column += vertex.x() / grid.pixel_mm;
-              t.row -= vertex.y() / grid.pixel_mm;
-            }
-          }
-        }
-        tops.push_back(t);
-      }
-    std::sort(tops.begin(), tops.end(), [](const Top &a, const Top &b) { return a.z > b.z; });
+    const HeightMapGrid grid = load_height_map_grid(o.grid_file);
+    const cv::Mat z = read_heights(o.map_file, o.grid_file, grid);
+    const std::vector<Top> tops = find_tops(z, grid, o);
     std::printf("%zu bud top(s) (scan frame, mm):\n", tops.size());
     for (size_t i = 0; i < tops.size(); ++i)
       std::printf("  top %zu: x %8.2f  y %8.2f  height %7.2f  (%.1f above its surroundings)\n", i + 1,
                   tops[i].x, tops[i].y, tops[i].z, tops[i].prominence);
-    std::string error;
-    if (!csv.empty()) {
-      const bool ok = write_file_atomically(
-          csv,
-          [&](FILE *f) {
-            bool good = std::fprintf(f, "index,x_mm,y_mm,z_mm,prominence_mm\n") > 0;
-            for (size_t i = 0; i < tops.size() && good; ++i)
-              good = std::fprintf(f, "%zu,%.3f,%.3f,%.3f,%.3f\n", i + 1, tops[i].x, tops[i].y, tops[i].z,
-                                  tops[i].prominence) > 0;
-            return good;
-          },
-          &error);
-      if (!ok) throw std::runtime_error(error);
-    }
-    if (!picture.empty()) {
-      /* false colour over the valid height range, no data black */
-      double lo = HUGE_VAL, hi = -HUGE_VAL;
-      for (int r = 0; r < z.rows; ++r)
-        for (int c = 0; c < z.cols; ++c)
-          if (std::isfinite(z.at<double>(r, c))) {
-            lo = std::min(lo, z.at<double>(r, c));
-            hi = std::max(hi, z.at<double>(r, c));
-          }
-      cv::Mat gray(z.size(), CV_8UC1, cv::Scalar(0));
-      for (int r = 0; r < z.rows; ++r)
-        for (int c = 0; c < z.cols; ++c)
-          if (std::isfinite(z.at<double>(r, c)))
-            gray.at<uint8_t>(r, c) = uint8_t(1 + 254 * (z.at<double>(r, c) - lo) / std::max(1e-9, hi - lo));
-      cv::Mat colour;
-      cv::applyColorMap(gray, colour, cv::COLORMAP_JET);
-      colour.setTo(cv::Scalar(0, 0, 0), gray == 0);
-      const int scale = std::max(1, 600 / std::max(z.cols, z.rows));
-      if (scale > 1) cv::resize(colour, colour, cv::Size(), scale, scale, cv::INTER_NEAREST);
-      for (size_t i = 0; i < tops.size(); ++i) {
-        const cv::Point centre(int(std::lround((tops[i].column + 0.5) * scale)),
-                               int(std::lround((tops[i].row + 0.5) * scale)));
-        cv::circle(colour, centre, std::max(6, rad * scale), cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
-        char label[64];
-        std::snprintf(label, sizeof label, "%zu: %.1f mm", i + 1, tops[i].z);
-        cv::putText(colour, label, centre + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                    cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-      }
-      std::vector<uchar> png;
-      cv::imencode(".png", colour, png);
-      if (!write_bytes(picture, png, &error)) throw std::runtime_error(error);
-    }
+    if (!o.csv.empty()) write_csv(o.csv, tops);
+    if (!o.picture.empty())
+      write_picture(o.picture, z, tops, std::max(1, int(std::lround(o.radius / grid.pixel_mm))));
     if (tops.empty()) return 3;
   } catch (const std::exception &e) {
     std::fprintf(stderr, "laser3d-bud-tops: %s\n", e.what());

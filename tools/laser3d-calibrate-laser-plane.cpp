@@ -76,177 +76,215 @@ std::vector<Eigen::Vector2d> laser_pixels(const tools::LineProfile &p) {
   return out;
 }
 
+struct Options {
+  std::string output, camera_file, slabs_file, peak = "axis=columns";
+  std::vector<std::string> floor_inputs, motion_inputs, view_inputs, off_inputs, slab_inputs;
+  BoardSpec board;
+  Eigen::Vector3d floor_centre{0, 0, 0};
+  double motion_step = 0, max_rms = 0.2;
+  CameraSide side = CameraSide::Upstream;
+};
+
+/* The parsed command line, or the exit status (help, usage error). */
+std::optional<int> parse_options(int argc, char **argv, Options *o) {
+  o->board.square_mm = 20;
+  tools::ArgParser args("laser3d-calibrate-laser-plane", usage);
+  args.text("-o|--output", &o->output)
+      .text("--camera", &o->camera_file)
+      .text("--board",
+            [o](const std::string &value) {
+              const auto s = tools::parse_size(value);
+              if (!s || s->first < 2 || s->second < 2) throw tools::UsageError("--board is COLSxROWS");
+              o->board.cols = s->first;
+              o->board.rows = s->second;
+            })
+      .number("--square", &o->board.square_mm)
+      .texts("--floor", &o->floor_inputs)
+      .text("--floor-centre",
+            [o](const std::string &value) {
+              const auto v = tools::parse_numbers(value, 3);
+              if (!v) throw tools::UsageError("--floor-centre is X,Y,Z");
+              o->floor_centre = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
+            })
+      .texts("--motion", &o->motion_inputs)
+      .number("--motion-step", &o->motion_step)
+      .texts("--views", &o->view_inputs)
+      .texts("--laser-off", &o->off_inputs)
+      .texts("--slab-frames", &o->slab_inputs)
+      .text("--slabs", &o->slabs_file)
+      .text("--camera-side", [o](const std::string &value) { o->side = tools::camera_side_option(value); })
+      .text("--peak", &o->peak)
+      .number("--max-rms", &o->max_rms);
+  if (const auto status = args.parse(argc, argv)) return status;
+  if (o->output.empty() || o->camera_file.empty() || o->floor_inputs.empty() ||
+      (o->view_inputs.empty() && o->slab_inputs.empty()))
+    return args.usage_error("needs -o, --camera, --floor and --views and/or --slab-frames");
+  return std::nullopt;
+}
+
+/* 1. The board on the belt (its first frame where PnP succeeds) and the board translated along
+ * the conveyor: the world frame's input, without the sheet yet. */
+WorldFrameInput world_frame_input(const Options &o, const CameraModel &camera,
+                                  const std::vector<tools::Frame> &floor) {
+  std::optional<Eigen::Isometry3d> floor_pose;
+  double floor_rms = 0;
+  for (const tools::Frame &f : floor) {
+    const auto corners = find_checkerboard(f.gray, o.board);
+    if (corners && (floor_pose = board_pose(camera, o.board, *corners, &floor_rms))) break;
+  }
+  if (!floor_pose)
+    throw std::runtime_error("the board lying on the belt (--floor) was not found (" +
+                             std::to_string(o.board.cols) + "x" + std::to_string(o.board.rows) +
+                             " inner corners)");
+  std::printf("floor board: PnP RMS %.3f px, centre %.1f mm from the camera\n", floor_rms,
+              (*floor_pose * board_centre(o.board)).norm());
+  WorldFrameInput world_in;
+  world_in.board = o.board;
+  world_in.floor_board_to_camera = *floor_pose;
+  world_in.floor_board_centre_world = o.floor_centre;
+  world_in.side = o.side;
+  int motion_index = 0;
+  for (const tools::Frame &f : tools::read_frames(o.motion_inputs)) {
+    const auto corners = find_checkerboard(f.gray, o.board);
+    const auto pose = corners ? board_pose(camera, o.board, *corners) : std::nullopt;
+    if (!pose) {
+      std::printf("motion view %s: board not found, skipped\n", f.name.c_str());
+    } else {
+      world_in.motion_board_to_camera.push_back(*pose);
+      world_in.motion_travel_mm.push_back(o.motion_step * motion_index);
+    }
+    ++motion_index;
+  }
+  if (!(o.motion_step > 0)) world_in.motion_travel_mm.clear();
+  return world_in;
+}
+
+/* 2. The sheet from boards lit by the line (laser-off frames subtracted when given). */
+LaserPlaneCalibration sheet_from_boards(const Options &o, const CameraModel &camera,
+                                        tools::PeakRunner &runner) {
+  const std::vector<tools::Frame> on = tools::read_frames(o.view_inputs);
+  const std::vector<tools::Frame> off = tools::read_frames(o.off_inputs.empty() ? std::vector<std::string>{} : o.off_inputs);
+  if (!off.empty() && off.size() != on.size())
+    throw std::runtime_error("--laser-off gives " + std::to_string(off.size()) + " frames for " +
+                             std::to_string(on.size()) + " --views frames");
+  std::vector<BoardView> views;
+  for (size_t v = 0; v < on.size(); ++v) {
+    BoardView view;
+    view.name = on[v].name;
+    cv::Mat stripe = on[v].gray;
+    const cv::Mat &pattern = off.empty() ? on[v].gray : off[v].gray;
+    if (!off.empty()) cv::subtract(on[v].gray, off[v].gray, stripe); /* saturating */
+    if (const auto corners = find_checkerboard(pattern, o.board)) view.corners = *corners;
+    view.laser_pixels = laser_pixels(runner.run(stripe, on[v].pts));
+    views.push_back(std::move(view));
+  }
+  const LaserPlaneCalibration c = calibrate_laser_plane(camera, o.board, views);
+  for (const BoardViewReport &r : c.views)
+    std::printf("view %s: %s, PnP RMS %.3f px, %d laser points on the board%s%s\n", r.name.c_str(),
+                r.used ? "used" : "not used", r.pnp_rms_px, r.laser_points, r.note.empty() ? "" : ": ",
+                r.note.c_str());
+  std::printf("sheet from %zu board views: %d of %d points within %.3f mm, RMS %.4f mm\n",
+              views.size(), c.plane.inliers, c.plane.points, c.plane.threshold, c.plane.rms);
+  return c;
+}
+
+/* 3. The sheet from slabs of known height (the belt's z is enough for the back-projection, so a
+ * provisional world frame serves). */
+LaserPlaneCalibration sheet_from_slabs(const Options &o, const CameraModel &camera,
+                                       tools::PeakRunner &runner, WorldFrameInput provisional) {
+  if (!provisional.sheet_normal_camera && provisional.motion_board_to_camera.size() < 2)
+    provisional.sheet_normal_camera =
+        provisional.floor_board_to_camera.linear().col(0); /* any direction in the belt */
+  const WorldFrame frame = calibrate_world_frame(provisional);
+  std::vector<std::vector<float>> positions;
+  ProfileGeometry geometry = ProfileGeometry::Columns;
+  for (const tools::Frame &f : tools::read_frames(o.slab_inputs)) {
+    const tools::LineProfile p = runner.run(f.gray, f.pts);
+    geometry = p.info.geometry;
+    positions.push_back(p.position);
+  }
+  const auto levels = slab_level_pixels(positions, geometry, camera, load_calibration_slabs(o.slabs_file));
+  const LaserPlaneCalibration c = calibrate_plane_from_heights(camera, frame.camera_to_world, levels);
+  std::printf("sheet from %zu slab frames (%zu levels): %d of %d points within %.3f mm, RMS %.4f mm\n",
+              positions.size(), levels.size(), c.plane.inliers, c.plane.points, c.plane.threshold,
+              c.plane.rms);
+  return c;
+}
+
+void report(const PlaneFit &plane, const WorldFrame &world, const std::string &output) {
+  const Eigen::Vector3d c = world.camera_to_world.translation();
+  std::printf("laser plane: n = (%s, %s, %s), d = %s mm (camera frame), RMS %.4f mm over %d points\n",
+              fixed(plane.normal.x(), 5).c_str(), fixed(plane.normal.y(), 5).c_str(),
+              fixed(plane.normal.z(), 5).c_str(), fixed(plane.distance).c_str(), plane.rms, plane.inliers);
+  std::printf("camera centre in the world: (%s, %s, %s) mm; motion from %s", fixed(c.x(), 2).c_str(),
+              fixed(c.y(), 2).c_str(), fixed(c.z(), 2).c_str(),
+              world.motion_from_board ? "the translated board" : "the sheet normal");
+  if (world.motion_from_board)
+    std::printf(" (board centres within %.3f mm of a line%s%s)", world.motion_rms_mm,
+                world.travel_scale > 0 ? ", travel scale " : "",
+                world.travel_scale > 0 ? fixed(world.travel_scale, 4).c_str() : "");
+  std::printf("; sheet %.3f deg off perpendicular to the motion\n", world.sheet_tilt_deg);
+  std::printf("wrote %s\n", output.c_str());
+}
+
+/* The steps of the header comment; returns the exit status. */
+int calibrate(const Options &o) {
+  const CameraModel calibrated = load_camera_model(o.camera_file);
+  const std::vector<tools::Frame> floor = tools::read_frames(o.floor_inputs);
+  const CameraModel camera = calibrated.scaled_to(floor.front().gray.cols, floor.front().gray.rows);
+  WorldFrameInput world_in = world_frame_input(o, camera, floor);
+  tools::PeakRunner runner(o.peak);
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> groups;
+  std::optional<PlaneFit> sheet;
+  if (!o.view_inputs.empty()) {
+    const LaserPlaneCalibration c = sheet_from_boards(o, camera, runner);
+    for (const auto &p : c.points) {
+      points.push_back(p);
+      groups.push_back(0);
+    }
+    sheet = c.plane;
+    world_in.sheet_normal_camera = c.plane.normal;
+  }
+  if (!o.slab_inputs.empty()) {
+    const LaserPlaneCalibration c = sheet_from_slabs(o, camera, runner, world_in);
+    for (const auto &p : c.points) {
+      points.push_back(p);
+      groups.push_back(1);
+    }
+    sheet = sheet ? fit_plane_ransac(points, groups) /* both methods: one fit, two groups */
+                  : c.plane;
+  }
+  const PlaneFit plane = *sheet;
+  world_in.sheet_normal_camera = plane.normal;
+  const WorldFrame world = calibrate_world_frame(world_in);
+
+  LaserPlaneModel model;
+  model.normal = plane.normal;
+  model.distance_mm = plane.distance;
+  model.set_camera_to_world(world.camera_to_world);
+  model.rms_mm = plane.rms;
+  model.fit_points = plane.inliers;
+  save_model_file(model, o.output);
+  report(plane, world, o.output);
+  if (plane.rms > o.max_rms) {
+    std::fprintf(stderr, "laser3d-calibrate-laser-plane: plane RMS %.3f mm exceeds --max-rms %.3f\n",
+                 plane.rms, o.max_rms);
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
   gst_init(&argc, &argv);
-  std::string output, camera_file, slabs_file, peak = "axis=columns";
-  std::vector<std::string> floor_inputs, motion_inputs, view_inputs, off_inputs, slab_inputs;
-  BoardSpec board;
-  board.square_mm = 20;
-  Eigen::Vector3d floor_centre(0, 0, 0);
-  double motion_step = 0, max_rms = 0.2;
-  CameraSide side = CameraSide::Upstream;
-  tools::ArgParser args("laser3d-calibrate-laser-plane", usage);
-  args.text("-o|--output", &output)
-      .text("--camera", &camera_file)
-      .text("--board",
-            [&](const std::string &value) {
-              const auto s = tools::parse_size(value);
-              if (!s || s->first < 2 || s->second < 2) throw tools::UsageError("--board is COLSxROWS");
-              board.cols = s->first;
-              board.rows = s->second;
-            })
-      .number("--square", &board.square_mm)
-      .texts("--floor", &floor_inputs)
-      .text("--floor-centre",
-            [&](const std::string &value) {
-              const auto v = tools::parse_numbers(value, 3);
-              if (!v) throw tools::UsageError("--floor-centre is X,Y,Z");
-              floor_centre = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
-            })
-      .texts("--motion", &motion_inputs)
-      .number("--motion-step", &motion_step)
-      .texts("--views", &view_inputs)
-      .texts("--laser-off", &off_inputs)
-      .texts("--slab-frames", &slab_inputs)
-      .text("--slabs", &slabs_file)
-      .text("--camera-side", [&](const std::string &value) { side = tools::camera_side_option(value); })
-      .text("--peak", &peak)
-      .number("--max-rms", &max_rms);
-  if (const auto status = args.parse(argc, argv)) return *status;
-  if (output.empty() || camera_file.empty() || floor_inputs.empty() ||
-      (view_inputs.empty() && slab_inputs.empty()))
-    return args.usage_error("needs -o, --camera, --floor and --views and/or --slab-frames");
+  Options options;
+  if (const auto status = parse_options(argc, argv, &options)) return *status;
   try {
-    const CameraModel calibrated = load_camera_model(camera_file);
-    /* 1. the board on the belt */
-    const std::vector<tools::Frame> floor = tools::read_frames(floor_inputs);
-    const CameraModel camera = calibrated.scaled_to(floor.front().gray.cols, floor.front().gray.rows);
-    std::optional<Eigen::Isometry3d> floor_pose;
-    double floor_rms = 0;
-    for (const tools::Frame &f : floor) {
-      const auto corners = find_checkerboard(f.gray, board);
-      if (corners && (floor_pose = board_pose(camera, board, *corners, &floor_rms))) break;
-    }
-    if (!floor_pose)
-      throw std::runtime_error("the board lying on the belt (--floor) was not found (" +
-                               std::to_string(board.cols) + "x" + std::to_string(board.rows) +
-                               " inner corners)");
-    std::printf("floor board: PnP RMS %.3f px, centre %.1f mm from the camera\n", floor_rms,
-                (*floor_pose * board_centre(board)).norm());
-    WorldFrameInput world_in;
-    world_in.board = board;
-    world_in.floor_board_to_camera = *floor_pose;
-    world_in.floor_board_centre_world = floor_centre;
-    world_in.side = side;
-    int motion_index = 0;
-    for (const tools::Frame &f : tools::read_frames(motion_inputs)) {
-      const auto corners = find_checkerboard(f.gray, board);
-      const auto pose = corners ? board_pose(camera, board, *corners) : std::nullopt;
-      if (!pose) {
-        std::printf("motion view %s: board not found, skipped\n", f.name.c_str());
-      } else {
-        world_in.motion_board_to_camera.push_back(*pose);
-        world_in.motion_travel_mm.push_back(motion_step * motion_index);
-      }
-      ++motion_index;
-    }
-    if (!(motion_step > 0)) world_in.motion_travel_mm.clear();
-
-    tools::PeakRunner runner(peak);
-    std::vector<Eigen::Vector3d> points;
-    std::vector<int> groups;
-    std::optional<PlaneFit> sheet;
-    /* 2. boards lit by the line */
-    if (!view_inputs.empty()) {
-      const std::vector<tools::Frame> on = tools::read_frames(view_inputs);
-      const std::vector<tools::Frame> off = tools::read_frames(off_inputs.empty() ? std::vector<std::string>{} : off_inputs);
-      if (!off.empty() && off.size() != on.size())
-        throw std::runtime_error("--laser-off gives " + std::to_string(off.size()) + " frames for " +
-                                 std::to_string(on.size()) + " --views frames");
-      std::vector<BoardView> views;
-      for (size_t v = 0; v < on.size(); ++v) {
-        BoardView view;
-        view.name = on[v].name;
-        cv::Mat stripe = on[v].gray;
-        const cv::Mat &pattern = off.empty() ? on[v].gray : off[v].gray;
-        if (!off.empty()) cv::subtract(on[v].gray, off[v].gray, stripe); /* saturating */
-        if (const auto corners = find_checkerboard(pattern, board)) view.corners = *corners;
-        view.laser_pixels = laser_pixels(runner.run(stripe, on[v].pts));
-        views.push_back(std::move(view));
-      }
-      const LaserPlaneCalibration c = calibrate_laser_plane(camera, board, views);
-      for (const BoardViewReport &r : c.views)
-        std::printf("view %s: %s, PnP RMS %.3f px, %d laser points on the board%s%s\n", r.name.c_str(),
-                    r.used ? "used" : "not used", r.pnp_rms_px, r.laser_points, r.note.empty() ? "" : ": ",
-                    r.note.c_str());
-      std::printf("sheet from %zu board views: %d of %d points within %.3f mm, RMS %.4f mm\n",
-                  views.size(), c.plane.inliers, c.plane.points, c.plane.threshold, c.plane.rms);
-      for (const auto &p : c.points) {
-        points.push_back(p);
-        groups.push_back(0);
-      }
-      sheet = c.plane;
-      world_in.sheet_normal_camera = c.plane.normal;
-    }
-    /* 3. slabs of known height (the belt's z is enough for the back-projection) */
-    if (!slab_inputs.empty()) {
-      WorldFrameInput provisional = world_in;
-      if (!provisional.sheet_normal_camera && provisional.motion_board_to_camera.size() < 2)
-        provisional.sheet_normal_camera = floor_pose->linear().col(0); /* any direction in the belt */
-      const WorldFrame frame = calibrate_world_frame(provisional);
-      std::vector<std::vector<float>> positions;
-      ProfileGeometry geometry = ProfileGeometry::Columns;
-      for (const tools::Frame &f : tools::read_frames(slab_inputs)) {
-        const tools::LineProfile p = runner.run(f.gray, f.pts);
-        geometry = p.info.geometry;
-        positions.push_back(p.position);
-      }
-      const auto levels = slab_level_pixels(positions, geometry, camera, load_calibration_slabs(slabs_file));
-      const LaserPlaneCalibration c = calibrate_plane_from_heights(camera, frame.camera_to_world, levels);
-      std::printf("sheet from %zu slab frames (%zu levels): %d of %d points within %.3f mm, RMS %.4f mm\n",
-                  positions.size(), levels.size(), c.plane.inliers, c.plane.points, c.plane.threshold,
-                  c.plane.rms);
-      for (const auto &p : c.points) {
-        points.push_back(p);
-        groups.push_back(1);
-      }
-      sheet = sheet ? fit_plane_ransac(points, groups) /* both methods: one fit, two groups */
-                    : c.plane;
-    }
-    const PlaneFit plane = *sheet;
-    world_in.sheet_normal_camera = plane.normal;
-    const WorldFrame world = calibrate_world_frame(world_in);
-
-    LaserPlaneModel model;
-    model.normal = plane.normal;
-    model.distance_mm = plane.distance;
-    model.set_camera_to_world(world.camera_to_world);
-    model.rms_mm = plane.rms;
-    model.fit_points = plane.inliers;
-    save_model_file(model, output);
-    const Eigen::Vector3d c = world.camera_to_world.translation();
-    std::printf("laser plane: n = (%s, %s, %s), d = %s mm (camera frame), RMS %.4f mm over %d points\n",
-                fixed(plane.normal.x(), 5).c_str(), fixed(plane.normal.y(), 5).c_str(),
-                fixed(plane.normal.z(), 5).c_str(), fixed(plane.distance).c_str(), plane.rms, plane.inliers);
-    std::printf("camera centre in the world: (%s, %s, %s) mm; motion from %s", fixed(c.x(), 2).c_str(),
-                fixed(c.y(), 2).c_str(), fixed(c.z(), 2).c_str(),
-                world.motion_from_board ? "the translated board" : "the sheet normal");
-    if (world.motion_from_board)
-      std::printf(" (board centres within %.3f mm of a line%s%s)", world.motion_rms_mm,
-                  world.travel_scale > 0 ? ", travel scale " : "",
-                  world.travel_scale > 0 ? fixed(world.travel_scale, 4).c_str() : "");
-    std::printf("; sheet %.3f deg off perpendicular to the motion\n", world.sheet_tilt_deg);
-    std::printf("wrote %s\n", output.c_str());
-    if (plane.rms > max_rms) {
-      std::fprintf(stderr, "laser3d-calibrate-laser-plane: plane RMS %.3f mm exceeds --max-rms %.3f\n",
-                   plane.rms, max_rms);
-      return 1;
-    }
+    return calibrate(options);
   } catch (const std::exception &e) {
     std::fprintf(stderr, "laser3d-calibrate-laser-plane: %s\n", e.what());
     return 1;
   }
-  return 0;
 }

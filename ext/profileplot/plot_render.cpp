@@ -438,31 +438,33 @@ std::vector<cv::Point2d> wall_outline(const PipeFit &fit) {
   return outline;
 }
 
-void render_cross_section(Canvas &c, const Settings &s, const Input &in) {
+/* Millimetres of the camera's X-Y cross-section -> pixels: the camera axis at the picture's
+ * centre, `scale` mm per pixel. */
+struct CrossSectionFrame {
+  cv::Point2d centre;
+  double scale;
+  cv::Point2d to_px(double x_mm, double y_mm) const {
+    return cv::Point2d(centre.x + x_mm / scale, centre.y + y_mm / scale);
+  }
+};
+
+/* The nominal pipe (dashed, around the fitted wall's centre, else around the camera axis), the
+ * fitted wall with its centre, and the camera axis. */
+void draw_walls(Canvas &c, const CrossSectionFrame &f, const PipeFit *fit, double nominal) {
   const Palette &p = c.palette();
   cv::Mat &img = c.image();
-  const int w = c.width(), h = c.height();
-  const double scale = cross_section_scale(s, w, h, in.points, in.count, in.fit);
-  const cv::Point2d centre((w - 1) / 2.0, (h - 1) / 2.0);
-  auto to_px = [&](double x_mm, double y_mm) {
-    return cv::Point2d(centre.x + x_mm / scale, centre.y + y_mm / scale);
-  };
-  const PipeFit *fit = in.fit;
-  const double nominal = s.nominal_diameter_mm;
-
-  /* Nominal pipe (dashed), around the fitted wall's centre, else around the camera axis. */
   if (nominal > 0) {
-    const cv::Point2d nc = fit ? to_px(fit->center_x_mm, fit->center_y_mm) : centre;
-    c.circle(img, nc, nominal / 2 / scale, c.color(p.nominal), 1, true);
+    const cv::Point2d nc = fit ? f.to_px(fit->center_x_mm, fit->center_y_mm) : f.centre;
+    c.circle(img, nc, nominal / 2 / f.scale, c.color(p.nominal), 1, true);
   }
   if (fit) {
-    const cv::Point2d fc = to_px(fit->center_x_mm, fit->center_y_mm);
+    const cv::Point2d fc = f.to_px(fit->center_x_mm, fit->center_y_mm);
     const cv::Scalar wall = c.color(p.wall);
     if (fit->shape == PipeShape::Round) {
-      c.circle(img, fc, fit->radius_mm / scale, wall, 2, false);
+      c.circle(img, fc, fit->radius_mm / f.scale, wall, 2, false);
     } else {
       std::vector<cv::Point> outline;
-      for (const cv::Point2d &q : wall_outline(*fit)) outline.push_back(Canvas::fixed(to_px(q.x, q.y)));
+      for (const cv::Point2d &q : wall_outline(*fit)) outline.push_back(Canvas::fixed(f.to_px(q.x, q.y)));
       const cv::Point *pts = outline.data();
       const int count = int(outline.size());
       cv::polylines(img, &pts, &count, 1, true, wall, 2, cv::LINE_AA, kShift);
@@ -470,40 +472,47 @@ void render_cross_section(Canvas &c, const Settings &s, const Input &in) {
     c.line(img, fc + cv::Point2d(-4, -4), fc + cv::Point2d(4, 4), wall);
     c.line(img, fc + cv::Point2d(-4, 4), fc + cv::Point2d(4, -4), wall);
   }
-  /* Sectors the fit rejected (the camera wiring of 002 Fig. 7): arcs just outside the wall,
-   * around the camera axis, at the samples' polar angles. */
-  if (fit && !fit->outlier_sectors.empty()) {
-    const double reach = (std::hypot(fit->center_x_mm, fit->center_y_mm) + fit->radius_mm) / scale;
-    const int rf = int(std::lround((reach + 10) * kOne));
-    if (reach + 10 < 4.0 * std::max(w, h)) {
-      for (const AngularSector &sector : fit->outlier_sectors) {
-        if (!std::isfinite(sector.start_deg) || !std::isfinite(sector.end_deg)) continue;
-        double end = sector.end_deg;
-        while (end < sector.start_deg) end += 360;
-        if (end - sector.start_deg > 360) end = sector.start_deg + 360;
-        cv::ellipse(img, Canvas::fixed(centre), cv::Size(rf, rf), 0, sector.start_deg, end,
-                    c.color(p.outlier), 3, cv::LINE_AA, kShift);
-      }
-    }
-  }
-  /* Camera axis. */
-  const cv::Scalar axis = c.color(p.axis);
-  c.line(img, centre + cv::Point2d(-6, 0), centre + cv::Point2d(6, 0), axis);
-  c.line(img, centre + cv::Point2d(0, -6), centre + cv::Point2d(0, 6), axis);
+}
 
-  /* Deviation colour range. */
-  double dev_range = s.deviation_range_mm;
-  if (fit && !(dev_range > 0)) {
-    double max_dev = 0;
-    for (size_t i = 0; i < in.count; ++i) {
-      const CloudPoint &pt = in.points[i];
-      if (!sane_mm(pt) || rejected(pt, i, fit)) continue;
-      const double d = std::abs(point_deviation(pt, i, *fit));
-      if (std::isfinite(d) && d < kAbsurdMm) max_dev = std::max(max_dev, d);
-    }
-    dev_range = nice_ceil_fine(std::max(max_dev, 0.01));
+/* Sectors the fit rejected (the camera wiring of 002 Fig. 7): arcs just outside the wall,
+ * around the camera axis, at the samples' polar angles. */
+void draw_outlier_sectors(Canvas &c, const CrossSectionFrame &f, const PipeFit &fit) {
+  const int w = c.width(), h = c.height();
+  const double reach = (std::hypot(fit.center_x_mm, fit.center_y_mm) + fit.radius_mm) / f.scale;
+  const int rf = int(std::lround((reach + 10) * kOne));
+  if (!(reach + 10 < 4.0 * std::max(w, h))) return;
+  for (const AngularSector &sector : fit.outlier_sectors) {
+    if (!std::isfinite(sector.start_deg) || !std::isfinite(sector.end_deg)) continue;
+    double end = sector.end_deg;
+    while (end < sector.start_deg) end += 360;
+    if (end - sector.start_deg > 360) end = sector.start_deg + 360;
+    cv::ellipse(c.image(), Canvas::fixed(f.centre), cv::Size(rf, rf), 0, sector.start_deg, end,
+                c.color(c.palette().outlier), 3, cv::LINE_AA, kShift);
   }
+}
 
+/* The deviation colour range: the setting, else a round number above the largest deviation of
+ * the points the fit kept. */
+double deviation_range(const Settings &s, const Input &in, const PipeFit &fit) {
+  if (s.deviation_range_mm > 0) return s.deviation_range_mm;
+  double max_dev = 0;
+  for (size_t i = 0; i < in.count; ++i) {
+    const CloudPoint &pt = in.points[i];
+    if (!sane_mm(pt) || rejected(pt, i, &fit)) continue;
+    const double d = std::abs(point_deviation(pt, i, fit));
+    if (std::isfinite(d) && d < kAbsurdMm) max_dev = std::max(max_dev, d);
+  }
+  return nice_ceil_fine(std::max(max_dev, 0.01));
+}
+
+/* The points. With a fit every point shows its deviation, the rejected ones too: a dent deeper
+ * than the fit's rejection threshold is exactly what the inspection is for (it saturates the
+ * map; the text gives its depth). Without a fit rejected points are grey. Returns (valid,
+ * rejected) counts. */
+std::pair<size_t, size_t> draw_cross_section_points(Canvas &c, const CrossSectionFrame &f,
+                                                    const Input &in, double dev_range) {
+  const Palette &p = c.palette();
+  const PipeFit *fit = in.fit;
   const bool tiny = in.count > kMaxDots;
   const cv::Scalar data = c.color(p.data), outlier = c.color(p.outlier),
                    interpolated = c.color(p.interpolated);
@@ -512,10 +521,7 @@ void render_cross_section(Canvas &c, const Settings &s, const Input &in) {
     const CloudPoint &pt = in.points[i];
     if (!sane_mm(pt)) continue;
     ++valid;
-    const cv::Point2d px = to_px(pt.x, pt.y);
-    /* With a fit every point shows its deviation, the rejected ones too: a dent deeper than
-     * the fit's rejection threshold is exactly what the inspection is for (it saturates the map;
-     * the text gives its depth). Without a fit rejected points are grey. */
+    const cv::Point2d px = f.to_px(pt.x, pt.y);
     const bool is_rejected = rejected(pt, i, fit);
     rejected_count += is_rejected;
     cv::Scalar colour = is_rejected ? outlier : data;
@@ -523,73 +529,101 @@ void render_cross_section(Canvas &c, const Settings &s, const Input &in) {
       const double d = point_deviation(pt, i, *fit);
       if (std::isfinite(d)) colour = c.color(diverging(p, d / dev_range));
     }
-    c.dot(img, px, colour, tiny);
-    if ((pt.flags & kFlagInterpolated) && !tiny) c.ring_marker(img, px, interpolated);
+    c.dot(c.image(), px, colour, tiny);
+    if ((pt.flags & kFlagInterpolated) && !tiny) c.ring_marker(c.image(), px, interpolated);
   }
+  return {valid, rejected_count};
+}
 
-  /* Scale bar: bottom left, a round length. */
+/* Scale bar: bottom left, a round length. */
+void draw_scale_bar(Canvas &c, double scale) {
+  const int w = c.width(), h = c.height();
   const double bar_mm = scale_bar_mm(scale, w);
   const double bar_px = bar_mm / scale;
-  if (bar_px >= 1 && bar_px < w) {
-    const cv::Scalar ink = c.color(p.text);
-    const int x0 = 12, y0 = h - 16;
-    const int x1 = x0 + int(std::lround(bar_px)) - 1;
-    cv::rectangle(img, cv::Point(x0, y0), cv::Point(x1, y0 + 3), ink, cv::FILLED, cv::LINE_8);
-    cv::rectangle(img, cv::Point(x0, y0 - 4), cv::Point(x0, y0 + 3), ink, cv::FILLED, cv::LINE_8);
-    cv::rectangle(img, cv::Point(x1, y0 - 4), cv::Point(x1, y0 + 3), ink, cv::FILLED, cv::LINE_8);
-    c.text(format_length_mm(bar_mm), (x0 + x1) / 2.0, y0 - 6.0, p.text, Align::Center);
-  }
+  if (!(bar_px >= 1 && bar_px < w)) return;
+  const Palette &p = c.palette();
+  cv::Mat &img = c.image();
+  const cv::Scalar ink = c.color(p.text);
+  const int x0 = 12, y0 = h - 16;
+  const int x1 = x0 + int(std::lround(bar_px)) - 1;
+  cv::rectangle(img, cv::Point(x0, y0), cv::Point(x1, y0 + 3), ink, cv::FILLED, cv::LINE_8);
+  cv::rectangle(img, cv::Point(x0, y0 - 4), cv::Point(x0, y0 + 3), ink, cv::FILLED, cv::LINE_8);
+  cv::rectangle(img, cv::Point(x1, y0 - 4), cv::Point(x1, y0 + 3), ink, cv::FILLED, cv::LINE_8);
+  c.text(format_length_mm(bar_mm), (x0 + x1) / 2.0, y0 - 6.0, p.text, Align::Center);
+}
 
-  /* Deviation legend: a vertical diverging bar at the right edge. */
+/* Deviation legend: a vertical diverging bar at the right edge. */
+void draw_deviation_legend(Canvas &c, double dev_range) {
+  const Palette &p = c.palette();
+  cv::Mat &img = c.image();
+  const int w = c.width(), h = c.height();
+  const int bx0 = w - 58, bx1 = w - 47;
+  const int by0 = int(h * 0.3), by1 = int(h * 0.7);
+  for (int y = by0; y <= by1; ++y) {
+    const double t = 1.0 - 2.0 * (y - by0) / std::max(1, by1 - by0); /* top = outward */
+    cv::line(img, cv::Point(bx0, y), cv::Point(bx1, y), c.color(diverging(p, t)), 1, cv::LINE_8);
+  }
+  cv::rectangle(img, cv::Point(bx0, by0), cv::Point(bx1, by1), c.color(p.axis), 1, cv::LINE_8);
+  const int dec = decimals_for(dev_range / 2) + 1;
+  c.text("+" + format_number(dev_range, dec), bx1 + 4.0, by0 + 4.0, p.text);
+  c.text("0", bx1 + 4.0, (by0 + by1) / 2.0 + 4.0, p.text);
+  c.text("-" + format_number(dev_range, dec), bx1 + 4.0, by1 + 4.0, p.text);
+  c.text("dev mm", (bx0 + bx1) / 2.0, by0 - 8.0, p.text, Align::Center);
+}
+
+/* The fit's figures, the point counts and the timestamp, top left. */
+void draw_cross_section_text(Canvas &c, const Input &in, double nominal, size_t valid,
+                             size_t rejected_count) {
+  const PipeFit *fit = in.fit;
+  std::vector<std::string> lines;
+  char text[160];
   if (fit) {
-    const int bx0 = w - 58, bx1 = w - 47;
-    const int by0 = int(h * 0.3), by1 = int(h * 0.7);
-    for (int y = by0; y <= by1; ++y) {
-      const double t = 1.0 - 2.0 * (y - by0) / std::max(1, by1 - by0); /* top = outward */
-      cv::line(img, cv::Point(bx0, y), cv::Point(bx1, y), c.color(diverging(p, t)), 1,
-               cv::LINE_8);
-    }
-    cv::rectangle(img, cv::Point(bx0, by0), cv::Point(bx1, by1), c.color(p.axis), 1, cv::LINE_8);
-    const int dec = decimals_for(dev_range / 2) + 1;
-    c.text("+" + format_number(dev_range, dec), bx1 + 4.0, by0 + 4.0, p.text);
-    c.text("0", bx1 + 4.0, (by0 + by1) / 2.0 + 4.0, p.text);
-    c.text("-" + format_number(dev_range, dec), bx1 + 4.0, by1 + 4.0, p.text);
-    c.text("dev mm", (bx0 + bx1) / 2.0, by0 - 8.0, p.text, Align::Center);
-  }
-
-  if (s.show_text) {
-    std::vector<std::string> lines;
-    char text[160];
-    if (fit) {
-      std::snprintf(text, sizeof text, "D %.2f +- %.2f mm%s", fit->diameter_mm(),
-                    2 * fit->radius_error_mm, fit->shape == PipeShape::Oval ? " (oval)" : "");
-      lines.push_back(text);
-      if (nominal > 0) {
-        std::snprintf(text, sizeof text, "nominal %.2f mm", nominal);
-        lines.push_back(text);
-      }
-      std::snprintf(text, sizeof text, "ovality %.2f %%", fit->ovality * 100);
-      lines.push_back(text);
-      std::snprintf(text, sizeof text, "sigma %.3f mm  rms %.3f mm", fit->sigma_mm, fit->rms_mm);
-      lines.push_back(text);
-      if (fit->deepest_index >= 0) {
-        std::snprintf(text, sizeof text, "deepest %.2f mm at %.1f deg", fit->deepest_deviation_mm,
-                      fit->deepest_angle_deg);
-        lines.push_back(text);
-      }
-    } else {
-      lines.push_back(in.fit_reason.empty() ? "no pipe fit" : "no pipe fit: " + in.fit_reason);
-    }
-    if (rejected_count)
-      std::snprintf(text, sizeof text, "points %zu/%zu, %zu rejected", valid, in.count,
-                    rejected_count);
-    else
-      std::snprintf(text, sizeof text, "points %zu/%zu", valid, in.count);
+    std::snprintf(text, sizeof text, "D %.2f +- %.2f mm%s", fit->diameter_mm(),
+                  2 * fit->radius_error_mm, fit->shape == PipeShape::Oval ? " (oval)" : "");
     lines.push_back(text);
-    lines.push_back(format_pts(in.pts));
-    for (size_t i = 0; i < lines.size(); ++i)
-      c.text(lines[i], 8.0, 16.0 + double(i) * kLineHeight, p.text);
+    if (nominal > 0) {
+      std::snprintf(text, sizeof text, "nominal %.2f mm", nominal);
+      lines.push_back(text);
+    }
+    std::snprintf(text, sizeof text, "ovality %.2f %%", fit->ovality * 100);
+    lines.push_back(text);
+    std::snprintf(text, sizeof text, "sigma %.3f mm  rms %.3f mm", fit->sigma_mm, fit->rms_mm);
+    lines.push_back(text);
+    if (fit->deepest_index >= 0) {
+      std::snprintf(text, sizeof text, "deepest %.2f mm at %.1f deg", fit->deepest_deviation_mm,
+                    fit->deepest_angle_deg);
+      lines.push_back(text);
+    }
+  } else {
+    lines.push_back(in.fit_reason.empty() ? "no pipe fit" : "no pipe fit: " + in.fit_reason);
   }
+  if (rejected_count)
+    std::snprintf(text, sizeof text, "points %zu/%zu, %zu rejected", valid, in.count,
+                  rejected_count);
+  else
+    std::snprintf(text, sizeof text, "points %zu/%zu", valid, in.count);
+  lines.push_back(text);
+  lines.push_back(format_pts(in.pts));
+  for (size_t i = 0; i < lines.size(); ++i)
+    c.text(lines[i], 8.0, 16.0 + double(i) * kLineHeight, c.palette().text);
+}
+
+void render_cross_section(Canvas &c, const Settings &s, const Input &in) {
+  const int w = c.width(), h = c.height();
+  const CrossSectionFrame frame{cv::Point2d((w - 1) / 2.0, (h - 1) / 2.0),
+                                cross_section_scale(s, w, h, in.points, in.count, in.fit)};
+  const PipeFit *fit = in.fit;
+  draw_walls(c, frame, fit, s.nominal_diameter_mm);
+  if (fit && !fit->outlier_sectors.empty()) draw_outlier_sectors(c, frame, *fit);
+  /* Camera axis. */
+  const cv::Scalar axis = c.color(c.palette().axis);
+  c.line(c.image(), frame.centre + cv::Point2d(-6, 0), frame.centre + cv::Point2d(6, 0), axis);
+  c.line(c.image(), frame.centre + cv::Point2d(0, -6), frame.centre + cv::Point2d(0, 6), axis);
+  const double dev_range = fit ? deviation_range(s, in, *fit) : s.deviation_range_mm;
+  const auto counts = draw_cross_section_points(c, frame, in, dev_range);
+  draw_scale_bar(c, frame.scale);
+  if (fit) draw_deviation_legend(c, dev_range);
+  if (s.show_text) draw_cross_section_text(c, in, s.nominal_diameter_mm, counts.first, counts.second);
 }
 
 /* ---- polar view ------------------------------------------------------------------------------ */
@@ -612,6 +646,39 @@ double wall_radius_at(const PipeFit &fit, double theta_rad) {
 }
 
 constexpr double kDegPerRad = 57.29577951308232;
+
+/* The angle span [a_lo, a_hi] of an n-sample polar profile, in degrees: absurd or non-finite
+ * grids fall back to 0 .. 360, an empty span widens to +-1 degree. */
+void profile_angle_span(const PolarGrid &grid, size_t n, double &a_lo, double &a_hi) {
+  a_lo = grid.angle_deg_at(0);
+  a_hi = grid.angle_deg_at(double(n > 0 ? n - 1 : 0));
+  if (!std::isfinite(a_lo) || !std::isfinite(a_hi) || std::abs(a_lo) > 1e6 ||
+      std::abs(a_hi) > 1e6) {
+    a_lo = 0;
+    a_hi = 360;
+  }
+  if (a_hi < a_lo) std::swap(a_lo, a_hi);
+  if (a_hi - a_lo < 1e-6) {
+    a_lo -= 1;
+    a_hi += 1;
+  }
+}
+
+/* The fitted wall's r(theta) every half degree from -180 to 180, as (angle deg, radius mm);
+ * its finite radii widen [rmin, rmax] so the fit stays in view. */
+std::vector<cv::Point2d> fitted_wall_curve(const PipeFit &fit, double &rmin, double &rmax) {
+  std::vector<cv::Point2d> wall;
+  for (int k = 0; k <= 720; ++k) {
+    const double a = -180.0 + k * 0.5;
+    const double r = wall_radius_at(fit, a / kDegPerRad);
+    wall.emplace_back(a, r);
+    if (std::isfinite(r)) {
+      rmin = std::min(rmin, r);
+      rmax = std::max(rmax, r);
+    }
+  }
+  return wall;
+}
 
 void render_polar(Canvas &c, const Settings &s, const Input &in) {
   const Palette &p = c.palette();
@@ -656,37 +723,14 @@ void render_polar(Canvas &c, const Settings &s, const Input &in) {
 
   /* x: the profile's angle span (clouds: -180 .. 180, image convention). */
   double a_lo = -180, a_hi = 180;
-  if (profile) {
-    a_lo = grid.angle_deg_at(0);
-    a_hi = grid.angle_deg_at(double(n > 0 ? n - 1 : 0));
-    if (!std::isfinite(a_lo) || !std::isfinite(a_hi) || std::abs(a_lo) > 1e6 ||
-        std::abs(a_hi) > 1e6) {
-      a_lo = 0;
-      a_hi = 360;
-    }
-    if (a_hi < a_lo) std::swap(a_lo, a_hi);
-    if (a_hi - a_lo < 1e-6) {
-      a_lo -= 1;
-      a_hi += 1;
-    }
-  }
+  if (profile) profile_angle_span(grid, n, a_lo, a_hi);
   const int x_ticks = std::max(2, area.width() / 70), y_ticks = std::max(2, area.height() / 45);
   Axis x = fixed_axis(a_lo, a_hi, x_ticks, {1, 2, 5, 10, 15, 30, 45, 90, 180, 360});
 
   /* The fitted wall's r(theta) joins the radius range, so the fit stays in view. */
   const PipeFit *fit = profile ? nullptr : in.fit;
-  std::vector<cv::Point2d> wall; /* (angle deg, radius mm) */
-  if (fit) {
-    for (int k = 0; k <= 720; ++k) {
-      const double a = -180.0 + k * 0.5;
-      const double r = wall_radius_at(*fit, a / kDegPerRad);
-      wall.emplace_back(a, r);
-      if (std::isfinite(r)) {
-        rmin = std::min(rmin, r);
-        rmax = std::max(rmax, r);
-      }
-    }
-  }
+  const std::vector<cv::Point2d> wall = fit ? fitted_wall_curve(*fit, rmin, rmax)
+                                             : std::vector<cv::Point2d>{};
   const double nominal_r = profile ? 0 : s.nominal_diameter_mm / 2;
   if (nominal_r > 0) {
     rmin = std::min(rmin, nominal_r);

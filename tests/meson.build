@@ -17,6 +17,7 @@ subdir('unit')
 subdir('elements')
 subdir('pipelines')
 subdir('cross')
+subdir('hygiene')
 if get_option('benchmarks')
   subdir('bench')
 endif

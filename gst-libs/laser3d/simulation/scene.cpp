@@ -404,7 +404,14 @@ void for_each_part(const Placed &placed, const Eigen::Vector3d &o, const Eigen::
 /* ------------------------------------------------------------------------------------------ */
 
 struct Scene::Impl {
+  /* What differs between scene kinds: one class per kind, chosen once in init() */
+  struct Geometry;
+  struct PipeGeometry;
+  struct ConveyorGeometry;
+  struct PlaneGeometry;
+
   SceneParams params;
+  std::unique_ptr<const Geometry> geometry;
   CameraModel camera; /* scaled to the output */
   int width = 0, height = 0;
   double ideal_radius_limit2 = 0; /* squared normalised radius where projection is trusted */
@@ -423,7 +430,6 @@ struct Scene::Impl {
   /* normalised ideal coordinates of every pixel corner (c - 0.5, r - 0.5), (W+1) x (H+1);
    * NaN where the lens model does not invert. For per-pixel albedo (conveyor, plane). */
   mutable std::vector<Eigen::Vector2d> corner_rays; /* built once, on first use */
-  mutable std::vector<float> belt_albedo;          /* conveyor: the static belt, per pixel */
   mutable std::once_flag corner_rays_once;
   const std::vector<Eigen::Vector2d> &pixel_corner_rays() const;
   Eigen::Vector2d centre_ray(int c, int r) const {
@@ -483,7 +489,6 @@ struct Scene::Impl {
 
   FrameTruth truth(uint64_t frame, double time_s) const;
   void spot(FrameTruth *truth, const Eigen::Isometry3d *board_to_camera, double time_s) const;
-  void albedo_map(const FrameTruth &truth, float *albedo) const;
   Box2 object_image_box(const ConveyorObject &obj, double dy) const;
   void render(uint64_t frame, double time_s, float *luma, size_t stride, FrameTruth *truth) const;
 };
@@ -564,18 +569,6 @@ const std::vector<Eigen::Vector2d> &Scene::Impl::pixel_corner_rays() const {
         corner_rays[size_t(r) * size_t(width + 1) + size_t(c)] =
             n && n->squaredNorm() <= 1.2 * ideal_radius_limit2 ? *n : Eigen::Vector2d(nan, nan);
       }
-    if (params.kind == SceneKind::Conveyor) {
-      /* the belt wherever a pixel's ray descends (objects are added per frame) */
-      belt_albedo.resize(size_t(width) * size_t(height));
-      const Eigen::Matrix3d rot = camera_to_world.linear();
-      for (int r = 0; r < height; ++r)
-        for (int c = 0; c < width; ++c) {
-          const Eigen::Vector2d n = centre_ray(c, r);
-          const bool down = n.allFinite() && (rot * Eigen::Vector3d(n.x(), n.y(), 1.0)).z() < 0;
-          belt_albedo[size_t(r) * size_t(width) + size_t(c)] =
-              down ? float(params.conveyor.belt_albedo) : 0.0f;
-        }
-    }
   });
   return corner_rays;
 }
@@ -917,80 +910,152 @@ void Scene::Impl::spot(FrameTruth *truth, const Eigen::Isometry3d *board_to_came
   if (pixel) truth->spot_pixel = *pixel;
 }
 
+/* ---- the scene kinds ---------------------------------------------------------------------- */
+
+/* What one kind of scene contributes to a frame: the exact stripe curves and the rest of the
+ * frame's truth, the albedo of the surfaces the camera sees, and which light and lens effects
+ * apply. Scene::Impl holds the camera, the projection, the renderer and the kinds' shapes
+ * (pipe wall, conveyor objects, calibration target); a new kind is one more class here and
+ * one more line in make(). */
+struct Scene::Impl::Geometry {
+  virtual ~Geometry() = default;
+  /* The stripe curves (visible and hidden) of frame `frame` at `time_s` and the kind's other
+   * truth (spot, objects, target pose and corners); `t` has frame and time set. */
+  virtual void trace(const Impl &scene, uint64_t frame, double time_s, FrameTruth *t) const = 0;
+  /* The albedo of every pixel (width x height) for the frame `t` describes. */
+  virtual void albedo(const Impl &scene, const FrameTruth &t, float *albedo) const = 0;
+  /* The cone laser lights this scene: its undiffracted spot and stray glow are drawn. */
+  virtual bool cone_lit() const = 0;
+  /* The albedo varies across the image, so the lens blur changes it (a uniform surface under a
+   * linear ambient gradient is left as it is). */
+  virtual bool textured() const = 0;
+
+  static std::unique_ptr<const Geometry> make(const SceneParams &params);
+};
+
+/* The pipe profiler (002): the cone laser inside a pipe with a uniform wall. */
+struct Scene::Impl::PipeGeometry final : Geometry {
+  void trace(const Impl &scene, uint64_t, double time_s, FrameTruth *t) const override {
+    auto eval = [&](double theta) {
+      Sample s;
+      if (scene.params.occlusion.blocks(theta)) return s;
+      const auto p = scene.pipe_point(theta, time_s);
+      if (p) {
+        s.seen = Seen::Visible;
+        s.point = *p;
+      }
+      return s;
+    };
+    sample_curves(0.0, kTwoPi, true, eval, &t->curves, &t->hidden);
+    scene.spot(t, nullptr, time_s);
+  }
+  void albedo(const Impl &scene, const FrameTruth &, float *albedo) const override {
+    /* a uniform wall fills the view */
+    std::fill(albedo, albedo + size_t(scene.width) * size_t(scene.height),
+              float(scene.params.pipe.albedo));
+  }
+  bool cone_lit() const override { return true; }
+  bool textured() const override { return false; }
+};
+
+/* The conveyor scanner (000): the line laser over a belt carrying objects (the calibration
+ * slabs are objects too). */
+struct Scene::Impl::ConveyorGeometry final : Geometry {
+  void trace(const Impl &scene, uint64_t, double time_s, FrameTruth *t) const override {
+    const SceneParams &params = scene.params;
+    const double dy = params.speed_mm_s * time_s;
+    const double half = params.conveyor.laser.fan_half_angle_deg * kDeg;
+    const std::vector<Placed> placed = place(params.conveyor.objects, dy);
+    auto eval = [&](double fan) { return scene.conveyor_sample(fan, placed); };
+    sample_curves(-half, half, false, eval, &t->curves, &t->hidden);
+    t->objects = params.conveyor.objects;
+    for (ConveyorObject &o : t->objects) o.y_mm += dy;
+    t->world_to_camera = scene.world_to_camera;
+  }
+  void albedo(const Impl &scene, const FrameTruth &truth, float *albedo) const override;
+  bool cone_lit() const override { return false; }
+  bool textured() const override { return true; }
+
+ private:
+  /* the static belt, per pixel: its albedo wherever a pixel's ray descends, built once */
+  const std::vector<float> &belt(const Impl &scene) const;
+  mutable std::vector<float> belt_albedo_;
+  mutable std::once_flag belt_once_;
+};
+
+/* The calibration target (plane-poses): a plain plane or a checkerboard, lit by the cone, by
+ * the line laser or by nothing (camera calibration). */
+struct Scene::Impl::PlaneGeometry final : Geometry {
+  void trace(const Impl &scene, uint64_t frame, double time_s, FrameTruth *t) const override;
+  void albedo(const Impl &scene, const FrameTruth &truth, float *albedo) const override;
+  bool cone_lit() const override { return laser_ == PlaneLaser::Cone; }
+  bool textured() const override { return board_; }
+
+  explicit PlaneGeometry(const PlaneParams &plane)
+      : laser_(plane.laser), board_(plane.board.enabled()) {}
+
+ private:
+  PlaneLaser laser_;
+  bool board_;
+};
+
+std::unique_ptr<const Scene::Impl::Geometry> Scene::Impl::Geometry::make(const SceneParams &params) {
+  switch (params.kind) {
+    case SceneKind::Pipe: return std::make_unique<PipeGeometry>();
+    case SceneKind::Conveyor: return std::make_unique<ConveyorGeometry>();
+    case SceneKind::Plane: return std::make_unique<PlaneGeometry>(params.plane);
+  }
+  throw std::invalid_argument("scene: unknown scene kind");
+}
+
+void Scene::Impl::PlaneGeometry::trace(const Impl &scene, uint64_t frame, double time_s,
+                                       FrameTruth *t) const {
+  const SceneParams &params = scene.params;
+  const auto &poses = params.plane.poses;
+  t->pose_index = int(frame % poses.size());
+  const Eigen::Isometry3d b2c = poses[size_t(t->pose_index)].board_to_camera();
+  t->board_to_camera = b2c;
+  if (laser_ == PlaneLaser::Cone) {
+    const ConeSensor &cone = params.cone;
+    const Eigen::Vector3d apex = cone.apex();
+    auto eval = [&](double theta) {
+      if (params.occlusion.blocks(theta)) return Sample{};
+      return scene.plane_sample(apex, cone.generator(theta), theta, b2c);
+    };
+    sample_curves(0.0, kTwoPi, true, eval, &t->curves, &t->hidden);
+    scene.spot(t, &b2c, time_s);
+  } else if (laser_ == PlaneLaser::Line) {
+    const LineLaser &laser = params.conveyor.laser;
+    const Eigen::Vector3d origin = scene.world_to_camera * laser.origin_mm;
+    const double half = laser.fan_half_angle_deg * kDeg;
+    auto eval = [&](double fan) {
+      return scene.plane_sample(origin, scene.world_to_camera.linear() * laser.ray(fan), fan, b2c);
+    };
+    sample_curves(-half, half, false, eval, &t->curves, &t->hidden);
+    t->world_to_camera = scene.world_to_camera;
+  }
+  const Checkerboard &board = params.plane.board;
+  if (!board.enabled()) return;
+  for (int j = 0; j < board.rows; ++j)
+    for (int i = 0; i < board.cols; ++i) {
+      CheckerCorner c;
+      c.i = i;
+      c.j = j;
+      const Eigen::Vector2d b = board.corner(i, j);
+      c.board_point = Eigen::Vector3d(b.x(), b.y(), 0);
+      c.camera_point = b2c * c.board_point;
+      const auto pixel = scene.project_ideal(c.camera_point, nullptr);
+      if (!pixel) continue;
+      c.pixel = *pixel;
+      t->corners.push_back(c);
+    }
+}
+
 FrameTruth Scene::Impl::truth(uint64_t frame, double time_s) const {
   FrameTruth t;
   t.frame = frame;
   t.time_s = time_s;
-  switch (params.kind) {
-    case SceneKind::Pipe: {
-      auto eval = [&](double theta) {
-        Sample s;
-        if (params.occlusion.blocks(theta)) return s;
-        const auto p = pipe_point(theta, time_s);
-        if (p) {
-          s.seen = Seen::Visible;
-          s.point = *p;
-        }
-        return s;
-      };
-      sample_curves(0.0, kTwoPi, true, eval, &t.curves, &t.hidden);
-      spot(&t, nullptr, time_s);
-      break;
-    }
-    case SceneKind::Conveyor: {
-      const double dy = params.speed_mm_s * time_s;
-      const double half = params.conveyor.laser.fan_half_angle_deg * kDeg;
-      const std::vector<Placed> placed = place(params.conveyor.objects, dy);
-      auto eval = [&](double fan) { return conveyor_sample(fan, placed); };
-      sample_curves(-half, half, false, eval, &t.curves, &t.hidden);
-      t.objects = params.conveyor.objects;
-      for (ConveyorObject &o : t.objects) o.y_mm += dy;
-      t.world_to_camera = world_to_camera;
-      break;
-    }
-    case SceneKind::Plane: {
-      const auto &poses = params.plane.poses;
-      t.pose_index = int(frame % poses.size());
-      const Eigen::Isometry3d b2c = poses[size_t(t.pose_index)].board_to_camera();
-      t.board_to_camera = b2c;
-      if (params.plane.laser == PlaneLaser::Cone) {
-        const ConeSensor &cone = params.cone;
-        const Eigen::Vector3d apex = cone.apex();
-        auto eval = [&](double theta) {
-          if (params.occlusion.blocks(theta)) return Sample{};
-          return plane_sample(apex, cone.generator(theta), theta, b2c);
-        };
-        sample_curves(0.0, kTwoPi, true, eval, &t.curves, &t.hidden);
-        spot(&t, &b2c, time_s);
-      } else if (params.plane.laser == PlaneLaser::Line) {
-        const LineLaser &laser = params.conveyor.laser;
-        const Eigen::Vector3d origin = world_to_camera * laser.origin_mm;
-        const double half = laser.fan_half_angle_deg * kDeg;
-        auto eval = [&](double fan) {
-          return plane_sample(origin, world_to_camera.linear() * laser.ray(fan), fan, b2c);
-        };
-        sample_curves(-half, half, false, eval, &t.curves, &t.hidden);
-        t.world_to_camera = world_to_camera;
-      }
-      const Checkerboard &board = params.plane.board;
-      if (board.enabled()) {
-        for (int j = 0; j < board.rows; ++j)
-          for (int i = 0; i < board.cols; ++i) {
-            CheckerCorner c;
-            c.i = i;
-            c.j = j;
-            const Eigen::Vector2d b = board.corner(i, j);
-            c.board_point = Eigen::Vector3d(b.x(), b.y(), 0);
-            c.camera_point = b2c * c.board_point;
-            const auto pixel = project_ideal(c.camera_point, nullptr);
-            if (!pixel) continue;
-            c.pixel = *pixel;
-            t.corners.push_back(c);
-          }
-      }
-      break;
-    }
-  }
+  geometry->trace(*this, frame, time_s, &t);
   return t;
 }
 
@@ -1141,107 +1206,112 @@ void light_row(float *albedo, float base, float gx, int width) {
 
 }  // namespace
 
-void Scene::Impl::albedo_map(const FrameTruth &truth, float *albedo) const {
-  const size_t total = size_t(width) * size_t(height);
-  if (params.kind == SceneKind::Pipe ||
-      (params.kind == SceneKind::Plane && !params.plane.board.enabled())) {
-    /* a uniform wall / an infinite plain target fills the view */
-    std::fill(albedo, albedo + total,
-              float(params.kind == SceneKind::Pipe ? params.pipe.albedo : params.plane.albedo));
+void Scene::Impl::PlaneGeometry::albedo(const Impl &scene, const FrameTruth &truth,
+                                        float *albedo) const {
+  const int width = scene.width, height = scene.height;
+  if (!board_) {
+    /* an infinite plain target: everything in front of the camera is target */
+    std::fill(albedo, albedo + size_t(width) * size_t(height), float(scene.params.plane.albedo));
     return;
   }
-  const std::vector<Eigen::Vector2d> &corner_rays = pixel_corner_rays();
+  const std::vector<Eigen::Vector2d> &corner_rays = scene.pixel_corner_rays();
   const size_t stride = size_t(width + 1);
-  switch (params.kind) {
-    case SceneKind::Pipe:
-      std::fill(albedo, albedo + total, float(params.pipe.albedo));
-      return;
-    case SceneKind::Plane: {
-      const Eigen::Isometry3d c2b = truth.board_to_camera.inverse();
-      const Eigen::Vector3d n = truth.board_to_camera.linear().col(2);
-      const double nc = n.dot(truth.board_to_camera.translation());
-      if (!params.plane.board.enabled()) {
-        /* an infinite plain target: everything in front of the camera is target */
-        std::fill(albedo, albedo + total, float(params.plane.albedo));
-        return;
-      }
-      std::vector<Eigen::Vector2d> board(corner_rays.size()); /* of every pixel corner */
-      const double nan = std::numeric_limits<double>::quiet_NaN();
-      for (size_t i = 0; i < corner_rays.size(); ++i) {
-        const Eigen::Vector2d &r = corner_rays[i];
-        const Eigen::Vector3d ray(r.x(), r.y(), 1.0);
-        const double denom = n.dot(ray);
-        const double u = nc / denom;
-        if (!std::isfinite(r.x()) || !(u > 0) || !std::isfinite(u)) {
-          board[i] = Eigen::Vector2d(nan, nan);
-          continue;
-        }
-        const Eigen::Vector3d b = c2b * (u * ray);
-        board[i] = b.head<2>();
-      }
-      /* Exact anti-aliasing: the albedo is piecewise constant on an axis-aligned grid of board
-       * coordinates (square edges, margin and target edges), and a pixel maps to the
-       * quadrilateral of its corners' board coordinates (straight sides; the Jacobian varies by
-       * ~1e-3 across a pixel). Its level is the area-weighted albedo of the quad clipped
-       * against every grid cell it overlaps. */
-      const BoardGrid grid = board_grid();
-      /* the grid cell of every pixel corner: a pixel whose four corners share a cell lies in
-       * it entirely (cells are convex), which is most pixels */
-      std::vector<int32_t> cell(board.size());
-      for (size_t i = 0; i < board.size(); ++i)
-        cell[i] = board[i].allFinite() ? grid.cell_of(board[i]) : -1;
-      for (int r = 0; r < height; ++r)
-        for (int c = 0; c < width; ++c) {
-          const size_t i = size_t(r) * stride + size_t(c);
-          float &out = albedo[size_t(r) * size_t(width) + size_t(c)];
-          const int32_t k = cell[i];
-          if (k >= 0 && k == cell[i + 1] && k == cell[i + stride] && k == cell[i + stride + 1]) {
-            out = float(grid.cell_albedo[size_t(k)]);
-            continue;
-          }
-          const Eigen::Vector2d quad[4] = {board[i], board[i + 1], board[i + stride + 1],
-                                           board[i + stride]};
-          bool finite = true;
-          for (const Eigen::Vector2d &q : quad) finite = finite && q.allFinite();
-          out = float(finite ? grid.coverage(quad, *this) : params.plane.background_albedo);
-        }
-      return;
+  const Eigen::Isometry3d c2b = truth.board_to_camera.inverse();
+  const Eigen::Vector3d n = truth.board_to_camera.linear().col(2);
+  const double nc = n.dot(truth.board_to_camera.translation());
+  std::vector<Eigen::Vector2d> board(corner_rays.size()); /* of every pixel corner */
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t i = 0; i < corner_rays.size(); ++i) {
+    const Eigen::Vector2d &r = corner_rays[i];
+    const Eigen::Vector3d ray(r.x(), r.y(), 1.0);
+    const double denom = n.dot(ray);
+    const double u = nc / denom;
+    if (!std::isfinite(r.x()) || !(u > 0) || !std::isfinite(u)) {
+      board[i] = Eigen::Vector2d(nan, nan);
+      continue;
     }
-    case SceneKind::Conveyor: {
-      /* the belt wherever a pixel's ray descends; objects where their image boxes are */
-      const double dy = params.speed_mm_s * truth.time_s;
-      const Eigen::Vector3d centre = camera_to_world.translation();
-      const Eigen::Matrix3d rot = camera_to_world.linear();
-      const auto &objects = params.conveyor.objects;
-      const std::vector<Placed> placed = place(objects, dy);
-      auto world_ray = [&](int c, int r, Eigen::Vector3d *d) {
-        const Eigen::Vector2d n = centre_ray(c, r);
-        if (!n.allFinite()) return false;
-        *d = rot * Eigen::Vector3d(n.x(), n.y(), 1.0);
-        return true;
-      };
-      std::copy(belt_albedo.begin(), belt_albedo.end(), albedo);
-      for (const ConveyorObject &obj : objects) {
-        const Box2 box = object_image_box(obj, dy);
-        for (int r = box.y0; r <= box.y1; ++r)
-          for (int c = box.x0; c <= box.x1; ++c) {
-            Eigen::Vector3d d;
-            if (!world_ray(c, r, &d)) continue;
-            double nearest = d.z() < 0 ? -centre.z() / d.z() : std::numeric_limits<double>::infinity();
-            int which = -1;
-            for (size_t i = 0; i < objects.size(); ++i)
-              for_each_part(placed[i], centre, d, [&](const Interval &iv) {
-                if (iv.enter > 0 && iv.enter < nearest) {
-                  nearest = iv.enter;
-                  which = int(i);
-                }
-              });
-            if (which >= 0)
-              albedo[size_t(r) * size_t(width) + size_t(c)] = float(objects[size_t(which)].albedo);
-          }
+    const Eigen::Vector3d b = c2b * (u * ray);
+    board[i] = b.head<2>();
+  }
+  /* Exact anti-aliasing: the albedo is piecewise constant on an axis-aligned grid of board
+   * coordinates (square edges, margin and target edges), and a pixel maps to the
+   * quadrilateral of its corners' board coordinates (straight sides; the Jacobian varies by
+   * ~1e-3 across a pixel). Its level is the area-weighted albedo of the quad clipped
+   * against every grid cell it overlaps. */
+  const BoardGrid grid = scene.board_grid();
+  /* the grid cell of every pixel corner: a pixel whose four corners share a cell lies in
+   * it entirely (cells are convex), which is most pixels */
+  std::vector<int32_t> cell(board.size());
+  for (size_t i = 0; i < board.size(); ++i)
+    cell[i] = board[i].allFinite() ? grid.cell_of(board[i]) : -1;
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c) {
+      const size_t i = size_t(r) * stride + size_t(c);
+      float &out = albedo[size_t(r) * size_t(width) + size_t(c)];
+      const int32_t k = cell[i];
+      if (k >= 0 && k == cell[i + 1] && k == cell[i + stride] && k == cell[i + stride + 1]) {
+        out = float(grid.cell_albedo[size_t(k)]);
+        continue;
       }
-      return;
+      const Eigen::Vector2d quad[4] = {board[i], board[i + 1], board[i + stride + 1],
+                                       board[i + stride]};
+      bool finite = true;
+      for (const Eigen::Vector2d &q : quad) finite = finite && q.allFinite();
+      out = float(finite ? grid.coverage(quad, scene) : scene.params.plane.background_albedo);
     }
+}
+
+const std::vector<float> &Scene::Impl::ConveyorGeometry::belt(const Impl &scene) const {
+  std::call_once(belt_once_, [&] {
+    scene.pixel_corner_rays();
+    const int width = scene.width, height = scene.height;
+    belt_albedo_.resize(size_t(width) * size_t(height));
+    const Eigen::Matrix3d rot = scene.camera_to_world.linear();
+    for (int r = 0; r < height; ++r)
+      for (int c = 0; c < width; ++c) {
+        const Eigen::Vector2d n = scene.centre_ray(c, r);
+        const bool down = n.allFinite() && (rot * Eigen::Vector3d(n.x(), n.y(), 1.0)).z() < 0;
+        belt_albedo_[size_t(r) * size_t(width) + size_t(c)] =
+            down ? float(scene.params.conveyor.belt_albedo) : 0.0f;
+      }
+  });
+  return belt_albedo_;
+}
+
+void Scene::Impl::ConveyorGeometry::albedo(const Impl &scene, const FrameTruth &truth,
+                                           float *albedo) const {
+  /* the belt wherever a pixel's ray descends; objects where their image boxes are */
+  const std::vector<float> &belt_albedo = belt(scene);
+  const double dy = scene.params.speed_mm_s * truth.time_s;
+  const Eigen::Vector3d centre = scene.camera_to_world.translation();
+  const Eigen::Matrix3d rot = scene.camera_to_world.linear();
+  const auto &objects = scene.params.conveyor.objects;
+  const std::vector<Placed> placed = place(objects, dy);
+  auto world_ray = [&](int c, int r, Eigen::Vector3d *d) {
+    const Eigen::Vector2d n = scene.centre_ray(c, r);
+    if (!n.allFinite()) return false;
+    *d = rot * Eigen::Vector3d(n.x(), n.y(), 1.0);
+    return true;
+  };
+  std::copy(belt_albedo.begin(), belt_albedo.end(), albedo);
+  for (const ConveyorObject &obj : objects) {
+    const Box2 box = scene.object_image_box(obj, dy);
+    for (int r = box.y0; r <= box.y1; ++r)
+      for (int c = box.x0; c <= box.x1; ++c) {
+        Eigen::Vector3d d;
+        if (!world_ray(c, r, &d)) continue;
+        double nearest = d.z() < 0 ? -centre.z() / d.z() : std::numeric_limits<double>::infinity();
+        int which = -1;
+        for (size_t i = 0; i < objects.size(); ++i)
+          for_each_part(placed[i], centre, d, [&](const Interval &iv) {
+            if (iv.enter > 0 && iv.enter < nearest) {
+              nearest = iv.enter;
+              which = int(i);
+            }
+          });
+        if (which >= 0)
+          albedo[size_t(r) * size_t(scene.width) + size_t(c)] = float(objects[size_t(which)].albedo);
+      }
   }
 }
 
@@ -1335,9 +1405,7 @@ void Scene::Impl::render(uint64_t frame, double time_s, float *luma, size_t stri
   }
 
   /* the cone's undiffracted spot and the stray-light glow around it (002 III.A) */
-  const bool cone_lit = params.kind == SceneKind::Pipe ||
-                        (params.kind == SceneKind::Plane && params.plane.laser == PlaneLaser::Cone);
-  if (cone_lit && t.spot_pixel && (im.spot_level > 0 || im.glow_level > 0)) {
+  if (geometry->cone_lit() && t.spot_pixel && (im.spot_level > 0 || im.glow_level > 0)) {
     const double sx = t.spot_pixel->x(), sy = t.spot_pixel->y();
     if (im.glow_level > 0) {
       const float inv_r2 = float(1.0 / (im.glow_radius_px * im.glow_radius_px));
@@ -1365,15 +1433,13 @@ void Scene::Impl::render(uint64_t frame, double time_s, float *luma, size_t stri
 
   /* ambient light on the surfaces, blurred by the lens; sensor noise; clipping */
   std::vector<float> surface(total);
-  albedo_map(t, surface.data());
+  geometry->albedo(*this, t, surface.data());
   const float gx = width > 1 ? float(im.ambient_gradient_x / (width - 1)) : 0.0f;
   const float gy = height > 1 ? float(im.ambient_gradient_y / (height - 1)) : 0.0f;
   const float ambient0 = float(im.ambient - im.ambient_gradient_x / 2 - im.ambient_gradient_y / 2);
   for (int y = 0; y < height; ++y) light_row(&surface[size_t(y) * w], ambient0 + gy * float(y), gx, width);
   /* uniform surfaces (the pipe wall, a plain target) under a linear gradient stay unchanged */
-  const bool textured = params.kind == SceneKind::Conveyor ||
-                        (params.kind == SceneKind::Plane && params.plane.board.enabled());
-  if (im.blur_px > 0 && textured) {
+  if (im.blur_px > 0 && geometry->textured()) {
     cv::Mat plane(height, width, CV_32F, surface.data());
     cv::GaussianBlur(plane, plane, cv::Size(0, 0), im.blur_px, im.blur_px, cv::BORDER_REPLICATE);
   }
@@ -1397,6 +1463,7 @@ Scene::Scene(const SceneParams &params, int width, int height) : impl_(std::make
   impl_->width = width;
   impl_->height = height;
   impl_->init();
+  impl_->geometry = Impl::Geometry::make(impl_->params);
 }
 
 Scene::~Scene() = default;

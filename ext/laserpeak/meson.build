@@ -1,5 +1,7 @@
-# laserpeak: sub-pixel laser stripe detection. The detection kernels are a static library of
-# their own so the unit test and the benchmark link exactly the code the element runs.
+# laserpeak: sub-pixel laser stripe detection. In ext/ because the element reads
+# background-file with OpenCV imgcodecs. The detection kernels are a static library of their
+# own, free of GStreamer and OpenCV, so the unit test and the benchmark link exactly the code
+# the element runs.
 laserpeak_kernels = static_library('laserpeak-kernels',
   'peak_detect.cpp',
   'peak_frame.cpp',

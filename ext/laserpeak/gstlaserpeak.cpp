@@ -261,19 +261,22 @@ static GstCaps *gst_laser_peak_transform_caps(GstBaseTransform *trans, GstPadDir
   return result;
 }
 
-/* Refusing unsupported video on the sink pad says, in one line, what is accepted (the default
- * refusal is a silent not-negotiated). */
+/* The ACCEPT_CAPS query only answers (autoplugging and renegotiation ask it of candidates that
+ * are then not used): a refusal is logged with what is accepted, and the failure reaches the
+ * application as upstream's not-negotiated error. Caps that pass here but cannot be used
+ * (malformed polar fields, polar input with axis=rows) are refused in set_caps with an
+ * element error. */
 static gboolean gst_laser_peak_accept_caps(GstBaseTransform *trans, GstPadDirection direction,
                                            GstCaps *caps) {
   const gboolean ok =
       GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
   if (!ok && direction == GST_PAD_SINK && gst_caps_is_fixed(caps)) {
     CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
-    const std::string text = describe_caps_refusal("laserpeak", caps, accepted.get());
-    GST_ELEMENT_ERROR(trans, CORE, NEGOTIATION,
-                      ("laserpeak accepts GRAY8 or GRAY16_LE video only (convert with "
-                       "videoconvert, or use polarmap)"),
-                      ("%s", text.c_str()));
+    GST_WARNING_OBJECT(trans, "%s",
+                       describe_caps_refusal("laserpeak accepts GRAY8 or GRAY16_LE video only "
+                                             "(convert with videoconvert, or use polarmap)",
+                                             caps, accepted.get())
+                           .c_str());
   }
   return ok;
 }
@@ -711,97 +714,88 @@ static void gst_laser_peak_class_init(GstLaserPeakClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_AXIS,
       g_param_spec_enum("axis", "Search axis",
-                        "Search along each column (one sample per column or polar angle, "
-                        "position = row) or along each row (one sample per row, position = "
-                        "column). Polar input (polarmap) needs columns",
+                        "Search along each column (one sample per column or polar angle) or "
+                        "along each row (one sample per row).",
                         laser_peak_axis_get_type(), int(defaults.axis), kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_METHOD,
-      g_param_spec_enum("method", "Method", "Sub-pixel estimator (docs/peak-methods.md)",
+      g_param_spec_enum("method", "Method", "Sub-pixel estimator of the stripe centre.",
                         laser_peak_method_get_type(), int(defaults.method),
                         kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_HALF_WINDOW,
       g_param_spec_int("half-window", "Half window",
-                       "Samples each side of the brightest sample used by window-centroid "
-                       "(000: 10) and for the local background of every method, px",
+                       "Samples (px) each side of the maximum for window-centroid and the "
+                       "local background.",
                        1, 1000, defaults.half_window, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_BLUR_SIGMA,
       g_param_spec_double("blur-sigma", "Blur sigma",
-                          "Gaussian prefilter along the search axis, standard deviation in px "
-                          "(kernel radius 3 sigma); 0 = off",
+                          "Standard deviation (px) of a Gaussian prefilter along the search "
+                          "axis, 0 = off.",
                           0.0, 20.0, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_THRESHOLD,
       g_param_spec_double("threshold", "Threshold",
-                          "Detection level in DN of the searched image (after background "
-                          "subtraction); samples above floor(threshold) count, weighted by "
-                          "their excess. -1 = automatic: median + threshold-k x 1.4826 x MAD "
-                          "of a 64x64-point subsample of the frame, every frame",
+                          "Detection level (DN) after background subtraction, -1 = automatic "
+                          "from the frame's noise.",
                           -1.0, 65535.0, defaults.threshold, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_THRESHOLD_K,
       g_param_spec_double("threshold-k", "Threshold k",
-                          "Noise multiple k of the automatic threshold (noise sigma = 1.4826 x "
-                          "MAD, at least 1 DN)",
+                          "Multiple of the frame's noise sigma that the automatic threshold "
+                          "adds to its median.",
                           0.0, 1000.0, defaults.threshold_k, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MIN_WIDTH,
       g_param_spec_double("min-width", "Minimum width",
-                          "Reject stripes narrower than this FWHM, px (hot pixels, noise "
-                          "spikes); 0 = no limit",
+                          "Stripes narrower than this FWHM (px) are rejected, 0 = no limit.",
                           0.0, 65535.0, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MAX_WIDTH,
       g_param_spec_double("max-width", "Maximum width",
-                          "Reject stripes wider than this FWHM, px (ambient light, broad "
-                          "reflections); 0 = no limit",
+                          "Stripes wider than this FWHM (px) are rejected, 0 = no limit.",
                           0.0, 65535.0, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_PEAK,
       g_param_spec_enum("peak", "Peak policy",
-                        "Which stripe to take when several compete in a line (reflections, "
-                        "002's undiffracted spot); such samples are flagged ambiguous",
+                        "Which stripe to take when several compete in one line.",
                         laser_peak_policy_get_type(), int(defaults.policy),
                         kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MAX_GAP,
       g_param_spec_int("max-gap", "Maximum gap",
-                       "Fill runs of at most this many missing samples by linear interpolation "
-                       "between the measured neighbours (flagged interpolated; wraps around a "
-                       "360-degree polar profile); 0 = never",
+                       "Longest run of missing samples filled by linear interpolation, 0 = "
+                       "never.",
                        0, laserpeak::kMaxLineLength, 0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_SATURATION,
       g_param_spec_int("saturation", "Saturation level",
-                       "Samples at or above this DN are saturated: a flat top is measured at "
-                       "the centre of its plateau and flagged; 0 = full scale of the format "
-                       "(255 or 65535; set 1023/4095 for 10/12-bit cameras in GRAY16_LE)",
+                       "Level (DN) at and above which a sample is saturated, 0 = the "
+                       "format's full scale.",
                        0, 65535, 0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_BACKGROUND,
       g_param_spec_enum("background", "Background",
-                        "Subtract a laser-off frame before the search (against ambient light)",
+                        "Laser-off frame subtracted before the search, against ambient light.",
                         laser_peak_background_get_type(), int(BackgroundMode::None),
                         kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_BACKGROUND_FILE,
       g_param_spec_string("background-file", "Background file",
-                          "Laser-off reference image for background=reference: a single-channel "
-                          "PNG of the stream's size and depth, read at start",
+                          "Single-channel PNG of the stream's size and depth used as the "
+                          "laser-off reference.",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_LASER_OFF_FRAMES,
       g_param_spec_enum("laser-off-frames", "Laser-off frames",
-                        "background=alternate: how a frame is identified as laser-off",
+                        "How background=alternate tells a laser-off frame.",
                         laser_peak_laser_off_get_type(), int(LaserOffRule::Auto),
                         kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_LAST_THRESHOLD,
       g_param_spec_uint("last-threshold", "Last threshold",
-                        "Threshold applied to the last frame, DN (the automatic one when "
-                        "threshold=-1)",
+                        "Threshold (DN) applied to the last frame.",
                         0, 65535, 0, kParamReadable));
 
   /**

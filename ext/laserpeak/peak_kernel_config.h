@@ -1,4 +1,4 @@
-/* laserpeak kernels: what every kernel source shares (internal to gst/laserpeak). The public
+/* laserpeak kernels: what every kernel source shares (internal to ext/laserpeak). The public
  * API is peak_detect.h; the sources are
  *   peak_estimators.h  the sub-pixel estimators and the per-line scalar refinement (read first)
  *   peak_scan.h        pass 1 (the full-frame scan) and the SIMD window sums of pass 2

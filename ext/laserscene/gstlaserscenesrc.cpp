@@ -159,146 +159,137 @@ struct DoubleProperty {
 
 const DoubleProperty kDoubles[] = {
     {"speed", "Speed",
-     "Scene motion in mm/s: pipe = the sensor moving forward along the pipe axis, conveyor = the "
-     "objects moving along +y (000 eq. 4)",
+     "Scene motion (mm/s): the sensor along the pipe, or the objects along the belt.",
      -10000, 10000, kDefaultSpeed, [](Settings &s) -> double & { return s.speed; }},
     {"cone-half-angle", "Cone half angle",
-     "Half fan angle alpha of the laser cone in degrees (002 eq. 4; Table I's 34.8 deg is the "
-     "full angle); ignored when sensor-file is set",
+     "Half fan angle alpha of the laser cone (deg), unless sensor-file is set.",
      1, 60, 17.4, [](Settings &s) -> double & { return s.cone.half_angle_deg; }},
     {"cone-base-distance", "Cone base distance t_z",
-     "Triangulation base distance t_z in mm: the cone apex lies t_z behind the camera centre "
-     "(002 eq. 7, Table I 76.3 mm); ignored when sensor-file is set",
+     "Distance t_z (mm) from the camera centre back to the cone apex, unless sensor-file set.",
      0.1, 1000, 76.3, [](Settings &s) -> double & { return s.cone.tz_mm; }},
     {"cone-tx", "Cone apex offset t_x",
-     "Translational misalignment t_x of the cone in mm (002 eq. 3, Table I 1.4 mm); ignored "
-     "when sensor-file is set",
+     "Translational misalignment t_x of the cone (mm), unless sensor-file is set.",
      -50, 50, 0, [](Settings &s) -> double & { return s.cone.tx_mm; }},
     {"cone-ty", "Cone apex offset t_y",
-     "Translational misalignment t_y of the cone in mm (002 eq. 3, Table I 0.8 mm); ignored "
-     "when sensor-file is set",
+     "Translational misalignment t_y of the cone (mm), unless sensor-file is set.",
      -50, 50, 0, [](Settings &s) -> double & { return s.cone.ty_mm; }},
     {"cone-phi", "Cone tilt phi",
-     "Orientational misalignment phi of the cone axis about the camera x axis in degrees (002 "
-     "eq. 3, Table I 1.0 deg); ignored when sensor-file is set",
+     "Tilt phi of the cone axis about the camera x axis (deg), unless sensor-file is set.",
      -20, 20, 0, [](Settings &s) -> double & { return s.cone.phi_deg; }},
     {"cone-omega", "Cone tilt omega",
-     "Orientational misalignment omega of the cone axis about the camera y axis in degrees (002 "
-     "eq. 3, Table I 0.1 deg); ignored when sensor-file is set",
+     "Tilt omega of the cone axis about the camera y axis (deg), unless sensor-file is set.",
      -20, 20, 0, [](Settings &s) -> double & { return s.cone.omega_deg; }},
     {"occluded-start", "Occluded sector start",
-     "Start of the sector of cone angles theta (deg, projector frame of 002 eq. 4) that the "
-     "camera wiring blocks (002 Fig. 7)",
+     "Start of the sector of cone angles blocked by the camera wiring (deg).",
      0, 360, 0, [](Settings &s) -> double & { return s.occlusion.start_deg; }},
     {"occluded-width", "Occluded sector width",
-     "Width in degrees of the blocked sector of cone angles; 0 = the whole cone is lit", 0, 360,
-     0, [](Settings &s) -> double & { return s.occlusion.width_deg; }},
+     "Width of the blocked sector of cone angles (deg), 0 = none.",
+     0, 360, 0, [](Settings &s) -> double & { return s.occlusion.width_deg; }},
     {"pipe-radius", "Pipe radius",
-     "Nominal inner radius of the pipe in mm (default: 002's 118 mm test pipe)", 5, 2000, 59,
-     [](Settings &s) -> double & { return s.pipe.radius_mm; }},
+     "Nominal inner radius of the pipe (mm).",
+     5, 2000, 59, [](Settings &s) -> double & { return s.pipe.radius_mm; }},
     {"pipe-offset-x", "Pipe offset x",
-     "x in mm (camera frame) where the pipe axis crosses the plane z = 0 of the camera centre",
+     "Camera-frame x (mm) where the pipe axis crosses the camera centre's plane z = 0.",
      -500, 500, 0, [](Settings &s) -> double & { return s.pipe.offset_x_mm; }},
     {"pipe-offset-y", "Pipe offset y",
-     "y in mm (camera frame) where the pipe axis crosses the plane z = 0 of the camera centre",
+     "Camera-frame y (mm) where the pipe axis crosses the camera centre's plane z = 0.",
      -500, 500, 0, [](Settings &s) -> double & { return s.pipe.offset_y_mm; }},
     {"pipe-tilt-x", "Pipe tilt about x",
-     "Tilt of the pipe axis about the camera x axis in degrees (axis = R_y(tilt-y) R_x(tilt-x) "
-     "e_z)",
+     "Tilt of the pipe axis about the camera x axis (deg).",
      -45, 45, 0, [](Settings &s) -> double & { return s.pipe.tilt_x_deg; }},
-    {"pipe-tilt-y", "Pipe tilt about y", "Tilt of the pipe axis about the camera y axis in degrees",
+    {"pipe-tilt-y", "Pipe tilt about y",
+     "Tilt of the pipe axis about the camera y axis (deg).",
      -45, 45, 0, [](Settings &s) -> double & { return s.pipe.tilt_y_deg; }},
     {"pipe-ovality", "Pipe ovality",
-     "Ovality (D_max - D_min) / D_nominal of an elliptic pipe cross-section (0 = round)", 0, 0.4,
-     0, [](Settings &s) -> double & { return s.pipe.ovality; }},
+     "Ovality (D_max - D_min) / D_nominal of an elliptic cross-section, 0 = round.",
+     0, 0.4, 0, [](Settings &s) -> double & { return s.pipe.ovality; }},
     {"pipe-ovality-angle", "Pipe ovality angle",
-     "Direction of the largest diameter, pipe angle in degrees from the pipe's x axis toward its "
-     "y axis",
+     "Pipe angle of the largest diameter (deg).",
      -180, 180, 0, [](Settings &s) -> double & { return s.pipe.ovality_angle_deg; }},
     {"dent-depth", "Dent depth",
-     "Inward depth of a dent in the pipe wall in mm (raised-cosine profile); 0 = no dent", 0, 100,
-     0, [](Settings &s) -> double & { return s.pipe.dent.depth_mm; }},
+     "Inward depth of a dent in the pipe wall (mm), 0 = no dent.",
+     0, 100, 0, [](Settings &s) -> double & { return s.pipe.dent.depth_mm; }},
     {"dent-angle", "Dent angle",
-     "Pipe angle of the dent centre in degrees (from the pipe's x axis toward its y axis: "
-     "clockwise on screen)",
+     "Pipe angle of the dent centre (deg).",
      -360, 360, 90, [](Settings &s) -> double & { return s.pipe.dent.angle_deg; }},
-    {"dent-width", "Dent width", "Full width of the dent along the wall (arc length) in mm", 0.1,
-     2000, 20, [](Settings &s) -> double & { return s.pipe.dent.width_mm; }},
+    {"dent-width", "Dent width",
+     "Full width of the dent along the wall (mm of arc).",
+     0.1, 2000, 20, [](Settings &s) -> double & { return s.pipe.dent.width_mm; }},
     {"dent-length", "Dent length",
-     "Full axial length of the dent in mm; 0 = the dent runs along the whole pipe", 0, 100000, 0,
-     [](Settings &s) -> double & { return s.pipe.dent.length_mm; }},
+     "Full axial length of the dent (mm), 0 = along the whole pipe.",
+     0, 100000, 0, [](Settings &s) -> double & { return s.pipe.dent.length_mm; }},
     {"dent-position", "Dent position",
-     "Axial position s of the dent centre in mm (s = 0: the camera centre at time 0; the sensor "
-     "moves toward +s at `speed`)",
+     "Axial position of the dent centre (mm from the camera centre at time 0).",
      -1e6, 1e6, 0, [](Settings &s) -> double & { return s.pipe.dent.position_mm; }},
     {"laser-height", "Line laser height",
-     "Height in mm above the belt of the line laser's fan origin (conveyor rig, world frame)", 1,
-     10000, 400, [](Settings &s) -> double & { return s.laser_height; }},
+     "Height of the line laser's fan origin above the belt (mm).",
+     1, 10000, 400, [](Settings &s) -> double & { return s.laser_height; }},
     {"laser-tilt", "Line laser tilt",
-     "Tilt of the light sheet about the x axis in degrees (0 = the vertical plane y = 0)", -60,
-     60, 0, [](Settings &s) -> double & { return s.laser_tilt; }},
+     "Tilt of the light sheet about the x axis (deg), 0 = vertical.",
+     -60, 60, 0, [](Settings &s) -> double & { return s.laser_tilt; }},
     {"laser-fan-angle", "Line laser fan half angle",
-     "Half opening angle of the laser fan in degrees, within the sheet", 1, 85, 45,
-     [](Settings &s) -> double & { return s.laser_fan; }},
+     "Half opening angle of the laser fan within the sheet (deg).",
+     1, 85, 45, [](Settings &s) -> double & { return s.laser_fan; }},
     {"plane-distance", "Plane distance",
-     "Distance in mm of the target centre along the camera z axis (scene=plane, when "
-     "plane-poses is empty)",
+     "Distance of the target centre along the camera z axis (mm) without plane-poses.",
      1, 100000, 300, [](Settings &s) -> double & { return s.plane_pose.distance_mm; }},
-    {"plane-tilt-x", "Plane tilt about x", "Tilt of the target about the camera x axis in degrees",
+    {"plane-tilt-x", "Plane tilt about x",
+     "Tilt of the target about the camera x axis (deg).",
      -85, 85, 0, [](Settings &s) -> double & { return s.plane_pose.tilt_x_deg; }},
-    {"plane-tilt-y", "Plane tilt about y", "Tilt of the target about the camera y axis in degrees",
+    {"plane-tilt-y", "Plane tilt about y",
+     "Tilt of the target about the camera y axis (deg).",
      -85, 85, 0, [](Settings &s) -> double & { return s.plane_pose.tilt_y_deg; }},
-    {"plane-offset-x", "Plane offset x", "x in mm of the target centre in the camera frame",
+    {"plane-offset-x", "Plane offset x",
+     "Camera-frame x of the target centre (mm).",
      -10000, 10000, 0, [](Settings &s) -> double & { return s.plane_pose.offset_x_mm; }},
-    {"plane-offset-y", "Plane offset y", "y in mm of the target centre in the camera frame",
+    {"plane-offset-y", "Plane offset y",
+     "Camera-frame y of the target centre (mm).",
      -10000, 10000, 0, [](Settings &s) -> double & { return s.plane_pose.offset_y_mm; }},
-    {"checkerboard-square", "Checkerboard square", "Side of a checkerboard square in mm", 0.5,
-     1000, 20, [](Settings &s) -> double & { return s.board_square; }},
+    {"checkerboard-square", "Checkerboard square",
+     "Side of a checkerboard square (mm).",
+     0.5, 1000, 20, [](Settings &s) -> double & { return s.board_square; }},
     {"checkerboard-margin", "Checkerboard margin",
-     "White margin in mm around the checkerboard squares (the target ends there)", 0, 1000, 15,
-     [](Settings &s) -> double & { return s.board_margin; }},
+     "White margin around the checkerboard squares, where the target ends (mm).",
+     0, 1000, 15, [](Settings &s) -> double & { return s.board_margin; }},
     {"stripe-sigma", "Stripe sigma",
-     "Standard deviation of the Gaussian stripe cross-section in px, perpendicular to the curve "
-     "in the image",
+     "Standard deviation of the stripe's Gaussian cross-section (px).",
      0.3, 50, 1.5, [](Settings &s) -> double & { return s.image.stripe_sigma_px; }},
     {"peak-level", "Peak level",
-     "Stripe centre level in DN (8-bit scale) on a surface of albedo 1, before clipping; above "
-     "`saturation` the stripe has a flat top",
+     "Stripe centre level on albedo 1 before clipping (DN, 8-bit scale).",
      0, 10000, 200, [](Settings &s) -> double & { return s.image.peak_level; }},
-    {"saturation", "Saturation", "Full-scale clip level in DN (8-bit scale)", 1, 255, 255,
-     [](Settings &s) -> double & { return s.image.saturation; }},
+    {"saturation", "Saturation",
+     "Full-scale clip level (DN, 8-bit scale).",
+     1, 255, 255, [](Settings &s) -> double & { return s.image.saturation; }},
     {"ambient", "Ambient light",
-     "Ambient light in DN on albedo 1 at the image centre; -1 = the scene's default (pipe 4, "
-     "conveyor 12, plane 12, plane with checkerboard 160)",
+     "Ambient light on albedo 1 at the image centre (DN), -1 = the scene's default.",
      -1, 255, -1, [](Settings &s) -> double & { return s.image.ambient; }},
     {"ambient-gradient-x", "Ambient gradient x",
-     "Change of the ambient light from the left to the right image edge in DN", -255, 255, 0,
-     [](Settings &s) -> double & { return s.image.ambient_gradient_x; }},
+     "Change of the ambient light from the left to the right edge (DN).",
+     -255, 255, 0, [](Settings &s) -> double & { return s.image.ambient_gradient_x; }},
     {"ambient-gradient-y", "Ambient gradient y",
-     "Change of the ambient light from the top to the bottom image edge in DN", -255, 255, 0,
-     [](Settings &s) -> double & { return s.image.ambient_gradient_y; }},
+     "Change of the ambient light from the top to the bottom edge (DN).",
+     -255, 255, 0, [](Settings &s) -> double & { return s.image.ambient_gradient_y; }},
     {"blur", "Lens blur",
-     "Gaussian sigma in px of the lens blur of the lit surfaces (checkerboard, objects, belt); "
-     "the stripe's width is stripe-sigma",
+     "Gaussian sigma of the lens blur of the lit surfaces (px).",
      0, 20, 1.0, [](Settings &s) -> double & { return s.image.blur_px; }},
     {"speckle", "Speckle",
-     "Relative standard deviation of the multiplicative laser speckle (correlated over ~1 px); "
-     "0 = none",
+     "Relative standard deviation of the laser speckle, 0 = none.",
      0, 1, 0.1, [](Settings &s) -> double & { return s.image.speckle; }},
-    {"noise-sigma", "Noise sigma", "Standard deviation of the sensor noise in DN (8-bit scale)", 0,
-     50, 1.0, [](Settings &s) -> double & { return s.image.noise_sigma; }},
+    {"noise-sigma", "Noise sigma",
+     "Standard deviation of the sensor noise (DN, 8-bit scale).",
+     0, 50, 1.0, [](Settings &s) -> double & { return s.image.noise_sigma; }},
     {"spot-level", "Spot level",
-     "Peak in DN of the cone's undiffracted 0th-order spot where the cone axis meets the wall "
-     "or target (002 III.A); 0 = none",
+     "Peak of the cone's undiffracted spot (DN), 0 = none.",
      0, 10000, 0, [](Settings &s) -> double & { return s.image.spot_level; }},
-    {"spot-sigma", "Spot sigma", "Gaussian radius of the undiffracted spot in px", 0.3, 100, 2.5,
-     [](Settings &s) -> double & { return s.image.spot_sigma_px; }},
+    {"spot-sigma", "Spot sigma",
+     "Gaussian radius of the undiffracted spot (px).",
+     0.3, 100, 2.5, [](Settings &s) -> double & { return s.image.spot_sigma_px; }},
     {"glow-level", "Glow level",
-     "Stray-light glow around the spot in DN at its centre, falling as 1 / (1 + (r/R)^2); 0 = "
-     "none",
+     "Stray-light glow at the spot's centre (DN), 0 = none.",
      0, 255, 0, [](Settings &s) -> double & { return s.image.glow_level; }},
-    {"glow-radius", "Glow radius", "Half-level radius R of the stray-light glow in px", 1, 10000,
-     80, [](Settings &s) -> double & { return s.image.glow_radius_px; }},
+    {"glow-radius", "Glow radius",
+     "Half-level radius of the stray-light glow (px).",
+     1, 10000, 80, [](Settings &s) -> double & { return s.image.glow_radius_px; }},
 };
 
 constexpr guint kDoubleCount = G_N_ELEMENTS(kDoubles);
@@ -763,92 +754,79 @@ static void gst_laser_scene_src_class_init(GstLaserSceneSrcClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_SCENE,
       g_param_spec_enum("scene", "Scene",
-                        "What to render: pipe (cone laser in a pipe, 002), conveyor (line laser over "
-                        "objects on a belt, 000), plane (calibration target)",
+                        "What to render: a pipe, a conveyor or a calibration target.",
                         scene_kind_type(), int(SceneKind::Pipe), kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_IS_LIVE,
       g_param_spec_boolean("is-live", "Is live",
-                           "Behave like a live camera: frames paced by the clock, timestamps from "
-                           "the running time at which streaming started",
+                           "Behave like a live camera, frames paced by the clock.",
                            FALSE, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_CACHE_FRAMES,
       g_param_spec_uint("cache-frames", "Cache frames",
-                        "Render this many frames once (noise included) and replay them cyclically "
-                        "with fresh timestamps (0 = render every frame); memory = N frames",
+                        "Frames rendered once and replayed cyclically, 0 = render every frame.",
                         0, 3600, 0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SEED,
       g_param_spec_uint("seed", "Seed",
-                        "Seed of the noise and speckle generators: the same seed gives "
-                        "bit-identical frames",
+                        "Seed of the noise and speckle: the same seed gives the same frames.",
                         0, G_MAXUINT, 0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_TRUTH_MESSAGES,
       g_param_spec_boolean("truth-messages", "Truth messages",
-                           "Post a laserscene-truth element message per frame (the buffers carry "
-                           "the same fields as a Laser3dSceneTruthMeta in any case)",
+                           "Post a laserscene-truth element message for every frame.",
                            TRUE, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_CAMERA_FILE,
       g_param_spec_string("camera-file", "Camera file",
-                          "Camera intrinsics in the OpenCV calibration format (YAML/XML), scaled to "
-                          "the output size; empty = the built-in camera of the scene "
-                          "(pipelines/calib/*-camera-640x480.yaml)",
+                          "Camera calibration file (OpenCV YAML/XML), empty = the scene's camera.",
                           "", kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SENSOR_FILE,
       g_param_spec_string("sensor-file", "Sensor file",
-                          "Cone sensor file (cone_half_angle_deg, base_distance_tz_mm, ...); when "
-                          "set it replaces the cone-* properties",
+                          "Cone sensor file that replaces the cone-* properties when set.",
                           "", kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SCENE_FILE,
       g_param_spec_string("scene-file", "Scene file",
-                          "Scene description (cv::FileStorage YAML: objects, poses, pipe, laser, "
-                          "camera pose); its keys override the properties",
+                          "Scene description file (YAML) whose keys override the properties.",
                           "", kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_CONVEYOR_PRESET,
       g_param_spec_enum("conveyor-preset", "Conveyor preset",
-                        "Objects on the belt (scene=conveyor) unless scene-file lists them",
+                        "Objects on the belt, unless scene-file lists them.",
                         conveyor_preset_type(), int(ConveyorPreset::Mixed), kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_CAMERA,
       g_param_spec_enum("camera", "Camera",
-                        "Conveyor camera preset: left (upstream, y = -220 mm) or right "
-                        "(downstream, y = +220 mm), both 350 mm above the belt, pitched only",
+                        "Conveyor camera preset, upstream or downstream of the light sheet.",
                         camera_preset_type(), int(CameraPreset::Left), kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_CAMERA_POSE,
       g_param_spec_string("camera-pose", "Camera pose",
-                          "Conveyor camera pose 'x,y,z,yaw,pitch,roll' (mm, deg; yaw about z, 0 = "
-                          "looking along +y; pitch = depression; roll about the optical axis); "
-                          "empty = the camera preset",
+                          "Conveyor camera pose 'x,y,z,yaw,pitch,roll' (mm, deg), empty = the "
+                          "preset.",
                           "", kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_PLANE_POSES,
       g_param_spec_string("plane-poses", "Plane poses",
-                          "Target poses cycled frame by frame: 'distance,tilt_x,tilt_y[,offset_x,"
-                          "offset_y];...' (mm, deg, camera frame); empty = the plane-* properties",
+                          "Target poses 'distance,tilt_x,tilt_y[,offset_x,offset_y];...' (mm, "
+                          "deg), one per frame in turn.",
                           "", kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_PLANE_LASER,
       g_param_spec_enum("plane-laser", "Plane laser",
-                        "What lights the target (scene=plane): none, the cone or the conveyor "
-                        "rig's line laser (then the camera is the rig's)",
+                        "What lights the calibration target.",
                         plane_laser_type(), int(PlaneLaser::Cone), kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_CHECKERBOARD_COLS,
       g_param_spec_int("checkerboard-cols", "Checkerboard columns",
-                       "Inner corners per checkerboard row (scene=plane); 0 = a plain infinite "
-                       "target",
+                       "Inner corners per checkerboard row, 0 = a plain target.",
                        0, 100, 0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_CHECKERBOARD_ROWS,
       g_param_spec_int("checkerboard-rows", "Checkerboard rows",
-                       "Inner corners per checkerboard column (scene=plane); 0 = a plain target",
+                       "Inner corners per checkerboard column, 0 = a plain target.",
                        0, 100, 0, kParamReadWritePlaying));
   for (guint i = 0; i < kDoubleCount; ++i) {
     const DoubleProperty &d = kDoubles[i];

@@ -44,9 +44,12 @@
  */
 #include "gstheightmap.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/line_models.h>
-#include <laser3d/media.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/core/numeric.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/line_scan.h>
+#include <laser3d/gst/media.h>
 
 
 #include <algorithm>
@@ -228,12 +231,8 @@ class Accumulator {
   std::vector<uint32_t> surface_count_, splat_count_;
 };
 
-double median(std::vector<float> &v) {
-  if (v.empty()) return 0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + long(mid), v.end());
-  return v[mid];
-}
+/* The typical sample spacing: the median, 0 without samples. */
+double spacing(const std::vector<float> &v) { return v.empty() ? 0.0 : median(v); }
 
 float distance(const Point &a, const Point &b) {
   return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
@@ -259,7 +258,7 @@ void add_strip(Accumulator &acc, const std::vector<Point> &prev, const std::vect
         along.push_back(horizontal_distance(cur[i], cur[i + 1]));
     for (size_t i = 0; i < n; ++i)
       if (cur[i].valid() && prev[i].valid()) across.push_back(horizontal_distance(cur[i], prev[i]));
-    limit = 4.0 * std::max({median(along), median(across), 0.5 * pixel});
+    limit = 4.0 * std::max({spacing(along), spacing(across), 0.5 * pixel});
   }
   const float lim = float(limit);
   auto ok = [&](const Point &a, const Point &b, const Point &c) {
@@ -384,19 +383,10 @@ enum {
 };
 
 #define GST_TYPE_HEIGHT_MAP_REDUCE (height_map_reduce_get_type())
-static GType height_map_reduce_get_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(height_map_reduce_get_type, "GstHeightMapReduce",
       {int(Reduce::Mean), "Mean of the heights falling into the cell", "mean"},
       {int(Reduce::Max), "Highest (the view from above)", "max"},
-      {int(Reduce::Min), "Lowest", "min"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) {
-    GType t = g_enum_register_static("GstHeightMapReduce", values);
-    g_once_init_leave(&type, t);
-  }
-  return type;
-}
+      {int(Reduce::Min), "Lowest", "min"})
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASER3D_CLOUD_CAPS));
@@ -490,10 +480,10 @@ static bool write_map_files(GstHeightMap *self, const HeightMapGrid &grid,
   const Settings &s = st.active;
   const std::string *current = &s.image_location;
   try {
-    if (!s.image_location.empty()) grid.save_image(s.image_location, values);
+    if (!s.image_location.empty()) save_height_map_image(grid, s.image_location, values);
     current = &s.location;
     if (!s.location.empty())
-      grid.save(s.location, s.image_location.empty() ? "" : base_name(s.image_location));
+      save_height_map_grid(grid, s.location, s.image_location.empty() ? "" : base_name(s.image_location));
   } catch (const CalibrationError &e) {
     GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("heightmap: %s", e.what()),
                       ("location '%s'", current->c_str()));
@@ -523,7 +513,7 @@ static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
                                    G_TYPE_INT, grid.width, "height", G_TYPE_INT, grid.height,
                                    "framerate", GST_TYPE_FRACTION, 0, 1, "pixel-aspect-ratio",
                                    GST_TYPE_FRACTION, 1, 1, nullptr));
-  grid.set_caps_fields(gst_caps_get_structure(caps.get(), 0));
+  height_map_grid_to_caps_fields(grid, gst_caps_get_structure(caps.get(), 0));
   CapsPtr peer(gst_pad_peer_query_caps(self->srcpad, nullptr));
   bool big_endian = false;
   if (peer && !gst_caps_can_intersect(peer.get(), caps.get())) {

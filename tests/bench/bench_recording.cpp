@@ -1,4 +1,4 @@
-/* Cost of pointcloudsink's snapshots (RecordingFile, gst-libs/laser3d/ply.h) over a long
+/* Cost of pointcloudsink's snapshots (RecordingFile, gst-libs/laser3d/core/ply.h) over a long
  * recording, beside the baseline they replace: rewriting the whole file atomically at every
  * snapshot (what pointcloudsink did before: header + every point so far, temp + fsync + rename).
  *
@@ -10,8 +10,8 @@
  * commit to the header counting the new points (write + fdatasync + header), and the full rewrite
  * of the file so far. Disk timings are this machine's; the ratio is the point: the append stays
  * flat while the rewrite grows with the file. */
-#include <laser3d/calib_file.h>
-#include <laser3d/ply.h>
+#include <laser3d/core/atomic_file.h>
+#include <laser3d/core/ply.h>
 
 #include <glib.h>
 #include <unistd.h>

@@ -26,12 +26,14 @@
 #include "peak_detect.h"
 #include "polar_kernels.h"
 
-#include <laser3d/camera_model.h>
-#include <laser3d/line_models.h>
-#include <laser3d/media.h>
-#include <laser3d/meta.h>
-#include <laser3d/pipe_fit.h>
-#include <laser3d/records.h>
+#include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/line_models.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/geometry/pipe_fit.h>
+#include <laser3d/gst/pipe_fit_structure.h>
+#include <laser3d/core/records.h>
+#include <laser3d/calibration/model_files.h>
 
 #include <gst/check/gstharness.h>
 #include <gtest/gtest.h>
@@ -482,7 +484,7 @@ TEST(X86Golden, LineChainWithinTolerance) {
   laser3d::LaserPlaneModel plane;
   plane.normal = Eigen::Vector3d(0.642787609686539, 0, -0.766044443118978);
   plane.distance_mm = -229.813332935693;
-  plane.save(dir.file("plane.yaml"));
+  laser3d::save_model_file(plane, dir.file("plane.yaml"));
   GstHarness *h = gst_harness_new_parse(
       ("laserpeak axis=rows ! linetriangulate calibration-file=" + dir.file("plane.yaml") +
        " camera-file=" + calib("conveyor-camera-640x480.yaml") + " speed=50")

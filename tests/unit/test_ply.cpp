@@ -1,9 +1,9 @@
-/* PLY headers and RecordingFile (gst-libs/laser3d/ply.h): the header keeps its length whatever
+/* PLY headers and RecordingFile (gst-libs/laser3d/core/ply.h): the header keeps its length whatever
  * the counts (it is rewritten in place), a recording is complete on disk after every commit and
  * after a SIGKILL holds exactly what was committed, a location is untouched until the first
  * commit, and an unwritable location is refused at open(). The element test
  * (tests/elements/test_pointcloudsink.cpp) parses the files with an independent reader. */
-#include <laser3d/ply.h>
+#include <laser3d/core/ply.h>
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,209 @@
+#include "calib_file.h"
+
+#include <opencv2/core.hpp>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+namespace laser3d {
+
+namespace {
+
+bool ends_with(const std::string &s, const char *suffix) {
+  const size_t n = std::strlen(suffix);
+  return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+const char *type_name(int type) {
+  switch (type) {
+    case cv::FileNode::INT: return "an integer";
+    case cv::FileNode::REAL: return "a number";
+    case cv::FileNode::STRING: return "a string";
+    case cv::FileNode::SEQ: return "a sequence";
+    case cv::FileNode::MAP: return "a map";
+    case cv::FileNode::NONE: return "nothing";
+    default: return "an unsupported value";
+  }
+}
+
+}  // namespace
+
+CalibReader::CalibReader(const std::string &path) : path_(path) {
+  if (path.empty())
+    throw CalibrationError(CalibrationError::Kind::FileNotFound, path, "", "no file name given");
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+    throw CalibrationError(CalibrationError::Kind::FileNotFound, path, "",
+                           std::string("cannot open: ") + std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    throw CalibrationError(CalibrationError::Kind::FileNotFound, path, "", "not a regular file");
+  try {
+    if (!fs_.open(path, cv::FileStorage::READ))
+      throw CalibrationError(CalibrationError::Kind::Syntax, path, "",
+                             "not an OpenCV FileStorage YAML/XML file");
+  } catch (const cv::Exception &e) {
+    throw CalibrationError(CalibrationError::Kind::Syntax, path, "",
+                           "malformed file: " + e.err);
+  }
+  if (fs_.root().empty() || !fs_.root().isMap())
+    throw CalibrationError(CalibrationError::Kind::Syntax, path, "",
+                           "empty file or no top-level map of keys");
+}
+
+void CalibReader::fail(const std::string &key, const std::string &what) const {
+  throw CalibrationError(CalibrationError::Kind::BadValue, path_, key, what);
+}
+
+cv::FileNode CalibReader::node(const std::string &key) const {
+  cv::FileNode n = fs_[key];
+  if (n.empty() || n.isNone())
+    throw CalibrationError(CalibrationError::Kind::MissingKey, path_, key, "missing");
+  return n;
+}
+
+bool CalibReader::has(const std::string &key) const {
+  cv::FileNode n = fs_[key];
+  return !n.empty() && !n.isNone();
+}
+
+double CalibReader::real(const std::string &key) const {
+  cv::FileNode n = node(key);
+  if (!n.isReal() && !n.isInt())
+    fail(key, std::string("expected a number, got ") + type_name(n.type()));
+  const double v = n.real();
+  if (!std::isfinite(v)) fail(key, "value is not finite");
+  return v;
+}
+
+double CalibReader::real_or(const std::string &key, double fallback) const {
+  return has(key) ? real(key) : fallback;
+}
+
+int CalibReader::integer(const std::string &key) const {
+  cv::FileNode n = node(key);
+  if (n.isInt()) return int(n);
+  if (n.isReal() && std::isfinite(n.real()) && std::floor(n.real()) == n.real())
+    return int(n.real());
+  fail(key, std::string("expected an integer, got ") + type_name(n.type()));
+}
+
+int CalibReader::integer_or(const std::string &key, int fallback) const {
+  return has(key) ? integer(key) : fallback;
+}
+
+std::string CalibReader::text(const std::string &key) const {
+  cv::FileNode n = node(key);
+  if (!n.isString()) fail(key, std::string("expected a string, got ") + type_name(n.type()));
+  return n.string();
+}
+
+std::string CalibReader::text_or(const std::string &key, const std::string &fallback) const {
+  return has(key) ? text(key) : fallback;
+}
+
+cv::Mat CalibReader::matrix(const std::string &key, int rows, int cols) const {
+  cv::FileNode n = node(key);
+  cv::Mat m;
+  try {
+    n >> m;
+  } catch (const cv::Exception &e) {
+    fail(key, "not a matrix: " + e.err);
+  }
+  if (m.empty()) fail(key, "expected an opencv-matrix (rows, cols, dt, data)");
+  if (m.channels() != 1) fail(key, "expected a single-channel matrix");
+  if (m.rows != rows || (cols > 0 && m.cols != cols)) {
+    std::ostringstream what;
+    what << "expected a " << rows << "x" << (cols > 0 ? std::to_string(cols) : "N")
+         << " matrix, got " << m.rows << "x" << m.cols;
+    fail(key, what.str());
+  }
+  cv::Mat d;
+  m.convertTo(d, CV_64F);
+  for (int r = 0; r < d.rows; ++r)
+    for (int c = 0; c < d.cols; ++c)
+      if (!std::isfinite(d.at<double>(r, c))) {
+        std::ostringstream what;
+        what << "element (" << r << ", " << c << ") is not finite";
+        fail(key, what.str());
+      }
+  return d;
+}
+
+std::vector<double> CalibReader::vector(const std::string &key,
+                                        const std::vector<int> &lengths) const {
+  cv::FileNode n = node(key);
+  cv::Mat m;
+  if (n.isSeq()) {
+    std::vector<double> values;
+    for (const auto &item : n) {
+      if (!item.isReal() && !item.isInt()) fail(key, "sequence holds a non-number");
+      values.push_back(item.real());
+    }
+    m = cv::Mat(values, true).reshape(1, 1);
+  } else {
+    try {
+      n >> m;
+    } catch (const cv::Exception &e) {
+      fail(key, "not a vector: " + e.err);
+    }
+  }
+  if (m.empty() || m.channels() != 1 || (m.rows != 1 && m.cols != 1))
+    fail(key, "expected a 1xN or Nx1 matrix or a sequence of numbers");
+  const int length = int(m.total());
+  bool allowed = lengths.empty();
+  for (int l : lengths) allowed = allowed || l == length;
+  if (!allowed) {
+    std::ostringstream what;
+    what << "expected ";
+    for (size_t i = 0; i < lengths.size(); ++i)
+      what << (i ? (i + 1 == lengths.size() ? " or " : ", ") : "") << lengths[i];
+    what << " values, got " << length;
+    fail(key, what.str());
+  }
+  cv::Mat d;
+  m.convertTo(d, CV_64F);
+  std::vector<double> out(d.begin<double>(), d.end<double>());
+  for (size_t i = 0; i < out.size(); ++i)
+    if (!std::isfinite(out[i])) fail(key, "value " + std::to_string(i) + " is not finite");
+  return out;
+}
+
+CalibWriter::CalibWriter(const std::string &path) : path_(path), temp_(temporary_path_beside(path)) {
+  const int format = ends_with(path, ".xml") ? cv::FileStorage::FORMAT_XML
+                                             : cv::FileStorage::FORMAT_YAML;
+  try {
+    if (!fs_.open(temp_, cv::FileStorage::WRITE | format))
+      throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "",
+                             "cannot create a temporary file in " + directory_of(path));
+  } catch (const cv::Exception &e) {
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", e.err);
+  }
+}
+
+CalibWriter::~CalibWriter() {
+  if (!committed_) {
+    if (fs_.isOpened()) fs_.release();
+    ::unlink(temp_.c_str());
+  }
+}
+
+void CalibWriter::comment(const std::string &text) { fs_.writeComment(text, false); }
+
+void CalibWriter::commit() {
+  try {
+    fs_.release();
+  } catch (const cv::Exception &e) {
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path_, "", e.err);
+  }
+  if (!commit_temporary_file(temp_, path_))
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path_, "", std::strerror(errno));
+  committed_ = true;
+}
+
+}  // namespace laser3d

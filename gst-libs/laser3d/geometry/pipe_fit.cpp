@@ -1,0 +1,929 @@
+#include "pipe_fit.h"
+
+#include "pipe_fit_stages.h"
+
+#include <laser3d/core/numeric.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <utility>
+
+namespace laser3d {
+
+using namespace pipe_fit_stages;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kHuberK = 1.345;      /* 95 % efficiency at the normal */
+constexpr int kHuberPasses = 1;        /* convex weights first: no local minimum from a rough start */
+constexpr int kMaxPasses = 30;
+constexpr int kMaxInner = 3;         /* LM steps per reweighting pass: the passes continue anyway */
+
+using Mat = Eigen::Matrix<double, kParams, kParams>;
+
+/* R_y(tilt_y) R_x(tilt_x) e_z */
+Eigen::Vector3d axis_from_tilts(double tilt_x_deg, double tilt_y_deg) {
+  const double tx = tilt_x_deg * kDeg, ty = tilt_y_deg * kDeg;
+  return Eigen::Vector3d(std::sin(ty) * std::cos(tx), -std::sin(tx), std::cos(ty) * std::cos(tx));
+}
+
+/* Circle through three points (2D); false when they are (nearly) collinear. */
+bool circle_through(const Eigen::Vector2d &p, const Eigen::Vector2d &q, const Eigen::Vector2d &r,
+                    Eigen::Vector2d *centre, double *radius) {
+  const Eigen::Vector2d b = q - p, c = r - p;
+  const double d = 2 * (b.x() * c.y() - b.y() * c.x());
+  const double scale = b.squaredNorm() * c.squaredNorm();
+  if (!(std::abs(d) > 1e-9 * std::sqrt(scale))) return false;
+  const double b2 = b.squaredNorm(), c2 = c.squaredNorm();
+  const Eigen::Vector2d o((c.y() * b2 - b.y() * c2) / d, (b.x() * c2 - c.x() * b2) / d);
+  *centre = p + o;
+  *radius = o.norm();
+  return std::isfinite(*radius);
+}
+
+/* Algebraic (Kasa) circle: minimises sum (x^2 + y^2 + D x + E y + F)^2 over the used points.
+ * Biased on short noisy arcs, which is why it only starts the geometric fit. */
+bool kasa_circle(const std::vector<Eigen::Vector2d> &pts, const std::vector<uint8_t> &use,
+                 Eigen::Vector2d *centre, double *radius) {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  /* centred for conditioning */
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (use[i]) {
+      mean += pts[i];
+      ++n;
+    }
+  if (n < 3) return false;
+  mean /= n;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (!use[i]) continue;
+    const Eigen::Vector2d p = pts[i] - mean;
+    const Eigen::Vector3d row(p.x(), p.y(), 1.0);
+    ata += row * row.transpose();
+    atb -= row * p.squaredNorm();
+  }
+  const Eigen::Vector3d s = ata.ldlt().solve(atb);
+  const Eigen::Vector2d o(-s.x() / 2, -s.y() / 2);
+  const double r2 = o.squaredNorm() - s.z();
+  if (!(r2 > 0) || !o.allFinite()) return false;
+  *centre = mean + o;
+  *radius = std::sqrt(r2);
+  return true;
+}
+
+/* Least squares trigonometric series of order `order` (1..4). */
+struct Harmonics {
+  bool valid = false;
+  int order = 0, n = 0;
+  double mean = 0;
+  std::array<double, 4> c{}, s{};
+  double sse = 0;
+  double operator()(double t) const {
+    const double c1 = std::cos(t), s1 = std::sin(t);
+    double ck = c1, sk = s1, v = mean;
+    for (int k = 1; k <= order; ++k) {
+      v += c[size_t(k - 1)] * ck + s[size_t(k - 1)] * sk;
+      const double next = ck * c1 - sk * s1; /* cos((k+1)t), sin((k+1)t) by angle addition */
+      sk = sk * c1 + ck * s1;
+      ck = next;
+    }
+    return v;
+  }
+};
+
+/* Least squares harmonics of order `order` for one or two value series over the same angles
+ * (002's regression of R_c in mm and of r_c in px share the design). Normal equations in
+ * fixed-size storage (at most 9 unknowns): the basis is orthogonal over a full ring and well
+ * conditioned over the arcs a ring leaves, so squaring the condition number costs nothing
+ * measurable, and it is ~30x cheaper than a QR of the n x 9 matrix. A sample is used when its
+ * `use` entry is set (all when empty) and all its values are finite. */
+void fit_harmonics_series(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
+                          const std::vector<uint8_t> &use, int order, Harmonics *out) {
+  constexpr int kMax = 9;
+  const int p = 1 + 2 * order;
+  const size_t k_series = series.size();
+  double ata[kMax][kMax] = {}, atb[2][kMax] = {}, btb[2] = {};
+  double row[kMax];
+  int n = 0;
+  for (size_t i = 0; i < theta.size(); ++i) {
+    if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
+    bool finite = true;
+    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite((*series[k])[i]);
+    if (!finite) continue;
+    const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
+    double ck = c1, sk = s1;
+    row[0] = 1.0;
+    for (int k = 1; k <= order; ++k) {
+      row[2 * k - 1] = ck;
+      row[2 * k] = sk;
+      const double next = ck * c1 - sk * s1;
+      sk = sk * c1 + ck * s1;
+      ck = next;
+    }
+    for (int r = 0; r < p; ++r)
+      for (int c = r; c < p; ++c) ata[r][c] += row[r] * row[c];
+    for (size_t k = 0; k < k_series; ++k) {
+      const double v = (*series[k])[i];
+      for (int r = 0; r < p; ++r) atb[k][r] += row[r] * v;
+      btb[k] += v * v;
+    }
+    ++n;
+  }
+  for (size_t k = 0; k < k_series; ++k) {
+    out[k] = Harmonics();
+    out[k].order = order;
+    out[k].n = n;
+  }
+  if (n < p + 3) return;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax> m(p, p);
+  for (int r = 0; r < p; ++r)
+    for (int c = 0; c < p; ++c) m(r, c) = c >= r ? ata[r][c] : ata[c][r];
+  /* A short arc makes high harmonics collinear: refuse rather than return wild terms
+   * (relative pivot below 1e-12, i.e. a singular value ratio below 1e-6). */
+  const Eigen::LDLT<decltype(m)> ldlt(m);
+  const auto d = ldlt.vectorD();
+  if (!(d.minCoeff() > 1e-12 * d.maxCoeff())) return;
+  for (size_t k = 0; k < k_series; ++k) {
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> b(p);
+    for (int r = 0; r < p; ++r) b(r) = atb[k][r];
+    const auto x = ldlt.solve(b).eval();
+    if (!x.allFinite()) continue;
+    Harmonics &h = out[k];
+    h.mean = x(0);
+    for (int j = 1; j <= order; ++j) {
+      h.c[size_t(j - 1)] = x(2 * j - 1);
+      h.s[size_t(j - 1)] = x(2 * j);
+    }
+    /* SSE = b'b - x'A'b at the solution */
+    h.sse = std::max(btb[k] - x.dot(b), 0.0);
+    h.valid = true;
+  }
+}
+
+Harmonics fit_harmonics(const std::vector<double> &theta, const std::vector<double> &value,
+                        const std::vector<uint8_t> &use, int order) {
+  Harmonics h;
+  fit_harmonics_series(theta, {&value}, use, order, &h);
+  return h;
+}
+
+TrigRegression to_regression(const Harmonics &h) {
+  TrigRegression t;
+  t.n = h.n;
+  if (!h.valid) return t;
+  t.valid = true;
+  t.mean = h.mean;
+  t.cos = h.c;
+  t.sin = h.s;
+  t.sigma_est = std::sqrt(h.sse / double(h.n - 9)); /* 002 III.D.1, n - p degrees of freedom */
+  return t;
+}
+
+/* Geometry of one point against the current cylinder parameters. */
+struct PointGeometry {
+  double residual;         /* distance from the axis minus wall radius */
+  double distance;         /* distance from the axis */
+  double phi;              /* angle around the axis, rad */
+  Eigen::Matrix<double, kParams, 1> jacobian;
+};
+
+class CylinderModel {
+ public:
+  CylinderModel(double z0, PipeShape shape) : z0_(z0), shape_(shape) {}
+
+  void set(const Vec &p) {
+    p_ = p;
+    const Eigen::Vector3d u(p(kA), p(kB), 1.0);
+    n2_ = u.squaredNorm();
+    w_ = u / std::sqrt(n2_);
+    /* basis around the axis: e1 = camera x projected, e2 = w x e1 (~ camera y) */
+    e1_ = (Eigen::Vector3d::UnitX() - w_.x() * w_).normalized();
+    e2_ = w_.cross(e1_);
+    c_ = Eigen::Vector3d(p(kCx), p(kCy), z0_);
+  }
+
+  double wall(double phi) const {
+    if (shape_ == PipeShape::Round) return p_(kR);
+    return p_(kR) + p_(kC2) * std::cos(2 * phi) + p_(kS2) * std::sin(2 * phi);
+  }
+
+  /* with_angle: compute phi even where the round model does not need it */
+  PointGeometry evaluate(const Eigen::Vector3d &point, bool with_jacobian, bool with_angle = false) const {
+    PointGeometry g;
+    const Eigen::Vector3d q = point - c_;
+    const Eigen::Vector3d u(p_(kA), p_(kB), 1.0);
+    const double qu = q.dot(u);
+    const Eigen::Vector3d qp = q - (qu / n2_) * u;
+    const double d = qp.norm();
+    g.distance = d;
+    const bool angle = with_angle || shape_ == PipeShape::Oval;
+    g.phi = angle ? std::atan2(qp.dot(e2_), qp.dot(e1_)) : 0.0;
+    g.residual = d - (angle ? wall(g.phi) : p_(kR));
+    if (with_jacobian) {
+      const double inv_d = d > 1e-12 ? 1.0 / d : 0.0;
+      g.jacobian.setZero();
+      g.jacobian(kCx) = -qp.x() * inv_d;
+      g.jacobian(kCy) = -qp.y() * inv_d;
+      g.jacobian(kA) = -qu * qp.x() * inv_d / n2_;
+      g.jacobian(kB) = -qu * qp.y() * inv_d / n2_;
+      g.jacobian(kR) = -1.0;
+      if (shape_ == PipeShape::Oval) {
+        g.jacobian(kC2) = -std::cos(2 * g.phi);
+        g.jacobian(kS2) = -std::sin(2 * g.phi);
+      }
+    }
+    return g;
+  }
+
+  const Eigen::Vector3d &direction() const { return w_; }
+
+ private:
+  double z0_;
+  PipeShape shape_;
+  Vec p_ = Vec::Zero();
+  double n2_ = 1;
+  Eigen::Vector3d w_ = Eigen::Vector3d::UnitZ(), e1_ = Eigen::Vector3d::UnitX(),
+                  e2_ = Eigen::Vector3d::UnitY(), c_ = Eigen::Vector3d::Zero();
+};
+
+double tukey_weight(double r, double c) {
+  const double u = r / c;
+  if (std::abs(u) >= 1) return 0.0;
+  const double t = 1 - u * u;
+  return t * t;
+}
+
+double huber_weight(double r, double c) {
+  const double a = std::abs(r);
+  return a <= c ? 1.0 : c / a;
+}
+
+}  // namespace
+
+const char *to_string(PipeShape shape) { return shape == PipeShape::Oval ? "oval" : "round"; }
+
+double TrigRegression::evaluate(double t) const {
+  Harmonics h;
+  h.order = 4;
+  h.mean = mean;
+  h.c = cos;
+  h.s = sin;
+  return h(t);
+}
+
+TrigRegression fit_trigonometric(const std::vector<double> &theta, const std::vector<double> &value,
+                                 const std::vector<uint8_t> &use) {
+  return to_regression(fit_harmonics(theta, value, use, 4));
+}
+
+Eigen::Vector3d PipeFit::axis_direction() const { return axis_from_tilts(tilt_x_deg, tilt_y_deg); }
+
+double PipeFit::wall_radius(double phi) const {
+  if (shape == PipeShape::Round) return radius_mm;
+  return radius_mm + oval_cos_mm * std::cos(2 * phi) + oval_sin_mm * std::sin(2 * phi);
+}
+
+/* ---- the stages (pipe_fit_stages.h) --------------------------------------------------------- */
+
+namespace pipe_fit_stages {
+
+/* Runs of set entries of `mask` (inclusive index pairs); with `wrap` a run may continue from the
+ * last sample to the first (then first > last). */
+std::vector<std::pair<int, int>> find_runs(const std::vector<uint8_t> &mask, bool wrap) {
+  std::vector<std::pair<int, int>> runs;
+  const int n = int(mask.size());
+  if (n == 0) return runs;
+  int set = 0;
+  for (uint8_t m : mask) set += m ? 1 : 0;
+  if (set == n) {
+    runs.emplace_back(0, n - 1);
+    return runs;
+  }
+  /* start scanning right after an unset sample so wrapped runs come out whole */
+  int start = 0;
+  if (wrap) {
+    while (mask[size_t(start)]) ++start;
+  }
+  int i = 0;
+  while (i < n) {
+    const int k = (start + i) % n;
+    if (!mask[size_t(k)]) {
+      ++i;
+      continue;
+    }
+    int len = 0;
+    while (i + len < n && mask[size_t((start + i + len) % n)]) ++len;
+    const int first = k, last = (start + i + len - 1) % n;
+    if (wrap || first <= last) runs.emplace_back(first, last);
+    i += len;
+  }
+  if (!wrap) {
+    std::sort(runs.begin(), runs.end());
+  }
+  return runs;
+}
+
+int run_length(const std::pair<int, int> &run, int n) {
+  return run.second >= run.first ? run.second - run.first + 1 : n - run.first + run.second + 1;
+}
+
+
+std::vector<AngularSector> gap_sectors(const std::vector<uint8_t> &has_point,
+                                       const std::vector<double> &sample_angle_deg,
+                                       bool full_circle, int min_samples) {
+  const int samples = int(has_point.size());
+  std::vector<uint8_t> missing(static_cast<size_t>(samples));
+  for (int i = 0; i < samples; ++i) missing[size_t(i)] = has_point[size_t(i)] ? 0 : 1;
+  std::vector<AngularSector> sectors;
+  for (const auto &run : find_runs(missing, full_circle)) {
+    const int len = run_length(run, samples);
+    if (len < min_samples) continue;
+    sectors.push_back({wrap_deg(sample_angle_deg[size_t(run.first)]),
+                       wrap_deg(sample_angle_deg[size_t(run.second)]), len});
+  }
+  return sectors;
+}
+
+std::optional<Circle> consensus_circle(const std::vector<Eigen::Vector2d> &xy) {
+  const size_t n = xy.size();
+  std::vector<uint8_t> use(n, 1);
+  Circle circle;
+  if (!kasa_circle(xy, use, &circle.centre, &circle.radius)) return std::nullopt;
+  std::vector<double> dev(n);
+  for (size_t i = 0; i < n; ++i) dev[i] = std::abs((xy[i] - circle.centre).norm() - circle.radius);
+  const double threshold = std::clamp(3 * kMadToSigma * median(dev), 0.2, 5.0);
+  const size_t third = std::max<size_t>(1, n / 3);
+  const size_t hypotheses = std::min<size_t>(32, n);
+  int best = -1;
+  Circle best_circle = circle;
+  for (size_t h = 0; h < hypotheses; ++h) {
+    const size_t i = (h * n) / hypotheses;
+    Eigen::Vector2d c;
+    double r;
+    if (!circle_through(xy[i], xy[(i + third) % n], xy[(i + 2 * third) % n], &c, &r)) continue;
+    int count = 0;
+    for (size_t k = 0; k < n; ++k) count += std::abs((xy[k] - c).norm() - r) < threshold;
+    if (count > best) {
+      best = count;
+      best_circle = {c, r};
+    }
+  }
+  for (size_t k = 0; k < n; ++k)
+    use[k] = std::abs((xy[k] - best_circle.centre).norm() - best_circle.radius) < threshold;
+  if (!kasa_circle(xy, use, &circle.centre, &circle.radius)) circle = best_circle;
+  return circle;
+}
+
+TiltPrior TiltPrior::from_options(const PipeFitOptions &opt) {
+  TiltPrior prior;
+  prior.fixed = !(opt.tilt_sigma_deg > 0);
+  const Eigen::Vector3d w0 = axis_from_tilts(opt.tilt_x_deg, opt.tilt_y_deg);
+  prior.a0 = w0.x() / w0.z();
+  prior.b0 = w0.y() / w0.z();
+  prior.inv_var = prior.fixed
+                      ? 0.0
+                      : 1.0 / std::pow(std::tan(std::min(opt.tilt_sigma_deg, 80.0) * kDeg), 2);
+  return prior;
+}
+
+std::vector<int> TiltPrior::active_params(PipeShape shape) const {
+  std::vector<int> a = {kCx, kCy};
+  if (!fixed) {
+    a.push_back(kA);
+    a.push_back(kB);
+  }
+  a.push_back(kR);
+  if (shape == PipeShape::Oval) {
+    a.push_back(kC2);
+    a.push_back(kS2);
+  }
+  return a;
+}
+
+double robust_scale(const std::vector<double> &residual, double min_scale) {
+  const double med = median(residual);
+  std::vector<double> absdev(residual.size());
+  for (size_t i = 0; i < residual.size(); ++i) absdev[i] = std::abs(residual[i] - med);
+  return std::max(kMadToSigma * median(absdev), min_scale);
+}
+
+}  // namespace pipe_fit_stages
+
+namespace {
+
+/* The weighted least-squares problem of one reweighting pass: the cylinder's residuals with
+ * fixed weights, plus the tilt prior scaled by the robust scale. */
+class WeightedCylinder {
+ public:
+  WeightedCylinder(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape shape,
+                   const TiltPrior &prior, const std::vector<double> &weight, double scale)
+      : points_(points), model_(z0, shape), active_(prior.active_params(shape)), prior_(prior),
+        weight_(weight), scale_(scale) {}
+
+  int unknowns() const { return int(active_.size()); }
+
+  double cost(const Vec &q) {
+    model_.set(q);
+    double c = 0;
+    for (size_t i = 0; i < points_.size(); ++i) {
+      if (weight_[i] == 0) continue;
+      const double e = model_.evaluate(points_[i], false).residual;
+      c += weight_[i] * e * e;
+    }
+    c += scale_ * scale_ * prior_.inv_var *
+         ((q(kA) - prior_.a0) * (q(kA) - prior_.a0) + (q(kB) - prior_.b0) * (q(kB) - prior_.b0));
+    return c;
+  }
+
+  /* Gauss-Newton normal equations over the active parameters at q: hs d = -gs. */
+  void normal_equations(const Vec &q, Eigen::MatrixXd *hs, Eigen::VectorXd *gs) {
+    const int m = unknowns();
+    model_.set(q);
+    /* in plain arrays (hot loop) */
+    double hh[kParams][kParams] = {}, gg[kParams] = {};
+    double jac[kParams];
+    for (size_t i = 0; i < points_.size(); ++i) {
+      if (weight_[i] == 0) continue;
+      const PointGeometry geo = model_.evaluate(points_[i], true);
+      for (int r = 0; r < m; ++r) jac[r] = geo.jacobian.coeff(active_[size_t(r)]);
+      const double we = weight_[i] * geo.residual;
+      for (int r = 0; r < m; ++r) {
+        gg[r] += we * jac[r];
+        const double wj = weight_[i] * jac[r];
+        for (int c = r; c < m; ++c) hh[r][c] += wj * jac[c];
+      }
+    }
+    hs->resize(m, m);
+    gs->resize(m);
+    for (int r = 0; r < m; ++r) {
+      (*gs)(r) = gg[r];
+      for (int c = 0; c < m; ++c) (*hs)(r, c) = c >= r ? hh[r][c] : hh[c][r];
+    }
+    const double prior_w = scale_ * scale_ * prior_.inv_var;
+    for (int r = 0; r < m; ++r) {
+      if (active_[size_t(r)] == kA) {
+        (*hs)(r, r) += prior_w;
+        (*gs)(r) += prior_w * (q(kA) - prior_.a0);
+      } else if (active_[size_t(r)] == kB) {
+        (*hs)(r, r) += prior_w;
+        (*gs)(r) += prior_w * (q(kB) - prior_.b0);
+      }
+    }
+  }
+
+  /* Levenberg-Marquardt from p: at most kMaxInner accepted steps (fewer once a step gains
+   * less than a millionth of the cost). Returns the sum of the accepted steps; p and *cost hold
+   * the result. */
+  Vec minimise(Vec *p, double *cost) {
+    const int m = unknowns();
+    double lambda = 1e-4;
+    *cost = this->cost(*p);
+    Vec step_total = Vec::Zero();
+    for (int inner = 0; inner < kMaxInner; ++inner) {
+      Eigen::MatrixXd hs;
+      Eigen::VectorXd gs;
+      normal_equations(*p, &hs, &gs);
+      bool accepted = false;
+      for (int tries = 0; tries < 10 && !accepted; ++tries) {
+        Eigen::MatrixXd damped = hs;
+        for (int r = 0; r < m; ++r) damped(r, r) += lambda * std::max(hs(r, r), 1e-12);
+        const Eigen::VectorXd d = damped.ldlt().solve(-gs);
+        Vec trial = *p;
+        for (int r = 0; r < m; ++r) trial(active_[size_t(r)]) += d(r);
+        const double trial_cost = d.allFinite() ? this->cost(trial) : HUGE_VAL;
+        if (trial_cost <= *cost) {
+          /* Gauss-Newton converges in a few steps here; once a step gains less than a
+           * millionth of the cost the weights, not the parameters, limit the fit */
+          const bool settled =
+              d.norm() < 1e-9 * std::max(1.0, (*p)(kR)) || *cost - trial_cost <= 1e-6 * *cost;
+          step_total += trial - *p;
+          *p = trial;
+          *cost = trial_cost;
+          lambda = std::max(lambda / 10, 1e-9);
+          accepted = true;
+          if (settled) inner = kMaxInner;
+        } else {
+          lambda *= 10;
+        }
+      }
+      if (!accepted) break;
+    }
+    return step_total;
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d> &points_;
+  CylinderModel model_;
+  std::vector<int> active_;
+  TiltPrior prior_;
+  const std::vector<double> &weight_;
+  double scale_;
+};
+
+/* One IRLS stage from fit->p: reweight (Huber for the first `huber_passes`, then Tukey) and
+ * minimise the weighted problem, until the inlier set and the parameters settle. Updates
+ * p, residual, weight, scale and passes of *fit; false (with fit->failure when the support was
+ * lost) when the stage failed. */
+bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape shape,
+                int huber_passes, const TiltPrior &prior, const PipeFitOptions &opt,
+                CylinderFit *fit) {
+  const size_t n = points.size();
+  CylinderModel model(z0, shape);
+  const int m = int(prior.active_params(shape).size());
+  double previous_cost = HUGE_VAL;
+  for (int pass = 0; pass < kMaxPasses; ++pass) {
+    model.set(fit->p);
+    for (size_t i = 0; i < n; ++i) fit->residual[i] = model.evaluate(points[i], false).residual;
+    fit->scale = robust_scale(fit->residual, opt.min_scale_mm);
+    const bool huber = pass < huber_passes;
+    int used = 0;
+    for (size_t i = 0; i < n; ++i) {
+      fit->weight[i] = huber ? huber_weight(fit->residual[i], kHuberK * fit->scale)
+                             : tukey_weight(fit->residual[i], opt.tukey_k * fit->scale);
+      used += fit->weight[i] > 0;
+    }
+    if (used < m + 3) {
+      fit->failure = "robust fit lost its support (" + std::to_string(used) + " inliers)";
+      return false;
+    }
+    WeightedCylinder problem(points, z0, shape, prior, fit->weight, fit->scale);
+    double cost = 0;
+    const Vec step_total = problem.minimise(&fit->p, &cost);
+    fit->passes += 1;
+    /* settled: the pass moved the parameters by less than 0.5 % of the robust scale (the
+     * noise of one point), or the scale-normalised cost no longer moves. Points flipping
+     * across the Tukey threshold do not keep it going (their weight is ~0 there), nor does
+     * the MAD scale creeping by parts in 10^4. A stage that used all passes still holds its
+     * best estimate. */
+    const double normalised = cost / (fit->scale * fit->scale);
+    const bool still = std::abs(previous_cost - normalised) <= 1e-4 * normalised;
+    previous_cost = normalised;
+    if (!huber && (still || step_total.norm() < 0.005 * fit->scale)) break;
+  }
+  return fit->p.allFinite() && fit->p(kR) > 0;
+}
+
+Vec cold_start_parameters(const Circle &circle, const TiltPrior &prior) {
+  Vec p = Vec::Zero();
+  p(kCx) = circle.centre.x();
+  p(kCy) = circle.centre.y();
+  p(kA) = prior.a0;
+  p(kB) = prior.b0;
+  p(kR) = circle.radius;
+  return p;
+}
+
+/* the previous axis, moved to this ring's depth */
+Vec warm_start_parameters(const PipeFit &previous, const TiltPrior &prior, double z0) {
+  Vec p = Vec::Zero();
+  const Eigen::Vector3d w = previous.axis_direction();
+  p(kA) = prior.fixed ? prior.a0 : w.x() / w.z();
+  p(kB) = prior.fixed ? prior.b0 : w.y() / w.z();
+  p(kCx) = previous.axis_x_mm + p(kA) * z0;
+  p(kCy) = previous.axis_y_mm + p(kB) * z0;
+  p(kR) = previous.radius_mm;
+  p(kC2) = previous.oval_cos_mm;
+  p(kS2) = previous.oval_sin_mm;
+  return p;
+}
+
+std::vector<Eigen::Vector2d> camera_xy(const std::vector<Eigen::Vector3d> &points) {
+  std::vector<Eigen::Vector2d> xy(points.size());
+  for (size_t i = 0; i < points.size(); ++i) xy[i] = points[i].head<2>();
+  return xy;
+}
+
+}  // namespace
+
+namespace pipe_fit_stages {
+
+CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
+                         const PipeFitOptions &opt) {
+  const size_t n = points.size();
+  const TiltPrior prior = TiltPrior::from_options(opt);
+  CylinderFit fit;
+  fit.residual.assign(n, 0.0);
+  fit.weight.assign(n, 1.0);
+  const bool warm = opt.previous && opt.previous->valid && opt.previous->shape == opt.shape &&
+                    opt.previous->radius_mm > 0;
+  /* The round fit is well conditioned and finds the outliers; the oval model (whose extra
+   * freedom could otherwise bend towards a dent) continues from it with Tukey weights. A warm
+   * start runs the final model directly and must keep 80 % of the points. */
+  if (warm) {
+    fit.p = warm_start_parameters(*opt.previous, prior, z0);
+    fit.ok = irls_stage(points, z0, opt.shape, 0, prior, opt, &fit);
+    int kept = 0;
+    for (double w : fit.weight) kept += w > 0;
+    fit.warm_start = fit.ok && kept >= int(0.8 * double(n));
+    if (fit.warm_start) return fit;
+    fit.failure.clear();
+    std::fill(fit.weight.begin(), fit.weight.end(), 1.0);
+  }
+  const std::optional<Circle> circle = consensus_circle(camera_xy(points));
+  if (!circle) {
+    fit.ok = false;
+    fit.failure = "degenerate ring (collinear points)";
+    return fit;
+  }
+  fit.p = cold_start_parameters(*circle, prior);
+  fit.ok = irls_stage(points, z0, PipeShape::Round, kHuberPasses, prior, opt, &fit);
+  if (fit.ok && opt.shape == PipeShape::Oval)
+    fit.ok = irls_stage(points, z0, PipeShape::Oval, 0, prior, opt, &fit);
+  if (!fit.ok && fit.failure.empty()) fit.failure = "fit diverged";
+  return fit;
+}
+
+std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
+                                           const CylinderFit &cylinder,
+                                           const PipeFitOptions &opt, PipeFit *fit) {
+  const size_t n = points.size();
+  const Vec &p = cylinder.p;
+  const TiltPrior prior = TiltPrior::from_options(opt);
+  CylinderModel model(z0, opt.shape);
+  const std::vector<int> active = prior.active_params(opt.shape);
+  const int m = int(active.size());
+
+  model.set(p);
+  std::vector<PointGeometry> geo(n);
+  std::vector<double> residual(n);
+  for (size_t i = 0; i < n; ++i) {
+    geo[i] = model.evaluate(points[i], true, true);
+    residual[i] = geo[i].residual;
+  }
+  const double scale = robust_scale(residual, opt.min_scale_mm);
+  std::vector<PointOnWall> wall(n);
+  Mat h = Mat::Zero();
+  double wsum = 0, wsse = 0;
+  int inliers = 0;
+  for (size_t i = 0; i < n; ++i) {
+    wall[i] = {residual[i], tukey_weight(residual[i], opt.tukey_k * scale), geo[i].distance,
+               geo[i].phi};
+    const double weight = wall[i].weight;
+    if (weight == 0) continue;
+    ++inliers;
+    wsum += weight;
+    wsse += weight * residual[i] * residual[i];
+    h.selfadjointView<Eigen::Upper>().rankUpdate(geo[i].jacobian, weight);
+  }
+  h = h.selfadjointView<Eigen::Upper>();
+  fit->inliers = inliers;
+  const double sigma2 = wsse / std::max(1.0, wsum - m);
+  const double prior_w = sigma2 * prior.inv_var;
+  h(kA, kA) += prior_w;
+  h(kB, kB) += prior_w;
+  Eigen::MatrixXd hs(m, m);
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c < m; ++c) hs(r, c) = h(active[size_t(r)], active[size_t(c)]);
+  const Eigen::MatrixXd cov = sigma2 * hs.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
+  auto variance_of = [&](int param) {
+    for (int r = 0; r < m; ++r)
+      if (active[size_t(r)] == param) return std::max(cov(r, r), 0.0);
+    return 0.0;
+  };
+  auto covariance_of = [&](int pa, int pb) {
+    int ra = -1, rb = -1;
+    for (int r = 0; r < m; ++r) {
+      if (active[size_t(r)] == pa) ra = r;
+      if (active[size_t(r)] == pb) rb = r;
+    }
+    return ra >= 0 && rb >= 0 ? cov(ra, rb) : 0.0;
+  };
+
+  fit->radius_mm = p(kR);
+  fit->radius_error_mm = std::sqrt(variance_of(kR));
+  fit->center_x_mm = p(kCx);
+  fit->center_y_mm = p(kCy);
+  fit->axis_x_mm = p(kCx) - p(kA) * z0;
+  fit->axis_y_mm = p(kCy) - p(kB) * z0;
+  {
+    const Eigen::Vector3d w = Eigen::Vector3d(p(kA), p(kB), 1.0).normalized();
+    /* w = R_y(ty) R_x(tx) e_z = (sin ty cos tx, -sin tx, cos ty cos tx) */
+    fit->tilt_x_deg = -std::asin(std::clamp(w.y(), -1.0, 1.0)) / kDeg;
+    fit->tilt_y_deg = std::atan2(w.x(), w.z()) / kDeg;
+  }
+  const double slope = std::hypot(p(kA), p(kB));
+  fit->tilt_deg = std::atan(slope) / kDeg;
+  {
+    double var;
+    if (slope > 1e-9) {
+      const double ux = p(kA) / slope, uy = p(kB) / slope;
+      var = ux * ux * variance_of(kA) + uy * uy * variance_of(kB) +
+            2 * ux * uy * covariance_of(kA, kB);
+    } else {
+      var = 0.5 * (variance_of(kA) + variance_of(kB));
+    }
+    fit->tilt_error_deg = std::atan(std::sqrt(std::max(var, 0.0))) / (1 + slope * slope) / kDeg;
+  }
+  fit->oval_cos_mm = opt.shape == PipeShape::Oval ? p(kC2) : 0.0;
+  fit->oval_sin_mm = opt.shape == PipeShape::Oval ? p(kS2) : 0.0;
+  fit->sigma_mm = scale;
+  return wall;
+}
+
+WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radius_mm) {
+  /* D(phi) = rho(phi) + rho(phi + pi) only sees the even harmonics; odd ones (residual offset,
+   * trefoil) are fitted so that they do not leak into the even ones on partial rings. */
+  std::vector<double> phi, rho;
+  std::array<uint8_t, 72> bins{};
+  for (const PointOnWall &p : points) {
+    if (p.weight == 0) continue;
+    phi.push_back(p.phi);
+    rho.push_back(p.distance);
+    bins[size_t(std::clamp(int((p.phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
+  }
+  const int covered = std::accumulate(bins.begin(), bins.end(), 0) * 5;
+  Harmonics wall = fit_harmonics(phi, rho, {}, covered >= 300 ? 4 : 2);
+  if (!wall.valid && wall.order > 2) wall = fit_harmonics(phi, rho, {}, 2);
+  double dmax = -HUGE_VAL, dmin = HUGE_VAL, amax = 0;
+  if (wall.valid) {
+    for (int k = 0; k < 360; ++k) { /* 0.5 deg steps over half a turn */
+      const double a = k * M_PI / 360;
+      const double d = wall(a) + wall(a + M_PI);
+      if (d > dmax) {
+        dmax = d;
+        amax = a;
+      }
+      dmin = std::min(dmin, d);
+    }
+  } else {
+    dmax = dmin = 2 * radius_mm;
+  }
+  return {dmax, dmin, amax / kDeg};
+}
+
+RingRegression ring_regression(const std::vector<const RingPoint *> &points,
+                               const std::vector<double> &weight) {
+  std::vector<double> theta, radius_mm, radius_px;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const RingPoint &rp = *points[i];
+    if (rp.index < 0 || weight[i] == 0) continue;
+    theta.push_back(rp.polar_angle_deg * kDeg);
+    radius_mm.push_back(std::hypot(rp.position.x(), rp.position.y())); /* R_c, eq. 8 */
+    radius_px.push_back(rp.image_radius_px);
+  }
+  /* one design for both series when every radius is known (conetriangulate) */
+  bool px_known = true;
+  for (double r : radius_px) px_known = px_known && std::isfinite(r);
+  RingRegression out;
+  if (px_known) {
+    Harmonics both[2];
+    fit_harmonics_series(theta, {&radius_mm, &radius_px}, {}, 4, both);
+    out.radius_mm = to_regression(both[0]);
+    out.radius_px = to_regression(both[1]);
+  } else {
+    out.radius_mm = fit_trigonometric(theta, radius_mm);
+    out.radius_px = fit_trigonometric(theta, radius_px);
+  }
+  return out;
+}
+
+DeepestPoint deepest_point(const std::vector<float> &deviation, bool full_circle) {
+  const int samples = int(deviation.size());
+  double deepest = HUGE_VAL;
+  int at = -1;
+  for (int i = 0; i < samples; ++i) {
+    if (!std::isfinite(deviation[size_t(i)])) continue;
+    double window[5];
+    int count = 0;
+    for (int k = -2; k <= 2; ++k) {
+      int j = i + k;
+      if (full_circle) j = (j + samples) % samples;
+      if (j < 0 || j >= samples) continue;
+      if (std::isfinite(deviation[size_t(j)])) window[count++] = deviation[size_t(j)];
+    }
+    if (count < 3) continue;
+    /* Insertion sort of <= 5 values (std::sort here trips GCC 12's -Warray-bounds under ASan). */
+    for (int a = 1; a < count; ++a)
+      for (int b = a; b > 0 && window[b - 1] > window[b]; --b) std::swap(window[b - 1], window[b]);
+    const double med =
+        count % 2 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
+    if (med < deepest) {
+      deepest = med;
+      at = i;
+    }
+  }
+  DeepestPoint d;
+  if (at >= 0) d = {at, deepest};
+  return d;
+}
+
+std::vector<AngularSector> outlier_sectors(const std::vector<uint8_t> &outlier,
+                                           const std::vector<uint8_t> &has_point,
+                                           const std::vector<double> &sample_angle_deg,
+                                           bool full_circle, int min_samples) {
+  const int samples = int(outlier.size());
+  std::vector<uint8_t> mask(static_cast<size_t>(samples));
+  for (int i = 0; i < samples; ++i) mask[size_t(i)] = outlier[size_t(i)] || !has_point[size_t(i)];
+  std::vector<AngularSector> sectors;
+  for (auto run : find_runs(mask, full_circle)) {
+    /* trim samples without a point at both ends; count rejected ones */
+    const int len = run_length(run, samples);
+    int first = 0, last = len - 1, rejected = 0;
+    auto at = [&](int k) { return (run.first + k) % samples; };
+    while (first <= last && !outlier[size_t(at(first))]) ++first;
+    while (last >= first && !outlier[size_t(at(last))]) --last;
+    for (int k = first; k <= last; ++k) rejected += outlier[size_t(at(k))];
+    if (rejected < min_samples) continue;
+    sectors.push_back({wrap_deg(sample_angle_deg[size_t(at(first))]),
+                       wrap_deg(sample_angle_deg[size_t(at(last))]), rejected});
+  }
+  return sectors;
+}
+
+}  // namespace pipe_fit_stages
+
+/* ---- fit_pipe: the stages in order ---------------------------------------------------------- */
+
+PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
+                 const std::vector<double> &sample_angle_deg, bool full_circle,
+                 const PipeFitOptions &opt) {
+  PipeFit fit;
+  fit.shape = opt.shape;
+  fit.samples = samples;
+  fit.deviation_mm.assign(size_t(samples), std::numeric_limits<float>::quiet_NaN());
+  fit.outlier.assign(size_t(samples), 0);
+
+  std::vector<const RingPoint *> pts;
+  pts.reserve(points.size());
+  for (const RingPoint &p : points)
+    if (p.position.allFinite()) pts.push_back(&p);
+  fit.points = int(pts.size());
+  std::vector<uint8_t> has_point(size_t(samples), 0);
+  for (const RingPoint *p : pts)
+    if (p->index >= 0 && p->index < samples) has_point[size_t(p->index)] = 1;
+  fit.gap_sectors = gap_sectors(has_point, sample_angle_deg, full_circle, opt.min_sector_samples);
+
+  if (fit.points < std::max(opt.min_points, 8)) {
+    fit.reason = "too few points (" + std::to_string(fit.points) + ", need " +
+                 std::to_string(std::max(opt.min_points, 8)) + ")";
+    return fit;
+  }
+  const size_t n = pts.size();
+  std::vector<Eigen::Vector3d> position(n);
+  std::vector<double> zs(n);
+  for (size_t i = 0; i < n; ++i) {
+    position[i] = pts[i]->position;
+    zs[i] = position[i].z();
+  }
+  const double z0 = median(zs);
+  fit.ring_depth_mm = z0;
+
+  const CylinderFit cylinder = fit_cylinder(position, z0, opt);
+  fit.iterations = cylinder.passes;
+  fit.warm_start = cylinder.warm_start;
+  if (!cylinder.ok) {
+    fit.reason = cylinder.failure;
+    return fit;
+  }
+  const std::vector<PointOnWall> wall = estimate_cylinder(position, z0, cylinder, opt, &fit);
+
+  /* per-sample deviation and rejection (current ring) */
+  double sse_ring = 0;
+  int n_ring = 0;
+  std::vector<double> weight(n);
+  for (size_t i = 0; i < n; ++i) {
+    weight[i] = wall[i].weight;
+    const int idx = pts[i]->index;
+    if (idx < 0 || idx >= samples) continue;
+    fit.deviation_mm[size_t(idx)] = float(wall[i].residual);
+    fit.outlier[size_t(idx)] = wall[i].weight == 0 ? 1 : 0;
+    if (wall[i].weight > 0) {
+      sse_ring += wall[i].residual * wall[i].residual;
+      ++n_ring;
+    }
+  }
+  fit.rms_mm = n_ring > 0 ? std::sqrt(sse_ring / n_ring) : 0.0;
+
+  const WallDiameters d = wall_diameters(wall, fit.radius_mm);
+  fit.diameter_max_mm = d.max_mm;
+  fit.diameter_min_mm = d.min_mm;
+  fit.ovality_angle_deg = d.max_angle_deg;
+  fit.nominal_diameter_mm = opt.nominal_diameter_mm > 0 ? opt.nominal_diameter_mm : 2 * fit.radius_mm;
+  fit.ovality = (d.max_mm - d.min_mm) / fit.nominal_diameter_mm;
+
+  const RingRegression regression = ring_regression(pts, weight);
+  fit.fourier_mm = regression.radius_mm;
+  fit.fourier_px = regression.radius_px;
+
+  const DeepestPoint deepest = deepest_point(fit.deviation_mm, full_circle);
+  if (deepest.index >= 0) {
+    fit.deepest_deviation_mm = deepest.deviation_mm;
+    fit.deepest_index = deepest.index;
+    for (size_t i = 0; i < n; ++i)
+      if (pts[i]->index == deepest.index) fit.deepest_angle_deg = wrap_deg(wall[i].phi / kDeg);
+  }
+
+  fit.outlier_sectors =
+      outlier_sectors(fit.outlier, has_point, sample_angle_deg, full_circle, opt.min_sector_samples);
+  fit.valid = true;
+  return fit;
+}
+
+}  // namespace laser3d

@@ -13,7 +13,8 @@ gst_req = '>= 1.22.0'
 gst_dep = dependency('gstreamer-1.0', version : gst_req)
 gstbase_dep = dependency('gstreamer-base-1.0', version : gst_req)
 gstvideo_dep = dependency('gstreamer-video-1.0', version : gst_req)
-gstrtp_dep = dependency('gstreamer-rtp-1.0', version : gst_req)
+# rtppolar's own dependency (not looked up when the plugin is disabled).
+gstrtp_dep = dependency('gstreamer-rtp-1.0', version : gst_req, required : get_option('rtppolar'))
 gstnet_dep = dependency('gstreamer-net-1.0', version : gst_req)
 gstapp_dep = dependency('gstreamer-app-1.0', version : gst_req)
 gstcheck_dep = dependency('gstreamer-check-1.0', version : gst_req, required : get_option('tests'))
@@ -50,6 +51,9 @@ config_inc = include_directories('.')
 # find the uninstalled elements.
 plugin_dirs = []
 plugin_targets = []
+# The plugins this configuration builds (their option names): tests that need a plugin are
+# defined only when it is here.
+enabled_plugins = []
 
 subdir('gst-libs/laser3d')
 subdir('gst')
@@ -65,7 +69,7 @@ devenv.prepend('PATH', meson.current_build_dir() / 'tools')
 meson.add_devenv(devenv)
 
 summary({
-  'plugins' : plugin_dirs.length(),
+  'plugins' : enabled_plugins,
   'tests' : get_option('tests').allowed(),
   'benchmarks' : get_option('benchmarks'),
   'fuzzing' : get_option('fuzzing'),

@@ -1,6 +1,10 @@
 # Elements that need only GStreamer (and the laser3d library).
 foreach plugin : ['laserpeak', 'rtppolar', 'pointcloud']
-  if get_option('plugins').contains(plugin) and import('fs').exists(plugin / 'meson.build')
+  if get_option(plugin).allowed()
     subdir(plugin)
+    # A plugin whose optional dependency is missing (auto) returns before defining its target.
+    if is_variable(plugin + '_plugin')
+      enabled_plugins += plugin
+    endif
   endif
 endforeach

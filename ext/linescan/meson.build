@@ -11,7 +11,7 @@ linescan_kernels_dep = declare_dependency(
   dependencies : [laser3d_geometry_dep],
 )
 
-linescan_plugin = shared_library('gstlaser3dlinescan',
+linescan_plugin = shared_library('gstlinescan',
   'plugin.cpp',
   'gstlinetriangulate.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],

@@ -1,4 +1,4 @@
-/* The laser3dlinescan plugin: the line-laser conveyor scanner of 000. */
+/* The linescan plugin: the line-laser conveyor scanner of 000. */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
 #endif
@@ -12,6 +12,6 @@ static gboolean plugin_init(GstPlugin *plugin) {
   return GST_ELEMENT_REGISTER(linetriangulate, plugin);
 }
 
-GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, laser3dlinescan,
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, linescan,
                   "gst-laser3d line-laser scanner: profiles to metric point clouds (000)",
                   plugin_init, VERSION, GST_LICENSE, GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)

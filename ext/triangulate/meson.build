@@ -1,4 +1,4 @@
-# conetriangulate (plugin laser3dtriangulate). The per-frame kernel is a static library so the
+# conetriangulate (plugin triangulate). The per-frame kernel is a static library so the
 # unit tests and the pipeline benchmark link it directly (triangulate_kernels_dep).
 # -fno-math-errno -fno-trapping-math: sqrt only sees non-negative arguments and no code relies
 # on floating-point traps; with them GCC vectorises the branch-free loops (SSE2/AVX, NEON).
@@ -15,7 +15,7 @@ triangulate_kernels_dep = declare_dependency(
   dependencies : [laser3d_geometry_dep],
 )
 
-triangulate_plugin = shared_library('gstlaser3dtriangulate',
+triangulate_plugin = shared_library('gsttriangulate',
   'plugin.cpp',
   'gstconetriangulate.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],

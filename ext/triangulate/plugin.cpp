@@ -1,4 +1,4 @@
-/* The laser3dtriangulate plugin: triangulation of polar cone-laser profiles (002). */
+/* The triangulate plugin: triangulation of polar cone-laser profiles (002). */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
 #endif
@@ -13,6 +13,6 @@ static gboolean plugin_init(GstPlugin *plugin) {
   return ok;
 }
 
-GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, laser3dtriangulate,
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, triangulate,
                   "gst-laser3d cone-laser triangulation and pipe fit (002)", plugin_init, VERSION,
                   GST_LICENSE, GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)

@@ -1,4 +1,4 @@
-pointcloud_plugin = shared_library('gstlaser3dcloud',
+pointcloud_plugin = shared_library('gstpointcloud',
   'plugin.cpp',
   'gstpointcloudsink.cpp',
   'gstheightmap.cpp',

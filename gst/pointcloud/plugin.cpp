@@ -17,6 +17,6 @@ static gboolean plugin_init(GstPlugin *plugin) {
   return ok;
 }
 
-GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, laser3dcloud,
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, pointcloud,
                   "gst-laser3d point cloud sinks and converters", plugin_init, VERSION, GST_LICENSE,
                   GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)

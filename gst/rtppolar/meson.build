@@ -1,6 +1,10 @@
-# rtppolar: X-LASER3D RTP payloader/depayloader. The wire format (header pack/parse, validation,
-# frame reassembly) is a static library so the unit test, the fuzz targets and the benchmark
-# run exactly the element's code.
+# rtppolar: X-LASER3D RTP payloader/depayloader. gstreamer-rtp-1.0 is looked up at the top level
+# (required by -Drtppolar=enabled, not looked up when disabled); auto without it skips the plugin.
+if not gstrtp_dep.found()
+  subdir_done()
+endif
+# The wire format (header pack/parse, validation, frame reassembly) is a static library so the
+# unit test, the fuzz targets and the benchmark run exactly the element's code.
 rtppolar_format_lib = static_library('rtppolar-format',
   'polar_rtp_format.cpp',
   include_directories : [config_inc],

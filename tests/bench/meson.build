@@ -1,6 +1,5 @@
 # Benchmark programs (not tests): each prints our figure beside a baseline measured in the same
 # run, as a ratio. `tests/bench/run.sh` runs them all and the callgrind counts; docs/benchmarks.md.
-fs = import('fs')
 bench_programs = {
   'scene' : ['laserscene'],
   'polarmap' : ['polarmap'],
@@ -13,9 +12,9 @@ bench_programs = {
 bench_executables = {}
 foreach name, needs : bench_programs
   src = 'bench_' + name + '.cpp'
-  enabled = fs.exists(src)
+  enabled = true
   foreach p : needs
-    enabled = enabled and get_option('plugins').contains(p)
+    enabled = enabled and enabled_plugins.contains(p)
   endforeach
   if enabled
     deps = [laser3d_dep, opencv_dep, eigen_dep, gstapp_dep, thread_dep, gstcheck_dep]

@@ -3,11 +3,9 @@
 # with tests/cross/x86-golden.txt, written by the x86-64 build. It runs natively (the file is
 # current) and under qemu-user in the arm64 / armhf cross builds (cross/run.sh), where the whole
 # unit and element suites run too.
-golden_needs = ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'triangulate_kernels_dep',
-                'linescan_kernels_dep']
 golden_enabled = true
-foreach v : golden_needs
-  golden_enabled = golden_enabled and is_variable(v)
+foreach p : ['polarmap', 'laserpeak', 'triangulate', 'linescan']
+  golden_enabled = golden_enabled and enabled_plugins.contains(p)
 endforeach
 if golden_enabled
   golden_exe = executable('cross-x86-golden', 'test_x86_golden.cpp',

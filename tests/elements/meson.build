@@ -1,6 +1,5 @@
 # GstHarness element tests: tests/elements/test_<name>.cpp, built when every plugin it needs
-# is enabled (-Dplugins=...).
-fs = import('fs')
+# is (the plugins' feature options, e.g. -Dpolarmap=disabled leaves polarmap's tests out).
 element_tests = {
   'documentation' : [],
   'pointcloudsink' : ['pointcloud'],
@@ -24,14 +23,13 @@ foreach v : ['laserpeak_kernels_dep']
 endforeach
 foreach name, needs : element_tests
   src = 'test_' + name + '.cpp'
-  enabled = fs.exists(src)
+  enabled = true
   foreach p : needs
-    enabled = enabled and get_option('plugins').contains(p)
+    enabled = enabled and enabled_plugins.contains(p)
   endforeach
   if enabled
     exe = executable('element-' + name, src,
-      dependencies : [test_common_dep, opencv_dep, eigen_dep, gstrtp_dep, gstvideo_dep] + element_private_deps,
-      cpp_args : ['-DLASER3D_TEST_DATA="' + meson.project_source_root() / 'tests' / 'data' + '"'])
+      dependencies : [test_common_dep, opencv_dep, eigen_dep, gstrtp_dep, gstvideo_dep] + element_private_deps)
     env = test_env
     if name == 'documentation' and get_option('b_sanitize') != 'none'
       # Under meson test (only there), GCC 12's LeakSanitizer crashes at exit ("Tracer caught

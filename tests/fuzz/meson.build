@@ -1,18 +1,19 @@
 # libFuzzer targets (clang only: CC=clang CXX=clang++ -Dfuzzing=true; tests/fuzz/run.sh does
 # it). The element sources are compiled in and registered statically, so coverage reaches them.
-if is_variable('rtppolar_element_sources')
-  foreach name : ['rtppolardepay', 'rtppolar_roundtrip']
-    executable('fuzz-' + name, 'fuzz_' + name + '.cpp', rtppolar_element_sources,
-      include_directories : [config_inc],
-      cpp_args : ['-DHAVE_CONFIG_H'],
-      dependencies : [rtppolar_format_dep, gstcheck_dep, gstbase_dep, gstrtp_dep],
-      link_args : ['-fsanitize=fuzzer'],
-      build_by_default : true)
-  endforeach
-  # Writes the seed corpus (tests/fuzz/corpus) from real payloader output.
-  executable('fuzz-make-corpus', 'make_corpus.cpp', rtppolar_element_sources,
+if not enabled_plugins.contains('rtppolar')
+  error('-Dfuzzing=true needs the rtppolar plugin (-Drtppolar=enabled)')
+endif
+foreach name : ['rtppolardepay', 'rtppolar_roundtrip']
+  executable('fuzz-' + name, 'fuzz_' + name + '.cpp', rtppolar_element_sources,
     include_directories : [config_inc],
     cpp_args : ['-DHAVE_CONFIG_H'],
     dependencies : [rtppolar_format_dep, gstcheck_dep, gstbase_dep, gstrtp_dep],
-    build_by_default : false)
-endif
+    link_args : ['-fsanitize=fuzzer'],
+    build_by_default : true)
+endforeach
+# Writes the seed corpus (tests/fuzz/corpus) from real payloader output.
+executable('fuzz-make-corpus', 'make_corpus.cpp', rtppolar_element_sources,
+  include_directories : [config_inc],
+  cpp_args : ['-DHAVE_CONFIG_H'],
+  dependencies : [rtppolar_format_dep, gstcheck_dep, gstbase_dep, gstrtp_dep],
+  build_by_default : false)

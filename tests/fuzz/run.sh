@@ -25,7 +25,7 @@ TARGETS=${FUZZ_TARGETS:-"rtppolardepay rtppolar_roundtrip"}
 
 if [ ! -f "$BUILD/build.ninja" ]; then
   CC=clang CXX=clang++ meson setup "$BUILD" \
-    -Dfuzzing=true -Dplugins=rtppolar -Dbenchmarks=false -Dwerror=false \
+    -Dfuzzing=true -Dauto_features=disabled -Drtppolar=enabled -Dtests=enabled -Dbenchmarks=false -Dwerror=false \
     -Doptimization=1 -Ddebug=false -Db_sanitize=address,undefined -Db_lundef=false \
     "-Dcpp_args=-fsanitize=fuzzer-no-link -g1 -fno-sanitize=vptr" "-Dc_args=-fsanitize=fuzzer-no-link -g1"
 fi

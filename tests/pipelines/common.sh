@@ -61,7 +61,7 @@ need_plugins() {
   local p
   for p in "$@"; do
     if [[ "$configured" != *",$p,"* ]]; then
-      echo "SKIP: plugin '$p' is not configured (-Dplugins)"
+      echo "SKIP: plugin '$p' is not built (-D$p=disabled, or a dependency missing)"
       exit 77
     fi
   done

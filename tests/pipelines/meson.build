@@ -1,14 +1,12 @@
 # gst-launch-1.0 / shell pipeline tests with real assertions: tests/pipelines/test_<name>.sh.
-fs = import('fs')
 bash = find_program('bash')
 # rtppolar-peer: the live sender / checking receiver of test_robot_host_loopback.sh.
-if get_option('plugins').contains('rtppolar')
+if enabled_plugins.contains('rtppolar')
   executable('rtppolar-peer', 'rtppolar_peer.cpp', dependencies : [laser3d_dep, gstapp_dep])
 endif
-# name -> plugins the test needs (left out at configure time when one is disabled)
+# name -> plugins the test needs (left out at configure time when one is not built)
 pipeline_tests = {
   'inspect' : [],
-  'pointcloudsink' : ['pointcloud'],
   'pipe_profile_demo' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'pointcloud',
                          'profileplot'],
   'robot_host_loopback' : ['rtppolar'],
@@ -21,7 +19,7 @@ pipeline_tests = {
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
 }
 pipeline_env = test_env
-pipeline_env.set('LASER3D_PLUGINS', ','.join(get_option('plugins')))
+pipeline_env.set('LASER3D_PLUGINS', ','.join(enabled_plugins))
 if get_option('b_sanitize') != 'none'
   # gst-launch-1.0, python3 and bash are not built with the sanitizers: preload the runtimes so
   # our plugins and tools are checked for memory errors inside them too. Leaks are the in-process
@@ -37,9 +35,9 @@ if get_option('b_sanitize') != 'none'
 endif
 foreach name, needs : pipeline_tests
   src = 'test_' + name + '.sh'
-  enabled = fs.exists(src)
+  enabled = true
   foreach p : needs
-    enabled = enabled and get_option('plugins').contains(p)
+    enabled = enabled and enabled_plugins.contains(p)
   endforeach
   if enabled
     # Each test works in its own temporary directory on free ports; only the loopback test, which

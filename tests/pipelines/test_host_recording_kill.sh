@@ -12,7 +12,7 @@
 #   - every time: parsed by tests/pipelines/ply_check.py (an independent reader), the rings present
 #     are exactly 0..F-1 as the header counts, every vertex finite and on the pipe (median radius
 #     within 0.5 mm of laserscenesrc's pipe radius, 99 % within 2.5 mm).
-# Skipped (exit 77) when one of the profiler's plugins is not configured (-Dplugins).
+# Skipped (exit 77) when one of the profiler's plugins is not built (its feature option).
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 

@@ -11,7 +11,7 @@
 #     the frames sent (UDP on a loaded machine may drop some), every vertex finite, the median
 #     distance from the pipe axis within 0.5 mm of laserscenesrc's pipe radius (the scene's truth,
 #     from gst-inspect) and 99 % of the points within 2.5 mm of it, no byte after the last vertex.
-# Skipped (exit 77) when one of the profiler's plugins is not configured (-Dplugins).
+# Skipped (exit 77) when one of the profiler's plugins is not built (its feature option).
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 

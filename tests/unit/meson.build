@@ -1,6 +1,7 @@
 # Unit tests: one gtest program per area, tests/unit/test_<name>.cpp. The value lists the
-# plugins whose private kernels the test links (empty: the laser3d library alone).
-fs = import('fs')
+# plugins whose private kernels the test links (empty: the laser3d library alone); the test is
+# built when all of them are (their feature options). A listed source that is missing is a
+# configure error.
 unit_tests = {
   'numeric' : [],
   'media' : [],
@@ -21,9 +22,9 @@ unit_tests = {
 }
 foreach name, needs : unit_tests
   src = 'test_' + name + '.cpp'
-  enabled = fs.exists(src)
+  enabled = true
   foreach p : needs
-    enabled = enabled and get_option('plugins').contains(p)
+    enabled = enabled and enabled_plugins.contains(p)
   endforeach
   if enabled
     deps = [test_common_dep, opencv_dep, eigen_dep]
@@ -34,8 +35,7 @@ foreach name, needs : unit_tests
         deps += get_variable(v)
       endif
     endforeach
-    exe = executable('unit-' + name, src, dependencies : deps,
-      cpp_args : ['-DLASER3D_TEST_DATA="' + meson.project_source_root() / 'tests' / 'data' + '"'])
+    exe = executable('unit-' + name, src, dependencies : deps)
     test(name, exe, env : test_env, suite : 'unit', timeout : 300, protocol : 'gtest')
   endif
 endforeach

@@ -7,7 +7,7 @@
 # with `tar -C / -xzf`) and <build>/package/gst-laser3d_<version>_<arch>.deb (dpkg-deb, the same
 # tree plus its control file), holding:
 #   /usr/lib/<triplet>/gstreamer-1.0/libgst*.so   the plugins, where Debian's GStreamer looks
-#   /usr/lib/<triplet>/liblaser3d*.so.0            the shared library they link
+#   /usr/lib/<triplet>/liblaser3d-*.so.0           the library's layers they link
 #   /usr/bin/laser3d-*                              the calibration tools
 #   /usr/share/gst-laser3d/pipelines/               the pipeline scripts and calibration files
 #   /lib/systemd/system/gst-laser3d-pipe-profiler.service, /etc/default/gst-laser3d-pipe-profiler
@@ -45,9 +45,12 @@ rm -rf "$out"
 mkdir -p "$root"
 prefix=$(meson introspect --buildoptions "$build" | python3 -c 'import json,sys; o={x["name"]: x["value"] for x in json.load(sys.stdin)}; print(o["prefix"], o["libdir"])')
 [ "$prefix" = "/usr lib/$triplet" ] || fail "$build is configured with prefix/libdir '$prefix', not '/usr lib/$triplet' (cross/run.sh sets them)"
-meson install -C "$build" --destdir "$PWD/$root" --no-rebuild >/dev/null
-# the C++ headers are not an API (no pkg-config file): not on the board
-rm -rf "$root/usr/include"
+# The runtime files only: the libraries' unversioned development links (liblaser3d-*.so, tag
+# "devel") serve only a link against headers, and the headers are not an API (no pkg-config
+# file): neither is installed (docs/architecture.md).
+meson install -C "$build" --destdir "$PWD/$root" --no-rebuild --tags runtime >/dev/null
+dev=$(find "$root" \( -path "$root/usr/include" -o -name '*.pc' -o -name 'liblaser3d*.so' \) -print)
+[ -z "$dev" ] || fail "development files in the package: $dev"
 share="$root/usr/share/gst-laser3d/pipelines"
 mkdir -p "$share" "$root/lib/systemd/system" "$root/etc/default" "$root/usr/share/doc/gst-laser3d"
 cp -r pipelines/*.sh pipelines/calib pipelines/sdp "$share/"

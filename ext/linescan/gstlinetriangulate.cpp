@@ -308,21 +308,36 @@ static linescan::SampleLut::ExactMap make_exact_map(std::shared_ptr<const LineMo
   };
 }
 
+/* The input set_caps() takes: plain (rows/columns) profiles ("" = accepted; no side effect). */
+static std::string sink_caps_refusal(GstElement *, GstCaps *caps) {
+  std::string why;
+  const auto profile = ProfileInfo::from_caps(caps, &why);
+  if (profile && profile->geometry != ProfileGeometry::Polar) return {};
+  CapsPtr accepted(gst_static_caps_get(&accepted_caps));
+  return describe_caps_refusal(
+      profile ? "linetriangulate needs a plain (rows/columns) profile, not polar"
+              : ("linetriangulate: " + why).c_str(),
+      caps, accepted.get());
+}
+
+/* Exactly what set_caps() takes; a refused CAPS event is named by watch_caps_refusals(). */
+static gboolean gst_line_triangulate_accept_caps(GstBaseTransform *trans,
+                                                 GstPadDirection direction, GstCaps *caps) {
+  if (direction == GST_PAD_SINK && !sink_caps_refusal(GST_ELEMENT(trans), caps).empty())
+    return FALSE;
+  return GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
+}
+
 static gboolean gst_line_triangulate_set_caps(GstBaseTransform *trans, GstCaps *incaps,
                                               GstCaps *outcaps) {
   GstLineTriangulate *self = GST_LINE_TRIANGULATE(trans);
   State &st = self->state;
-  std::string why;
-  auto profile = ProfileInfo::from_caps(incaps, &why);
-  CapsPtr accepted(gst_static_caps_get(&accepted_caps));
-  if (!profile || profile->geometry == ProfileGeometry::Polar) {
-    const std::string text = describe_caps_refusal(
-        profile ? "linetriangulate needs a plain (rows/columns) profile, not polar"
-                : ("linetriangulate: " + why).c_str(),
-        incaps, accepted.get());
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", text.c_str()), (nullptr));
+  std::string why = sink_caps_refusal(GST_ELEMENT(trans), incaps);
+  if (!why.empty()) { /* accept_caps() refused it already: not reached from a pad */
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", why.c_str()), (nullptr));
     return FALSE;
   }
+  auto profile = ProfileInfo::from_caps(incaps, &why);
   auto cloud = CloudInfo::from_caps(outcaps, &why);
   if (!cloud) {
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("linetriangulate: %s", why.c_str()), (nullptr));
@@ -549,6 +564,7 @@ static void gst_line_triangulate_init(GstLineTriangulate *self) {
   construct_member(&self->state);
   self->profiles = 0;
   self->travel_mm = 0;
+  watch_caps_refusals(GST_BASE_TRANSFORM_SINK_PAD(self), sink_caps_refusal);
 }
 
 static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
@@ -654,6 +670,7 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   trans_class->passthrough_on_same_caps = FALSE;
   trans_class->transform_caps = GST_DEBUG_FUNCPTR(gst_line_triangulate_transform_caps);
   trans_class->transform_size = GST_DEBUG_FUNCPTR(gst_line_triangulate_transform_size);
+  trans_class->accept_caps = GST_DEBUG_FUNCPTR(gst_line_triangulate_accept_caps);
   trans_class->set_caps = GST_DEBUG_FUNCPTR(gst_line_triangulate_set_caps);
   trans_class->start = GST_DEBUG_FUNCPTR(gst_line_triangulate_start);
   trans_class->stop = GST_DEBUG_FUNCPTR(gst_line_triangulate_stop);

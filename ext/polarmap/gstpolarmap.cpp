@@ -512,25 +512,34 @@ static gboolean gst_polar_map_query(GstBaseTransform *trans, GstPadDirection dir
   return ret;
 }
 
+/* What set_info() takes from the caps alone: fixed raw video of an accepted layout and size
+ * ("" = accepted). Settings-dependent failures (the camera file, a radius beyond this image) are
+ * the settings' errors, reported by set_info() naming the file or the property. */
+static std::string sink_caps_refusal(GstElement *, GstCaps *caps) {
+  CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
+  GstVideoInfo info;
+  if (!gst_caps_is_fixed(caps) || !gst_video_info_from_caps(&info, caps) ||
+      !luma_layout(GST_VIDEO_INFO_FORMAT(&info)) || !gst_caps_is_subset(caps, accepted.get()))
+    return describe_caps_refusal("polarmap: unsupported input", caps, accepted.get());
+  return {};
+}
+
+/* Exactly what set_info() takes (the caps query also offers any raw video, so that an upstream
+ * that can only make another format sends it, and watch_caps_refusals() names the problem). */
 static gboolean gst_polar_map_accept_caps(GstBaseTransform *trans, GstPadDirection direction,
                                           GstCaps *caps) {
-  if (direction == GST_PAD_SINK && gst_caps_is_fixed(caps) &&
-      gst_structure_has_name(gst_caps_get_structure(caps, 0), "video/x-raw"))
-    return TRUE; /* set_info() refuses unsupported formats with a clear message */
+  if (direction == GST_PAD_SINK && !sink_caps_refusal(GST_ELEMENT(trans), caps).empty())
+    return FALSE;
   return GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
 }
 
-static gboolean gst_polar_map_set_info(GstVideoFilter *filter, GstCaps *incaps,
+static gboolean gst_polar_map_set_info(GstVideoFilter *filter, GstCaps *,
                                        GstVideoInfo *in_info, GstCaps *outcaps,
                                        GstVideoInfo *out_info) {
   GstPolarMap *self = GST_POLAR_MAP(filter);
+  /* accept_caps() took incaps: sink_caps_refusal() holds */
   const auto luma = luma_layout(GST_VIDEO_INFO_FORMAT(in_info));
-  if (!luma) {
-    CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
-    const std::string text = describe_caps_refusal("polarmap: unsupported input", incaps, accepted.get());
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", text.c_str()), (nullptr));
-    return FALSE;
-  }
+  if (!luma) return FALSE;
   const bool wide_in = *luma == LumaLayout::Gray16;
   const bool wide_out = GST_VIDEO_INFO_FORMAT(out_info) == GST_VIDEO_FORMAT_GRAY16_LE;
   if (wide_in != wide_out) {
@@ -709,6 +718,7 @@ static void gst_polar_map_init(GstPolarMap *self) {
   construct_member(&self->camera);
   construct_member(&self->worker);
   construct_member(&self->stream);
+  watch_caps_refusals(GST_BASE_TRANSFORM_SINK_PAD(self), sink_caps_refusal);
 }
 
 static void install_double(GObjectClass *klass, guint id, const char *name, const char *nick,

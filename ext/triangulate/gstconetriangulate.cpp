@@ -269,7 +269,8 @@ static gboolean gst_cone_triangulate_stop(GstBaseTransform *trans) {
 static GstCaps *gst_cone_triangulate_transform_caps(GstBaseTransform *trans,
                                                     GstPadDirection direction, GstCaps *caps,
                                                     GstCaps *filter) {
-  /* any geometry upstream: set_caps refuses non-polar profiles with a clear message */
+  /* any geometry upstream, so that linking works and a refused geometry is named
+   * (sink_caps_refusal) */
   GstCaps *result =
       laser3d::profile_to_cloud_transform_caps(direction, caps, filter, "camera", nullptr);
   GST_DEBUG_OBJECT(trans, "%s caps %" GST_PTR_FORMAT " -> %" GST_PTR_FORMAT,
@@ -277,23 +278,37 @@ static GstCaps *gst_cone_triangulate_transform_caps(GstBaseTransform *trans,
   return result;
 }
 
+/* The input set_caps() takes: polar profiles ("" = accepted; no side effect). */
+static std::string sink_caps_refusal(GstElement *, GstCaps *caps) {
+  std::string why;
+  const auto info = ProfileInfo::from_caps(caps, &why);
+  if (!info) return "conetriangulate: " + why;
+  if (info->geometry != ProfileGeometry::Polar || !info->polar) {
+    CapsPtr accepted(gst_caps_from_string(LASER3D_PROFILE_POLAR_CAPS));
+    return describe_caps_refusal("conetriangulate needs polar profiles (polarmap ! laserpeak)",
+                                 caps, accepted.get());
+  }
+  return {};
+}
+
+/* Exactly what set_caps() takes; a refused CAPS event is named by watch_caps_refusals(). */
+static gboolean gst_cone_triangulate_accept_caps(GstBaseTransform *trans,
+                                                 GstPadDirection direction, GstCaps *caps) {
+  if (direction == GST_PAD_SINK && !sink_caps_refusal(GST_ELEMENT(trans), caps).empty())
+    return FALSE;
+  return GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
+}
+
 static gboolean gst_cone_triangulate_set_caps(GstBaseTransform *trans, GstCaps *incaps,
                                               GstCaps *outcaps) {
   GstConeTriangulate *self = GST_CONE_TRIANGULATE(trans);
   State &st = self->state;
-  std::string why;
+  std::string why = sink_caps_refusal(GST_ELEMENT(trans), incaps);
+  if (!why.empty()) { /* accept_caps() refused it already: not reached from a pad */
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", why.c_str()), (nullptr));
+    return FALSE;
+  }
   const auto info = ProfileInfo::from_caps(incaps, &why);
-  if (!info) {
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("conetriangulate: %s", why.c_str()), (nullptr));
-    return FALSE;
-  }
-  if (info->geometry != ProfileGeometry::Polar || !info->polar) {
-    CapsPtr accepted(gst_caps_from_string(LASER3D_PROFILE_POLAR_CAPS));
-    const std::string text = describe_caps_refusal("conetriangulate needs polar profiles (polarmap ! laserpeak)",
-                                                   incaps, accepted.get());
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", text.c_str()), (nullptr));
-    return FALSE;
-  }
   const auto cloud = CloudInfo::from_caps(outcaps, &why);
   if (!cloud || !cloud->organized || cloud->points != info->samples) {
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
@@ -539,6 +554,7 @@ static void gst_cone_triangulate_finalize(GObject *object) {
 static void gst_cone_triangulate_init(GstConeTriangulate *self) {
   construct_member(&self->settings);
   construct_member(&self->state);
+  watch_caps_refusals(GST_BASE_TRANSFORM_SINK_PAD(self), sink_caps_refusal);
 }
 
 static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
@@ -668,6 +684,7 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
   trans_class->start = GST_DEBUG_FUNCPTR(gst_cone_triangulate_start);
   trans_class->stop = GST_DEBUG_FUNCPTR(gst_cone_triangulate_stop);
   trans_class->transform_caps = GST_DEBUG_FUNCPTR(gst_cone_triangulate_transform_caps);
+  trans_class->accept_caps = GST_DEBUG_FUNCPTR(gst_cone_triangulate_accept_caps);
   trans_class->set_caps = GST_DEBUG_FUNCPTR(gst_cone_triangulate_set_caps);
   trans_class->transform_size = GST_DEBUG_FUNCPTR(gst_cone_triangulate_transform_size);
   trans_class->sink_event = GST_DEBUG_FUNCPTR(gst_cone_triangulate_sink_event);

@@ -155,6 +155,20 @@ void appsrc_eos(GstElement *pipeline, const char *name) {
   gst_object_unref(src);
 }
 
+GstHarness *harness_new_element(const std::string &description) {
+  GError *err = nullptr;
+  GstElement *e = gst_parse_launch_full(description.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
+  if (!e || GST_IS_BIN(e)) {
+    ADD_FAILURE() << "'" << description << "' is not one element: " << (err ? err->message : "");
+    g_clear_error(&err);
+    if (e) gst_object_unref(e);
+    return nullptr;
+  }
+  GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+  gst_object_unref(e);
+  return h;
+}
+
 GstElement *harness_element(GstHarness *h, const char *factory) {
   GstElement *e = gst_harness_find_element(h, factory);
   if (e) gst_object_unref(e); /* the harness keeps it alive */

@@ -3,6 +3,7 @@
  * GST_TRACERS=leaks reports object leaks of the whole program. */
 #pragma once
 
+#include <gst/check/gstharness.h>
 #include <gst/gst.h>
 #include <gtest/gtest.h>
 
@@ -53,8 +54,13 @@ RunResult run_pipeline(const std::string &description, double timeout_s = 60,
 void appsrc_push(GstElement *pipeline, const char *name, GstBuffer *buffer);
 void appsrc_eos(GstElement *pipeline, const char *name);
 
+/* A harness on one element parsed from "factory prop=value ..." with its own pads facing the
+ * harness (gst_harness_new_parse puts it in a bin behind ghost pads, whose own accept-caps
+ * check refuses caps before the element's pad sees the event). */
+GstHarness *harness_new_element(const std::string &description);
+
 /* The element inside a harness created with gst_harness_new_parse (borrowed). */
-GstElement *harness_element(struct _GstHarness *h, const char *factory);
+GstElement *harness_element(GstHarness *h, const char *factory);
 
 /* Source and build roots (from the test environment set by meson). */
 std::string source_root();

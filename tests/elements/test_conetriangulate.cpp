@@ -82,7 +82,7 @@ struct Harness {
   GstHarness *h = nullptr;
   GstBus *bus = nullptr;
   explicit Harness(const std::string &props, const ProfileInfo *caps = nullptr) {
-    h = gst_harness_new_parse(("conetriangulate " + props).c_str());
+    h = test::harness_new_element("conetriangulate " + props);
     bus = gst_bus_new();
     gst_element_set_bus(element(), bus);
     if (caps) gst_harness_set_src_caps(h, caps->to_caps());
@@ -187,6 +187,16 @@ TEST(ConeTriangulate, RefusesNonPolarProfilesNamingWhatIsAccepted) {
   ProfileInfo rows = polar_info();
   rows.geometry = ProfileGeometry::Rows;
   rows.polar.reset();
+  {
+    /* accept-caps answers exactly what set_caps takes, and posts nothing */
+    Harness q("");
+    GstPad *sink = gst_element_get_static_pad(q.element(), "sink");
+    CapsPtr polar(polar_info().to_caps()), plain(rows.to_caps());
+    EXPECT_TRUE(gst_pad_query_accept_caps(sink, polar.get()));
+    EXPECT_FALSE(gst_pad_query_accept_caps(sink, plain.get()));
+    EXPECT_TRUE(q.messages(GST_MESSAGE_ERROR).empty());
+    gst_object_unref(sink);
+  }
   Harness t("", &rows);
   EXPECT_NE(gst_harness_push(t.h, new_profile_buffer(720)), GST_FLOW_OK);
   const std::string text = t.error_text();

@@ -369,6 +369,17 @@ TEST(LineTriangulate, Refusals) {
                 profile_caps_string(polar), b);
   EXPECT_NE(e.find("not polar"), std::string::npos) << e;
   EXPECT_NE(e.find("geometry=(string){ rows, columns }"), std::string::npos) << e;
+  {
+    /* accept-caps answers exactly what set_caps takes (an error-free query) */
+    GstElement *lt = gst_element_factory_make("linetriangulate", nullptr);
+    GstPad *sink = gst_element_get_static_pad(lt, "sink");
+    CapsPtr polar_caps(gst_caps_from_string(profile_caps_string(polar).c_str()));
+    CapsPtr plain_caps(gst_caps_from_string(profile_caps_string(rig.profile_info()).c_str()));
+    EXPECT_FALSE(gst_pad_query_accept_caps(sink, polar_caps.get()));
+    EXPECT_TRUE(gst_pad_query_accept_caps(sink, plain_caps.get()));
+    gst_object_unref(sink);
+    gst_object_unref(lt);
+  }
 
   /* a polynomial calibrated for columns refuses rows */
   LinePolynomialModel m;

@@ -276,13 +276,59 @@ TEST(PolarMap, ErrorsNameTheFileTheKeyAndTheLimit) {
   e = pipeline_error(src + "polarmap radius-max=500 ! fakesink");
   EXPECT_NE(e.find("radius-max 500.00 px is beyond the image by 100.70 px"), std::string::npos) << e;
   EXPECT_NE(e.find("maximum is 399.30 px"), std::string::npos) << e;
+  /* A capsfilter asks polarmap's accept-caps first (no message from a query): upstream stops
+   * with not-negotiated. The direct push of such caps is named: AcceptCapsIsExact... */
   e = pipeline_error("videotestsrc num-buffers=1 ! video/x-raw,format=RGB,width=64,height=48 ! polarmap ! fakesink");
-  EXPECT_NE(e.find("unsupported input"), std::string::npos) << e;
-  EXPECT_NE(e.find("RGB"), std::string::npos) << e;
-  EXPECT_NE(e.find("{ GRAY8, GRAY16_LE, YUY2, UYVY, I420, NV12 }"),
-            std::string::npos) << e;
+  EXPECT_NE(e.find("not-negotiated"), std::string::npos) << e;
   e = pipeline_error(src + "polarmap rectify-phi=2 ! fakesink");
   EXPECT_NE(e.find("need a camera-file"), std::string::npos) << e;
+}
+
+/* accept_caps answers exactly what set_info takes, posts nothing; caps pushed anyway (a source
+ * that can make no accepted format) fail with one error naming them and the accepted ones. */
+TEST(PolarMap, AcceptCapsIsExactAndRefusedCapsAreNamed) {
+  GstHarness *h = gst_harness_new("polarmap");
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(h->element, bus);
+  GstPad *sink = gst_element_get_static_pad(h->element, "sink");
+  auto accepts = [&](const char *caps) {
+    GstCaps *c = gst_caps_from_string(caps);
+    const bool ok = gst_pad_query_accept_caps(sink, c);
+    gst_caps_unref(c);
+    return ok;
+  };
+  for (const char *f : {"GRAY8", "GRAY16_LE", "YUY2", "UYVY", "I420", "NV12"})
+    EXPECT_TRUE(accepts(("video/x-raw,format=" + std::string(f) +
+                         ",width=640,height=480,framerate=30/1").c_str())) << f;
+  EXPECT_FALSE(accepts("video/x-raw,format=RGB,width=640,height=480,framerate=30/1"));
+  EXPECT_FALSE(accepts("video/x-raw,format=GRAY8,width=40000,height=480,framerate=30/1"))
+      << "beyond the template's size";
+  EXPECT_FALSE(accepts("application/x-laser-profile,version=1"));
+  GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  EXPECT_EQ(m, nullptr) << "an accept-caps query posted an error";
+  if (m) gst_message_unref(m);
+
+  gst_harness_set_src_caps_str(h, "video/x-raw,format=RGB,width=64,height=48,framerate=30/1");
+  EXPECT_EQ(gst_harness_push(h, gst_buffer_new_allocate(nullptr, 64 * 48 * 3, nullptr)),
+            GST_FLOW_NOT_NEGOTIATED);
+  m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  ASSERT_NE(m, nullptr);
+  GError *err = nullptr;
+  gst_message_parse_error(m, &err, nullptr);
+  const std::string text = err->message;
+  g_error_free(err);
+  gst_message_unref(m);
+  EXPECT_NE(text.find("polarmap: unsupported input: got video/x-raw, format=(string)RGB"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("accepted: video/x-raw, format=(string){ GRAY8, GRAY16_LE, YUY2, UYVY, I420, NV12 }"),
+            std::string::npos) << text;
+  m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  EXPECT_EQ(m, nullptr) << "one error per refusal";
+  if (m) gst_message_unref(m);
+  gst_object_unref(sink);
+  gst_element_set_bus(h->element, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
 }
 
 TEST(PolarMap, ZeroAnglesIsRefusedByTheRange) {

@@ -77,6 +77,16 @@ inline std::string string_from_value(const GValue *value) {
  * "<what>: got <caps>; accepted: <template caps>". */
 std::string describe_caps_refusal(const char *what, const GstCaps *got, const GstCaps *accepted);
 
+/* Exact accept-caps answers that still fail with a clear message. An element's refusal function
+ * returns "" for sink caps its set_caps takes, otherwise the one-line reason (naming what is
+ * accepted); it must have no side effect, because it also answers ACCEPT_CAPS queries
+ * (autoplugging and renegotiation ask them freely). The pad refuses a CAPS event whose
+ * accept-caps answer is no before the element sees it; the probe that watch_caps_refusals()
+ * adds on the sink pad runs first, and posts the reason as a CORE/NEGOTIATION error, so the
+ * stream still stops with "not-negotiated", now with the reason on the bus. */
+using CapsRefusalFn = std::string (*)(GstElement *element, GstCaps *caps);
+void watch_caps_refusals(GstPad *sinkpad, CapsRefusalFn refusal);
+
 /* A GstStructure field holding a GstValueArray of doubles (element messages, truth structures:
  * gst_structure_to_string prints it as < 1, 2, 3 >, readable from any language binding). */
 void set_structure_doubles(GstStructure *s, const char *field, const double *values, size_t count);

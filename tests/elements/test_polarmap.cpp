@@ -284,6 +284,42 @@ TEST(PolarMap, ErrorsNameTheFileTheKeyAndTheLimit) {
   EXPECT_NE(e.find("need a camera-file"), std::string::npos) << e;
 }
 
+/* The valid rows describe pixel positions: real elements that flip or scale drop them (their
+ * transform_meta reads the meta's video/size/orientation tags), pass-through and copies keep
+ * them with the same values. */
+TEST(PolarMap, ValidRangesSurviveCopiesAndDisappearOnFlipOrScale) {
+  struct Case {
+    const char *after;
+    bool kept;
+  };
+  /* (videoflip's deprecated `method` property is reset to identity in 1.22: video-direction) */
+  for (const Case c : {Case{"queue", true}, Case{"tee ! identity", true},
+                       Case{"videoscale", true} /* same size: pass-through */,
+                       Case{"videoflip video-direction=horiz", false},
+                       Case{"videoflip video-direction=vert", false},
+                       Case{"videoflip video-direction=90r", false},
+                       Case{"videoscale ! capsfilter caps=video/x-raw,width=360,height=128", false}}) {
+    GstHarness *h = gst_harness_new_parse((std::string("polarmap ! ") + c.after).c_str());
+    gst_harness_set_src_caps_str(h, caps_string("GRAY8", 640, 480).c_str());
+    ASSERT_EQ(gst_harness_push(h, make_frame(GST_VIDEO_FORMAT_GRAY8, 640, 480,
+                                             make_luma(640, 480, 1), 0)),
+              GST_FLOW_OK) << c.after;
+    GstBuffer *out = gst_harness_pull(h);
+    ASSERT_TRUE(out) << c.after;
+    GBytes *ranges = find_polar_valid_ranges(out);
+    EXPECT_EQ(ranges != nullptr, c.kept) << c.after;
+    if (ranges) {
+      gsize n = 0;
+      const auto *r = static_cast<const ColumnRange *>(g_bytes_get_data(ranges, &n));
+      ASSERT_EQ(n, 720 * sizeof(ColumnRange)) << c.after;
+      EXPECT_EQ(r[180].last, 239) << c.after; /* as polarmap made it (DefaultCaps...) */
+      EXPECT_EQ(r[0].last, 255) << c.after;
+    }
+    gst_buffer_unref(out);
+    gst_harness_teardown(h);
+  }
+}
+
 /* accept_caps answers exactly what set_info takes, posts nothing; caps pushed anyway (a source
  * that can make no accepted format) fail with one error naming them and the accepted ones. */
 TEST(PolarMap, AcceptCapsIsExactAndRefusedCapsAreNamed) {

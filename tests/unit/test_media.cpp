@@ -3,6 +3,7 @@
 #include <laser3d/gst/media.h>
 #include <laser3d/gst/meta.h>
 
+#include <gst/video/video.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -135,6 +136,22 @@ TEST(Meta, PolarRangesTravelWithBufferCopies) {
   EXPECT_EQ(r[1].first, 2);
   EXPECT_EQ(r[1].last, 5);
   EXPECT_GT(r[2].first, r[2].last);
+  /* tagged as pixel positions of this frame (video, size, orientation) */
+  const GstMeta *meta = reinterpret_cast<const GstMeta *>(
+      gst_buffer_get_custom_meta(copy.get(), kPolarValidMeta));
+  ASSERT_TRUE(meta);
+  for (const char *tag : {GST_META_TAG_VIDEO_STR, GST_META_TAG_VIDEO_SIZE_STR,
+                          GST_META_TAG_VIDEO_ORIENTATION_STR})
+    EXPECT_TRUE(gst_meta_api_type_has_tag(meta->info->api, g_quark_from_string(tag))) << tag;
+  /* a part of the buffer is other pixels: the region copy drops them */
+  BufferPtr part(gst_buffer_copy_region(b.get(), GST_BUFFER_COPY_ALL, 4, 8));
+  EXPECT_EQ(find_polar_valid_ranges(part.get()), nullptr);
+  /* the other metas are not about pixels: no tags */
+  attach_scan_position(b.get(), 12.5);
+  const GstMeta *scan =
+      reinterpret_cast<const GstMeta *>(gst_buffer_get_custom_meta(b.get(), kScanPositionMeta));
+  ASSERT_TRUE(scan);
+  EXPECT_EQ(gst_meta_api_type_get_tags(scan->info->api), nullptr);
 }
 
 }  // namespace

@@ -1,16 +1,49 @@
 #include "meta.h"
 
+#include <gst/video/video.h>
+
 #include <cmath>
 
 namespace laser3d {
 
+namespace {
+
+gboolean copy_field(GQuark field, const GValue *value, gpointer to) {
+  gst_structure_id_set_value(static_cast<GstStructure *>(to), field, value);
+  return TRUE;
+}
+
+/* The polar valid rows hold for exactly these pixels: kept by a whole-buffer copy (tee, queue,
+ * videorate, a copy made writable), dropped by anything else (a scale, a flip or rotation, a
+ * crop, a region copy) instead of describing rows that moved. */
+gboolean transform_pixel_bound_meta(GstBuffer *transbuf, GstCustomMeta *meta, GstBuffer *,
+                                    GQuark type, gpointer data, gpointer) {
+  if (!GST_META_TRANSFORM_IS_COPY(type) || static_cast<GstMetaTransformCopy *>(data)->region)
+    return FALSE;
+  GstCustomMeta *copy = gst_buffer_add_custom_meta(
+      transbuf, g_type_name(reinterpret_cast<GstMeta *>(meta)->info->type));
+  if (!copy) return FALSE;
+  gst_structure_foreach(gst_custom_meta_get_structure(meta), copy_field,
+                        gst_custom_meta_get_structure(copy));
+  return TRUE;
+}
+
+}  // namespace
+
 void register_metas() {
   static gsize once = 0;
   if (g_once_init_enter(&once)) {
-    /* No tags: the metas describe the data, not a property of it, so every transform that
-     * copies metas keeps them. */
+    /* The polar valid rows describe pixel positions: tagged as video data tied to the frame's
+     * size and orientation, so elements that scale or flip drop them (their transform_meta
+     * sees the tags; a transform other than a copy is refused below). The other metas describe
+     * the scene or the measurement, not pixels: no tags, every transform that copies metas
+     * keeps them. */
+    static const gchar *pixel_tags[] = {GST_META_TAG_VIDEO_STR, GST_META_TAG_VIDEO_SIZE_STR,
+                                        GST_META_TAG_VIDEO_ORIENTATION_STR, nullptr};
     static const gchar *no_tags[] = {nullptr};
-    for (const char *name : {kPolarValidMeta, kPipeFitMeta, kSceneTruthMeta, kScanPositionMeta})
+    gst_meta_register_custom(kPolarValidMeta, pixel_tags, transform_pixel_bound_meta, nullptr,
+                             nullptr);
+    for (const char *name : {kPipeFitMeta, kSceneTruthMeta, kScanPositionMeta})
       gst_meta_register_custom(name, no_tags, nullptr, nullptr, nullptr);
     g_once_init_leave(&once, 1);
   }

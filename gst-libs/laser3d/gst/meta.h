@@ -5,7 +5,9 @@
  * reach the host is part of the media types (media.h).
  *
  *  - polar valid rows (polarmap -> laserpeak): for each output column the first and last row
- *    whose samples lie inside the source image; the rest hold `outside-value`.
+ *    whose samples lie inside the source image; the rest hold `outside-value`. Tagged video,
+ *    size and orientation: kept by pass-through and whole-buffer copies, dropped by elements
+ *    that scale, flip or crop (videoscale, videoflip), whose rows would no longer match.
  *  - pipe fit (conetriangulate -> profileplot): the same structure as the `pipe-fit` message.
  *  - scene truth (laserscenesrc -> tests): the exact scene of the frame.
  *  - scan position (an encoder reader -> linetriangulate): the belt position of the frame.

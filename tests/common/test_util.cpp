@@ -175,6 +175,32 @@ GstElement *harness_element(GstHarness *h, const char *factory) {
   return e;
 }
 
+FactoryList::~FactoryList() {
+  for (GstElementFactory *f : factories) gst_object_unref(f);
+}
+
+FactoryList project_factories() {
+  FactoryList out;
+  const std::string root = build_root();
+  GList *plugins = gst_registry_get_plugin_list(gst_registry_get());
+  for (GList *p = plugins; p; p = p->next) {
+    GstPlugin *plugin = GST_PLUGIN(p->data);
+    const gchar *file = gst_plugin_get_filename(plugin);
+    const gchar *package = gst_plugin_get_package(plugin);
+    if (!file || std::string(file).rfind(root, 0) != 0 || !package ||
+        std::string(package) != "gst-laser3d")
+      continue;
+    GList *features = gst_registry_get_feature_list_by_plugin(gst_registry_get(),
+                                                              gst_plugin_get_name(plugin));
+    for (GList *f = features; f; f = f->next)
+      if (GST_IS_ELEMENT_FACTORY(f->data))
+        out.factories.push_back(GST_ELEMENT_FACTORY(gst_object_ref(f->data)));
+    gst_plugin_feature_list_free(features);
+  }
+  gst_plugin_list_free(plugins);
+  return out;
+}
+
 std::string source_root() {
   const char *s = g_getenv("LASER3D_SOURCE_ROOT");
   return s ? s : ".";

@@ -62,6 +62,21 @@ GstHarness *harness_new_element(const std::string &description);
 /* The element inside a harness created with gst_harness_new_parse (borrowed). */
 GstElement *harness_element(GstHarness *h, const char *factory);
 
+/* Every element factory of this build's plugins (loaded from under the build root, package
+ * gst-laser3d), owned references released with the vector. */
+struct FactoryList {
+  std::vector<GstElementFactory *> factories;
+  FactoryList() = default;
+  FactoryList(FactoryList &&other) noexcept : factories(std::move(other.factories)) {}
+  FactoryList(const FactoryList &) = delete;
+  ~FactoryList();
+  auto begin() const { return factories.begin(); }
+  auto end() const { return factories.end(); }
+  bool empty() const { return factories.empty(); }
+  size_t size() const { return factories.size(); }
+};
+FactoryList project_factories();
+
 /* Source and build roots (from the test environment set by meson). */
 std::string source_root();
 std::string build_root();

@@ -2,6 +2,7 @@
 # is (the plugins' feature options, e.g. -Dpolarmap=disabled leaves polarmap's tests out).
 element_tests = {
   'documentation' : [],
+  'states' : [],
   'pointcloudsink' : ['pointcloud'],
   'laserscenesrc' : ['laserscene'],
   'polarmap' : ['polarmap'],

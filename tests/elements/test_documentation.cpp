@@ -13,30 +13,8 @@
 
 namespace {
 
-std::vector<GstElementFactory *> project_factories() {
-  std::vector<GstElementFactory *> out;
-  const std::string root = laser3d::test::build_root();
-  GList *plugins = gst_registry_get_plugin_list(gst_registry_get());
-  for (GList *p = plugins; p; p = p->next) {
-    GstPlugin *plugin = GST_PLUGIN(p->data);
-    const gchar *file = gst_plugin_get_filename(plugin);
-    const gchar *package = gst_plugin_get_package(plugin);
-    if (!file || std::string(file).rfind(root, 0) != 0 || !package ||
-        std::string(package) != "gst-laser3d")
-      continue;
-    GList *features = gst_registry_get_feature_list_by_plugin(gst_registry_get(),
-                                                              gst_plugin_get_name(plugin));
-    for (GList *f = features; f; f = f->next)
-      if (GST_IS_ELEMENT_FACTORY(f->data))
-        out.push_back(GST_ELEMENT_FACTORY(gst_object_ref(f->data)));
-    gst_plugin_feature_list_free(features);
-  }
-  gst_plugin_list_free(plugins);
-  return out;
-}
-
 TEST(Documentation, EveryElementIsDocumented) {
-  const auto factories = project_factories();
+  const auto factories = laser3d::test::project_factories();
   ASSERT_FALSE(factories.empty()) << "no project plugin found under " << laser3d::test::build_root();
   for (GstElementFactory *factory : factories) {
     const std::string name = GST_OBJECT_NAME(factory);
@@ -82,7 +60,6 @@ TEST(Documentation, EveryElementIsDocumented) {
     g_free(specs);
     gst_object_unref(element);
   }
-  for (GstElementFactory *f : factories) gst_object_unref(f);
 }
 
 }  // namespace

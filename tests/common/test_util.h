@@ -54,6 +54,40 @@ RunResult run_pipeline(const std::string &description, double timeout_s = 60,
 void appsrc_push(GstElement *pipeline, const char *name, GstBuffer *buffer);
 void appsrc_eos(GstElement *pipeline, const char *name);
 
+/* Owns a GstHarness* like a unique_ptr (gst_harness_teardown when it dies, so a failing ASSERT
+ * never leaks the harness, its element or its buffers), and converts to GstHarness* so the
+ * gst_harness_* calls read as before. reset() tears down now (where a test needs the element
+ * stopped, e.g. before it reads the file a sink finished). Move-only. */
+class HarnessPtr {
+ public:
+  HarnessPtr() = default;
+  HarnessPtr(GstHarness *h) : h_(h) {}  // NOLINT: implicit, from gst_harness_new*()
+  HarnessPtr(HarnessPtr &&other) noexcept : h_(other.release()) {}
+  HarnessPtr &operator=(HarnessPtr &&other) noexcept {
+    reset(other.release());
+    return *this;
+  }
+  HarnessPtr(const HarnessPtr &) = delete;
+  HarnessPtr &operator=(const HarnessPtr &) = delete;
+  ~HarnessPtr() { reset(); }
+  void reset(GstHarness *h = nullptr) {
+    if (h_) gst_harness_teardown(h_);
+    h_ = h;
+  }
+  GstHarness *release() {
+    GstHarness *h = h_;
+    h_ = nullptr;
+    return h;
+  }
+  GstHarness *get() const { return h_; }
+  GstHarness *operator->() const { return h_; }
+  operator GstHarness *() const { return h_; }  // NOLINT: pass to gst_harness_*()
+  explicit operator bool() const { return h_ != nullptr; }
+
+ private:
+  GstHarness *h_ = nullptr;
+};
+
 /* A harness on one element parsed from "factory prop=value ..." with its own pads facing the
  * harness (gst_harness_new_parse puts it in a bin behind ghost pads, whose own accept-caps
  * check refuses caps before the element's pad sees the event). */

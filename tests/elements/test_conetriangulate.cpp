@@ -79,7 +79,7 @@ GstBuffer *ring_profile(const ProfileInfo &info, double radius_mm, GstClockTime 
 
 /* A harness around conetriangulate with its own bus, so posted messages can be read. */
 struct Harness {
-  GstHarness *h = nullptr;
+  test::HarnessPtr h = nullptr;
   GstBus *bus = nullptr;
   explicit Harness(const std::string &props, const ProfileInfo *caps = nullptr) {
     h = test::harness_new_element("conetriangulate " + props);
@@ -91,7 +91,7 @@ struct Harness {
     /* a flushing bus drops the state-changed messages of the teardown, which would keep the
      * element (their source) alive in a cycle with the bus it holds */
     gst_bus_set_flushing(bus, TRUE);
-    gst_harness_teardown(h);
+    h.reset();
     gst_object_unref(bus);
   }
   GstElement *element() { return test::harness_element(h, "conetriangulate"); }

@@ -42,8 +42,8 @@ GstBuffer *profile_cloud(const Surface &surface, double y, double x0, double dx,
   return b;
 }
 
-GstHarness *make_harness(const std::string &element, int points, bool organized = true) {
-  GstHarness *h = gst_harness_new_parse(element.c_str());
+test::HarnessPtr make_harness(const std::string &element, int points, bool organized = true) {
+  test::HarnessPtr h = gst_harness_new_parse(element.c_str());
   CloudInfo info;
   info.organized = organized;
   info.points = organized ? points : 0;
@@ -98,7 +98,7 @@ TEST(HeightMap, TiltedPlaneEveryCell) {
    * its centre within half a count (0.005 mm) plus float rounding */
   TempDir dir;
   const std::string yaml = dir.file("map.yaml");
-  GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-40 y-max=0 "
+  test::HarnessPtr h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-40 y-max=0 "
                                "location=" + yaml,
                                151);
   for (int k = 0; k < 30; ++k)
@@ -137,7 +137,7 @@ TEST(HeightMap, TiltedPlaneEveryCell) {
   guint maps = 0;
   g_object_get(test::harness_element(h, "heightmap"), "maps-emitted", &maps, nullptr);
   EXPECT_EQ(maps, 1u);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(HeightMap, BlockEdgesAreNotBridged) {
@@ -146,7 +146,7 @@ TEST(HeightMap, BlockEdgesAreNotBridged) {
   auto block = [](double x, double y) {
     return (std::abs(x) <= 10 && y >= -25 && y <= -5) ? 20.0 : 0.0;
   };
-  GstHarness *h = make_harness("heightmap pixel-size=0.25", 201);
+  test::HarnessPtr h = make_harness("heightmap pixel-size=0.25", 201);
   for (int k = 0; k <= 40; ++k)
     ASSERT_EQ(gst_harness_push(h, profile_cloud(block, -0.75 * k, -20, 0.2, 201, k * GST_SECOND)),
               GST_FLOW_OK);
@@ -173,13 +173,13 @@ TEST(HeightMap, BlockEdgesAreNotBridged) {
   for (int c = 0; c < m.grid.width; ++c)
     if (m.at(c, row) && m.z(c, row) > 10) ++top_cells;
   EXPECT_NEAR(top_cells * 0.25, 20.0, 0.25 + 0.2);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(HeightMap, ReduceAndUnorganizedPoints) {
   /* two unorganized point sets over the same cells at z = 1 and z = 3 */
   for (const char *reduce : {"mean", "max", "min"}) {
-    GstHarness *h = make_harness(std::string("heightmap pixel-size=1 x-min=0 x-max=4 y-min=0 "
+    test::HarnessPtr h = make_harness(std::string("heightmap pixel-size=1 x-min=0 x-max=4 y-min=0 "
                                              "y-max=4 reduce=") + reduce,
                                  0, false);
     for (double z : {1.0, 3.0}) {
@@ -198,12 +198,12 @@ TEST(HeightMap, ReduceAndUnorganizedPoints) {
     const double expected = std::string(reduce) == "mean" ? 2.0 : std::string(reduce) == "max" ? 3.0 : 1.0;
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) EXPECT_NEAR(m.z(c, r), expected, 0.006) << reduce;
-    gst_harness_teardown(h);
+    h.reset();
   }
 }
 
 TEST(HeightMap, PeriodicMaps) {
-  GstHarness *h = make_harness("heightmap emit-interval=1.0 x-min=-30 x-max=30 y-min=-20 y-max=1", 151);
+  test::HarnessPtr h = make_harness("heightmap emit-interval=1.0 x-min=-30 x-max=30 y-min=-20 y-max=1", 151);
   for (int k = 0; k <= 6; ++k)
     ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.0 * k, -30, 0.4, 151, k * GST_SECOND / 2)),
               GST_FLOW_OK);
@@ -218,7 +218,7 @@ TEST(HeightMap, PeriodicMaps) {
     for (int c = 0; c < first.grid.width; ++c)
       if (first.at(c, r) && first.grid.y_of_row(r) < -2.5) ++filled_low;
   EXPECT_EQ(filled_low, 0);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(HeightMap, BigEndianThroughPngenc) {
@@ -258,7 +258,7 @@ cv::Mat read_png(const std::string &path) { return cv::imread(path, cv::IMREAD_U
 TEST(HeightMap, ImageLocationHoldsThePushedMap) {
   TempDir dir;
   const std::string png = dir.file("map.png"), yaml = dir.file("map.yaml");
-  GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-10 y-max=0 "
+  test::HarnessPtr h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-10 y-max=0 "
                                "snapshot-interval=0 location=" + yaml + " image-location=" + png,
                                151);
   for (int k = 0; k < 10; ++k)
@@ -276,7 +276,7 @@ TEST(HeightMap, ImageLocationHoldsThePushedMap) {
   const std::string sidecar = test::read_file(yaml);
   EXPECT_NE(sidecar.find("image: \"map.png\""), std::string::npos)
       << "the sidecar names its image:\n" << sidecar;
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(HeightMap, SnapshotsAndStopWithoutEosKeepTheScan) {
@@ -285,7 +285,7 @@ TEST(HeightMap, SnapshotsAndStopWithoutEosKeepTheScan) {
    * stop without EOS, which writes all 10 */
   TempDir dir;
   const std::string png = dir.file("map.png");
-  GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-15 y-max=0 "
+  test::HarnessPtr h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-15 y-max=0 "
                                "snapshot-interval=0.5 image-location=" + png,
                                151);
   /* row r is y = -0.25 - 0.5 r */
@@ -312,7 +312,7 @@ TEST(HeightMap, SnapshotsAndStopWithoutEosKeepTheScan) {
   EXPECT_TRUE(row_filled(image, 9)) << "y = -4.75 mm";
   EXPECT_TRUE(row_empty(image, 11)) << "y = -5.75 mm: profile 6 came after the snapshot";
   EXPECT_EQ(gst_harness_buffers_received(h), 0u) << "snapshots are not pushed";
-  gst_harness_teardown(h); /* PAUSED -> READY without EOS */
+  h.reset(); /* PAUSED -> READY without EOS */
   image = read_png(png);
   ASSERT_FALSE(image.empty());
   EXPECT_TRUE(row_filled(image, 17)) << "y = -8.75 mm: all 10 profiles";
@@ -332,7 +332,7 @@ TEST(HeightMap, LiveSourcesSnapshotEveryTenSecondsByDefault) {
   /* the harness answers latency queries as a live source (gst_harness_set_live, default TRUE) */
   TempDir dir;
   const std::string png = dir.file("map.png");
-  GstHarness *h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-40 y-max=0 "
+  test::HarnessPtr h = make_harness("heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-40 y-max=0 "
                                "image-location=" + png,
                                151);
   double interval = 0;
@@ -345,7 +345,7 @@ TEST(HeightMap, LiveSourcesSnapshotEveryTenSecondsByDefault) {
   ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -10.0, -30, 0.4, 151, 10 * GST_SECOND)),
             GST_FLOW_OK);
   EXPECT_TRUE(test::file_exists(png)) << "a snapshot after 10 s";
-  gst_harness_teardown(h);
+  h.reset();
 
   /* not live: no snapshot by default */
   TempDir dir2;
@@ -358,7 +358,7 @@ TEST(HeightMap, LiveSourcesSnapshotEveryTenSecondsByDefault) {
     ASSERT_EQ(gst_harness_push(h, profile_cloud(tilted, -1.0 * k, -30, 0.4, 151, k * GST_SECOND)),
               GST_FLOW_OK);
   EXPECT_FALSE(test::file_exists(png2)) << "a non-live scan writes its map at EOS/stop only";
-  gst_harness_teardown(h);
+  h.reset();
   EXPECT_TRUE(test::file_exists(png2)) << "...and at the stop";
 }
 

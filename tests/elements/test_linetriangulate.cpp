@@ -59,8 +59,8 @@ Files write_rig_files(const TempDir &dir, const LineRig &rig) {
   return f;
 }
 
-GstHarness *make_harness(const std::string &props, const ProfileInfo &info) {
-  GstHarness *h = gst_harness_new_parse(("linetriangulate " + props).c_str());
+test::HarnessPtr make_harness(const std::string &props, const ProfileInfo &info) {
+  test::HarnessPtr h = gst_harness_new_parse(("linetriangulate " + props).c_str());
   gst_harness_set_src_caps(h, info.to_caps());
   return h;
 }
@@ -103,7 +103,7 @@ TEST_P(PlaneGeometries, RecoversTheSurface) {
   std::vector<float> positions = rig.profile(bump, &truth);
   for (size_t i = 0; i < positions.size(); i += 37) positions[i] = NAN; /* a few misses */
 
-  GstHarness *h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera,
+  test::HarnessPtr h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera,
                                rig.profile_info());
   GstBuffer *in = profile_buffer(positions, 3 * GST_SECOND);
   GST_BUFFER_OFFSET(in) = 90;
@@ -132,7 +132,7 @@ TEST_P(PlaneGeometries, RecoversTheSurface) {
   EXPECT_EQ(cloud->points, rig.samples());
   EXPECT_EQ(cloud->frame, CloudFrame::Scan);
   EXPECT_EQ(cloud->fps_n, 30);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 INSTANTIATE_TEST_SUITE_P(LineTriangulate, PlaneGeometries,
@@ -150,13 +150,13 @@ TEST(LineTriangulate, StreamAtAnotherResolution) {
   half.camera = rig.camera.scaled_to(320, 240);
   std::vector<Eigen::Vector3d> truth;
   const std::vector<float> positions = half.profile(bump, &truth);
-  GstHarness *h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera,
+  test::HarnessPtr h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera,
                                half.profile_info());
   ASSERT_EQ(gst_harness_push(h, profile_buffer(positions, 0)), GST_FLOW_OK);
   GstBuffer *out = gst_harness_pull(h);
   expect_cloud_matches(out, truth, positions, Eigen::Vector3d::Zero(), 1e-3);
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LineTriangulate, ScanMotionFromTimestampsEq4) {
@@ -166,7 +166,7 @@ TEST(LineTriangulate, ScanMotionFromTimestampsEq4) {
   const Files files = write_rig_files(dir, rig);
   std::vector<Eigen::Vector3d> truth;
   const std::vector<float> positions = rig.profile(bump, &truth);
-  GstHarness *h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera +
+  test::HarnessPtr h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera +
                                    " speed=40 direction=\"<0.0,-1.0,0.0>\" origin=\"<1,2,3>\"",
                                rig.profile_info());
   const GstClockTime times[] = {GST_SECOND, GST_SECOND * 3 / 2, 2 * GST_SECOND};
@@ -188,7 +188,7 @@ TEST(LineTriangulate, ScanMotionFromTimestampsEq4) {
   GstBuffer *out = gst_harness_pull(h);
   expect_cloud_matches(out, truth, positions, Eigen::Vector3d(1, 2 + 40.0 + 10.0, 3), 1e-3);
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LineTriangulate, StartTimeProperty) {
@@ -197,7 +197,7 @@ TEST(LineTriangulate, StartTimeProperty) {
   const Files files = write_rig_files(dir, rig);
   std::vector<Eigen::Vector3d> truth;
   const std::vector<float> positions = rig.profile(bump, &truth);
-  GstHarness *h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera +
+  test::HarnessPtr h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera +
                                    " speed=20 start-time=500000000",
                                rig.profile_info());
   ASSERT_EQ(gst_harness_push(h, profile_buffer(positions, 2 * GST_SECOND)), GST_FLOW_OK);
@@ -205,7 +205,7 @@ TEST(LineTriangulate, StartTimeProperty) {
   /* travel = 20 x (2 - 0.5) = 30 mm along +y: the point stood 30 mm before the sheet */
   expect_cloud_matches(out, truth, positions, Eigen::Vector3d(0, -30, 0), 1e-3);
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LineTriangulate, EncoderMetaAndOffset) {
@@ -215,7 +215,7 @@ TEST(LineTriangulate, EncoderMetaAndOffset) {
   std::vector<Eigen::Vector3d> truth;
   const std::vector<float> positions = rig.profile(bump, &truth);
   {
-    GstHarness *h = make_harness("calibration-file=" + files.plane + " camera-file=" +
+    test::HarnessPtr h = make_harness("calibration-file=" + files.plane + " camera-file=" +
                                      files.camera + " position-source=meta speed=1000",
                                  rig.profile_info());
     const double readings[] = {100.0, 103.5, 99.0};
@@ -227,10 +227,10 @@ TEST(LineTriangulate, EncoderMetaAndOffset) {
       expect_cloud_matches(out, truth, positions, Eigen::Vector3d(0, -(r - 100.0), 0), 1e-3);
       gst_buffer_unref(out);
     }
-    gst_harness_teardown(h);
+    h.reset();
   }
   {
-    GstHarness *h = make_harness("calibration-file=" + files.plane + " camera-file=" +
+    test::HarnessPtr h = make_harness("calibration-file=" + files.plane + " camera-file=" +
                                      files.camera + " position-source=offset mm-per-offset=0.5",
                                  rig.profile_info());
     for (guint64 offset : {7u, 8u, 17u}) {
@@ -243,7 +243,7 @@ TEST(LineTriangulate, EncoderMetaAndOffset) {
                            1e-3);
       gst_buffer_unref(out);
     }
-    gst_harness_teardown(h);
+    h.reset();
   }
 }
 
@@ -271,7 +271,7 @@ TEST(LineTriangulate, PolynomialModelEq1to3) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> across(120.0f, 270.0f);
   for (auto &p : positions) p = across(rng);
-  GstHarness *h = make_harness("model=polynomial calibration-file=" + dir.file("poly.yaml"), info);
+  test::HarnessPtr h = make_harness("model=polynomial calibration-file=" + dir.file("poly.yaml"), info);
   ASSERT_EQ(gst_harness_push(h, profile_buffer(positions, 0)), GST_FLOW_OK);
   GstBuffer *out = gst_harness_pull(h);
   {
@@ -287,7 +287,7 @@ TEST(LineTriangulate, PolynomialModelEq1to3) {
     }
   }
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LineTriangulate, DropInterpolated) {
@@ -295,7 +295,7 @@ TEST(LineTriangulate, DropInterpolated) {
   const LineRig rig = LineRig::conveyor();
   const Files files = write_rig_files(dir, rig);
   const std::vector<float> positions = rig.profile(bump);
-  GstHarness *h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera +
+  test::HarnessPtr h = make_harness("calibration-file=" + files.plane + " camera-file=" + files.camera +
                                    " drop-interpolated=true",
                                rig.profile_info());
   ASSERT_EQ(gst_harness_push(h, profile_buffer(positions, 0, kFlagInterpolated)), GST_FLOW_OK);
@@ -310,7 +310,7 @@ TEST(LineTriangulate, DropInterpolated) {
     }
   }
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 /* ---- refusals: one clear line each ----------------------------------------------------- */

@@ -132,8 +132,8 @@ bool wait_points_written(GstHarness *h, guint64 points) {
   return false;
 }
 
-GstHarness *make_sink(const std::string &props) {
-  GstHarness *h = gst_harness_new_parse(("pointcloudsink " + props).c_str());
+test::HarnessPtr make_sink(const std::string &props) {
+  test::HarnessPtr h = gst_harness_new_parse(("pointcloudsink " + props).c_str());
   CloudInfo info;
   info.organized = true;
   info.points = 7;
@@ -145,7 +145,7 @@ GstHarness *make_sink(const std::string &props) {
 TEST(PointCloudSink, BinaryPlyEveryValue) {
   TempDir dir;
   const std::string path = dir.file("out.ply");
-  GstHarness *h = make_sink("location=" + path + " timestamps=true indices=true");
+  test::HarnessPtr h = make_sink("location=" + path + " timestamps=true indices=true");
   for (int f = 0; f < 3; ++f)
     ASSERT_EQ(gst_harness_push(h, make_cloud(7, f, f * GST_SECOND / 10)), GST_FLOW_OK);
   EXPECT_FALSE(laser3d::test::file_exists(path)) << "nothing before EOS";
@@ -172,13 +172,13 @@ TEST(PointCloudSink, BinaryPlyEveryValue) {
   guint64 written = 0;
   g_object_get(laser3d::test::harness_element(h, "pointcloudsink"), "points-written", &written, nullptr);
   EXPECT_EQ(written, 15u);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PointCloudSink, AsciiPlyRoundTripsFloats) {
   TempDir dir;
   const std::string path = dir.file("a.ply");
-  GstHarness *h = make_sink("location=" + path + " format=ply-ascii");
+  test::HarnessPtr h = make_sink("location=" + path + " format=ply-ascii");
   GstBuffer *b = new_cloud_buffer(7);
   {
     CloudView v(b, GST_MAP_WRITE);
@@ -195,13 +195,13 @@ TEST(PointCloudSink, AsciiPlyRoundTripsFloats) {
     EXPECT_EQ(ply.vertices[size_t(i)].y, -123.456789f);
     EXPECT_EQ(ply.vertices[size_t(i)].z, 1e-7f * i);
   }
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PointCloudSink, SnapshotsAreCompleteFiles) {
   TempDir dir;
   const std::string path = dir.file("snap.ply");
-  GstHarness *h = make_sink("location=" + path + " snapshot-frames=2 snapshot-interval=0");
+  test::HarnessPtr h = make_sink("location=" + path + " snapshot-frames=2 snapshot-interval=0");
   gst_harness_push(h, make_cloud(7, 0, 0));
   EXPECT_FALSE(laser3d::test::file_exists(path)) << "nothing at location before a snapshot";
   gst_harness_push(h, make_cloud(7, 1, GST_SECOND / 10));
@@ -218,7 +218,7 @@ TEST(PointCloudSink, SnapshotsAreCompleteFiles) {
   guint files = 0;
   g_object_get(laser3d::test::harness_element(h, "pointcloudsink"), "files-written", &files, nullptr);
   EXPECT_EQ(files, 2u);
-  gst_harness_teardown(h);
+  h.reset();
   /* stopping without EOS finishes the file: nothing new arrived, so it stays at 20 */
   EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), 20u);
 }
@@ -226,9 +226,9 @@ TEST(PointCloudSink, SnapshotsAreCompleteFiles) {
 TEST(PointCloudSink, StopWithoutEosWritesWhatArrived) {
   TempDir dir;
   const std::string path = dir.file("stop.ply");
-  GstHarness *h = make_sink("location=" + path + " snapshot-frames=2 snapshot-interval=0");
+  test::HarnessPtr h = make_sink("location=" + path + " snapshot-frames=2 snapshot-interval=0");
   for (int f = 0; f < 3; ++f) gst_harness_push(h, make_cloud(7, f, f * GST_SECOND / 10));
-  gst_harness_teardown(h);
+  h.reset();
   const PlyFile ply = parse_ply(laser3d::test::read_file(path));
   EXPECT_EQ(ply.vertices.size(), 15u) << "the third frame, after the last snapshot, too";
   EXPECT_FLOAT_EQ(ply.vertices[14].x, 2006.0f);
@@ -243,27 +243,27 @@ TEST(PointCloudSink, NothingReceivedLeavesTheLocationUntouched) {
     std::fputs("previous", f);
     std::fclose(f);
   }
-  GstHarness *h = make_sink("location=" + path);
-  gst_harness_teardown(h);
+  test::HarnessPtr h = make_sink("location=" + path);
+  h.reset();
   EXPECT_EQ(laser3d::test::read_file(path), "previous");
 }
 
 TEST(PointCloudSink, SnapshotByStreamTime) {
   TempDir dir;
   const std::string path = dir.file("t.ply");
-  GstHarness *h = make_sink("location=" + path + " snapshot-interval=0.25");
+  test::HarnessPtr h = make_sink("location=" + path + " snapshot-interval=0.25");
   for (int f = 0; f < 3; ++f) gst_harness_push(h, make_cloud(7, f, f * GST_SECOND / 10));
   EXPECT_FALSE(laser3d::test::file_exists(path)) << "0.2 s of stream time < 0.25 s";
   gst_harness_push(h, make_cloud(7, 3, 3 * GST_SECOND / 10));
   ASSERT_TRUE(wait_points_written(h, 20));
   EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), 20u);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PointCloudSink, SnapshotEverySecondByDefault) {
   TempDir dir;
   const std::string path = dir.file("d.ply");
-  GstHarness *h = make_sink("location=" + path);
+  test::HarnessPtr h = make_sink("location=" + path);
   double interval = 0;
   g_object_get(laser3d::test::harness_element(h, "pointcloudsink"), "snapshot-interval", &interval,
                nullptr);
@@ -275,13 +275,13 @@ TEST(PointCloudSink, SnapshotEverySecondByDefault) {
   const std::string data = laser3d::test::read_file(path);
   EXPECT_EQ(parse_ply(data).vertices.size(), 55u);
   EXPECT_NE(data.find("comment frames 11\n"), std::string::npos);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PointCloudSink, CsvOfProfiles) {
   TempDir dir;
   const std::string path = dir.file("p.csv");
-  GstHarness *h = gst_harness_new_parse(("pointcloudsink format=csv location=" + path).c_str());
+  test::HarnessPtr h = gst_harness_new_parse(("pointcloudsink format=csv location=" + path).c_str());
   ProfileInfo info;
   info.samples = 4;
   info.geometry = ProfileGeometry::Columns;
@@ -301,19 +301,19 @@ TEST(PointCloudSink, CsvOfProfiles) {
             "frame,timestamp_s,index,position_px,strength,width_px,flags\n"
             "0,1.000000000,0,12.25,200,3.5,0\n"
             "0,1.000000000,2,13.5,150,3,1\n");
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PointCloudSink, XyzText) {
   TempDir dir;
   const std::string path = dir.file("c.xyz");
-  GstHarness *h = make_sink("format=xyz location=" + path);
+  test::HarnessPtr h = make_sink("format=xyz location=" + path);
   gst_harness_push(h, make_cloud(7, 0, 0));
   gst_harness_push_event(h, gst_event_new_eos());
   const std::string text = laser3d::test::read_file(path);
   EXPECT_EQ(text.substr(0, text.find('\n')), "0 0.25 -0");
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 5);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PointCloudSink, ProfilesNeedCsv) {
@@ -348,10 +348,10 @@ TEST(PointCloudSink, UnwritableLocationIsAClearError) {
 
 TEST(PointCloudSink, TruncatedBufferIsAnError) {
   TempDir dir;
-  GstHarness *h = make_sink("location=" + dir.file("t.ply"));
+  test::HarnessPtr h = make_sink("location=" + dir.file("t.ply"));
   GstBuffer *b = gst_buffer_new_allocate(nullptr, 41, nullptr);
   EXPECT_EQ(gst_harness_push(h, b), GST_FLOW_ERROR);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 }  // namespace

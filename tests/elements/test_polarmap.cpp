@@ -91,7 +91,7 @@ struct Output {
 
 Output run_once(const std::string &props, const char *format, GstVideoFormat vformat, int w, int h,
                 const std::vector<uint8_t> &luma, int pad) {
-  GstHarness *hh = gst_harness_new_parse(("polarmap " + props).c_str());
+  test::HarnessPtr hh = gst_harness_new_parse(("polarmap " + props).c_str());
   gst_harness_set_src_caps_str(hh, caps_string(format, w, h).c_str());
   Output o;
   GstBuffer *in = make_frame(vformat, w, h, luma, pad);
@@ -117,7 +117,7 @@ Output run_once(const std::string &props, const char *format, GstVideoFormat vfo
     gst_video_frame_unmap(&frame);
   }
   if (out) gst_buffer_unref(out);
-  gst_harness_teardown(hh);
+  hh.reset();
   return o;
 }
 
@@ -142,7 +142,7 @@ std::string pipeline_error(const std::string &launch) {
 }  // namespace
 
 TEST(PolarMap, DefaultCapsTimestampsAndValidRanges) {
-  GstHarness *h = gst_harness_new("polarmap");
+  test::HarnessPtr h = gst_harness_new("polarmap");
   gst_harness_set_src_caps_str(h, caps_string("GRAY8", 640, 480).c_str());
   GstBuffer *in = make_frame(GST_VIDEO_FORMAT_GRAY8, 640, 480, make_luma(640, 480, 1), 0);
   GST_BUFFER_PTS(in) = 123 * GST_MSECOND;
@@ -196,7 +196,7 @@ TEST(PolarMap, DefaultCapsTimestampsAndValidRanges) {
   gst_buffer_unmap(out2, &map);
   gst_buffer_unref(out);
   gst_buffer_unref(out2);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PolarMap, EveryFormatBitIdenticalOddSizesAndStrides) {
@@ -299,7 +299,7 @@ TEST(PolarMap, ValidRangesSurviveCopiesAndDisappearOnFlipOrScale) {
                        Case{"videoflip video-direction=vert", false},
                        Case{"videoflip video-direction=90r", false},
                        Case{"videoscale ! capsfilter caps=video/x-raw,width=360,height=128", false}}) {
-    GstHarness *h = gst_harness_new_parse((std::string("polarmap ! ") + c.after).c_str());
+    test::HarnessPtr h = gst_harness_new_parse((std::string("polarmap ! ") + c.after).c_str());
     gst_harness_set_src_caps_str(h, caps_string("GRAY8", 640, 480).c_str());
     ASSERT_EQ(gst_harness_push(h, make_frame(GST_VIDEO_FORMAT_GRAY8, 640, 480,
                                              make_luma(640, 480, 1), 0)),
@@ -316,14 +316,14 @@ TEST(PolarMap, ValidRangesSurviveCopiesAndDisappearOnFlipOrScale) {
       EXPECT_EQ(r[0].last, 255) << c.after;
     }
     gst_buffer_unref(out);
-    gst_harness_teardown(h);
+    h.reset();
   }
 }
 
 /* accept_caps answers exactly what set_info takes, posts nothing; caps pushed anyway (a source
  * that can make no accepted format) fail with one error naming them and the accepted ones. */
 TEST(PolarMap, AcceptCapsIsExactAndRefusedCapsAreNamed) {
-  GstHarness *h = gst_harness_new("polarmap");
+  test::HarnessPtr h = gst_harness_new("polarmap");
   GstBus *bus = gst_bus_new();
   gst_element_set_bus(h->element, bus);
   GstPad *sink = gst_element_get_static_pad(h->element, "sink");
@@ -364,7 +364,7 @@ TEST(PolarMap, AcceptCapsIsExactAndRefusedCapsAreNamed) {
   gst_object_unref(sink);
   gst_element_set_bus(h->element, nullptr);
   gst_object_unref(bus);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PolarMap, ZeroAnglesIsRefusedByTheRange) {
@@ -398,7 +398,7 @@ TEST(PolarMap, ChangesWhilePlayingNeverTearAFrame) {
   ASSERT_NE(a.data, b.data);
   ASSERT_EQ(c.width, 360);
 
-  GstHarness *hh = gst_harness_new_parse("polarmap angle-start=0 n-threads=2");
+  test::HarnessPtr hh = gst_harness_new_parse("polarmap angle-start=0 n-threads=2");
   gst_harness_set_src_caps_str(hh, caps_string("YUY2", w, h).c_str());
   GstElement *pm = laser3d::test::harness_element(hh, "polarmap");
   std::atomic<bool> stop{false};
@@ -471,7 +471,7 @@ TEST(PolarMap, ChangesWhilePlayingNeverTearAFrame) {
   int width = 0;
   gst_structure_get_int(gst_caps_get_structure(caps.get(), 0), "width", &width);
   EXPECT_EQ(width, 360);
-  gst_harness_teardown(hh);
+  hh.reset();
 }
 
 TEST(PolarMap, LaunchLineFromTheDocs) {

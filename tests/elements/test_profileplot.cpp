@@ -97,7 +97,7 @@ class Plot {
     if (sink_caps) gst_harness_set_sink_caps_str(h_, sink_caps);
   }
   ~Plot() {
-    gst_harness_teardown(h_);
+    h_.reset();
     gst_bus_set_flushing(bus_, TRUE);
     gst_object_unref(bus_);
   }
@@ -148,7 +148,7 @@ class Plot {
   std::string warnings() { return messages(GST_MESSAGE_WARNING); }
 
  private:
-  GstHarness *h_;
+  test::HarnessPtr h_;
   GstBus *bus_;
   std::string errors_, warnings_;
 };

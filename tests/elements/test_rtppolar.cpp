@@ -159,7 +159,7 @@ struct Payloaded {
 
 void payload_frames(Payloaded *out, GstCaps *media_caps, size_t records, size_t record_size,
                     int frames, guint mtu, int config_interval = 0, uint32_t seed = 1) {
-  GstHarness *h = gst_harness_new("rtppolarpay");
+  test::HarnessPtr h = gst_harness_new("rtppolarpay");
   g_object_set(h->element, "mtu", mtu, "config-interval", config_interval, nullptr);
   gst_harness_set_src_caps(h, media_caps);
   for (int f = 0; f < frames; ++f) {
@@ -169,18 +169,18 @@ void payload_frames(Payloaded *out, GstCaps *media_caps, size_t records, size_t 
   }
   out->packets = pull_all(h);
   out->rtp_caps = gst_pad_get_current_caps(h->sinkpad);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 struct Depayloaded {
   std::vector<GstBuffer *> frames;
   GstCaps *caps = nullptr;
   GstElement *element = nullptr;
-  GstHarness *h = nullptr;
+  test::HarnessPtr h = nullptr;
   ~Depayloaded() {
     unref_all(frames);
     if (caps) gst_caps_unref(caps);
-    if (h) gst_harness_teardown(h);
+    if (h) h.reset();
   }
   guint64 count(const char *name) const { return counter(element, name); }
 };
@@ -297,7 +297,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(RtpPolar, UnorganizedCloudsOfAnySizeIncludingEmpty) {
   CapsPtr media(cloud_caps(0, false));
-  GstHarness *h = gst_harness_new_parse("rtppolarpay mtu=400 ! rtppolardepay");
+  test::HarnessPtr h = gst_harness_new_parse("rtppolarpay mtu=400 ! rtppolardepay");
   gst_harness_set_src_caps(h, gst_caps_ref(media.get()));
   const size_t sizes[] = {0, 1, 19, 500, 0, 3000};
   std::vector<std::vector<uint8_t>> sent;
@@ -311,12 +311,12 @@ TEST(RtpPolar, UnorganizedCloudsOfAnySizeIncludingEmpty) {
   CapsPtr out(gst_pad_get_current_caps(h->sinkpad));
   EXPECT_TRUE(gst_caps_is_equal(out.get(), media.get()));
   unref_all(got);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(RtpPolar, BufferFlagsAndTimestampsCrossTheNetwork) {
   CapsPtr media(profile_caps(100));
-  GstHarness *pay = gst_harness_new("rtppolarpay");
+  test::HarnessPtr pay = gst_harness_new("rtppolarpay");
   gst_harness_set_src_caps(pay, gst_caps_ref(media.get()));
   auto records = make_records(100, 16, 5);
   GstBuffer *in = buffer_of(records, 7 * GST_SECOND + 123);
@@ -325,7 +325,7 @@ TEST(RtpPolar, BufferFlagsAndTimestampsCrossTheNetwork) {
   ASSERT_EQ(gst_harness_push(pay, in), GST_FLOW_OK);
   auto packets = pull_all(pay);
   CapsPtr rtp_caps(gst_pad_get_current_caps(pay->sinkpad));
-  gst_harness_teardown(pay);
+  pay.reset();
   /* the network/jitterbuffer re-stamps packets in the receiver's time */
   for (GstBuffer *&p : packets) {
     p = gst_buffer_make_writable(p);
@@ -339,7 +339,7 @@ TEST(RtpPolar, BufferFlagsAndTimestampsCrossTheNetwork) {
                                             GST_CLOCK_TIME_NONE);
 
   for (const char *mode : {"rtp", "sender"}) {
-    GstHarness *h = gst_harness_new("rtppolardepay");
+    test::HarnessPtr h = gst_harness_new("rtppolardepay");
     gst_util_set_object_arg(G_OBJECT(h->element), "timestamps", mode);
     gst_harness_set_src_caps(h, gst_caps_ref(rtp_caps.get()));
     for (GstBuffer *p : packets) ASSERT_EQ(gst_harness_push(h, gst_buffer_ref(p)), GST_FLOW_OK);
@@ -357,7 +357,7 @@ TEST(RtpPolar, BufferFlagsAndTimestampsCrossTheNetwork) {
     EXPECT_EQ(m->timestamp, 3900000000ull * GST_SECOND);
     EXPECT_EQ(bytes_of(out), records);
     gst_buffer_unref(out);
-    gst_harness_teardown(h);
+    h.reset();
   }
   unref_all(packets);
 }
@@ -606,7 +606,7 @@ TEST(RtpPolarHostile, MalformedPacketsAreCountedAndSkipped) {
   Payloaded sent;
   payload_frames(&sent, gst_caps_ref(media.get()), 100, 16, 1, 1400);
   ASSERT_FALSE(HasFatalFailure());
-  GstHarness *h = gst_harness_new("rtppolardepay");
+  test::HarnessPtr h = gst_harness_new("rtppolardepay");
   g_object_set(h->element, "max-samples", 1000u, nullptr);
   gst_harness_set_src_caps(h, gst_caps_ref(sent.rtp_caps)); /* caps id 1 from the "SDP" */
   GstBus *bus = gst_bus_new();
@@ -677,11 +677,11 @@ TEST(RtpPolarHostile, MalformedPacketsAreCountedAndSkipped) {
   EXPECT_TRUE(saw_final);
   gst_element_set_bus(h->element, nullptr);
   gst_object_unref(bus);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(RtpPolarHostile, UnusableSdpCapsFailNegotiationWithAClearMessage) {
-  GstHarness *h = gst_harness_new("rtppolardepay");
+  test::HarnessPtr h = gst_harness_new("rtppolardepay");
   GstBus *bus = gst_bus_new();
   gst_element_set_bus(h->element, bus);
   GstCaps *caps = plain_rtp_caps();
@@ -697,14 +697,14 @@ TEST(RtpPolarHostile, UnusableSdpCapsFailNegotiationWithAClearMessage) {
   gst_message_unref(msg);
   gst_element_set_bus(h->element, nullptr);
   gst_object_unref(bus);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 /* ---------------------------------------------------------------- caps signalling */
 
 TEST(RtpPolarCaps, LateJoinerDecodesAfterThePeriodicCaps) {
   CapsPtr media(profile_caps(300));
-  GstHarness *pay = gst_harness_new("rtppolarpay");
+  test::HarnessPtr pay = gst_harness_new("rtppolarpay");
   g_object_set(pay->element, "config-interval", 1, nullptr);
   gst_harness_set_src_caps(pay, gst_caps_ref(media.get()));
   std::vector<std::vector<uint8_t>> frames;
@@ -713,7 +713,7 @@ TEST(RtpPolarCaps, LateJoinerDecodesAfterThePeriodicCaps) {
     ASSERT_EQ(gst_harness_push(pay, buffer_of(frames.back(), f * GST_SECOND / 10)), GST_FLOW_OK);
   }
   auto packets = pull_all(pay);
-  gst_harness_teardown(pay);
+  pay.reset();
   size_t caps_sends = 0;
   for (size_t i = 0; i < packets.size(); ++i)
     if (read_wire(packets[i]).kind == 1 && read_wire(packets[i]).first == 0) caps_sends++;
@@ -759,7 +759,7 @@ TEST(RtpPolarCaps, SdpCapsAloneAreEnough) {
 
 TEST(RtpPolarCaps, CapsChangesMidStreamReachTheReceiver) {
   CapsPtr a(profile_caps(720)), b(profile_caps(360, false));
-  GstHarness *h = gst_harness_new_parse("rtppolarpay ! rtppolardepay");
+  test::HarnessPtr h = gst_harness_new_parse("rtppolarpay ! rtppolardepay");
   gst_harness_set_src_caps(h, gst_caps_ref(a.get()));
   auto ra = make_records(720, 16, 1), rb = make_records(360, 16, 2);
   ASSERT_EQ(gst_harness_push(h, buffer_of(ra, 0)), GST_FLOW_OK);
@@ -775,7 +775,7 @@ TEST(RtpPolarCaps, CapsChangesMidStreamReachTheReceiver) {
   EXPECT_TRUE(gst_caps_is_equal(got_b.get(), b.get()));
   EXPECT_EQ(bytes_of(out), rb);
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 /* ---------------------------------------------------------------- errors */
@@ -795,7 +795,7 @@ std::string first_error(GstHarness *h, GstBus *bus) {
 }  // namespace
 
 TEST(RtpPolarErrors, BufferSizeDisagreeingWithTheCapsIsAnError) {
-  GstHarness *h = gst_harness_new("rtppolarpay");
+  test::HarnessPtr h = gst_harness_new("rtppolarpay");
   GstBus *bus = gst_bus_new();
   gst_element_set_bus(h->element, bus);
   gst_harness_set_src_caps(h, profile_caps(10));
@@ -805,11 +805,11 @@ TEST(RtpPolarErrors, BufferSizeDisagreeingWithTheCapsIsAnError) {
   EXPECT_EQ(gst_harness_push(h, buffer_of(odd, 0)), GST_FLOW_ERROR);
   gst_element_set_bus(h->element, nullptr);
   gst_object_unref(bus);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(RtpPolarErrors, MtuTooSmallForOneRecordIsAnError) {
-  GstHarness *h = gst_harness_new("rtppolarpay");
+  test::HarnessPtr h = gst_harness_new("rtppolarpay");
   GstBus *bus = gst_bus_new();
   gst_element_set_bus(h->element, bus);
   g_object_set(h->element, "mtu", 67u, nullptr);
@@ -820,7 +820,7 @@ TEST(RtpPolarErrors, MtuTooSmallForOneRecordIsAnError) {
   EXPECT_NE(text.find("mtu >= 68"), std::string::npos) << text;
   gst_element_set_bus(h->element, nullptr);
   gst_object_unref(bus);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(RtpPolarErrors, NonLaserCapsAreRefusedAtLinkTime) {

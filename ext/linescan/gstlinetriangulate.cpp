@@ -579,23 +579,18 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
       g_param_spec_enum("model", "Model",
-                        "Triangulation model; auto takes the calibration file's 'model' key, the "
-                        "others insist on it",
+                        "Triangulation model; auto = the calibration file's 'model' key",
                         GST_TYPE_LINE_TRIANGULATE_MODEL, int(ModelChoice::Auto),
                         kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_CALIBRATION_FILE,
       g_param_spec_string("calibration-file", "Calibration file",
-                          "Line-laser model (YAML/XML, cv::FileStorage): the polynomial file of "
-                          "laser3d-calibrate-line-poly or the plane file of "
-                          "laser3d-calibrate-laser-plane",
+                          "Line-laser model file (YAML/XML): a polynomial or a laser-plane calibration",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_CAMERA_FILE,
       g_param_spec_string("camera-file", "Camera file",
-                          "Camera intrinsics and distortion (OpenCV calibration format), scaled "
-                          "to the stream size; needed by the plane model and by polynomial "
-                          "models calibrated on undistorted positions",
+                          "Camera calibration file (OpenCV YAML/XML), scaled to the stream; needed by the plane model",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_POSITION_SOURCE,
@@ -606,28 +601,22 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_SPEED,
       g_param_spec_double("speed", "Speed",
-                          "Belt speed along 'direction', mm/s (000 eq. 4: travel = speed x (PTS - "
-                          "start)); negative runs backwards; may change while playing (the "
-                          "travel continues from the current position)",
+                          "Belt speed along 'direction' in mm/s (000 eq. 4); negative runs backwards",
                           -1.0e5, 1.0e5, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MM_PER_OFFSET,
       g_param_spec_double("mm-per-offset", "mm per offset",
-                          "position-source=offset: belt travel per unit of buffer offset, mm "
-                          "(frame counters: mm per frame; encoder counts: mm per count)",
+                          "Belt travel in mm per unit of buffer offset, for position-source=offset",
                           -1.0e6, 1.0e6, 1.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_START_TIME,
       g_param_spec_uint64("start-time", "Start time",
-                          "position-source=timestamp: the PTS (ns) at which the travel is 0; "
-                          "18446744073709551615 (GST_CLOCK_TIME_NONE) = the first buffer's PTS",
+                          "PTS in ns at which the travel is 0, for position-source=timestamp; none = the first buffer's",
                           0, G_MAXUINT64, GST_CLOCK_TIME_NONE, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_DIRECTION,
       gst_param_spec_array("direction", "Direction",
-                           "Direction in which the belt carries the objects, world frame "
-                           "(normalised; not all zero), e.g. \"<0.0, 1.0, 0.0>\": scan points "
-                           "are p_world - direction x travel + origin",
+                           "Direction of the belt's motion in the world frame, e.g. \"<0.0, 1.0, 0.0>\" (normalised)",
                            g_param_spec_double("component", "Component", "Vector component",
                                                -G_MAXDOUBLE, G_MAXDOUBLE, 0.0,
                                                kParamReadWrite),
@@ -643,8 +632,7 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_DROP_INTERPOLATED,
       g_param_spec_boolean("drop-interpolated", "Drop interpolated",
-                           "Turn samples that laserpeak filled by gap interpolation (flag "
-                           "interpolated) into NaN points instead of measuring them",
+                           "Turn samples laserpeak filled by gap interpolation into NaN points",
                            FALSE, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_PROFILES,

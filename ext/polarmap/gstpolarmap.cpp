@@ -740,35 +740,26 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_CAMERA_FILE,
       g_param_spec_string("camera-file", "Camera file",
-                          "OpenCV calibration file (YAML/XML: image_width, image_height, "
-                          "camera_matrix, distortion_coefficients, fisheye_model), scaled to the "
-                          "stream resolution; unset = no undistortion (pure polar unwrap)",
+                          "OpenCV camera calibration file (YAML/XML), scaled to the stream; unset = no undistortion",
                           nullptr, kParamReadWritePlaying));
   install_double(gobject_class, PROP_CENTER_X, "center-x", "Centre x",
-                 "Polar centre x in px of the undistorted image; -1 = auto (principal point, or "
-                 "the image centre without a camera file)",
+                 "Polar centre x in px of the undistorted image; -1 = auto (principal point or image centre)",
                  -1, 100000, -1);
   install_double(gobject_class, PROP_CENTER_Y, "center-y", "Centre y",
-                 "Polar centre y in px of the undistorted image; -1 = auto (principal point, or "
-                 "the image centre without a camera file)",
+                 "Polar centre y in px of the undistorted image; -1 = auto (principal point or image centre)",
                  -1, 100000, -1);
   install_double(gobject_class, PROP_RADIUS_MIN, "radius-min", "Minimum radius",
                  "Radius of output row 0, px of the undistorted image", 0, 100000, 0);
   install_double(gobject_class, PROP_RADIUS_MAX, "radius-max", "Maximum radius",
-                 "Radius of the last output row, px of the undistorted image; -1 = auto "
-                 "(radius-min + (radial-samples - 1) * radius-step). Beyond the farthest source "
-                 "pixel is an error",
+                 "Radius of the last output row in px; -1 = auto from radius-min, radial-samples and radius-step",
                  -1, 100000, -1);
   g_object_class_install_property(
       gobject_class, PROP_RADIAL_SAMPLES,
       g_param_spec_int("radial-samples", "Radial samples",
-                       "Output rows (height); ignored when radius-max and radius-step are both "
-                       "set (then rows = floor((max - min) / step) + 1)",
+                       "Output rows (height); ignored when radius-max and radius-step are both set",
                        1, 16384, 256, kParamReadWritePlaying));
   install_double(gobject_class, PROP_RADIUS_STEP, "radius-step", "Radius step",
-                 "Radial distance between output rows, px; 0 = auto ((max - min) / (rows - 1) "
-                 "with radius-max, else 1 px, less if the rows would pass the farthest source "
-                 "pixel)",
+                 "Radial distance between output rows in px; 0 = auto",
                  0, 10000, 0);
   g_object_class_install_property(
       gobject_class, PROP_ANGLES,
@@ -776,8 +767,7 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
                        "Angular samples per turn (output width); angle step = 360 / angles deg",
                        1, 16384, 720, kParamReadWritePlaying));
   install_double(gobject_class, PROP_ANGLE_START, "angle-start", "Angle start",
-                 "Angle of output column 0, degrees (x right, y down: positive angles turn "
-                 "clockwise on screen)",
+                 "Angle of output column 0 in degrees (x right, y down: clockwise on screen)",
                  -360, 360, 0);
   g_object_class_install_property(
       gobject_class, PROP_INTERPOLATION,
@@ -785,19 +775,15 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
                         GST_TYPE_POLAR_MAP_INTERPOLATION, int(Interpolation::Bilinear),
                         kParamReadWritePlaying));
   install_double(gobject_class, PROP_RECTIFY_PHI, "rectify-phi", "Rectify phi",
-                 "Rotation phi of the viewing rays about the camera x axis, degrees (R_c^p = "
-                 "R_y(omega) R_x(phi), 002 eq. 3 / II.E: makes the image plane parallel to the "
-                 "projector plane); needs camera-file",
+                 "Rotation phi of the viewing rays about the camera x axis in degrees (002 eq. 3); needs camera-file",
                  -45, 45, 0);
   install_double(gobject_class, PROP_RECTIFY_OMEGA, "rectify-omega", "Rectify omega",
-                 "Rotation omega of the viewing rays about the camera y axis, degrees (see "
-                 "rectify-phi); needs camera-file",
+                 "Rotation omega of the viewing rays about the camera y axis in degrees; needs camera-file",
                  -45, 45, 0);
   g_object_class_install_property(
       gobject_class, PROP_OUTSIDE_VALUE,
       g_param_spec_uint("outside-value", "Outside value",
-                        "Value of output samples whose source lies outside the image (DN; "
-                        "clamped to 255 for GRAY8 output)",
+                        "Value in DN of output samples whose source lies outside the image",
                         0, 65535, 0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_N_THREADS,
@@ -807,8 +793,7 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_LUT_BYTES,
       g_param_spec_uint64("lut-bytes", "Table bytes",
-                          "Memory of the current table, bytes (6 per inside sample bilinear, 4 "
-                          "nearest, 12 per run)",
+                          "Memory of the current table in bytes",
                           0, G_MAXUINT64, 0, kParamReadable));
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);

@@ -484,47 +484,37 @@ static void gst_profile_plot_class_init(GstProfilePlotClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_VIEW,
       g_param_spec_enum("view", "View",
-                        "What to draw: auto (from the caps), cross-section (X-Y mm, camera-frame "
-                        "clouds), polar (radius against angle), line (position or height along "
-                        "the line)",
+                        "What to draw: auto (from the caps), cross-section, polar or line",
                         GST_TYPE_PROFILE_PLOT_VIEW, int(View::Auto), kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_WIDTH,
       g_param_spec_int("width", "Width",
-                       "Output frame width in px (downstream caps that fix the width win); "
-                       "renegotiates when changed",
+                       "Output frame width in px (downstream caps that fix it win)",
                        kMinSize, kMaxSize, kDefaultWidth, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_HEIGHT,
       g_param_spec_int("height", "Height",
-                       "Output frame height in px (downstream caps that fix the height win); "
-                       "renegotiates when changed",
+                       "Output frame height in px (downstream caps that fix it win)",
                        kMinSize, kMaxSize, kDefaultHeight, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_SCALE,
       g_param_spec_double("scale", "Scale",
-                          "mm per output px of the cross-section and of the line view of "
-                          "clouds (equal axes); 0 = auto from range",
+                          "Scale in mm per output px of the cross-section and line views; 0 = auto from range",
                           0.0, 1e6, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_RANGE,
       g_param_spec_double("range", "Range",
-                          "When scale=0: cross-section radius in mm shown from the centre to "
-                          "half the smaller frame side (minus 8 px); line view of clouds: width "
-                          "of the x axis in mm, centred on x=0; 0 = auto from the data",
+                          "Shown extent in mm when scale=0 (cross-section radius, line-view width); 0 = auto",
                           0.0, 1e6, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_NOMINAL_DIAMETER,
       g_param_spec_double("nominal-diameter", "Nominal diameter",
-                          "Nominal inner pipe diameter in mm, drawn as a dashed circle around "
-                          "the fitted wall's centre (cross-section) or a dashed line (polar view "
-                          "of clouds); 0 = none",
+                          "Nominal inner pipe diameter in mm, drawn dashed around the fitted centre; 0 = none",
                           0.0, 1e5, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_DEVIATION_RANGE,
       g_param_spec_double("deviation-range", "Deviation range",
-                          "Deviation from the fitted wall in mm that gets the full colour of the "
-                          "diverging map (blue inward, red outward); 0 = auto from the data",
+                          "Deviation from the fitted wall in mm that gets the full colour; 0 = auto",
                           0.0, 1e4, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_THEME,
@@ -534,8 +524,7 @@ static void gst_profile_plot_class_init(GstProfilePlotClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_SHOW_TEXT,
       g_param_spec_boolean("show-text", "Show text",
-                           "Draw the text block: timestamp, valid samples, and the pipe fit's "
-                           "diameter, ovality and sigma (axis labels, scale bar and legend stay)",
+                           "Draw the text block (timestamp, valid samples, diameter, ovality, sigma)",
                            TRUE, kParamReadWritePlaying));
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);

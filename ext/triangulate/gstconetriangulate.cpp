@@ -571,34 +571,28 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
       gobject_class, PROP_SENSOR_FILE,
       g_param_spec_string(
           "sensor-file", "Sensor file",
-          "Cone sensor geometry (YAML/XML: cone_half_angle_deg, base_distance_tz_mm, "
-          "apex_offset_tx_mm, apex_offset_ty_mm, axis_tilt_phi_deg, axis_tilt_omega_deg; "
-          "002 eq. 3-7); unset = 002 Table I, aligned (alpha 17.4 deg, t_z 76.3 mm)",
+          "Cone sensor geometry file (YAML/XML, 002 eq. 3-7); unset = 002 Table I, aligned",
           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_CAMERA_FILE,
       g_param_spec_string(
           "camera-file", "Camera file",
-          "Camera calibration (OpenCV YAML/XML) used when the profile caps carry no intrinsics "
-          "(fx, fy, cx, cy) or when the profile positions are pixels of a distorted image",
+          "Camera calibration file (OpenCV YAML/XML) for profiles without intrinsics or of distorted images",
           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_IMAGE_WIDTH,
       g_param_spec_int("image-width", "Image width",
-                       "Width of the camera image the polar grid refers to, px: camera-file is "
-                       "scaled to image-width x image-height (0 = the file's own size)",
+                       "Width in px of the camera image the polar grid refers to; 0 = the camera file's own",
                        0, 65535, 0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_IMAGE_HEIGHT,
       g_param_spec_int("image-height", "Image height",
-                       "Height of the camera image the polar grid refers to, px (0 = the file's "
-                       "own size)",
+                       "Height in px of the camera image the polar grid refers to; 0 = the camera file's own",
                        0, 65535, 0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
       g_param_spec_enum("model", "Model",
-                        "Triangulation: eq. 10 closed form (aligned), exact ray-cone intersection, "
-                        "or auto (eq. 10 where it is exact)",
+                        "Triangulation: eq. 10 closed form (aligned), exact ray-cone intersection, or auto",
                         GST_TYPE_CONE_TRIANGULATE_MODEL, int(defaults.model),
                         kParamReadWritePlaying));
   g_object_class_install_property(
@@ -608,27 +602,23 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_FIT_WINDOW,
       g_param_spec_uint("fit-window", "Fit window",
-                        "Rings fitted together (the current one and the previous ones, moved by "
-                        "speed x time); 1 = each ring alone",
+                        "Rings fitted together (the current and previous ones); 1 = each ring alone",
                         1, kMaxFitWindow, defaults.fit_window, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_SPEED,
       g_param_spec_double("speed", "Speed",
-                          "Sensor speed along its optical axis, mm/s (positive = forward); moves "
-                          "older rings of the fit window by speed x (PTS difference)",
+                          "Sensor speed along its optical axis in mm/s (positive = forward), for the fit window",
                           -10000.0, 10000.0, defaults.speed_mm_s, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_PIPE_SHAPE,
       g_param_spec_enum("pipe-shape", "Pipe shape",
-                        "Wall model: round (tilt from the ring's ellipticity) or oval (elliptic "
-                        "cross-section; tilt from the prior tilt-x/tilt-y or a moving window)",
+                        "Wall model: round (tilt from the ring's ellipticity) or oval (tilt from the prior)",
                         GST_TYPE_CONE_TRIANGULATE_SHAPE, int(defaults.fit_options.shape),
                         kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_TILT_X,
       g_param_spec_double("tilt-x", "Tilt x prior",
-                          "Expected rotation of the pipe axis about the camera x axis, deg "
-                          "(axis = R_y(tilt-y) R_x(tilt-x) e_z), e.g. from an IMU",
+                          "Expected rotation of the pipe axis about the camera x axis in degrees (e.g. from an IMU)",
                           -45.0, 45.0, defaults.fit_options.tilt_x_deg, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_TILT_Y,
@@ -638,21 +628,18 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_TILT_SIGMA,
       g_param_spec_double("tilt-sigma", "Tilt prior sigma",
-                          "Standard deviation of the tilt prior, deg; 0 holds the tilt at "
-                          "tilt-x/tilt-y",
+                          "Standard deviation of the tilt prior in degrees; 0 = hold the tilt at tilt-x/tilt-y",
                           0.0, 45.0, defaults.fit_options.tilt_sigma_deg, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_NOMINAL_DIAMETER,
       g_param_spec_double("nominal-diameter", "Nominal diameter",
-                          "Nominal inner diameter for the ovality (Dmax - Dmin) / Dnominal, mm; "
-                          "0 = the fitted mean diameter",
+                          "Nominal inner diameter in mm for the ovality; 0 = the fitted mean diameter",
                           0.0, 10000.0, defaults.fit_options.nominal_diameter_mm,
                           kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_OUTLIER_THRESHOLD,
       g_param_spec_double("outlier-threshold", "Outlier threshold",
-                          "Tukey biweight cut-off in robust sigmas (1.4826 MAD of the "
-                          "deviations): points beyond it are rejected",
+                          "Robust-fit rejection threshold in robust sigmas (Tukey biweight cut-off)",
                           1.0, 50.0, defaults.fit_options.tukey_k, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MIN_POINTS,

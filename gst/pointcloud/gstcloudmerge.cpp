@@ -447,16 +447,12 @@ static void gst_cloud_merge_class_init(GstCloudMergeClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_TOLERANCE,
       g_param_spec_double("tolerance", "Tolerance",
-                          "Duplicate distance, mm: points of different inputs closer than this "
-                          "see the same surface and only the stronger input keeps them (voxel "
-                          "edge of the de-duplication); 0 = keep everything",
+                          "Duplicate distance in mm between points of different inputs; 0 = keep everything",
                           0.0, 100.0, 1.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_TIME_TOLERANCE,
       g_param_spec_uint64("time-tolerance", "Time tolerance",
-                          "Buffers whose PTS lie within this of the earliest pending one form "
-                          "one time step, ns; 0 = half the buffer duration (10 ms without "
-                          "durations)",
+                          "PTS window in ns of one time step; 0 = half the buffer duration",
                           0, G_MAXUINT64, 0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_STEPS,

@@ -868,8 +868,7 @@ static void gst_height_map_class_init(GstHeightMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_Z_OFFSET,
       g_param_spec_double("z-offset", "Z offset",
-                          "Height of value 0, mm: z = z-offset + value x z-scale (value 0 itself "
-                          "means no data; heights at or below z-offset are stored as 1)",
+                          "Height in mm of value 0 (z = z-offset + value x z-scale)",
                           -1.0e5, 1.0e5, -10.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_Z_SCALE,
@@ -883,41 +882,32 @@ static void gst_height_map_class_init(GstHeightMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_MAX_EDGE,
       g_param_spec_double("max-edge", "Max edge",
-                          "Longest triangle edge filled between neighbouring samples, mm; 0 = "
-                          "automatic (4 x the median horizontal sample spacing along and between the two "
-                          "profiles)",
+                          "Longest triangle edge filled between samples in mm; 0 = automatic",
                           0.0, 1.0e4, 0.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_EMIT_INTERVAL,
       g_param_spec_double("emit-interval", "Emit interval",
-                          "Also push the map of the scan so far every this many seconds of "
-                          "stream time (PTS); 0 = only at EOS",
+                          "Seconds of stream time between maps of the scan so far; 0 = only at EOS",
                           0.0, 86400.0, 0.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_FILL_HOLES,
       g_param_spec_int("fill-holes", "Fill holes",
-                       "Fill runs of at most this many empty cells between two cells with data "
-                       "(along a row or a column) by linear interpolation, unless the heights "
-                       "differ by more than 2 x the run length in mm (a wall); 0 = off",
+                       "Longest run of empty cells filled by interpolation, in cells; 0 = off",
                        0, 64, 2, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_LOCATION,
       g_param_spec_string("location", "Location",
-                          "Sidecar YAML with the grid (size, pixel size, origin, z offset and "
-                          "scale), rewritten atomically with every map; empty: none",
+                          "Sidecar YAML file with the grid, rewritten atomically with every map; empty = none",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_IMAGE_LOCATION,
       g_param_spec_string("image-location", "Image location",
-                          "Also write every map as a 16-bit grey PNG here, atomically (snapshots, "
-                          "EOS, a stop without EOS); empty: none",
+                          "16-bit grey PNG file of every map, written atomically; empty = none",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_INTERVAL,
       g_param_spec_double("snapshot-interval", "Snapshot interval",
-                          "Write the map so far to image-location/location every this many "
-                          "seconds of stream time; -1 = 10 s when the source is live, else 0 "
-                          "(only at EOS/stop)",
+                          "Seconds of stream time between files written; -1 = 10 s when live, else only at EOS/stop",
                           -1.0, 86400.0, -1.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_MAPS_EMITTED,

@@ -458,8 +458,7 @@ static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_LOCATION,
       g_param_spec_string("location", "Location",
-                          "Output file (PLY/XYZ/CSV), written atomically; '-' streams xyz/csv "
-                          "text to standard output",
+                          "Output file (PLY/XYZ/CSV), written atomically; '-' = standard output (xyz/csv)",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_FORMAT,
@@ -475,14 +474,12 @@ static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_INDICES,
       g_param_spec_boolean("indices", "Indices",
-                           "PLY: add 'uint frame' (buffer counter) and 'uint index' (sample index "
-                           "in the buffer) properties per point",
+                           "PLY: add the frame counter and the sample index of every point",
                            FALSE, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_INTERVAL,
       g_param_spec_double("snapshot-interval", "Snapshot interval",
-                          "Make the file on disk complete up to the latest buffer every this many "
-                          "seconds of stream time (PTS); 0 = only at EOS/stop",
+                          "Seconds of stream time between complete files on disk; 0 = only at EOS/stop",
                           0.0, 86400.0, kDefaultSnapshotInterval, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_FRAMES,

@@ -91,13 +91,13 @@ const CounterProperty kCounterProperties[] = {
     {"frames", "Frames", "Frames pushed downstream (complete, or filled with partial=fill)",
      &Counters::frames},
     {"frames-incomplete", "Incomplete frames",
-     "Frames that missed records: dropped (partial=drop) or filled with NaN (partial=fill)",
+     "Frames that missed records (dropped or filled, see partial)",
      &Counters::frames_incomplete},
     {"frames-lost", "Lost frames", "Frames of which not a single packet arrived",
      &Counters::frames_lost},
     {"packets", "Packets", "RTP packets received", &Counters::packets},
     {"packets-lost", "Lost packets",
-     "RTP sequence numbers never received (a packet arriving late subtracts one)",
+     "RTP sequence numbers never received",
      &Counters::packets_lost},
     {"packets-duplicated", "Duplicated packets", "Packets received more than once",
      &Counters::packets_duplicated},
@@ -106,12 +106,10 @@ const CounterProperty kCounterProperties[] = {
     {"packets-late", "Late packets",
      "Packets of frames already finished: counted, never merged", &Counters::packets_late},
     {"packets-malformed", "Malformed packets",
-     "Packets refused: truncated, bad version/type/size, range beyond the frame, over "
-     "max-samples, inconsistent with the caps or their frame, unusable in-band caps",
+     "Packets refused as truncated, inconsistent or oversized",
      &Counters::packets_malformed},
     {"packets-no-caps", "Packets without caps",
-     "Record packets skipped because their caps id is not known yet (no SDP caps and no "
-     "in-band caps received so far)",
+     "Record packets skipped because their caps are not known yet",
      &Counters::packets_no_caps},
 };
 constexpr guint kCounterCount = G_N_ELEMENTS(kCounterProperties);
@@ -468,30 +466,23 @@ static void gst_rtp_polar_depay_class_init(GstRtpPolarDepayClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_PARTIAL,
       g_param_spec_enum("partial", "Partial frames",
-                        "What to do with a frame that missed packets: drop it, or emit it with "
-                        "the lost records set to NaN, flagged lost (kFlagLost) and the buffer "
-                        "flagged CORRUPTED",
+                        "Frames that missed packets: drop them, or fill the lost records with NaN",
                         GST_TYPE_RTP_POLAR_DEPAY_PARTIAL, int(PartialMode::Fill),
                         kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MAX_SAMPLES,
       g_param_spec_uint("max-samples", "Max samples",
-                        "Largest frame accepted, in records (profile samples or cloud points); "
-                        "bounds the memory a packet stream can make the receiver allocate "
-                        "(at most 2 frames of max-samples x 20 bytes)",
+                        "Largest frame accepted, in records; bounds the receiver's memory",
                         1, guint(kMaxRecords), kDefaultMaxSamples, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_STATS_INTERVAL,
       g_param_spec_uint("stats-interval", "Stats interval",
-                        "Milliseconds between rtppolardepay-stats element messages while the "
-                        "counters change; 0 = only at EOS",
+                        "Milliseconds between statistics messages; 0 = only at EOS",
                         0, 3600000, kDefaultStatsIntervalMs, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_TIMESTAMPS,
       g_param_spec_enum("timestamps", "Timestamps",
-                        "Output PTS: the receiver's (from the RTP timestamps as rtpbin delivers "
-                        "them) or the sender's PTS unchanged (recording; never for sync=true "
-                        "sinks)",
+                        "Output PTS: the receiver's (from RTP) or the sender's unchanged (recording)",
                         GST_TYPE_RTP_POLAR_DEPAY_TIMESTAMPS, int(TimestampMode::Rtp),
                         kParamReadWritePlaying));
   for (guint i = 0; i < kCounterCount; ++i) {

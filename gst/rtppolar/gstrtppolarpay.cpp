@@ -321,9 +321,7 @@ static void gst_rtp_polar_pay_class_init(GstRtpPolarPayClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_CONFIG_INTERVAL,
       g_param_spec_int("config-interval", "Caps re-send interval",
-                       "Seconds of stream time (PTS) between in-band caps packets, so receivers "
-                       "that join late decode the stream; 0 = only at start and on caps "
-                       "changes, -1 = before every frame",
+                       "Seconds of stream time between in-band caps packets; 0 = at start and on change, -1 = every frame",
                        -1, 3600, kDefaultConfigInterval, kParamReadWritePlaying));
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);

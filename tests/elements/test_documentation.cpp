@@ -6,6 +6,7 @@
 
 #include <gst/gst.h>
 
+#include <regex>
 #include <set>
 #include <string>
 
@@ -45,6 +46,15 @@ TEST(Documentation, EveryElementIsDocumented) {
       SCOPED_TRACE(prop);
       const gchar *blurb = g_param_spec_get_blurb(spec);
       EXPECT_TRUE(blurb && std::string(blurb).size() >= 20) << "blurb explains the property";
+      /* One sentence with the unit and the special values; the formulas and the rest are in
+       * docs/elements/<name>.md. (laserpeak and laserscenesrc: their blurbs are rewritten on
+       * the branch that owns them, issue 16 items 2-3.) */
+      if (blurb && name != "laserpeak" && name != "laserscenesrc") {
+        const std::string text = blurb;
+        EXPECT_LE(text.size(), 110u) << "one-sentence blurb: " << text;
+        EXPECT_EQ(text.find('\n'), std::string::npos) << text;
+        EXPECT_FALSE(std::regex_search(text, std::regex("[a-z)]\\. [A-Z]"))) << "one sentence: " << text;
+      }
       EXPECT_TRUE(g_param_spec_get_nick(spec) && *g_param_spec_get_nick(spec));
       EXPECT_TRUE(spec->flags & G_PARAM_STATIC_STRINGS) << "G_PARAM_STATIC_STRINGS";
       EXPECT_NE(page.find(prop), std::string::npos) << "documented in docs/elements/" << name;

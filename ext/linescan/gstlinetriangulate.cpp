@@ -6,41 +6,16 @@
  * the motion, z up from the belt, mm), one organized cloud per profile with one point per
  * sample (NaN where the sample has no stripe), stamped like the camera frame.
  *
- * Two calibrated models, chosen by the calibration file's `model` key (docs/calibration.md):
- *
- * - `polynomial`, the method of 000 (section 3.1, eq. 1-3): the stripe's displacement from the
- *   reference line (the stripe on the empty belt), x_offset, gives the height Z = f(x_offset);
- *   the position along the line is x = x0 + ratio(x_offset) * y_offset, with f and ratio
- *   polynomials (quadratic in 000) fitted by laser3d-calibrate-line-poly from slabs of known
- *   height and width. With a camera file the offsets are measured after undistortion (000 3.2).
- * - `plane` (Horus / SLStudio): the camera (intrinsics + distortion) and the laser sheet
- *   n . X = d; each sample's viewing ray is intersected with the sheet and moved into the world
- *   frame by the calibrated camera pose (laser3d-calibrate-laser-plane).
- *
- * The scan motion (000 eq. 4): each profile is shifted against the belt travel since the first
- * buffer, p_scan = p_world - direction * travel + origin, with travel = speed x (PTS - start),
- * or read from an encoder position attached to each buffer (position-source=meta, the
- * `Laser3dScanPositionMeta` custom meta with a double `position-mm`), or from the buffer offset
- * (position-source=offset, travel = (offset - first offset) x mm-per-offset).
- *
- * Positions are mapped through a per-sample cubic lookup table built once per caps (a few
- * nanoseconds per sample, within 1e-4 mm of the exact model).
- *
- * ## Example launch lines
- * (calib/ made by pipelines/calibrate-line-laser.sh calib; the camera is
- * pipelines/calib/conveyor-camera-640x480.yaml)
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -e laserscenesrc scene=conveyor conveyor-preset=blocks num-buffers=150 ! \
  *     laserpeak axis=columns ! linetriangulate calibration-file=calib/line-poly-left.yaml \
  *     camera-file=pipelines/calib/conveyor-camera-640x480.yaml speed=50 ! \
  *     pointcloudsink location=blocks.ply
- * gst-launch-1.0 laserscenesrc scene=conveyor num-buffers=3 ! laserpeak axis=columns ! \
- *     linetriangulate calibration-file=calib/line-plane-left.yaml \
- *     camera-file=pipelines/calib/conveyor-camera-640x480.yaml speed=50 ! \
- *     pointcloudsink format=xyz location=-
  * ]|
- * A real camera: `v4l2src ! videoconvert ! video/x-raw,format=GRAY8 ! laserpeak axis=columns !
- * linetriangulate ...`.
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/linetriangulate.md (the one
+ * documentation source; gst-inspect-1.0 linetriangulate gives the one-line property summaries).
  */
 #include "gstlinetriangulate.h"
 

@@ -11,24 +11,14 @@
  * quantised once to 1/256 px (002 III.B and chapter 4: the prototype's two nearest-neighbour
  * maps were its dominant error).
  *
- * Luma is read in place from GRAY8, GRAY16_LE, YUY2, UYVY, I420 and NV12 (no videoconvert in
- * front); the output is GRAY8 (GRAY16_LE for GRAY16_LE input) with the polar grid, the ideal
- * camera and the rectification in its caps (polar-* fields, see docs/elements/polarmap.md).
- * Samples outside the source image get `outside-value`, and every buffer carries the valid
- * row range of each column (Laser3dPolarValidMeta) so laserpeak skips them.
- *
- * The geometry properties can change while PLAYING: the table is rebuilt on a worker thread
- * and swapped between frames (a frame is never mixed), the caps follow when the grid changes.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 v4l2src ! video/x-raw,format=YUY2,width=640,height=480 ! \
  *     polarmap camera-file=pipelines/calib/pirate-camera-640x480.yaml ! laserpeak ! fakesink
- * gst-launch-1.0 videotestsrc num-buffers=1 pattern=circular ! \
- *     video/x-raw,format=YUY2,width=640,height=480 ! polarmap ! pngenc ! filesink location=polar.png
- * gst-launch-1.0 videotestsrc num-buffers=30 ! video/x-raw,format=GRAY16_LE,width=320,height=240 ! \
- *     polarmap angles=360 radius-max=150 radial-samples=151 interpolation=nearest ! fakesink
  * ]|
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/polarmap.md (the one
+ * documentation source; gst-inspect-1.0 polarmap gives the one-line property summaries).
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"

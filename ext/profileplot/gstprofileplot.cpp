@@ -6,35 +6,13 @@
  * host's live graph of the pipe profiler (002 ch. 3, the "makegraph" element of Fig. 3.8) and of
  * the line scanner. Three views:
  *
- * - `cross-section`: camera-frame point clouds (conetriangulate) as X-Y in mm with equal axes,
- *   x right and y down as in the camera image; with conetriangulate's pipe fit (the
- *   `Laser3dPipeFitMeta` on the buffer): the fitted wall, the nominal pipe, every point coloured
- *   by its deviation from the wall (diverging map, legend in mm), diameter, ovality and sigma.
- *   A scale bar with a round length, the timestamp.
- * - `polar`: radius against angle as 002 Fig. 7 (polar profiles in px of the undistorted image,
- *   camera-frame clouds in mm); gaps (NaN) stay empty, interpolated samples are ringed.
- * - `line`: rows/columns profiles where the stripe lies in the analysed image (px), clouds as
- *   height z along the line x in mm (the line scanner of 000).
- *
- * `view=auto` picks the view from the caps. The frame size comes from `width`/`height` unless
- * downstream caps fix it. Every setting may change while PLAYING.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * # Live pipe cross-section from the synthetic scene (run in the source tree):
- * gst-launch-1.0 laserscenesrc scene=pipe is-live=true ! \
- *     polarmap camera-file=pipelines/calib/pirate-camera-640x480.yaml ! laserpeak ! \
- *     conetriangulate sensor-file=pipelines/calib/pirate-sensor.yaml ! \
- *     profileplot nominal-diameter=118 theme=dark ! videoconvert ! autovideosink
- * # A PNG snapshot of the polar profile (002 Fig. 7):
- * gst-launch-1.0 laserscenesrc scene=pipe num-buffers=1 ! \
- *     polarmap camera-file=pipelines/calib/pirate-camera-640x480.yaml ! laserpeak ! \
- *     profileplot ! pngenc ! filesink location=polar.png
- * # Recorded records (720 points of 20 bytes, docs/formats.md), no other gst-laser3d element:
- * gst-launch-1.0 filesrc location=ring.cloud blocksize=14400 ! \
- *     'application/x-point-cloud,version=1,organized=true,points=720,frame=camera' ! \
- *     profileplot scale=0.25 ! pngenc ! filesink location=ring.png
  * ]|
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/profileplot.md (the one
+ * documentation source; gst-inspect-1.0 profileplot gives the one-line property summaries).
  */
 #include "gstprofileplot.h"
 

@@ -4,35 +4,14 @@
  * Turns polar laser profiles of the cone-laser pipe sensor (002, PIRATE) into metric points in
  * the camera frame and fits the pipe wall to every ring.
  *
- * Input: `application/x-laser-profile, geometry=polar` (laserpeak after polarmap): sample j is
- * the polar angle `angle-start + j angle-step`, its position a fractional row, i.e. the radius
- * `radius-start + position radius-step` px of the undistorted image around the polar centre.
- * Each sample becomes the viewing ray of that pixel (the ideal pinhole camera of the caps, or of
- * `camera-file`), with polarmap's rectification undone, intersected with the laser cone of
- * `sensor-file` (002 eq. 3-5): in closed form by eq. 10 when the cone apex lies on the optical
- * axis (`model=aligned`), by the exact ray-cone intersection otherwise (`model=exact`).
- *
- * Output: `application/x-point-cloud, organized=true, frame=camera`, one point per sample in mm
- * (NaN where the profile has none), strength and flags copied, the buffer's timestamps and
- * flags unchanged.
- *
- * Pipe fit (`fit=true`): a robust cylinder fit (radius with uncertainty, axis offset and tilt),
- * 002's four-term Fourier regression with its standard error of the estimate, ovality, the
- * deviation of every point from the wall (negative inward: dents, deposits) and the rejected and
- * empty angular sectors, over the current ring or a sliding window of `fit-window` rings (moved
- * along the optical axis by `speed` x the time between them). It is posted as an element message
- * `pipe-fit` with the buffer's timestamps and attached to the output buffer as a
- * Laser3dPipeFitMeta with the same fields (docs/elements/conetriangulate.md lists them); points
- * rejected by the fit get the `outlier` flag.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -m laserscenesrc scene=pipe num-buffers=10 ! polarmap ! laserpeak ! \
  *     conetriangulate ! fakesink
- * gst-launch-1.0 -e laserscenesrc scene=pipe num-buffers=30 ! polarmap ! laserpeak ! \
- *     conetriangulate sensor-file=pipelines/calib/pirate-sensor.yaml ! \
- *     pointcloudsink location=pipe.ply
  * ]|
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/conetriangulate.md (the one
+ * documentation source; gst-inspect-1.0 conetriangulate gives the one-line property summaries).
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"

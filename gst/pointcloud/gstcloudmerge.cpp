@@ -6,25 +6,7 @@
  * the same scan frame) into one cloud per time step: 000's answer to occlusion (shortage 2) is
  * a second camera on the other side, and this element joins the two views.
  *
- * Buffers whose PTS lie within `time-tolerance` of the earliest pending one form a time step
- * (cameras triggered together carry the same PTS). Where the cameras see the same surface,
- * duplicates are removed: every pair of points of different inputs closer than `tolerance`
- * (mm; found on a voxel grid of that edge) is a duplicate. Each input's profile is cut into
- * runs (stretches of consecutive samples without a step of more than 3 tolerances); of two
- * overlapping runs the one with the higher mean strength (the camera that sees the stripe
- * better there) keeps all its points and the other loses those that duplicate them. A higher
- * pad must be 25 % stronger to win against a lower one, so two cameras that see a surface
- * equally well do not split it between them from frame to frame: each surface patch keeps the
- * full density of one camera (heightmap builds its surface from neighbouring samples of one
- * camera).
- *
- * After the merge no two points of different inputs are closer than `tolerance`; points of the
- * same input are never removed. Organized inputs give an organized output: the slots of every
- * input in pad order (sink_0's points first), dropped points and missing inputs as NaN, so
- * heightmap can still build its surface from it. Otherwise the surviving points are
- * concatenated. The output takes the PTS and duration of the time step's earliest buffer.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -e cloudmerge name=merge ! pointcloudsink location=both.ply \
  *     laserscenesrc scene=conveyor camera=left seed=1 num-buffers=200 ! laserpeak axis=columns ! \
@@ -34,6 +16,9 @@
  *     linetriangulate calibration-file=calib/line-plane-right.yaml \
  *     camera-file=pipelines/calib/conveyor-camera-640x480.yaml speed=50 ! merge.
  * ]|
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/cloudmerge.md (the one
+ * documentation source; gst-inspect-1.0 cloudmerge gives the one-line property summaries).
  */
 #include "gstcloudmerge.h"
 

@@ -3,33 +3,9 @@
  *
  * Resamples the point clouds of a scan (frame=scan, e.g. from linetriangulate or cloudmerge)
  * onto a regular grid seen from above and outputs it as a 16-bit range image, the way
- * industrial laser profilers deliver their scans:
+ * industrial laser profilers deliver their scans (z = z-offset + value x z-scale mm, 0 = no data).
  *
- *     z = z-offset + value x z-scale   (mm),   value 0 = no data
- *
- * Column c is x = x-first + c x pixel-size, row r is y = y-first - r x pixel-size (x to the
- * right, y up: the view from above). The grid is carried in the caps (heightmap-pixel-size,
- * heightmap-x-first, heightmap-y-first, heightmap-z-offset, heightmap-z-scale) and, with
- * `location`, in a small sidecar YAML written atomically.
- *
- * Organized clouds are resampled as a surface: consecutive profiles form a triangle strip
- * (samples i, i+1 of profile k and k+1), each triangle is rasterised with its linearly
- * interpolated height, and a triangle with an edge longer than `max-edge` is left out, so
- * occlusion gaps and the walls between a block's top and the belt are not bridged. A cell no
- * triangle covers takes the points falling inside it, if any (single profiles, unorganized
- * clouds). Cells covered several times are reduced by `reduce`.
- *
- * The map is pushed at EOS and, with `emit-interval`, every so many seconds of stream time
- * (each map holds the whole scan so far). Its PTS is that of the first cloud, its duration
- * spans the clouds it contains. The output format is GRAY16_LE, or GRAY16_BE when downstream
- * wants it (pngenc), with the same values.
- *
- * With `image-location` the element also writes the map itself as a 16-bit PNG (atomically,
- * with the sidecar), at EOS, when it stops without EOS, and as a snapshot every
- * `snapshot-interval` seconds of stream time (by default 10 s when the source is live), so a
- * scan stopped by SIGTERM, a crash or a power cut keeps its map up to the last snapshot.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -e laserscenesrc scene=conveyor conveyor-preset=bottle speed=20 \
  *     num-buffers=160 ! laserpeak axis=columns ! \
@@ -38,9 +14,9 @@
  *     heightmap pixel-size=0.5 x-min=-60 x-max=60 y-min=-110 y-max=10 location=bottle.yaml ! \
  *     pngenc ! filesink location=bottle.png
  * ]|
- * (calib/ made by pipelines/calibrate-line-laser.sh calib.) Next to other sinks of a tee, give
- * the map's sink async=false: heightmap produces nothing before EOS, so that sink cannot
- * preroll.
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/heightmap.md (the one
+ * documentation source; gst-inspect-1.0 heightmap gives the one-line property summaries).
  */
 #include "gstheightmap.h"
 

@@ -5,20 +5,14 @@
  * ASCII on request), or as XYZ/CSV text. Profiles (`application/x-laser-profile`) are accepted
  * with format=csv. NaN points are skipped.
  *
- * The file is valid on disk at every moment of a recording: the points are appended as they
- * come, and every `snapshot-interval` seconds of stream time (1 s by default) a writer thread
- * makes them durable and then rewrites the header's counts in place, so SIGKILL, a crash or a
- * power cut leave a complete file up to the last snapshot. EOS, or a stop without EOS, finishes
- * the file. The recording is built under a temporary name beside `location` and renamed over it
- * at the first snapshot. `location=-` streams text formats to standard output as buffers arrive.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -e laserscenesrc scene=pipe num-buffers=30 ! polarmap ! laserpeak ! \
  *     conetriangulate ! pointcloudsink location=pipe.ply
- * gst-launch-1.0 laserscenesrc scene=pipe num-buffers=1 ! polarmap ! laserpeak ! \
- *     pointcloudsink format=csv location=-
  * ]|
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/pointcloudsink.md (the one
+ * documentation source; gst-inspect-1.0 pointcloudsink gives the one-line property summaries).
  */
 #include "gstpointcloudsink.h"
 

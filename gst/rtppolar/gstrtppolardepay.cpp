@@ -7,31 +7,15 @@
  * in-band from the sender's caps packets, so a receiver without an SDP file decodes the stream
  * after at most one `config-interval` of the sender.
  *
- * Loss: a frame that misses packets is emitted with the lost records set to NaN and flagged
- * kFlagLost (`partial=fill`, buffer flag CORRUPTED) or dropped (`partial=drop`); a record is
- * never wrong. Packets may arrive reordered (across one frame boundary) or duplicated. Every
- * length and count from the wire is checked and allocation is bounded by `max-samples`:
- * malformed, truncated, oversized or inconsistent packets are counted and skipped.
- *
- * The counters are readable as properties and posted as `rtppolardepay-stats` element messages
- * (every `stats-interval` ms while they change, and at EOS). Each output buffer carries a
- * GstReferenceTimestampMeta `timestamp/x-laser3d-sender-pts` with the sender's PTS and
- * duration, plus the `timestamp/x-ntp` meta of rtpbin (`add-reference-timestamp-meta=true`):
- * the sender's capture time mapped through RTCP sender reports (docs/streaming.md).
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp, media=application, \
  *     clock-rate=90000, encoding-name=X-LASER3D, payload=96" ! rtppolardepay ! \
  *     pointcloudsink format=csv location=-
- * gst-launch-1.0 rtpbin name=rtpbin latency=100 add-reference-timestamp-meta=true \
- *     udpsrc port=5000 caps="application/x-rtp, media=application, clock-rate=90000, \
- *     encoding-name=X-LASER3D, payload=96" ! rtpbin.recv_rtp_sink_0 \
- *     rtpbin. ! rtppolardepay partial=fill ! profileplot ! videoconvert ! autovideosink \
- *     udpsrc port=5001 ! rtpbin.recv_rtcp_sink_0 \
- *     rtpbin.send_rtcp_src_0 ! udpsink host=127.0.0.1 port=5005 sync=false async=false
  * ]|
- * pipelines/host-view.sh is the complete host side (docs/streaming.md).
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/rtppolardepay.md (the one
+ * documentation source; gst-inspect-1.0 rtppolardepay gives the one-line property summaries).
  */
 #include "gstrtppolardepay.h"
 

@@ -7,24 +7,14 @@
  * the marker bit on a frame's last packet, the 90 kHz RTP timestamp from the PTS and the
  * sender's PTS, duration and buffer flags in every packet.
  *
- * The media caps travel twice: base64 in the RTP caps (`caps`, `capsid`: copy them into the
- * SDP fmtp line) and in-band, in caps packets sent before the first frame, after every caps
- * change and every `config-interval` seconds, so a receiver that starts late or has no SDP
- * still decodes the stream.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 laserscenesrc scene=pipe is-live=true ! polarmap ! laserpeak ! \
  *     rtppolarpay ! udpsink host=127.0.0.1 port=5000
- * gst-launch-1.0 rtpbin name=rtpbin rtcp-sync-send-time=false \
- *     laserscenesrc scene=pipe is-live=true ! \
- *     polarmap camera-file=pipelines/calib/pirate-camera-640x480.yaml ! laserpeak ! \
- *     conetriangulate ! rtppolarpay mtu=1400 ! rtpbin.send_rtp_sink_0 \
- *     rtpbin.send_rtp_src_0 ! udpsink host=127.0.0.1 port=5000 \
- *     rtpbin.send_rtcp_src_0 ! udpsink host=127.0.0.1 port=5001 sync=false async=false \
- *     udpsrc port=5005 ! rtpbin.recv_rtcp_sink_0
  * ]|
- * pipelines/robot-pipe-profiler.sh is the complete robot side (docs/streaming.md).
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/rtppolarpay.md (the one
+ * documentation source; gst-inspect-1.0 rtppolarpay gives the one-line property summaries).
  */
 #include "gstrtppolarpay.h"
 

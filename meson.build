@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 project('gst-laser3d', 'cpp', 'c',
   version : '0.1.0',
   license : 'LGPL-2.1-or-later',

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-laser3d set-up on a fresh Debian 12 machine.
 #
 #   ./setup.sh demo   install what is missing, build, run the pipe-profiler demo
@@ -122,7 +124,7 @@ case "${1:-}" in
     ./tests/fuzz/run.sh "${@:2}"
     ;;
   *)
-    sed -n '2,13p' "$0"
+    sed -n '4,15p' "$0"
     exit 2
     ;;
 esac

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Instructions per frame of the pipe and line chains on an ARM build, counted by a qemu TCG
 # plugin (cross/qemu-insn-count.c) while the benchmark programs run under qemu-user:
 #

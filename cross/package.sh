@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Packages a cross build for a board and checks the package (docs/deploy-arm.md):
 #
 #   cross/package.sh arm64|armhf        (after cross/run.sh <arch> build)

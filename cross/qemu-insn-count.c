@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/* Copyright (C) 2026 The gst-laser3d authors */
 /* A qemu-user TCG plugin that counts the guest instructions a program executes, for the
  * per-frame costs of docs/benchmarks.md on arm64 and armhf (cross/count-insns.sh):
  *

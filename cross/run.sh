@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The whole project for an ARM board, built and tested on this x86-64 machine (./setup.sh arm64,
 # ./setup.sh armhf):
 #

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Makes (or reuses) a sysroot of Debian 12's own packages for an ARM board, to cross-build and
 # run gst-laser3d under qemu-user:
 #

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-laser3d: camera calibration of the pipe sensor (002 III.C.1, appendix G.0.1).
 #
 # Captures checkerboard views and calibrates the camera with laser3d-calibrate-camera

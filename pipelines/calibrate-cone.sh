@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-laser3d: characterisation of the laser cone (002 III.C.3, appendix G.0.3).
 #
 # Rings of the laser cone on a flat target perpendicular to the optical axis at several known

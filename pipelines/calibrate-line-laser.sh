@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-laser3d: calibration of the line-laser conveyor scanner of 000, both models.
 #
 #  1. polynomial model (000 section 3.1, eq. 1-3): flat slabs of known height and width pass

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-laser3d: the line-laser conveyor scanner of 000 as one gst-launch pipeline.
 #
 #   camera ! laserpeak axis=columns ! linetriangulate (000 eq. 1-3 or laser plane; eq. 4 motion)

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-laser3d: mirror alignment aid of the pipe sensor (002 III.C.2, appendix G.0.2).
 #
 # With the camera perpendicular to a flat target (align it first, e.g. with the PnP step of

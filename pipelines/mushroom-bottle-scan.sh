@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-laser3d: the application of 000 — locate the buds of a Pleurotus eryngii bottle for the
 # thinning robot. A bottle with buds is scanned on the conveyor by two cameras on opposite
 # sides (000 shortage 2: a bud hides the line behind it from one camera), the clouds are merged,

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-laser3d pipe-profiler demo (002, PIRATE): the whole profiler on one machine.
 #
 #   camera (synthetic: laserscenesrc scene=pipe; real: DEVICE=/dev/videoN, YUY2 640x480)

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The robot side of the PIRATE pipe profiler (002 chapter 3, Fig. 3.5 and appendix C):
 #
 #   camera (or laserscenesrc) -> polarmap -> laserpeak -> conetriangulate

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Test environment: our uninstalled plugins first, a private registry so an installed copy or a
 # stale cache cannot interfere (GStreamer's tests/check/meson.build pattern). The system plugin
 # path stays, because pipeline tests use core elements (appsrc, fakesink, rtpbin, ...).
@@ -11,6 +13,11 @@ test_env.set('LASER3D_BUILD_ROOT', meson.project_build_root())
 test_env.prepend('PATH', meson.project_build_root() / 'tools')
 
 test_deps = [laser3d_dep, gtest_dep, gstcheck_dep, gstbase_dep, gstvideo_dep, gstapp_dep]
+
+# Every C/C++, meson, shell and python source starts with the SPDX licence line (COPYING).
+test('spdx', find_program('python3'),
+     args : [files('../tools/dev/spdx.py'), '--check', meson.project_source_root()],
+     suite : 'licence')
 
 subdir('common')
 subdir('unit')

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Checks that the PLY files pointcloudsink writes open in Open3D, CloudCompare and MeshLab.
 # Not part of CI (the three viewers are large); run by hand after changing the PLY writer:
 #   sudo apt-get install python3-open3d cloudcompare meshlab xvfb xauth

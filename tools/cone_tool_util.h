@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Helpers shared by the cone-sensor calibration tools (laser3d-mirror-align,
  * laser3d-characterize-cone, laser3d-calibrate-camera): run a GStreamer source through the
  * project's own detection chain and hand back what arrives at an appsink. The pipeline

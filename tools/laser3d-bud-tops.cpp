@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-bud-tops: the tops of the mushroom buds on a bottle (000's application: the thinning
  * robot needs their positions and heights) from a height map of heightmap.
  *

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-calibrate-camera: camera calibration from checkerboard views (002 G.0.1, III.C.1).
  *
  *   laser3d-calibrate-camera --board 9x6 --square 25 -o camera.yaml view-*.png

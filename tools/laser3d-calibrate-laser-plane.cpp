@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-calibrate-laser-plane: the camera + laser-plane model of the line-laser scanner
  * (Horus / SLStudio): the light sheet in the camera frame and the camera's pose on the conveyor.
  *

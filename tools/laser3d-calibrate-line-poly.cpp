@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-calibrate-line-poly: the polynomial calibration of the line-laser scanner, 000
  * section 3.1 (eq. 1-3), from frames of flat slabs of known height and extent.
  *

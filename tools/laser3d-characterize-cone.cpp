@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-characterize-cone: the sensor characterisation of 002 G.0.3 / III.C.3.
  *
  * Rings of the laser cone on a plane perpendicular to the optical axis at several known

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-cone-design: the design calculator of the cone-laser pipe sensor (002 eq. 13-17).
  *
  *   laser3d-cone-design                       Table I (f 375.5 px, alpha 17.4 deg, t_z 76.3 mm)

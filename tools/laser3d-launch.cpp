@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-launch: runs a gst-launch-1.0 pipeline description and stops it without losing what
  * the sinks recorded.
  *

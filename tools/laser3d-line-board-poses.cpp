@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-line-board-poses: laserscenesrc `plane-poses` for checkerboards placed in the
  * conveyor's world frame, to simulate the laser-plane calibration of the line scanner
  * (pipelines/calibrate-line-laser.sh; on a real scanner you place the board instead).

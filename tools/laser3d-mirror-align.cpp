@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laser3d-mirror-align: the mirror alignment aid of 002 G.0.2 / III.C.2.
  *
  * Point the sensor at a plane perpendicular to its optical axis (aligned with the PnP step of

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Helpers shared by the line-laser scanner tools (laser3d-calibrate-line-poly,
  * laser3d-calibrate-laser-plane): frames from image files or gst-launch sources (through
  * cone_tool_util's source handling), and the project's own laserpeak run on each frame, so

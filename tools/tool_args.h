@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The command-line parser every laser3d-* tool shares, so they all treat -h/--help, missing
  * values, unknown options and malformed numbers the same way:
  *

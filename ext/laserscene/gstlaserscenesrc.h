@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserscenesrc: a synthetic camera rendering laser scenes (cone in a pipe, line over objects on
  * a conveyor, calibration planes) with their exact ground truth (laser3d/simulation/scene.h). */
 #pragma once

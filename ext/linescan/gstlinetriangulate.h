@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* linetriangulate: laser profiles of a line-laser scanner -> metric point clouds in the scan
  * frame (000 eq. 1-4 polynomial model, or camera + laser plane). */
 #pragma once

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* linescan kernels: the per-sample lookup table that turns profile positions into world points
  * at a few nanoseconds per sample.
  *

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The line-laser scanner of 000: linetriangulate and its private kernels.
 linescan_kernels = static_library('linescan-kernels',
   'line_lut.cpp',

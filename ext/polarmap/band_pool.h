@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* A small persistent thread pool for splitting one frame into bands (n-threads). The calling
  * (streaming) thread does band 0 itself; helpers wait on a condition variable between frames,
  * so a frame costs two wake-ups per helper, not a thread creation. */

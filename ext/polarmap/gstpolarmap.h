@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* polarmap: one fused undistortion + rectification + polar-unwrap LUT (002 III.B, chapter 4),
  * luma read in place from GRAY8, GRAY16_LE, YUY2, UYVY, I420 and NV12. */
 #pragma once

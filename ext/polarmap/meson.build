@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # polarmap: the element, and its kernels as a static library that the unit test and the
 # benchmark link (polarmap_kernels_dep). polar_kernels.cpp depends on the C++ standard library
 # only, so it also cross-compiles alone (docs/elements/polarmap.md, "aarch64").

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The polarmap plugin: the fused undistortion + polar unwrap of 002's pipe profiler. */
 #ifdef HAVE_CONFIG_H
 #include "config.h"

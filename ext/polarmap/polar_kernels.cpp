@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* polarmap kernels; the format is described in polar_kernels.h. */
 #include "polar_kernels.h"
 

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* polarmap kernels: apply a precomputed remap table to the luma of one frame.
  *
  * This file depends on nothing but the C++ standard library, so it cross-compiles on its own

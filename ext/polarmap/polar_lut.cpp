@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* polarmap geometry and LUT builder (see polar_lut.h for the chain). */
 #include "polar_lut.h"
 

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* profileplot: renders laser profiles and point clouds to video (the host's live graph, 002's
  * "makegraph"): pipe cross-section with the fit, polar profile, line profile. */
 #pragma once

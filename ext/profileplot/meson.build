@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # profileplot: renders profiles and point clouds to video with OpenCV drawing.
 profileplot_plugin = shared_library('gstprofileplot',
   'plugin.cpp',

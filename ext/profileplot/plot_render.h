@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* profileplot's renderer: draws profiles and point clouds into an 8-bit RGB-family image with
  * OpenCV (cv::Mat header over the mapped video frame). Nothing here knows GStreamer pads or
  * buffers; the element (gstprofileplot.cpp) maps the data and calls render().

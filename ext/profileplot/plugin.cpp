@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The profileplot plugin: the host-side graph of profiles and point clouds. */
 #ifdef HAVE_CONFIG_H
 #include "config.h"

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* conetriangulate's per-frame kernel: polar profile samples -> camera-frame points on the cone.
  *
  * For one caps + sensor configuration the per-column tables are built once (ConeTables::build):

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* conetriangulate: polar cone-laser profiles -> metric points in the camera frame (002 eq. 1-17)
  * plus a robust pipe fit per ring (pipe-fit element message and Laser3dPipeFitMeta). */
 #pragma once

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # conetriangulate (plugin triangulate). The per-frame kernel is a static library so the
 # unit tests and the pipeline benchmark link it directly (triangulate_kernels_dep).
 # -fno-math-errno -fno-trapping-math: sqrt only sees non-negative arguments and no code relies

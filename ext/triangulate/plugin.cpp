@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The triangulate plugin: triangulation of polar cone-laser profiles (002). */
 #ifdef HAVE_CONFIG_H
 #include "config.h"

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The laser3d library, layered by dependency (docs/architecture.md has the picture). Each
 # layer is one shared library that links only the layers below it:
 #

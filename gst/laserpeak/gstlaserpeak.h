@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak: sub-pixel laser stripe detection (video/x-raw GRAY8/GRAY16_LE ->
  * application/x-laser-profile), one sample per image column, row or polar angle. */
 #pragma once

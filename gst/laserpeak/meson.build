@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # laserpeak: sub-pixel laser stripe detection. The detection kernels are a static library of
 # their own so the unit test and the benchmark link exactly the code the element runs.
 laserpeak_kernels = static_library('laserpeak-kernels',

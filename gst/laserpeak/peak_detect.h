@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak kernels: sub-pixel laser stripe detection, one sample per image line.
  *
  * A "line" is one image column (axis = Columns, also every polar column = one angle) or one

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Synthetic laser stripes with known sub-pixel centres, for the kernel tests, the element tests
  * and the accuracy/speed benchmark (one renderer, so every figure refers to the same stripes).
  *

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* cloudmerge: point clouds of several cameras (one per request pad) -> one cloud per time step,
  * without duplicates where the cameras see the same surface (000 shortage 2: occlusion). */
 #pragma once

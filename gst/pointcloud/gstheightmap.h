@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* heightmap: point clouds of a scan -> a 16-bit range image (GRAY16) on a regular grid. */
 #pragma once
 

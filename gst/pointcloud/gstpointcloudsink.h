@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* pointcloudsink: accumulates point clouds (or profiles, as CSV) and writes PLY/XYZ/CSV files
  * atomically at EOS, on stop and in periodic snapshots. */
 #pragma once

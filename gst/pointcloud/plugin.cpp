@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The pointcloud plugin: elements that consume point clouds and profiles. */
 #ifdef HAVE_CONFIG_H
 #include "config.h"

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* rtppolardepay: X-LASER3D RTP packets -> laser profiles and point clouds, loss-aware and
  * hostile-input-safe (docs/rtp-payload.md). */
 #pragma once

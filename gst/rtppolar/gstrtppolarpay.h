@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* rtppolarpay: laser profiles and point clouds -> X-LASER3D RTP packets (docs/rtp-payload.md). */
 #pragma once
 

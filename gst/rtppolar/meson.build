@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # rtppolar: X-LASER3D RTP payloader/depayloader. gstreamer-rtp-1.0 is looked up at the top level
 # (required by -Drtppolar=enabled, not looked up when disabled); auto without it skips the plugin.
 if not gstrtp_dep.found()

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The rtppolar plugin: X-LASER3D RTP payloader and depayloader for laser profiles and point
  * clouds (docs/rtp-payload.md, docs/streaming.md). */
 #ifdef HAVE_CONFIG_H

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the X-LASER3D RTP payload format (docs/rtp-payload.md) — header packing and
  * parsing, validation of everything that comes from the wire, caps signalling, and the
  * receiver's frame reassembly with loss/reorder/duplicate accounting.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak benchmark and accuracy table.
  *
  * Speed (one thread, every variant in one run, same frames):

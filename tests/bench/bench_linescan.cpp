@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The line-laser scanner chain of 000, one core: camera frame -> laserpeak axis=columns ->
  * linetriangulate -> cloud, at 480x360 (000's webcam) and 640x480, against 000's own method
  * written with OpenCV calls in the same run (the "0.5 s per image" of its shortage 1):

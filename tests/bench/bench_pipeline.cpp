@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* bench-pipeline: the whole pipe-profiler chain of 002 at 640x480, one core.
  *
  *   ours:     YUY2 ! polarmap ! laserpeak ! conetriangulate (fit on) ! (pulled)

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* polarmap benchmark: the same 640x480 -> 720 x 256 geometry (a barrel-distorted camera,
  * principal-point centre, 1 px radial step), one thread, every variant in one run:
  *

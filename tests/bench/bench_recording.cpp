@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Cost of pointcloudsink's snapshots (RecordingFile, gst-libs/laser3d/core/ply.h) over a long
  * recording, beside the baseline they replace: rewriting the whole file atomically at every
  * snapshot (what pointcloudsink did before: header + every point so far, temp + fsync + rename).

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* bench-rtppolar: cost of rtppolarpay + rtppolardepay per frame (720-sample profile, 720-point
  * cloud) beside baselines measured in the same run, and end-to-end latency over loopback UDP.
  *

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Render cost of the synthetic scenes (laser3d::Scene, laserscenesrc) at 640x480.
  *
  *   bench-scene [frames]              the table (run inside `meson devenv -C <build>` so the

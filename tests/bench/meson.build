@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Benchmark programs (not tests): each prints our figure beside a baseline measured in the same
 # run, as a ratio. `tests/bench/run.sh` runs them all and the callgrind counts; docs/benchmarks.md.
 bench_programs = {

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Runs every benchmark of docs/benchmarks.md: the wall-time programs (each prints our figure
 # beside its baseline, measured in the same process, as a ratio) and, with --callgrind, the
 # instruction counts per frame (repeatable on a noisy machine).

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* An analytic line-laser rig for the line-scanner tests (000 geometry): a camera above and
  * behind a vertical laser sheet y = 0 over a belt z = 0, world frame as in line_models.h.
  * Profiles are made by projecting exact sheet points with laser3d::CameraModel, so the tests

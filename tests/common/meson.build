@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 test_common_lib = static_library('laser3d-test-common',
   'test_util.cpp',
   include_directories : [config_inc],

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Shared helpers for the gtest + GstHarness tests. main() (test_util.cpp) initialises
  * GStreamer with gst_check_init (criticals fail the test) and calls gst_deinit() at the end, so
  * GST_TRACERS=leaks reports object leaks of the whole program. */

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Same answers as x86-64 (issue 12): tests/cross/test_x86_golden.cpp compares the kernels'
 # outputs (bit-identical) and the pipe and line chains' profiles and clouds (within tolerances)
 # with tests/cross/x86-golden.txt, written by the x86-64 build. It runs natively (the file is

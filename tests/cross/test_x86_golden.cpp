@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Same answers as x86-64: this program runs in the native build and, under qemu-user, in the
  * arm64 and armhf cross builds (cross/run.sh), and compares what it computes with
  * tests/cross/x86-golden.txt, which the x86-64 build wrote:

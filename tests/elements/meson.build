@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # GstHarness element tests: tests/elements/test_<name>.cpp, built when every plugin it needs
 # is (the plugins' feature options, e.g. -Dpolarmap=disabled leaves polarmap's tests out).
 element_tests = {

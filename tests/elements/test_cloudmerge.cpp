@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* cloudmerge: two cameras' clouds of one laser line with an overlap are merged; the documented
  * guarantees are checked point by point: no two points of different inputs closer than the
  * tolerance, the stronger input keeps the overlap at full density, nothing outside the overlap

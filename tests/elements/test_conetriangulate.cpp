@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* conetriangulate: the element around the cone kernel and the pipe fit.
  *  - GstHarness with analytic polar profiles: points on the cone/pipe, timestamps and flags
  *    unchanged, the pipe-fit message and meta (same fields), model selection, fit window,

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Every element of the project is documented: gst-inspect metadata (long name, class,
  * description), pad templates, every property with a blurb that explains it, a sane range, static
  * strings; and a docs/elements/<name>.md page with an example launch line that mentions every

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* heightmap: clouds sampled from known surfaces (a tilted plane, a block on the belt) are
  * resampled onto the grid; every cell is decoded with the documented formula and compared with
  * the surface at the cell centre; caps fields, sidecar YAML, timestamps, periodic maps, the

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak element: caps (rows/columns/polar, refusals naming the accepted formats),
  * timestamps, positions against rendered ground truth, GRAY16, background subtraction
  * (reference via capture-background, alternate frames), gap filling, polar valid ranges with

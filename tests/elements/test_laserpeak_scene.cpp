@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak end to end on laserscenesrc's rendered scenes, against the scene's exact truth
  * (gst-libs/laser3d/simulation/scene.h): the detected stripe must lie on the analytic stripe curve within
  * the error the scene's own noise and speckle allow. */

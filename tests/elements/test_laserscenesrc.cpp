@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserscenesrc: camera-like timestamps (non-live and live), every format carries the same luma,
  * seed determinism, the frame cache, the truth message/meta reconstructs the exact frame and
  * curve, files and properties are checked, negotiation failures name what is accepted. */

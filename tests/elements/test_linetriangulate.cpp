@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* linetriangulate: profiles made by projecting exact sheet points (tests/common/line_rig.h)
  * come back as the same world points; eq. 1-3 and eq. 4 against hand computations; every
  * position source; timestamps pass through; refusals name what is wrong. */

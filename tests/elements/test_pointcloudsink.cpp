@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* pointcloudsink: the PLY it writes is parsed by an independent reader written here (not the
  * writer's code) and every value is checked; snapshots, CSV/XYZ, refusals. */
 #include <laser3d/gst/gst_util.h>

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* polarmap element: caps and polar-* fields, timestamps, valid-range meta, every input format
  * bit-identical (odd sizes, padded strides through GstVideoMeta), GRAY16, camera files, the
  * errors (missing/malformed file, radius-max beyond the image, unsupported caps, zero

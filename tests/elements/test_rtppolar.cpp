@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* rtppolarpay / rtppolardepay with GstHarness: bit-exact round trips of both media types over
  * MTUs 200..9000 and 1..8192 records (NaN payloads included, caps equal to the sender's),
  * packet sizes and record boundaries, deterministic loss/duplication/reordering with counters

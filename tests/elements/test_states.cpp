@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Every element of the project through every state change, as gst-plugins-good's
  * tests/check/generic/states.c does: alone (no peers), up NULL -> READY -> PAUSED -> PLAYING
  * and down again, then the skipping transitions (NULL -> PAUSED, READY -> PLAYING, PLAYING ->

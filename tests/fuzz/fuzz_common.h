@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Shared set-up of the rtppolar fuzz targets (GStreamer's ci/fuzzing pattern): GStreamer is
  * initialised once without scanning any plugin, criticals abort, and the two elements are
  * registered statically from the sources compiled into the target. */

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* libFuzzer target: arbitrary records through rtppolarpay ! rtppolardepay must come back bit
  * for bit, with caps equal to the sender's, for any MTU the payloader accepts.
  *

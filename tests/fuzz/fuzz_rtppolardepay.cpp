@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* libFuzzer target: hostile packet streams into rtppolardepay (GstHarness, like GStreamer's
  * ci/fuzzing targets push data through appsrc ! element ! fakesink).
  *

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Writes the seed corpus of the fuzz targets (tests/fuzz/corpus/<target>/): real packet streams
  * made by rtppolarpay, in each target's input format. Run once after a format change:
  *   build-fuzz/tests/fuzz/fuzz-make-corpus tests/fuzz/corpus */

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # libFuzzer targets (clang only: CC=clang CXX=clang++ -Dfuzzing=true; tests/fuzz/run.sh does
 # it). The element sources are compiled in and registered statically, so coverage reaches them.
 if not enabled_plugins.contains('rtppolar')

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Builds the libFuzzer targets with clang (libFuzzer + AddressSanitizer + UndefinedBehavior-
 # Sanitizer, coverage on the element code) in their own build directory and runs each for a
 # bounded time. Any crash, leak, sanitizer report or timeout fails (exit status != 0).

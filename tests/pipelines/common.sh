@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Sourced by the streaming tests (test_robot_host_*.sh, test_host_recording_kill.sh): paths, free
 # ports, the sanitizer runtimes, and waiting for an event instead of sleeping.
 ROOT=${LASER3D_SOURCE_ROOT:-$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)}

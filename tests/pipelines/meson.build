@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # gst-launch-1.0 / shell pipeline tests with real assertions: tests/pipelines/test_<name>.sh.
 bash = find_program('bash')
 # rtppolar-peer: the live sender / checking receiver of test_robot_host_loopback.sh.

@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 """Checks a PLY that pointcloudsink recorded, with its own reader (not the writer's code).
 
   ply_check.py FILE [--radius MM --tolerance MM] [--min-frames N] [--finished]

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* rtppolar-peer: one side of the robot-to-host loopback test (test_robot_host_loopback.sh).
  * It runs a gst-launch-style pipeline description and plays the part gst-launch-1.0 cannot:
  *

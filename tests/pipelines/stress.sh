@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The pipelines suite N times in a row on a busy machine: what a CI runner shared with other work
 # sees. A test with a timing race (a sleep instead of an event, a duration that does not scale
 # with a slow sanitizer build) fails here long before it fails in CI.
@@ -32,7 +34,7 @@ while [ $# -gt 0 ]; do
     --load) load=$2; shift 2 ;;
     --keep-going) keep_going=1; shift ;;
     --) shift; break ;;
-    -h | --help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h | --help) sed -n '4,19p' "$0"; exit 0 ;;
     *) echo "stress.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The 002 calibration pipelines (pipelines/calibrate-camera.sh, mirror-alignment.sh,
 # calibrate-cone.sh) in their synthetic mode, checked against the scene they render:
 #  - the camera file recovers laserscenesrc's camera (f within 0.5 %, principal point within 2 px)

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The line-laser conveyor scanner of 000 end to end, as a user runs it (issue 5 targets):
 #  - pipelines/calibrate-line-laser.sh calibrates both models from calibration frames only
 #    (slabs of known size, checkerboards), never from the scene's true parameters;

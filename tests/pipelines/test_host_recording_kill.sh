@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # A host recording survives any stop: pipelines/host-view.sh records the points of a live
 # pipelines/robot-pipe-profiler.sh (laserscenesrc) to a PLY (RECORD_OPTIONS=indices=true, a
 # snapshot every second) and is stopped mid-run, once with each of SIGINT, SIGTERM and SIGKILL.

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Every plugin this configuration builds, as gst-inspect-1.0 sees it (the uninstalled build):
 #  - the plugin is found by its name, which is also its feature option and its folder
 #    (libgst<name>.so in gst/<name>/ or ext/<name>/), licence LGPL, our package and version;

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # 000's application end to end: pipelines/mushroom-bottle-scan.sh scans a bottle with buds with
 # two cameras (calibrated by pipelines/calibrate-line-laser.sh from calibration frames only),
 # merges them, makes the height map and lists the bud tops. The bottle is described here, so

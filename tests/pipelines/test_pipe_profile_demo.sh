@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The pipe-profiler demo (pipelines/pipe-profile-demo.sh, the README's first command): synthetic
 # 118 mm pipe -> polarmap -> laserpeak -> conetriangulate -> tee -> pointcloudsink + profileplot.
 # Asserts:

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Robot -> host over loopback UDP: two processes, rtpbin with RTCP both ways, 10 s at 30 fps.
 #
 # rtppolar-peer (tests/pipelines/rtppolar_peer.cpp) sends FRAMES live profiles through

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The streaming scripts end to end: pipelines/robot-pipe-profiler.sh (laserscenesrc, FRAMES
 # frames, recording its points too) -> pipelines/host-view.sh (fakesink, RECORD=PLY with
 # indices) on free loopback ports. No sleeps: the robot starts when the host prints PLAYING (its

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Unit tests: one gtest program per area, tests/unit/test_<name>.cpp. The value lists the
 # plugins whose private kernels the test links (empty: the laser3d library alone); the test is
 # built when all of them are (their feature options). A listed source that is missing is a

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Calibration-file errors name the file and the key; writes are atomic. */
 #include <laser3d/calibration/calib_file.h>
 #include <laser3d/calibration/model_files.h>

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The 002 calibrations (calibration.h, appendix G):
  *  - camera: synthetic checkerboard views rendered by the scene model (laserscenesrc's renderer)
  *    recover its camera; a corrupted view is rejected; Debian's opencv-doc photographs

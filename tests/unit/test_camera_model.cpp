@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Camera model against OpenCV: projectPoints, undistortPoints and cv::fisheye on random points
  * must agree to 1e-6 px; scaling 1280x960 -> 640x480 keeps every 3D point on the same place of
  * the sensor. */

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The cone sensor model (002 eq. 3-10): the exact ray-cone intersection against the aligned
  * closed form of eq. 10, points on the cone satisfy eq. 5, sensor files round-trip; the polar
  * ray map (profile sample -> camera ray, polarmap's rectification undone) and eq. 10 in the

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* conetriangulate's per-frame kernel (ext/triangulate/cone_kernels.h) against the library:
  * the branch-free exact loop equals ConeSensor::intersect_camera_ray sample by sample, the
  * aligned loop equals 002 eq. 10 (laser3d::triangulate_aligned), the two agree whenever

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The design calculator (cone_design.h, 002 eq. 13-17) reproduces the document's figures from
  * Table I (f_c = 375.5 px, alpha = 17.4 deg = half of the 34.8 deg fan, t_z = 76.3 mm, 640x480):
  * the 46.8 mm minimum full-circle radius, 194 deg of a 37.8 mm pipe, and the ~0.35 mm

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Line-scanner calibration (line_calibration.h) on analytic data from a known rig
  * (tests/common/line_rig.h): the polynomial method of 000 section 3.1 recovers heights and
  * positions; the laser plane comes back from checkerboard views and from slabs of known height;

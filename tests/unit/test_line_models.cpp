@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Line-scanner models (line_models.h) against independent computations: the laser-plane model
  * inverts CameraModel::project exactly (rows and columns, with distortion, at another stream
  * size); 000 eq. 1-3 with hand-computed offsets; eq. 4; file round trips and precise errors;

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Media types: caps round trips, refusals with reasons, buffer views and size checks. */
 #include <laser3d/gst/gst_util.h>
 #include <laser3d/gst/media.h>

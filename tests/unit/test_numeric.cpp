@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The shared numeric helpers (core/numeric.h): the one definition of the median (odd count:
  * the middle value; even count: the mean of the two middle values; none: NaN), the angle wrap,
  * the report formatting, the unit constants. */

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak kernels against ground truth: stripes rendered here with known sub-pixel centres
  * (pixel-integrated Gaussians, seeded noise), the issue's accuracy targets, the vectorised scan
  * against the per-line reference (bit-identical), gaps, saturation, dark/white frames, borders,

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The pipe fit (pipe_fit.h) on analytic rings: cone generators (002 eq. 4) intersected with a
  * known wall (offset, tilted, oval, dented; written here independently of the library, by
  * bracketing and bisection), seen by an ideal camera whose image radius gets Gaussian noise

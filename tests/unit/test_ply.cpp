@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* PLY headers and RecordingFile (gst-libs/laser3d/core/ply.h): the header keeps its length whatever
  * the counts (it is rewritten in place), a recording is complete on disk after every commit and
  * after a SIGKILL holds exactly what was committed, a location is untouched until the first

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* polarmap LUT builder and kernels against independent double-precision references:
  * position accuracy (vs. 002's double-nearest scheme), analytic-image remap error bound,
  * outside handling and valid ranges, every luma layout bit-identical, strides, 16-bit,

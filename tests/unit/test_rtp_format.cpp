@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* X-LASER3D wire format (gst/rtppolar/polar_rtp_format.*): header bytes at the offsets of
  * docs/rtp-payload.md, every parse refusal, sequence accounting, and the receiver's frame
  * reassembly under loss, reordering, duplication and hostile packets. Packets are built here

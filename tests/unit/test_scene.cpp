@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The scene model (laser3d/simulation/scene.h) against independent computations: stripe points lie on the
  * cone (ConeSensor::cone_residual, 002 eq. 5) and on the pipe wall / object surfaces / target,
  * cv::projectPoints of them gives the image points, shadowing and occlusion checked by marching

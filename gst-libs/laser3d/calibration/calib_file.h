@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: reading and writing calibration files (OpenCV FileStorage YAML/XML).
  *
  * Every failure is one CalibrationError whose message names the file and the key, e.g.

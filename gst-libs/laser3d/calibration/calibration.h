@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: calibration of the cone-laser pipe sensor (002 section III.C and appendix G).
  *
  *  1. Camera (G.0.1): checkerboard views -> pinhole (5 coefficients, 002 III.C.1) or fisheye

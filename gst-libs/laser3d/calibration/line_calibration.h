@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: calibration of the line-laser scanner of 000 (laser3d-calibrate-line-poly,
  * laser3d-calibrate-laser-plane; docs/calibration.md, "Line-laser scanner (000)").
  *

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the files of the geometry models (cv::FileStorage YAML/XML, the OpenCV
  * calibration-sample family), read and written with calib_file.h's precise errors and atomic
  * writer. The models themselves (geometry/) know no file format.

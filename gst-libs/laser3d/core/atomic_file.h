@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: files that are never half-written.
  *
  * Content goes to a temporary file in the target's directory (so rename() is atomic: same file

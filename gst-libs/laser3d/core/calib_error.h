@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the one error type of every file the library reads or writes.
  *
  * Its message names the file and the key, e.g.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: small numeric helpers that several layers need, written once.
  *
  * median(): the statistical median. For an odd count the middle value; for an even count the

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: writing point clouds as PLY, XYZ and CSV text, and recording them to a file that
  * is valid on disk at every moment.
  *

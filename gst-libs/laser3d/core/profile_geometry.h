@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: what a profile's positions refer to, in plain C++ (no GStreamer, no Eigen):
  * the profile geometry (one sample per polar angle, image row or image column), the polar
  * sampling grid of polarmap's output and the pinhole intrinsics of an undistorted image.

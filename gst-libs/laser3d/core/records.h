@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the record layouts of the two media types and the polar valid-row ranges.
  *
  * Plain C++ (no GStreamer): the element kernels include only this header, so they build and are

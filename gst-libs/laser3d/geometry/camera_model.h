@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the camera model every element and tool shares.
  *
  * Pinhole with OpenCV's 4/5/8-coefficient radial-tangential distortion

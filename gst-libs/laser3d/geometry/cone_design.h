@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: design calculator of the cone-laser sensor, 002 section II.F-G (eq. 13-17).
  *
  * An aligned sensor (eq. 7) on the axis of a round pipe: the ring lies at depth

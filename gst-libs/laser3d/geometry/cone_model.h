@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the cone-laser sensor of 002 (PIRATE), shared by the renderer (laserscenesrc)
  * and the triangulation (conetriangulate, calibration tools).
  *

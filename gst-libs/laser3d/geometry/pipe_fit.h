@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the pipe fit of one laser ring (or a window of rings) from the cone sensor (002).
  *
  * Input: metric points on the pipe wall in the camera frame (mm; conetriangulate's cloud).

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: small C++ helpers for writing GStreamer elements.
  *
  * - Owned<T>: unique_ptr for GStreamer/GLib reference-counted objects.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the line scanner's (000) GStreamer side: the height map's grid in the video caps
  * of heightmap's output, and the belt travel from buffer timestamps (000 eq. 4). The encoder
  * position meta is in meta.h.

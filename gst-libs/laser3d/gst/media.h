@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the two media types every element exchanges.
  *
  * application/x-laser-profile: one stripe detection per image column/row (or per polar angle).

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: per-buffer side data that stays inside one process.
  *
  * Everything here is a GstCustomMeta (a named GstStructure, GStreamer >= 1.20), so it is

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the `pipe-fit` structure, conetriangulate's element message and the content of
  * its laser3d::kPipeFitMeta buffer meta: a geometry/pipe_fit.h PipeFit as GstStructure fields
  * (docs/elements/conetriangulate.md lists them with types and units). Keep the field names

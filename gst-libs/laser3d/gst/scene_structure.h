@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the scene parameters as GstStructure fields: laserscenesrc's per-frame
  * `laserscene-truth` element message and its Laser3dSceneTruthMeta (fields documented in
  * docs/elements/laserscenesrc.md), and back, so that another element's test can rebuild the

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the calibration slabs of the line-laser polynomial calibration (000 section 3.1,
  * calibration/line_calibration.h) read from a laserscenesrc scene file, so that the scene that
  * renders the calibration frames and the calibration that uses them share one description.

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Synthetic laser scenes: exact stripe curves (ground truth) and the renderer.
  * Conventions and equations are in scene.h; parameters, files and structures in
  * scene_params.cpp. */

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: synthetic laser scenes and their exact ground truth.
  *
  * laserscenesrc renders with this model, and the tests of every other element call the same

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Scene parameters: defaults, presets, the scene file and the truth structure round trip.
  * The geometry and the renderer are in scene.cpp. */
 #include "scene.h"

@@ -1,6 +1,12 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Elements that need only GStreamer (and the laser3d library).
 foreach plugin : ['rtppolar', 'pointcloud']
-  if get_option('plugins').contains(plugin) and import('fs').exists(plugin / 'meson.build')
+  if get_option(plugin).allowed()
     subdir(plugin)
+    # A plugin whose optional dependency is missing (auto) returns before defining its target.
+    if is_variable(plugin + '_plugin')
+      enabled_plugins += plugin
+    endif
   endif
 endforeach

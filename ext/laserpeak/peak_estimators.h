@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak kernels, internal: the sub-pixel estimators of peak_detect.h (weighted average,
  * window centroid, Gaussian and parabolic 3-point fits, Blais-Rioux) and the per-line scalar
  * refinement around the chosen peak that every line of Implementation::Reference, and every

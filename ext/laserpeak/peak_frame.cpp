@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak kernels: the frame-level helpers of peak_detect.h (automatic threshold, gap
  * filling, background subtraction, the Gaussian prefilter, the frame sum). */
 #include "peak_detect.h"

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak kernels: what every kernel source shares (internal to ext/laserpeak). The public
  * API is peak_detect.h; the sources are
  *   peak_estimators.h  the sub-pixel estimators and the per-line scalar refinement (read first)

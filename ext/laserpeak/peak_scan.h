@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* laserpeak kernels, internal: pass 1, the full-frame scan that finds every line's maximum and
  * counts (columns in strips of lanes, rows by vector reductions), and the SIMD window sums of
  * pass 2 (peak_detect.h describes both passes; peak_kernel_config.h lists the sources).

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /**
  * SECTION:element-linetriangulate
  *
@@ -6,41 +8,16 @@
  * the motion, z up from the belt, mm), one organized cloud per profile with one point per
  * sample (NaN where the sample has no stripe), stamped like the camera frame.
  *
- * Two calibrated models, chosen by the calibration file's `model` key (docs/calibration.md):
- *
- * - `polynomial`, the method of 000 (section 3.1, eq. 1-3): the stripe's displacement from the
- *   reference line (the stripe on the empty belt), x_offset, gives the height Z = f(x_offset);
- *   the position along the line is x = x0 + ratio(x_offset) * y_offset, with f and ratio
- *   polynomials (quadratic in 000) fitted by laser3d-calibrate-line-poly from slabs of known
- *   height and width. With a camera file the offsets are measured after undistortion (000 3.2).
- * - `plane` (Horus / SLStudio): the camera (intrinsics + distortion) and the laser sheet
- *   n . X = d; each sample's viewing ray is intersected with the sheet and moved into the world
- *   frame by the calibrated camera pose (laser3d-calibrate-laser-plane).
- *
- * The scan motion (000 eq. 4): each profile is shifted against the belt travel since the first
- * buffer, p_scan = p_world - direction * travel + origin, with travel = speed x (PTS - start),
- * or read from an encoder position attached to each buffer (position-source=meta, the
- * `Laser3dScanPositionMeta` custom meta with a double `position-mm`), or from the buffer offset
- * (position-source=offset, travel = (offset - first offset) x mm-per-offset).
- *
- * Positions are mapped through a per-sample cubic lookup table built once per caps (a few
- * nanoseconds per sample, within 1e-4 mm of the exact model).
- *
- * ## Example launch lines
- * (calib/ made by pipelines/calibrate-line-laser.sh calib; the camera is
- * pipelines/calib/conveyor-camera-640x480.yaml)
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -e laserscenesrc scene=conveyor conveyor-preset=blocks num-buffers=150 ! \
  *     laserpeak axis=columns ! linetriangulate calibration-file=calib/line-poly-left.yaml \
  *     camera-file=pipelines/calib/conveyor-camera-640x480.yaml speed=50 ! \
  *     pointcloudsink location=blocks.ply
- * gst-launch-1.0 laserscenesrc scene=conveyor num-buffers=3 ! laserpeak axis=columns ! \
- *     linetriangulate calibration-file=calib/line-plane-left.yaml \
- *     camera-file=pipelines/calib/conveyor-camera-640x480.yaml speed=50 ! \
- *     pointcloudsink format=xyz location=-
  * ]|
- * A real camera: `v4l2src ! videoconvert ! video/x-raw,format=GRAY8 ! laserpeak axis=columns !
- * linetriangulate ...`.
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/linetriangulate.md (the one
+ * documentation source; gst-inspect-1.0 linetriangulate gives the one-line property summaries).
  */
 #include "gstlinetriangulate.h"
 
@@ -308,21 +285,36 @@ static linescan::SampleLut::ExactMap make_exact_map(std::shared_ptr<const LineMo
   };
 }
 
+/* The input set_caps() takes: plain (rows/columns) profiles ("" = accepted; no side effect). */
+static std::string sink_caps_refusal(GstElement *, GstCaps *caps) {
+  std::string why;
+  const auto profile = ProfileInfo::from_caps(caps, &why);
+  if (profile && profile->geometry != ProfileGeometry::Polar) return {};
+  CapsPtr accepted(gst_static_caps_get(&accepted_caps));
+  return describe_caps_refusal(
+      profile ? "linetriangulate needs a plain (rows/columns) profile, not polar"
+              : ("linetriangulate: " + why).c_str(),
+      caps, accepted.get());
+}
+
+/* Exactly what set_caps() takes; a refused CAPS event is named by watch_caps_refusals(). */
+static gboolean gst_line_triangulate_accept_caps(GstBaseTransform *trans,
+                                                 GstPadDirection direction, GstCaps *caps) {
+  if (direction == GST_PAD_SINK && !sink_caps_refusal(GST_ELEMENT(trans), caps).empty())
+    return FALSE;
+  return GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
+}
+
 static gboolean gst_line_triangulate_set_caps(GstBaseTransform *trans, GstCaps *incaps,
                                               GstCaps *outcaps) {
   GstLineTriangulate *self = GST_LINE_TRIANGULATE(trans);
   State &st = self->state;
-  std::string why;
-  auto profile = ProfileInfo::from_caps(incaps, &why);
-  CapsPtr accepted(gst_static_caps_get(&accepted_caps));
-  if (!profile || profile->geometry == ProfileGeometry::Polar) {
-    const std::string text = describe_caps_refusal(
-        profile ? "linetriangulate needs a plain (rows/columns) profile, not polar"
-                : ("linetriangulate: " + why).c_str(),
-        incaps, accepted.get());
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", text.c_str()), (nullptr));
+  std::string why = sink_caps_refusal(GST_ELEMENT(trans), incaps);
+  if (!why.empty()) { /* accept_caps() refused it already: not reached from a pad */
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", why.c_str()), (nullptr));
     return FALSE;
   }
+  auto profile = ProfileInfo::from_caps(incaps, &why);
   auto cloud = CloudInfo::from_caps(outcaps, &why);
   if (!cloud) {
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("linetriangulate: %s", why.c_str()), (nullptr));
@@ -549,6 +541,7 @@ static void gst_line_triangulate_init(GstLineTriangulate *self) {
   construct_member(&self->state);
   self->profiles = 0;
   self->travel_mm = 0;
+  watch_caps_refusals(GST_BASE_TRANSFORM_SINK_PAD(self), sink_caps_refusal);
 }
 
 static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
@@ -563,23 +556,18 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
       g_param_spec_enum("model", "Model",
-                        "Triangulation model; auto takes the calibration file's 'model' key, the "
-                        "others insist on it",
+                        "Triangulation model; auto = the calibration file's 'model' key",
                         GST_TYPE_LINE_TRIANGULATE_MODEL, int(ModelChoice::Auto),
                         kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_CALIBRATION_FILE,
       g_param_spec_string("calibration-file", "Calibration file",
-                          "Line-laser model (YAML/XML, cv::FileStorage): the polynomial file of "
-                          "laser3d-calibrate-line-poly or the plane file of "
-                          "laser3d-calibrate-laser-plane",
+                          "Line-laser model file (YAML/XML): a polynomial or a laser-plane calibration",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_CAMERA_FILE,
       g_param_spec_string("camera-file", "Camera file",
-                          "Camera intrinsics and distortion (OpenCV calibration format), scaled "
-                          "to the stream size; needed by the plane model and by polynomial "
-                          "models calibrated on undistorted positions",
+                          "Camera calibration file (OpenCV YAML/XML), scaled to the stream; needed by the plane model",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_POSITION_SOURCE,
@@ -590,28 +578,22 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_SPEED,
       g_param_spec_double("speed", "Speed",
-                          "Belt speed along 'direction', mm/s (000 eq. 4: travel = speed x (PTS - "
-                          "start)); negative runs backwards; may change while playing (the "
-                          "travel continues from the current position)",
+                          "Belt speed along 'direction' in mm/s (000 eq. 4); negative runs backwards",
                           -1.0e5, 1.0e5, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MM_PER_OFFSET,
       g_param_spec_double("mm-per-offset", "mm per offset",
-                          "position-source=offset: belt travel per unit of buffer offset, mm "
-                          "(frame counters: mm per frame; encoder counts: mm per count)",
+                          "Belt travel in mm per unit of buffer offset, for position-source=offset",
                           -1.0e6, 1.0e6, 1.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_START_TIME,
       g_param_spec_uint64("start-time", "Start time",
-                          "position-source=timestamp: the PTS (ns) at which the travel is 0; "
-                          "18446744073709551615 (GST_CLOCK_TIME_NONE) = the first buffer's PTS",
+                          "PTS in ns at which the travel is 0, for position-source=timestamp; none = the first buffer's",
                           0, G_MAXUINT64, GST_CLOCK_TIME_NONE, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_DIRECTION,
       gst_param_spec_array("direction", "Direction",
-                           "Direction in which the belt carries the objects, world frame "
-                           "(normalised; not all zero), e.g. \"<0.0, 1.0, 0.0>\": scan points "
-                           "are p_world - direction x travel + origin",
+                           "Direction of the belt's motion in the world frame, e.g. \"<0.0, 1.0, 0.0>\" (normalised)",
                            g_param_spec_double("component", "Component", "Vector component",
                                                -G_MAXDOUBLE, G_MAXDOUBLE, 0.0,
                                                kParamReadWrite),
@@ -627,8 +609,7 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_DROP_INTERPOLATED,
       g_param_spec_boolean("drop-interpolated", "Drop interpolated",
-                           "Turn samples that laserpeak filled by gap interpolation (flag "
-                           "interpolated) into NaN points instead of measuring them",
+                           "Turn samples laserpeak filled by gap interpolation into NaN points",
                            FALSE, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_PROFILES,
@@ -654,6 +635,7 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   trans_class->passthrough_on_same_caps = FALSE;
   trans_class->transform_caps = GST_DEBUG_FUNCPTR(gst_line_triangulate_transform_caps);
   trans_class->transform_size = GST_DEBUG_FUNCPTR(gst_line_triangulate_transform_size);
+  trans_class->accept_caps = GST_DEBUG_FUNCPTR(gst_line_triangulate_accept_caps);
   trans_class->set_caps = GST_DEBUG_FUNCPTR(gst_line_triangulate_set_caps);
   trans_class->start = GST_DEBUG_FUNCPTR(gst_line_triangulate_start);
   trans_class->stop = GST_DEBUG_FUNCPTR(gst_line_triangulate_stop);

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The line-laser scanner of 000: linetriangulate and its private kernels.
 linescan_kernels = static_library('linescan-kernels',
   'line_lut.cpp',
@@ -11,7 +13,7 @@ linescan_kernels_dep = declare_dependency(
   dependencies : [laser3d_geometry_dep],
 )
 
-linescan_plugin = shared_library('gstlaser3dlinescan',
+linescan_plugin = shared_library('gstlinescan',
   'plugin.cpp',
   'gstlinetriangulate.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],

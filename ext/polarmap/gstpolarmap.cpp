@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /**
  * SECTION:element-polarmap
  * @title: polarmap
@@ -11,24 +13,14 @@
  * quantised once to 1/256 px (002 III.B and chapter 4: the prototype's two nearest-neighbour
  * maps were its dominant error).
  *
- * Luma is read in place from GRAY8, GRAY16_LE, YUY2, UYVY, I420 and NV12 (no videoconvert in
- * front); the output is GRAY8 (GRAY16_LE for GRAY16_LE input) with the polar grid, the ideal
- * camera and the rectification in its caps (polar-* fields, see docs/elements/polarmap.md).
- * Samples outside the source image get `outside-value`, and every buffer carries the valid
- * row range of each column (Laser3dPolarValidMeta) so laserpeak skips them.
- *
- * The geometry properties can change while PLAYING: the table is rebuilt on a worker thread
- * and swapped between frames (a frame is never mixed), the caps follow when the grid changes.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 v4l2src ! video/x-raw,format=YUY2,width=640,height=480 ! \
  *     polarmap camera-file=pipelines/calib/pirate-camera-640x480.yaml ! laserpeak ! fakesink
- * gst-launch-1.0 videotestsrc num-buffers=1 pattern=circular ! \
- *     video/x-raw,format=YUY2,width=640,height=480 ! polarmap ! pngenc ! filesink location=polar.png
- * gst-launch-1.0 videotestsrc num-buffers=30 ! video/x-raw,format=GRAY16_LE,width=320,height=240 ! \
- *     polarmap angles=360 radius-max=150 radial-samples=151 interpolation=nearest ! fakesink
  * ]|
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/polarmap.md (the one
+ * documentation source; gst-inspect-1.0 polarmap gives the one-line property summaries).
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
@@ -512,25 +504,34 @@ static gboolean gst_polar_map_query(GstBaseTransform *trans, GstPadDirection dir
   return ret;
 }
 
+/* What set_info() takes from the caps alone: fixed raw video of an accepted layout and size
+ * ("" = accepted). Settings-dependent failures (the camera file, a radius beyond this image) are
+ * the settings' errors, reported by set_info() naming the file or the property. */
+static std::string sink_caps_refusal(GstElement *, GstCaps *caps) {
+  CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
+  GstVideoInfo info;
+  if (!gst_caps_is_fixed(caps) || !gst_video_info_from_caps(&info, caps) ||
+      !luma_layout(GST_VIDEO_INFO_FORMAT(&info)) || !gst_caps_is_subset(caps, accepted.get()))
+    return describe_caps_refusal("polarmap: unsupported input", caps, accepted.get());
+  return {};
+}
+
+/* Exactly what set_info() takes (the caps query also offers any raw video, so that an upstream
+ * that can only make another format sends it, and watch_caps_refusals() names the problem). */
 static gboolean gst_polar_map_accept_caps(GstBaseTransform *trans, GstPadDirection direction,
                                           GstCaps *caps) {
-  if (direction == GST_PAD_SINK && gst_caps_is_fixed(caps) &&
-      gst_structure_has_name(gst_caps_get_structure(caps, 0), "video/x-raw"))
-    return TRUE; /* set_info() refuses unsupported formats with a clear message */
+  if (direction == GST_PAD_SINK && !sink_caps_refusal(GST_ELEMENT(trans), caps).empty())
+    return FALSE;
   return GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
 }
 
-static gboolean gst_polar_map_set_info(GstVideoFilter *filter, GstCaps *incaps,
+static gboolean gst_polar_map_set_info(GstVideoFilter *filter, GstCaps *,
                                        GstVideoInfo *in_info, GstCaps *outcaps,
                                        GstVideoInfo *out_info) {
   GstPolarMap *self = GST_POLAR_MAP(filter);
+  /* accept_caps() took incaps: sink_caps_refusal() holds */
   const auto luma = luma_layout(GST_VIDEO_INFO_FORMAT(in_info));
-  if (!luma) {
-    CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
-    const std::string text = describe_caps_refusal("polarmap: unsupported input", incaps, accepted.get());
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", text.c_str()), (nullptr));
-    return FALSE;
-  }
+  if (!luma) return FALSE;
   const bool wide_in = *luma == LumaLayout::Gray16;
   const bool wide_out = GST_VIDEO_INFO_FORMAT(out_info) == GST_VIDEO_FORMAT_GRAY16_LE;
   if (wide_in != wide_out) {
@@ -709,6 +710,7 @@ static void gst_polar_map_init(GstPolarMap *self) {
   construct_member(&self->camera);
   construct_member(&self->worker);
   construct_member(&self->stream);
+  watch_caps_refusals(GST_BASE_TRANSFORM_SINK_PAD(self), sink_caps_refusal);
 }
 
 static void install_double(GObjectClass *klass, guint id, const char *name, const char *nick,
@@ -730,35 +732,26 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_CAMERA_FILE,
       g_param_spec_string("camera-file", "Camera file",
-                          "OpenCV calibration file (YAML/XML: image_width, image_height, "
-                          "camera_matrix, distortion_coefficients, fisheye_model), scaled to the "
-                          "stream resolution; unset = no undistortion (pure polar unwrap)",
+                          "OpenCV camera calibration file (YAML/XML), scaled to the stream; unset = no undistortion",
                           nullptr, kParamReadWritePlaying));
   install_double(gobject_class, PROP_CENTER_X, "center-x", "Centre x",
-                 "Polar centre x in px of the undistorted image; -1 = auto (principal point, or "
-                 "the image centre without a camera file)",
+                 "Polar centre x in px of the undistorted image; -1 = auto (principal point or image centre)",
                  -1, 100000, -1);
   install_double(gobject_class, PROP_CENTER_Y, "center-y", "Centre y",
-                 "Polar centre y in px of the undistorted image; -1 = auto (principal point, or "
-                 "the image centre without a camera file)",
+                 "Polar centre y in px of the undistorted image; -1 = auto (principal point or image centre)",
                  -1, 100000, -1);
   install_double(gobject_class, PROP_RADIUS_MIN, "radius-min", "Minimum radius",
                  "Radius of output row 0, px of the undistorted image", 0, 100000, 0);
   install_double(gobject_class, PROP_RADIUS_MAX, "radius-max", "Maximum radius",
-                 "Radius of the last output row, px of the undistorted image; -1 = auto "
-                 "(radius-min + (radial-samples - 1) * radius-step). Beyond the farthest source "
-                 "pixel is an error",
+                 "Radius of the last output row in px; -1 = auto from radius-min, radial-samples and radius-step",
                  -1, 100000, -1);
   g_object_class_install_property(
       gobject_class, PROP_RADIAL_SAMPLES,
       g_param_spec_int("radial-samples", "Radial samples",
-                       "Output rows (height); ignored when radius-max and radius-step are both "
-                       "set (then rows = floor((max - min) / step) + 1)",
+                       "Output rows (height); ignored when radius-max and radius-step are both set",
                        1, 16384, 256, kParamReadWritePlaying));
   install_double(gobject_class, PROP_RADIUS_STEP, "radius-step", "Radius step",
-                 "Radial distance between output rows, px; 0 = auto ((max - min) / (rows - 1) "
-                 "with radius-max, else 1 px, less if the rows would pass the farthest source "
-                 "pixel)",
+                 "Radial distance between output rows in px; 0 = auto",
                  0, 10000, 0);
   g_object_class_install_property(
       gobject_class, PROP_ANGLES,
@@ -766,8 +759,7 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
                        "Angular samples per turn (output width); angle step = 360 / angles deg",
                        1, 16384, 720, kParamReadWritePlaying));
   install_double(gobject_class, PROP_ANGLE_START, "angle-start", "Angle start",
-                 "Angle of output column 0, degrees (x right, y down: positive angles turn "
-                 "clockwise on screen)",
+                 "Angle of output column 0 in degrees (x right, y down: clockwise on screen)",
                  -360, 360, 0);
   g_object_class_install_property(
       gobject_class, PROP_INTERPOLATION,
@@ -775,19 +767,15 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
                         GST_TYPE_POLAR_MAP_INTERPOLATION, int(Interpolation::Bilinear),
                         kParamReadWritePlaying));
   install_double(gobject_class, PROP_RECTIFY_PHI, "rectify-phi", "Rectify phi",
-                 "Rotation phi of the viewing rays about the camera x axis, degrees (R_c^p = "
-                 "R_y(omega) R_x(phi), 002 eq. 3 / II.E: makes the image plane parallel to the "
-                 "projector plane); needs camera-file",
+                 "Rotation phi of the viewing rays about the camera x axis in degrees (002 eq. 3); needs camera-file",
                  -45, 45, 0);
   install_double(gobject_class, PROP_RECTIFY_OMEGA, "rectify-omega", "Rectify omega",
-                 "Rotation omega of the viewing rays about the camera y axis, degrees (see "
-                 "rectify-phi); needs camera-file",
+                 "Rotation omega of the viewing rays about the camera y axis in degrees; needs camera-file",
                  -45, 45, 0);
   g_object_class_install_property(
       gobject_class, PROP_OUTSIDE_VALUE,
       g_param_spec_uint("outside-value", "Outside value",
-                        "Value of output samples whose source lies outside the image (DN; "
-                        "clamped to 255 for GRAY8 output)",
+                        "Value in DN of output samples whose source lies outside the image",
                         0, 65535, 0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_N_THREADS,
@@ -797,8 +785,7 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_LUT_BYTES,
       g_param_spec_uint64("lut-bytes", "Table bytes",
-                          "Memory of the current table, bytes (6 per inside sample bilinear, 4 "
-                          "nearest, 12 per run)",
+                          "Memory of the current table in bytes",
                           0, G_MAXUINT64, 0, kParamReadable));
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);

@@ -1,38 +1,19 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /**
  * SECTION:element-conetriangulate
  *
  * Turns polar laser profiles of the cone-laser pipe sensor (002, PIRATE) into metric points in
  * the camera frame and fits the pipe wall to every ring.
  *
- * Input: `application/x-laser-profile, geometry=polar` (laserpeak after polarmap): sample j is
- * the polar angle `angle-start + j angle-step`, its position a fractional row, i.e. the radius
- * `radius-start + position radius-step` px of the undistorted image around the polar centre.
- * Each sample becomes the viewing ray of that pixel (the ideal pinhole camera of the caps, or of
- * `camera-file`), with polarmap's rectification undone, intersected with the laser cone of
- * `sensor-file` (002 eq. 3-5): in closed form by eq. 10 when the cone apex lies on the optical
- * axis (`model=aligned`), by the exact ray-cone intersection otherwise (`model=exact`).
- *
- * Output: `application/x-point-cloud, organized=true, frame=camera`, one point per sample in mm
- * (NaN where the profile has none), strength and flags copied, the buffer's timestamps and
- * flags unchanged.
- *
- * Pipe fit (`fit=true`): a robust cylinder fit (radius with uncertainty, axis offset and tilt),
- * 002's four-term Fourier regression with its standard error of the estimate, ovality, the
- * deviation of every point from the wall (negative inward: dents, deposits) and the rejected and
- * empty angular sectors, over the current ring or a sliding window of `fit-window` rings (moved
- * along the optical axis by `speed` x the time between them). It is posted as an element message
- * `pipe-fit` with the buffer's timestamps and attached to the output buffer as a
- * Laser3dPipeFitMeta with the same fields (docs/elements/conetriangulate.md lists them); points
- * rejected by the fit get the `outlier` flag.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -m laserscenesrc scene=pipe num-buffers=10 ! polarmap ! laserpeak ! \
  *     conetriangulate ! fakesink
- * gst-launch-1.0 -e laserscenesrc scene=pipe num-buffers=30 ! polarmap ! laserpeak ! \
- *     conetriangulate sensor-file=pipelines/calib/pirate-sensor.yaml ! \
- *     pointcloudsink location=pipe.ply
  * ]|
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/conetriangulate.md (the one
+ * documentation source; gst-inspect-1.0 conetriangulate gives the one-line property summaries).
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
@@ -269,7 +250,8 @@ static gboolean gst_cone_triangulate_stop(GstBaseTransform *trans) {
 static GstCaps *gst_cone_triangulate_transform_caps(GstBaseTransform *trans,
                                                     GstPadDirection direction, GstCaps *caps,
                                                     GstCaps *filter) {
-  /* any geometry upstream: set_caps refuses non-polar profiles with a clear message */
+  /* any geometry upstream, so that linking works and a refused geometry is named
+   * (sink_caps_refusal) */
   GstCaps *result =
       laser3d::profile_to_cloud_transform_caps(direction, caps, filter, "camera", nullptr);
   GST_DEBUG_OBJECT(trans, "%s caps %" GST_PTR_FORMAT " -> %" GST_PTR_FORMAT,
@@ -277,23 +259,37 @@ static GstCaps *gst_cone_triangulate_transform_caps(GstBaseTransform *trans,
   return result;
 }
 
+/* The input set_caps() takes: polar profiles ("" = accepted; no side effect). */
+static std::string sink_caps_refusal(GstElement *, GstCaps *caps) {
+  std::string why;
+  const auto info = ProfileInfo::from_caps(caps, &why);
+  if (!info) return "conetriangulate: " + why;
+  if (info->geometry != ProfileGeometry::Polar || !info->polar) {
+    CapsPtr accepted(gst_caps_from_string(LASER3D_PROFILE_POLAR_CAPS));
+    return describe_caps_refusal("conetriangulate needs polar profiles (polarmap ! laserpeak)",
+                                 caps, accepted.get());
+  }
+  return {};
+}
+
+/* Exactly what set_caps() takes; a refused CAPS event is named by watch_caps_refusals(). */
+static gboolean gst_cone_triangulate_accept_caps(GstBaseTransform *trans,
+                                                 GstPadDirection direction, GstCaps *caps) {
+  if (direction == GST_PAD_SINK && !sink_caps_refusal(GST_ELEMENT(trans), caps).empty())
+    return FALSE;
+  return GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
+}
+
 static gboolean gst_cone_triangulate_set_caps(GstBaseTransform *trans, GstCaps *incaps,
                                               GstCaps *outcaps) {
   GstConeTriangulate *self = GST_CONE_TRIANGULATE(trans);
   State &st = self->state;
-  std::string why;
+  std::string why = sink_caps_refusal(GST_ELEMENT(trans), incaps);
+  if (!why.empty()) { /* accept_caps() refused it already: not reached from a pad */
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", why.c_str()), (nullptr));
+    return FALSE;
+  }
   const auto info = ProfileInfo::from_caps(incaps, &why);
-  if (!info) {
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("conetriangulate: %s", why.c_str()), (nullptr));
-    return FALSE;
-  }
-  if (info->geometry != ProfileGeometry::Polar || !info->polar) {
-    CapsPtr accepted(gst_caps_from_string(LASER3D_PROFILE_POLAR_CAPS));
-    const std::string text = describe_caps_refusal("conetriangulate needs polar profiles (polarmap ! laserpeak)",
-                                                   incaps, accepted.get());
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("%s", text.c_str()), (nullptr));
-    return FALSE;
-  }
   const auto cloud = CloudInfo::from_caps(outcaps, &why);
   if (!cloud || !cloud->organized || cloud->points != info->samples) {
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
@@ -539,6 +535,7 @@ static void gst_cone_triangulate_finalize(GObject *object) {
 static void gst_cone_triangulate_init(GstConeTriangulate *self) {
   construct_member(&self->settings);
   construct_member(&self->state);
+  watch_caps_refusals(GST_BASE_TRANSFORM_SINK_PAD(self), sink_caps_refusal);
 }
 
 static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
@@ -555,34 +552,28 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
       gobject_class, PROP_SENSOR_FILE,
       g_param_spec_string(
           "sensor-file", "Sensor file",
-          "Cone sensor geometry (YAML/XML: cone_half_angle_deg, base_distance_tz_mm, "
-          "apex_offset_tx_mm, apex_offset_ty_mm, axis_tilt_phi_deg, axis_tilt_omega_deg; "
-          "002 eq. 3-7); unset = 002 Table I, aligned (alpha 17.4 deg, t_z 76.3 mm)",
+          "Cone sensor geometry file (YAML/XML, 002 eq. 3-7); unset = 002 Table I, aligned",
           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_CAMERA_FILE,
       g_param_spec_string(
           "camera-file", "Camera file",
-          "Camera calibration (OpenCV YAML/XML) used when the profile caps carry no intrinsics "
-          "(fx, fy, cx, cy) or when the profile positions are pixels of a distorted image",
+          "Camera calibration file (OpenCV YAML/XML) for profiles without intrinsics or of distorted images",
           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_IMAGE_WIDTH,
       g_param_spec_int("image-width", "Image width",
-                       "Width of the camera image the polar grid refers to, px: camera-file is "
-                       "scaled to image-width x image-height (0 = the file's own size)",
+                       "Width in px of the camera image the polar grid refers to; 0 = the camera file's own",
                        0, 65535, 0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_IMAGE_HEIGHT,
       g_param_spec_int("image-height", "Image height",
-                       "Height of the camera image the polar grid refers to, px (0 = the file's "
-                       "own size)",
+                       "Height in px of the camera image the polar grid refers to; 0 = the camera file's own",
                        0, 65535, 0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
       g_param_spec_enum("model", "Model",
-                        "Triangulation: eq. 10 closed form (aligned), exact ray-cone intersection, "
-                        "or auto (eq. 10 where it is exact)",
+                        "Triangulation: eq. 10 closed form (aligned), exact ray-cone intersection, or auto",
                         GST_TYPE_CONE_TRIANGULATE_MODEL, int(defaults.model),
                         kParamReadWritePlaying));
   g_object_class_install_property(
@@ -592,27 +583,23 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_FIT_WINDOW,
       g_param_spec_uint("fit-window", "Fit window",
-                        "Rings fitted together (the current one and the previous ones, moved by "
-                        "speed x time); 1 = each ring alone",
+                        "Rings fitted together (the current and previous ones); 1 = each ring alone",
                         1, kMaxFitWindow, defaults.fit_window, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_SPEED,
       g_param_spec_double("speed", "Speed",
-                          "Sensor speed along its optical axis, mm/s (positive = forward); moves "
-                          "older rings of the fit window by speed x (PTS difference)",
+                          "Sensor speed along its optical axis in mm/s (positive = forward), for the fit window",
                           -10000.0, 10000.0, defaults.speed_mm_s, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_PIPE_SHAPE,
       g_param_spec_enum("pipe-shape", "Pipe shape",
-                        "Wall model: round (tilt from the ring's ellipticity) or oval (elliptic "
-                        "cross-section; tilt from the prior tilt-x/tilt-y or a moving window)",
+                        "Wall model: round (tilt from the ring's ellipticity) or oval (tilt from the prior)",
                         GST_TYPE_CONE_TRIANGULATE_SHAPE, int(defaults.fit_options.shape),
                         kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_TILT_X,
       g_param_spec_double("tilt-x", "Tilt x prior",
-                          "Expected rotation of the pipe axis about the camera x axis, deg "
-                          "(axis = R_y(tilt-y) R_x(tilt-x) e_z), e.g. from an IMU",
+                          "Expected rotation of the pipe axis about the camera x axis in degrees (e.g. from an IMU)",
                           -45.0, 45.0, defaults.fit_options.tilt_x_deg, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_TILT_Y,
@@ -622,21 +609,18 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_TILT_SIGMA,
       g_param_spec_double("tilt-sigma", "Tilt prior sigma",
-                          "Standard deviation of the tilt prior, deg; 0 holds the tilt at "
-                          "tilt-x/tilt-y",
+                          "Standard deviation of the tilt prior in degrees; 0 = hold the tilt at tilt-x/tilt-y",
                           0.0, 45.0, defaults.fit_options.tilt_sigma_deg, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_NOMINAL_DIAMETER,
       g_param_spec_double("nominal-diameter", "Nominal diameter",
-                          "Nominal inner diameter for the ovality (Dmax - Dmin) / Dnominal, mm; "
-                          "0 = the fitted mean diameter",
+                          "Nominal inner diameter in mm for the ovality; 0 = the fitted mean diameter",
                           0.0, 10000.0, defaults.fit_options.nominal_diameter_mm,
                           kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_OUTLIER_THRESHOLD,
       g_param_spec_double("outlier-threshold", "Outlier threshold",
-                          "Tukey biweight cut-off in robust sigmas (1.4826 MAD of the "
-                          "deviations): points beyond it are rejected",
+                          "Robust-fit rejection threshold in robust sigmas (Tukey biweight cut-off)",
                           1.0, 50.0, defaults.fit_options.tukey_k, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MIN_POINTS,
@@ -668,6 +652,7 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
   trans_class->start = GST_DEBUG_FUNCPTR(gst_cone_triangulate_start);
   trans_class->stop = GST_DEBUG_FUNCPTR(gst_cone_triangulate_stop);
   trans_class->transform_caps = GST_DEBUG_FUNCPTR(gst_cone_triangulate_transform_caps);
+  trans_class->accept_caps = GST_DEBUG_FUNCPTR(gst_cone_triangulate_accept_caps);
   trans_class->set_caps = GST_DEBUG_FUNCPTR(gst_cone_triangulate_set_caps);
   trans_class->transform_size = GST_DEBUG_FUNCPTR(gst_cone_triangulate_transform_size);
   trans_class->sink_event = GST_DEBUG_FUNCPTR(gst_cone_triangulate_sink_event);

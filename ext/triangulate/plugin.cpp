@@ -1,4 +1,6 @@
-/* The laser3dtriangulate plugin: triangulation of polar cone-laser profiles (002). */
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
+/* The triangulate plugin: triangulation of polar cone-laser profiles (002). */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
 #endif
@@ -13,6 +15,6 @@ static gboolean plugin_init(GstPlugin *plugin) {
   return ok;
 }
 
-GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, laser3dtriangulate,
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, triangulate,
                   "gst-laser3d cone-laser triangulation and pipe fit (002)", plugin_init, VERSION,
                   GST_LICENSE, GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)

@@ -1,35 +1,13 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /**
  * SECTION:element-heightmap
  *
  * Resamples the point clouds of a scan (frame=scan, e.g. from linetriangulate or cloudmerge)
  * onto a regular grid seen from above and outputs it as a 16-bit range image, the way
- * industrial laser profilers deliver their scans:
+ * industrial laser profilers deliver their scans (z = z-offset + value x z-scale mm, 0 = no data).
  *
- *     z = z-offset + value x z-scale   (mm),   value 0 = no data
- *
- * Column c is x = x-first + c x pixel-size, row r is y = y-first - r x pixel-size (x to the
- * right, y up: the view from above). The grid is carried in the caps (heightmap-pixel-size,
- * heightmap-x-first, heightmap-y-first, heightmap-z-offset, heightmap-z-scale) and, with
- * `location`, in a small sidecar YAML written atomically.
- *
- * Organized clouds are resampled as a surface: consecutive profiles form a triangle strip
- * (samples i, i+1 of profile k and k+1), each triangle is rasterised with its linearly
- * interpolated height, and a triangle with an edge longer than `max-edge` is left out, so
- * occlusion gaps and the walls between a block's top and the belt are not bridged. A cell no
- * triangle covers takes the points falling inside it, if any (single profiles, unorganized
- * clouds). Cells covered several times are reduced by `reduce`.
- *
- * The map is pushed at EOS and, with `emit-interval`, every so many seconds of stream time
- * (each map holds the whole scan so far). Its PTS is that of the first cloud, its duration
- * spans the clouds it contains. The output format is GRAY16_LE, or GRAY16_BE when downstream
- * wants it (pngenc), with the same values.
- *
- * With `image-location` the element also writes the map itself as a 16-bit PNG (atomically,
- * with the sidecar), at EOS, when it stops without EOS, and as a snapshot every
- * `snapshot-interval` seconds of stream time (by default 10 s when the source is live), so a
- * scan stopped by SIGTERM, a crash or a power cut keeps its map up to the last snapshot.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -e laserscenesrc scene=conveyor conveyor-preset=bottle speed=20 \
  *     num-buffers=160 ! laserpeak axis=columns ! \
@@ -38,9 +16,9 @@
  *     heightmap pixel-size=0.5 x-min=-60 x-max=60 y-min=-110 y-max=10 location=bottle.yaml ! \
  *     pngenc ! filesink location=bottle.png
  * ]|
- * (calib/ made by pipelines/calibrate-line-laser.sh calib.) Next to other sinks of a tee, give
- * the map's sink async=false: heightmap produces nothing before EOS, so that sink cannot
- * preroll.
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/heightmap.md (the one
+ * documentation source; gst-inspect-1.0 heightmap gives the one-line property summaries).
  */
 #include "gstheightmap.h"
 
@@ -868,8 +846,7 @@ static void gst_height_map_class_init(GstHeightMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_Z_OFFSET,
       g_param_spec_double("z-offset", "Z offset",
-                          "Height of value 0, mm: z = z-offset + value x z-scale (value 0 itself "
-                          "means no data; heights at or below z-offset are stored as 1)",
+                          "Height in mm of value 0 (z = z-offset + value x z-scale)",
                           -1.0e5, 1.0e5, -10.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_Z_SCALE,
@@ -883,41 +860,32 @@ static void gst_height_map_class_init(GstHeightMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_MAX_EDGE,
       g_param_spec_double("max-edge", "Max edge",
-                          "Longest triangle edge filled between neighbouring samples, mm; 0 = "
-                          "automatic (4 x the median horizontal sample spacing along and between the two "
-                          "profiles)",
+                          "Longest triangle edge filled between samples in mm; 0 = automatic",
                           0.0, 1.0e4, 0.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_EMIT_INTERVAL,
       g_param_spec_double("emit-interval", "Emit interval",
-                          "Also push the map of the scan so far every this many seconds of "
-                          "stream time (PTS); 0 = only at EOS",
+                          "Seconds of stream time between maps of the scan so far; 0 = only at EOS",
                           0.0, 86400.0, 0.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_FILL_HOLES,
       g_param_spec_int("fill-holes", "Fill holes",
-                       "Fill runs of at most this many empty cells between two cells with data "
-                       "(along a row or a column) by linear interpolation, unless the heights "
-                       "differ by more than 2 x the run length in mm (a wall); 0 = off",
+                       "Longest run of empty cells filled by interpolation, in cells; 0 = off",
                        0, 64, 2, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_LOCATION,
       g_param_spec_string("location", "Location",
-                          "Sidecar YAML with the grid (size, pixel size, origin, z offset and "
-                          "scale), rewritten atomically with every map; empty: none",
+                          "Sidecar YAML file with the grid, rewritten atomically with every map; empty = none",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_IMAGE_LOCATION,
       g_param_spec_string("image-location", "Image location",
-                          "Also write every map as a 16-bit grey PNG here, atomically (snapshots, "
-                          "EOS, a stop without EOS); empty: none",
+                          "16-bit grey PNG file of every map, written atomically; empty = none",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_INTERVAL,
       g_param_spec_double("snapshot-interval", "Snapshot interval",
-                          "Write the map so far to image-location/location every this many "
-                          "seconds of stream time; -1 = 10 s when the source is live, else 0 "
-                          "(only at EOS/stop)",
+                          "Seconds of stream time between files written; -1 = 10 s when live, else only at EOS/stop",
                           -1.0, 86400.0, -1.0, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_MAPS_EMITTED,

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /**
  * SECTION:element-pointcloudsink
  *
@@ -5,20 +7,14 @@
  * ASCII on request), or as XYZ/CSV text. Profiles (`application/x-laser-profile`) are accepted
  * with format=csv. NaN points are skipped.
  *
- * The file is valid on disk at every moment of a recording: the points are appended as they
- * come, and every `snapshot-interval` seconds of stream time (1 s by default) a writer thread
- * makes them durable and then rewrites the header's counts in place, so SIGKILL, a crash or a
- * power cut leave a complete file up to the last snapshot. EOS, or a stop without EOS, finishes
- * the file. The recording is built under a temporary name beside `location` and renamed over it
- * at the first snapshot. `location=-` streams text formats to standard output as buffers arrive.
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 -e laserscenesrc scene=pipe num-buffers=30 ! polarmap ! laserpeak ! \
  *     conetriangulate ! pointcloudsink location=pipe.ply
- * gst-launch-1.0 laserscenesrc scene=pipe num-buffers=1 ! polarmap ! laserpeak ! \
- *     pointcloudsink format=csv location=-
  * ]|
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/pointcloudsink.md (the one
+ * documentation source; gst-inspect-1.0 pointcloudsink gives the one-line property summaries).
  */
 #include "gstpointcloudsink.h"
 
@@ -458,8 +454,7 @@ static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_LOCATION,
       g_param_spec_string("location", "Location",
-                          "Output file (PLY/XYZ/CSV), written atomically; '-' streams xyz/csv "
-                          "text to standard output",
+                          "Output file (PLY/XYZ/CSV), written atomically; '-' = standard output (xyz/csv)",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_FORMAT,
@@ -475,14 +470,12 @@ static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_INDICES,
       g_param_spec_boolean("indices", "Indices",
-                           "PLY: add 'uint frame' (buffer counter) and 'uint index' (sample index "
-                           "in the buffer) properties per point",
+                           "PLY: add the frame counter and the sample index of every point",
                            FALSE, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_INTERVAL,
       g_param_spec_double("snapshot-interval", "Snapshot interval",
-                          "Make the file on disk complete up to the latest buffer every this many "
-                          "seconds of stream time (PTS); 0 = only at EOS/stop",
+                          "Seconds of stream time between complete files on disk; 0 = only at EOS/stop",
                           0.0, 86400.0, kDefaultSnapshotInterval, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_FRAMES,

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* The pointcloud plugin: elements that consume point clouds and profiles. */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
@@ -17,6 +19,6 @@ static gboolean plugin_init(GstPlugin *plugin) {
   return ok;
 }
 
-GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, laser3dcloud,
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, pointcloud,
                   "gst-laser3d point cloud sinks and converters", plugin_init, VERSION, GST_LICENSE,
                   GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /**
  * SECTION:element-rtppolardepay
  *
@@ -7,31 +9,15 @@
  * in-band from the sender's caps packets, so a receiver without an SDP file decodes the stream
  * after at most one `config-interval` of the sender.
  *
- * Loss: a frame that misses packets is emitted with the lost records set to NaN and flagged
- * kFlagLost (`partial=fill`, buffer flag CORRUPTED) or dropped (`partial=drop`); a record is
- * never wrong. Packets may arrive reordered (across one frame boundary) or duplicated. Every
- * length and count from the wire is checked and allocation is bounded by `max-samples`:
- * malformed, truncated, oversized or inconsistent packets are counted and skipped.
- *
- * The counters are readable as properties and posted as `rtppolardepay-stats` element messages
- * (every `stats-interval` ms while they change, and at EOS). Each output buffer carries a
- * GstReferenceTimestampMeta `timestamp/x-laser3d-sender-pts` with the sender's PTS and
- * duration, plus the `timestamp/x-ntp` meta of rtpbin (`add-reference-timestamp-meta=true`):
- * the sender's capture time mapped through RTCP sender reports (docs/streaming.md).
- *
- * ## Example launch lines
+ * ## Example launch line
  * |[
  * gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp, media=application, \
  *     clock-rate=90000, encoding-name=X-LASER3D, payload=96" ! rtppolardepay ! \
  *     pointcloudsink format=csv location=-
- * gst-launch-1.0 rtpbin name=rtpbin latency=100 add-reference-timestamp-meta=true \
- *     udpsrc port=5000 caps="application/x-rtp, media=application, clock-rate=90000, \
- *     encoding-name=X-LASER3D, payload=96" ! rtpbin.recv_rtp_sink_0 \
- *     rtpbin. ! rtppolardepay partial=fill ! profileplot ! videoconvert ! autovideosink \
- *     udpsrc port=5001 ! rtpbin.recv_rtcp_sink_0 \
- *     rtpbin.send_rtcp_src_0 ! udpsink host=127.0.0.1 port=5005 sync=false async=false
  * ]|
- * pipelines/host-view.sh is the complete host side (docs/streaming.md).
+ *
+ * Properties, caps, formulas, errors and more examples: docs/elements/rtppolardepay.md (the one
+ * documentation source; gst-inspect-1.0 rtppolardepay gives the one-line property summaries).
  */
 #include "gstrtppolardepay.h"
 
@@ -91,13 +77,13 @@ const CounterProperty kCounterProperties[] = {
     {"frames", "Frames", "Frames pushed downstream (complete, or filled with partial=fill)",
      &Counters::frames},
     {"frames-incomplete", "Incomplete frames",
-     "Frames that missed records: dropped (partial=drop) or filled with NaN (partial=fill)",
+     "Frames that missed records (dropped or filled, see partial)",
      &Counters::frames_incomplete},
     {"frames-lost", "Lost frames", "Frames of which not a single packet arrived",
      &Counters::frames_lost},
     {"packets", "Packets", "RTP packets received", &Counters::packets},
     {"packets-lost", "Lost packets",
-     "RTP sequence numbers never received (a packet arriving late subtracts one)",
+     "RTP sequence numbers never received",
      &Counters::packets_lost},
     {"packets-duplicated", "Duplicated packets", "Packets received more than once",
      &Counters::packets_duplicated},
@@ -106,12 +92,10 @@ const CounterProperty kCounterProperties[] = {
     {"packets-late", "Late packets",
      "Packets of frames already finished: counted, never merged", &Counters::packets_late},
     {"packets-malformed", "Malformed packets",
-     "Packets refused: truncated, bad version/type/size, range beyond the frame, over "
-     "max-samples, inconsistent with the caps or their frame, unusable in-band caps",
+     "Packets refused as truncated, inconsistent or oversized",
      &Counters::packets_malformed},
     {"packets-no-caps", "Packets without caps",
-     "Record packets skipped because their caps id is not known yet (no SDP caps and no "
-     "in-band caps received so far)",
+     "Record packets skipped because their caps are not known yet",
      &Counters::packets_no_caps},
 };
 constexpr guint kCounterCount = G_N_ELEMENTS(kCounterProperties);
@@ -468,30 +452,23 @@ static void gst_rtp_polar_depay_class_init(GstRtpPolarDepayClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_PARTIAL,
       g_param_spec_enum("partial", "Partial frames",
-                        "What to do with a frame that missed packets: drop it, or emit it with "
-                        "the lost records set to NaN, flagged lost (kFlagLost) and the buffer "
-                        "flagged CORRUPTED",
+                        "Frames that missed packets: drop them, or fill the lost records with NaN",
                         GST_TYPE_RTP_POLAR_DEPAY_PARTIAL, int(PartialMode::Fill),
                         kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MAX_SAMPLES,
       g_param_spec_uint("max-samples", "Max samples",
-                        "Largest frame accepted, in records (profile samples or cloud points); "
-                        "bounds the memory a packet stream can make the receiver allocate "
-                        "(at most 2 frames of max-samples x 20 bytes)",
+                        "Largest frame accepted, in records; bounds the receiver's memory",
                         1, guint(kMaxRecords), kDefaultMaxSamples, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_STATS_INTERVAL,
       g_param_spec_uint("stats-interval", "Stats interval",
-                        "Milliseconds between rtppolardepay-stats element messages while the "
-                        "counters change; 0 = only at EOS",
+                        "Milliseconds between statistics messages; 0 = only at EOS",
                         0, 3600000, kDefaultStatsIntervalMs, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_TIMESTAMPS,
       g_param_spec_enum("timestamps", "Timestamps",
-                        "Output PTS: the receiver's (from the RTP timestamps as rtpbin delivers "
-                        "them) or the sender's PTS unchanged (recording; never for sync=true "
-                        "sinks)",
+                        "Output PTS: the receiver's (from RTP) or the sender's unchanged (recording)",
                         GST_TYPE_RTP_POLAR_DEPAY_TIMESTAMPS, int(TimestampMode::Rtp),
                         kParamReadWritePlaying));
   for (guint i = 0; i < kCounterCount; ++i) {

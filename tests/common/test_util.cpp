@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 #include "test_util.h"
 
 #include <algorithm>
@@ -155,10 +157,50 @@ void appsrc_eos(GstElement *pipeline, const char *name) {
   gst_object_unref(src);
 }
 
+GstHarness *harness_new_element(const std::string &description) {
+  GError *err = nullptr;
+  GstElement *e = gst_parse_launch_full(description.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
+  if (!e || GST_IS_BIN(e)) {
+    ADD_FAILURE() << "'" << description << "' is not one element: " << (err ? err->message : "");
+    g_clear_error(&err);
+    if (e) gst_object_unref(e);
+    return nullptr;
+  }
+  GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+  gst_object_unref(e);
+  return h;
+}
+
 GstElement *harness_element(GstHarness *h, const char *factory) {
   GstElement *e = gst_harness_find_element(h, factory);
   if (e) gst_object_unref(e); /* the harness keeps it alive */
   return e;
+}
+
+FactoryList::~FactoryList() {
+  for (GstElementFactory *f : factories) gst_object_unref(f);
+}
+
+FactoryList project_factories() {
+  FactoryList out;
+  const std::string root = build_root();
+  GList *plugins = gst_registry_get_plugin_list(gst_registry_get());
+  for (GList *p = plugins; p; p = p->next) {
+    GstPlugin *plugin = GST_PLUGIN(p->data);
+    const gchar *file = gst_plugin_get_filename(plugin);
+    const gchar *package = gst_plugin_get_package(plugin);
+    if (!file || std::string(file).rfind(root, 0) != 0 || !package ||
+        std::string(package) != "gst-laser3d")
+      continue;
+    GList *features = gst_registry_get_feature_list_by_plugin(gst_registry_get(),
+                                                              gst_plugin_get_name(plugin));
+    for (GList *f = features; f; f = f->next)
+      if (GST_IS_ELEMENT_FACTORY(f->data))
+        out.factories.push_back(GST_ELEMENT_FACTORY(gst_object_ref(f->data)));
+    gst_plugin_feature_list_free(features);
+  }
+  gst_plugin_list_free(plugins);
+  return out;
 }
 
 std::string source_root() {

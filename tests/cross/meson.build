@@ -1,13 +1,13 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Same answers as x86-64 (issue 12): tests/cross/test_x86_golden.cpp compares the kernels'
 # outputs (bit-identical) and the pipe and line chains' profiles and clouds (within tolerances)
 # with tests/cross/x86-golden.txt, written by the x86-64 build. It runs natively (the file is
 # current) and under qemu-user in the arm64 / armhf cross builds (cross/run.sh), where the whole
 # unit and element suites run too.
-golden_needs = ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'triangulate_kernels_dep',
-                'linescan_kernels_dep']
 golden_enabled = true
-foreach v : golden_needs
-  golden_enabled = golden_enabled and is_variable(v)
+foreach p : ['polarmap', 'laserpeak', 'triangulate', 'linescan']
+  golden_enabled = golden_enabled and enabled_plugins.contains(p)
 endforeach
 if golden_enabled
   golden_exe = executable('cross-x86-golden', 'test_x86_golden.cpp',

@@ -1,8 +1,10 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # GstHarness element tests: tests/elements/test_<name>.cpp, built when every plugin it needs
-# is enabled (-Dplugins=...).
-fs = import('fs')
+# is (the plugins' feature options, e.g. -Dpolarmap=disabled leaves polarmap's tests out).
 element_tests = {
   'documentation' : [],
+  'states' : [],
   'pointcloudsink' : ['pointcloud'],
   'laserscenesrc' : ['laserscene'],
   'polarmap' : ['polarmap'],
@@ -24,14 +26,13 @@ foreach v : ['laserpeak_kernels_dep']
 endforeach
 foreach name, needs : element_tests
   src = 'test_' + name + '.cpp'
-  enabled = fs.exists(src)
+  enabled = true
   foreach p : needs
-    enabled = enabled and get_option('plugins').contains(p)
+    enabled = enabled and enabled_plugins.contains(p)
   endforeach
   if enabled
     exe = executable('element-' + name, src,
-      dependencies : [test_common_dep, opencv_dep, eigen_dep, gstrtp_dep, gstvideo_dep] + element_private_deps,
-      cpp_args : ['-DLASER3D_TEST_DATA="' + meson.project_source_root() / 'tests' / 'data' + '"'])
+      dependencies : [test_common_dep, opencv_dep, eigen_dep, gstrtp_dep, gstvideo_dep] + element_private_deps)
     env = test_env
     if name == 'documentation' and get_option('b_sanitize') != 'none'
       # Under meson test (only there), GCC 12's LeakSanitizer crashes at exit ("Tracer caught

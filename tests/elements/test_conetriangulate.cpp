@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* conetriangulate: the element around the cone kernel and the pipe fit.
  *  - GstHarness with analytic polar profiles: points on the cone/pipe, timestamps and flags
  *    unchanged, the pipe-fit message and meta (same fields), model selection, fit window,
@@ -79,10 +81,10 @@ GstBuffer *ring_profile(const ProfileInfo &info, double radius_mm, GstClockTime 
 
 /* A harness around conetriangulate with its own bus, so posted messages can be read. */
 struct Harness {
-  GstHarness *h = nullptr;
+  test::HarnessPtr h = nullptr;
   GstBus *bus = nullptr;
   explicit Harness(const std::string &props, const ProfileInfo *caps = nullptr) {
-    h = gst_harness_new_parse(("conetriangulate " + props).c_str());
+    h = test::harness_new_element("conetriangulate " + props);
     bus = gst_bus_new();
     gst_element_set_bus(element(), bus);
     if (caps) gst_harness_set_src_caps(h, caps->to_caps());
@@ -91,7 +93,7 @@ struct Harness {
     /* a flushing bus drops the state-changed messages of the teardown, which would keep the
      * element (their source) alive in a cycle with the bus it holds */
     gst_bus_set_flushing(bus, TRUE);
-    gst_harness_teardown(h);
+    h.reset();
     gst_object_unref(bus);
   }
   GstElement *element() { return test::harness_element(h, "conetriangulate"); }
@@ -187,6 +189,16 @@ TEST(ConeTriangulate, RefusesNonPolarProfilesNamingWhatIsAccepted) {
   ProfileInfo rows = polar_info();
   rows.geometry = ProfileGeometry::Rows;
   rows.polar.reset();
+  {
+    /* accept-caps answers exactly what set_caps takes, and posts nothing */
+    Harness q("");
+    GstPad *sink = gst_element_get_static_pad(q.element(), "sink");
+    CapsPtr polar(polar_info().to_caps()), plain(rows.to_caps());
+    EXPECT_TRUE(gst_pad_query_accept_caps(sink, polar.get()));
+    EXPECT_FALSE(gst_pad_query_accept_caps(sink, plain.get()));
+    EXPECT_TRUE(q.messages(GST_MESSAGE_ERROR).empty());
+    gst_object_unref(sink);
+  }
   Harness t("", &rows);
   EXPECT_NE(gst_harness_push(t.h, new_profile_buffer(720)), GST_FLOW_OK);
   const std::string text = t.error_text();

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* Every element of the project is documented: gst-inspect metadata (long name, class,
  * description), pad templates, every property with a blurb that explains it, a sane range, static
  * strings; and a docs/elements/<name>.md page with an example launch line that mentions every
@@ -6,6 +8,7 @@
 
 #include <gst/gst.h>
 
+#include <regex>
 #include <set>
 #include <string>
 
@@ -13,30 +16,8 @@
 
 namespace {
 
-std::vector<GstElementFactory *> project_factories() {
-  std::vector<GstElementFactory *> out;
-  const std::string root = laser3d::test::build_root();
-  GList *plugins = gst_registry_get_plugin_list(gst_registry_get());
-  for (GList *p = plugins; p; p = p->next) {
-    GstPlugin *plugin = GST_PLUGIN(p->data);
-    const gchar *file = gst_plugin_get_filename(plugin);
-    const gchar *package = gst_plugin_get_package(plugin);
-    if (!file || std::string(file).rfind(root, 0) != 0 || !package ||
-        std::string(package) != "gst-laser3d")
-      continue;
-    GList *features = gst_registry_get_feature_list_by_plugin(gst_registry_get(),
-                                                              gst_plugin_get_name(plugin));
-    for (GList *f = features; f; f = f->next)
-      if (GST_IS_ELEMENT_FACTORY(f->data))
-        out.push_back(GST_ELEMENT_FACTORY(gst_object_ref(f->data)));
-    gst_plugin_feature_list_free(features);
-  }
-  gst_plugin_list_free(plugins);
-  return out;
-}
-
 TEST(Documentation, EveryElementIsDocumented) {
-  const auto factories = project_factories();
+  const auto factories = laser3d::test::project_factories();
   ASSERT_FALSE(factories.empty()) << "no project plugin found under " << laser3d::test::build_root();
   for (GstElementFactory *factory : factories) {
     const std::string name = GST_OBJECT_NAME(factory);
@@ -67,6 +48,14 @@ TEST(Documentation, EveryElementIsDocumented) {
       SCOPED_TRACE(prop);
       const gchar *blurb = g_param_spec_get_blurb(spec);
       EXPECT_TRUE(blurb && std::string(blurb).size() >= 20) << "blurb explains the property";
+      /* One sentence with the unit and the special values; the formulas and the rest are in
+       * docs/elements/<name>.md. */
+      if (blurb) {
+        const std::string text = blurb;
+        EXPECT_LE(text.size(), 110u) << "one-sentence blurb: " << text;
+        EXPECT_EQ(text.find('\n'), std::string::npos) << text;
+        EXPECT_FALSE(std::regex_search(text, std::regex("[a-z)]\\. [A-Z]"))) << "one sentence: " << text;
+      }
       EXPECT_TRUE(g_param_spec_get_nick(spec) && *g_param_spec_get_nick(spec));
       EXPECT_TRUE(spec->flags & G_PARAM_STATIC_STRINGS) << "G_PARAM_STATIC_STRINGS";
       EXPECT_NE(page.find(prop), std::string::npos) << "documented in docs/elements/" << name;
@@ -82,7 +71,6 @@ TEST(Documentation, EveryElementIsDocumented) {
     g_free(specs);
     gst_object_unref(element);
   }
-  for (GstElementFactory *f : factories) gst_object_unref(f);
 }
 
 }  // namespace

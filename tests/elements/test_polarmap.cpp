@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* polarmap element: caps and polar-* fields, timestamps, valid-range meta, every input format
  * bit-identical (odd sizes, padded strides through GstVideoMeta), GRAY16, camera files, the
  * errors (missing/malformed file, radius-max beyond the image, unsupported caps, zero
@@ -91,7 +93,7 @@ struct Output {
 
 Output run_once(const std::string &props, const char *format, GstVideoFormat vformat, int w, int h,
                 const std::vector<uint8_t> &luma, int pad) {
-  GstHarness *hh = gst_harness_new_parse(("polarmap " + props).c_str());
+  test::HarnessPtr hh = gst_harness_new_parse(("polarmap " + props).c_str());
   gst_harness_set_src_caps_str(hh, caps_string(format, w, h).c_str());
   Output o;
   GstBuffer *in = make_frame(vformat, w, h, luma, pad);
@@ -117,7 +119,7 @@ Output run_once(const std::string &props, const char *format, GstVideoFormat vfo
     gst_video_frame_unmap(&frame);
   }
   if (out) gst_buffer_unref(out);
-  gst_harness_teardown(hh);
+  hh.reset();
   return o;
 }
 
@@ -142,7 +144,7 @@ std::string pipeline_error(const std::string &launch) {
 }  // namespace
 
 TEST(PolarMap, DefaultCapsTimestampsAndValidRanges) {
-  GstHarness *h = gst_harness_new("polarmap");
+  test::HarnessPtr h = gst_harness_new("polarmap");
   gst_harness_set_src_caps_str(h, caps_string("GRAY8", 640, 480).c_str());
   GstBuffer *in = make_frame(GST_VIDEO_FORMAT_GRAY8, 640, 480, make_luma(640, 480, 1), 0);
   GST_BUFFER_PTS(in) = 123 * GST_MSECOND;
@@ -196,7 +198,7 @@ TEST(PolarMap, DefaultCapsTimestampsAndValidRanges) {
   gst_buffer_unmap(out2, &map);
   gst_buffer_unref(out);
   gst_buffer_unref(out2);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(PolarMap, EveryFormatBitIdenticalOddSizesAndStrides) {
@@ -276,13 +278,95 @@ TEST(PolarMap, ErrorsNameTheFileTheKeyAndTheLimit) {
   e = pipeline_error(src + "polarmap radius-max=500 ! fakesink");
   EXPECT_NE(e.find("radius-max 500.00 px is beyond the image by 100.70 px"), std::string::npos) << e;
   EXPECT_NE(e.find("maximum is 399.30 px"), std::string::npos) << e;
+  /* A capsfilter asks polarmap's accept-caps first (no message from a query): upstream stops
+   * with not-negotiated. The direct push of such caps is named: AcceptCapsIsExact... */
   e = pipeline_error("videotestsrc num-buffers=1 ! video/x-raw,format=RGB,width=64,height=48 ! polarmap ! fakesink");
-  EXPECT_NE(e.find("unsupported input"), std::string::npos) << e;
-  EXPECT_NE(e.find("RGB"), std::string::npos) << e;
-  EXPECT_NE(e.find("{ GRAY8, GRAY16_LE, YUY2, UYVY, I420, NV12 }"),
-            std::string::npos) << e;
+  EXPECT_NE(e.find("not-negotiated"), std::string::npos) << e;
   e = pipeline_error(src + "polarmap rectify-phi=2 ! fakesink");
   EXPECT_NE(e.find("need a camera-file"), std::string::npos) << e;
+}
+
+/* The valid rows describe pixel positions: real elements that flip or scale drop them (their
+ * transform_meta reads the meta's video/size/orientation tags), pass-through and copies keep
+ * them with the same values. */
+TEST(PolarMap, ValidRangesSurviveCopiesAndDisappearOnFlipOrScale) {
+  struct Case {
+    const char *after;
+    bool kept;
+  };
+  /* (videoflip's deprecated `method` property is reset to identity in 1.22: video-direction) */
+  for (const Case c : {Case{"queue", true}, Case{"tee ! identity", true},
+                       Case{"videoscale", true} /* same size: pass-through */,
+                       Case{"videoflip video-direction=horiz", false},
+                       Case{"videoflip video-direction=vert", false},
+                       Case{"videoflip video-direction=90r", false},
+                       Case{"videoscale ! capsfilter caps=video/x-raw,width=360,height=128", false}}) {
+    test::HarnessPtr h = gst_harness_new_parse((std::string("polarmap ! ") + c.after).c_str());
+    gst_harness_set_src_caps_str(h, caps_string("GRAY8", 640, 480).c_str());
+    ASSERT_EQ(gst_harness_push(h, make_frame(GST_VIDEO_FORMAT_GRAY8, 640, 480,
+                                             make_luma(640, 480, 1), 0)),
+              GST_FLOW_OK) << c.after;
+    GstBuffer *out = gst_harness_pull(h);
+    ASSERT_TRUE(out) << c.after;
+    GBytes *ranges = find_polar_valid_ranges(out);
+    EXPECT_EQ(ranges != nullptr, c.kept) << c.after;
+    if (ranges) {
+      gsize n = 0;
+      const auto *r = static_cast<const ColumnRange *>(g_bytes_get_data(ranges, &n));
+      ASSERT_EQ(n, 720 * sizeof(ColumnRange)) << c.after;
+      EXPECT_EQ(r[180].last, 239) << c.after; /* as polarmap made it (DefaultCaps...) */
+      EXPECT_EQ(r[0].last, 255) << c.after;
+    }
+    gst_buffer_unref(out);
+    h.reset();
+  }
+}
+
+/* accept_caps answers exactly what set_info takes, posts nothing; caps pushed anyway (a source
+ * that can make no accepted format) fail with one error naming them and the accepted ones. */
+TEST(PolarMap, AcceptCapsIsExactAndRefusedCapsAreNamed) {
+  test::HarnessPtr h = gst_harness_new("polarmap");
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(h->element, bus);
+  GstPad *sink = gst_element_get_static_pad(h->element, "sink");
+  auto accepts = [&](const char *caps) {
+    GstCaps *c = gst_caps_from_string(caps);
+    const bool ok = gst_pad_query_accept_caps(sink, c);
+    gst_caps_unref(c);
+    return ok;
+  };
+  for (const char *f : {"GRAY8", "GRAY16_LE", "YUY2", "UYVY", "I420", "NV12"})
+    EXPECT_TRUE(accepts(("video/x-raw,format=" + std::string(f) +
+                         ",width=640,height=480,framerate=30/1").c_str())) << f;
+  EXPECT_FALSE(accepts("video/x-raw,format=RGB,width=640,height=480,framerate=30/1"));
+  EXPECT_FALSE(accepts("video/x-raw,format=GRAY8,width=40000,height=480,framerate=30/1"))
+      << "beyond the template's size";
+  EXPECT_FALSE(accepts("application/x-laser-profile,version=1"));
+  GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  EXPECT_EQ(m, nullptr) << "an accept-caps query posted an error";
+  if (m) gst_message_unref(m);
+
+  gst_harness_set_src_caps_str(h, "video/x-raw,format=RGB,width=64,height=48,framerate=30/1");
+  EXPECT_EQ(gst_harness_push(h, gst_buffer_new_allocate(nullptr, 64 * 48 * 3, nullptr)),
+            GST_FLOW_NOT_NEGOTIATED);
+  m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  ASSERT_NE(m, nullptr);
+  GError *err = nullptr;
+  gst_message_parse_error(m, &err, nullptr);
+  const std::string text = err->message;
+  g_error_free(err);
+  gst_message_unref(m);
+  EXPECT_NE(text.find("polarmap: unsupported input: got video/x-raw, format=(string)RGB"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("accepted: video/x-raw, format=(string){ GRAY8, GRAY16_LE, YUY2, UYVY, I420, NV12 }"),
+            std::string::npos) << text;
+  m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  EXPECT_EQ(m, nullptr) << "one error per refusal";
+  if (m) gst_message_unref(m);
+  gst_object_unref(sink);
+  gst_element_set_bus(h->element, nullptr);
+  gst_object_unref(bus);
+  h.reset();
 }
 
 TEST(PolarMap, ZeroAnglesIsRefusedByTheRange) {
@@ -316,7 +400,7 @@ TEST(PolarMap, ChangesWhilePlayingNeverTearAFrame) {
   ASSERT_NE(a.data, b.data);
   ASSERT_EQ(c.width, 360);
 
-  GstHarness *hh = gst_harness_new_parse("polarmap angle-start=0 n-threads=2");
+  test::HarnessPtr hh = gst_harness_new_parse("polarmap angle-start=0 n-threads=2");
   gst_harness_set_src_caps_str(hh, caps_string("YUY2", w, h).c_str());
   GstElement *pm = laser3d::test::harness_element(hh, "polarmap");
   std::atomic<bool> stop{false};
@@ -389,7 +473,7 @@ TEST(PolarMap, ChangesWhilePlayingNeverTearAFrame) {
   int width = 0;
   gst_structure_get_int(gst_caps_get_structure(caps.get(), 0), "width", &width);
   EXPECT_EQ(width, 360);
-  gst_harness_teardown(hh);
+  hh.reset();
 }
 
 TEST(PolarMap, LaunchLineFromTheDocs) {

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* profileplot: known inputs are drawn and the pixels are measured.
  *
  * Geometry under test (docs/elements/profileplot.md):
@@ -97,7 +99,7 @@ class Plot {
     if (sink_caps) gst_harness_set_sink_caps_str(h_, sink_caps);
   }
   ~Plot() {
-    gst_harness_teardown(h_);
+    h_.reset();
     gst_bus_set_flushing(bus_, TRUE);
     gst_object_unref(bus_);
   }
@@ -148,7 +150,7 @@ class Plot {
   std::string warnings() { return messages(GST_MESSAGE_WARNING); }
 
  private:
-  GstHarness *h_;
+  test::HarnessPtr h_;
   GstBus *bus_;
   std::string errors_, warnings_;
 };

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # Builds the libFuzzer targets with clang (libFuzzer + AddressSanitizer + UndefinedBehavior-
 # Sanitizer, coverage on the element code) in their own build directory and runs each for a
 # bounded time. Any crash, leak, sanitizer report or timeout fails (exit status != 0).
@@ -25,7 +27,7 @@ TARGETS=${FUZZ_TARGETS:-"rtppolardepay rtppolar_roundtrip"}
 
 if [ ! -f "$BUILD/build.ninja" ]; then
   CC=clang CXX=clang++ meson setup "$BUILD" \
-    -Dfuzzing=true -Dplugins=rtppolar -Dbenchmarks=false -Dwerror=false \
+    -Dfuzzing=true -Dauto_features=disabled -Drtppolar=enabled -Dtests=enabled -Dbenchmarks=false -Dwerror=false \
     -Doptimization=1 -Ddebug=false -Db_sanitize=address,undefined -Db_lundef=false \
     "-Dcpp_args=-fsanitize=fuzzer-no-link -g1 -fno-sanitize=vptr" "-Dc_args=-fsanitize=fuzzer-no-link -g1"
 fi

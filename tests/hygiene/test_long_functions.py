@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 """Checks tools/dev/long-functions.py on sources whose function lengths are known, so that the
 hygiene test (which runs it over the tree) cannot pass by measuring nothing."""
 import importlib.util

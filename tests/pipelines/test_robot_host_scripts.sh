@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 # The streaming scripts end to end: pipelines/robot-pipe-profiler.sh (laserscenesrc, FRAMES
 # frames, recording its points too) -> pipelines/host-view.sh (fakesink, RECORD=PLY with
 # indices) on free loopback ports. No sleeps: the robot starts when the host prints PLAYING (its
@@ -11,7 +13,7 @@
 #     the frames sent (UDP on a loaded machine may drop some), every vertex finite, the median
 #     distance from the pipe axis within 0.5 mm of laserscenesrc's pipe radius (the scene's truth,
 #     from gst-inspect) and 99 % of the points within 2.5 mm of it, no byte after the last vertex.
-# Skipped (exit 77) when one of the profiler's plugins is not configured (-Dplugins).
+# Skipped (exit 77) when one of the profiler's plugins is not built (its feature option).
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 

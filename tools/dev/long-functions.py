@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
 """Lists C/C++ function definitions longer than a limit (default 150 lines, the project's rule:
 docs/architecture.md, "Conventions"). A function's length is the number of lines from its
 signature's opening brace to the matching closing brace; lambdas and local classes count towards

@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the stages of calibrate_polynomial (line_calibration.h, 000 section 3.1), each a
  * function of its inputs, in the order the calibration runs them. Internal to the library and
  * its unit tests (tests/unit/test_line_calibration.cpp).

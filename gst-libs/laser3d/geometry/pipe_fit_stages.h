@@ -1,3 +1,5 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
 /* gst-laser3d: the stages of fit_pipe (pipe_fit.h), each a function of its inputs, in the order
  * fit_pipe runs them. Internal to the library and its unit tests (tests/unit/test_pipe_fit.cpp);
  * pipe_fit.h documents what they compute together.

@@ -116,6 +116,8 @@ bool CalibReader::has(const std::string &key) const {
   return !n.empty() && !n.isNone();
 }
 
+std::vector<std::string> CalibReader::keys() const { return fs_.root().keys(); }
+
 double CalibReader::real(const std::string &key) const {
   cv::FileNode n = node(key);
   if (!n.isReal() && !n.isInt())

@@ -35,6 +35,8 @@ class CalibReader {
   explicit CalibReader(const std::string &path); /* throws FileNotFound / Syntax */
   const std::string &path() const { return path_; }
   bool has(const std::string &key) const;
+  /* The file's top-level keys, in file order (for formats that refuse unknown keys). */
+  std::vector<std::string> keys() const;
   double real(const std::string &key) const;                 /* finite number */
   double real_or(const std::string &key, double fallback) const;
   int integer(const std::string &key) const;

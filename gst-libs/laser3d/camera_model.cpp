@@ -58,29 +58,33 @@ CameraModel CameraModel::ideal(int width, int height, double f, double cx, doubl
 }
 
 CameraModel CameraModel::load(const std::string &path) {
-  CalibReader file(path);
+  return load_from(CalibReader(path), "");
+}
+
+CameraModel CameraModel::load_from(const CalibReader &file, const std::string &prefix) {
+  const auto key = [&](const char *name) { return prefix + name; };
   CameraModel m;
-  m.width = file.integer("image_width");
-  m.height = file.integer("image_height");
-  if (m.width < 1 || m.width > 65535) file.fail("image_width", "must be in [1, 65535]");
-  if (m.height < 1 || m.height > 65535) file.fail("image_height", "must be in [1, 65535]");
-  const cv::Mat k = file.matrix("camera_matrix", 3, 3);
+  m.width = file.integer(key("image_width"));
+  m.height = file.integer(key("image_height"));
+  if (m.width < 1 || m.width > 65535) file.fail(key("image_width"), "must be in [1, 65535]");
+  if (m.height < 1 || m.height > 65535) file.fail(key("image_height"), "must be in [1, 65535]");
+  const cv::Mat k = file.matrix(key("camera_matrix"), 3, 3);
   m.fx = k.at<double>(0, 0);
   m.fy = k.at<double>(1, 1);
   m.cx = k.at<double>(0, 2);
   m.cy = k.at<double>(1, 2);
-  if (!(m.fx > 0) || !(m.fy > 0)) file.fail("camera_matrix", "focal lengths must be positive");
+  if (!(m.fx > 0) || !(m.fy > 0)) file.fail(key("camera_matrix"), "focal lengths must be positive");
   if (std::abs(k.at<double>(0, 1)) > 1e-9)
-    file.fail("camera_matrix", "non-zero skew is not supported (OpenCV's models ignore it)");
+    file.fail(key("camera_matrix"), "non-zero skew is not supported (OpenCV's models ignore it)");
   if (k.at<double>(1, 0) != 0 || k.at<double>(2, 0) != 0 || k.at<double>(2, 1) != 0 ||
       k.at<double>(2, 2) != 1)
-    file.fail("camera_matrix", "expected [fx 0 cx; 0 fy cy; 0 0 1]");
-  const int fisheye = file.integer_or("fisheye_model", 0);
-  if (fisheye != 0 && fisheye != 1) file.fail("fisheye_model", "must be 0 or 1");
+    file.fail(key("camera_matrix"), "expected [fx 0 cx; 0 fy cy; 0 0 1]");
+  const int fisheye = file.integer_or(key("fisheye_model"), 0);
+  if (fisheye != 0 && fisheye != 1) file.fail(key("fisheye_model"), "must be 0 or 1");
   m.lens = fisheye ? LensModel::Fisheye : LensModel::Pinhole;
   const std::vector<double> d =
-      m.lens == LensModel::Fisheye ? file.vector("distortion_coefficients", {4})
-                                   : file.vector("distortion_coefficients", {4, 5, 8});
+      m.lens == LensModel::Fisheye ? file.vector(key("distortion_coefficients"), {4})
+                                   : file.vector(key("distortion_coefficients"), {4, 5, 8});
   m.dist.fill(0);
   for (size_t i = 0; i < d.size(); ++i) m.dist[i] = d[i];
   m.num_coefficients = int(d.size());
@@ -90,16 +94,19 @@ CameraModel CameraModel::load(const std::string &path) {
 void CameraModel::save(const std::string &path, const std::string &comment) const {
   CalibWriter writer(path);
   if (!comment.empty()) writer.comment(comment);
-  cv::FileStorage &fs = writer.fs();
-  fs << "image_width" << width << "image_height" << height;
+  write_to(writer.fs(), "");
+  writer.commit();
+}
+
+void CameraModel::write_to(cv::FileStorage &fs, const std::string &prefix) const {
+  fs << prefix + "image_width" << width << prefix + "image_height" << height;
   const cv::Mat k = (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1);
-  fs << "camera_matrix" << k;
+  fs << prefix + "camera_matrix" << k;
   const int n = lens == LensModel::Fisheye ? 4 : num_coefficients;
   cv::Mat d(n, 1, CV_64F);
   for (int i = 0; i < n; ++i) d.at<double>(i) = dist[size_t(i)];
-  fs << "distortion_coefficients" << d;
-  fs << "fisheye_model" << (lens == LensModel::Fisheye ? 1 : 0);
-  writer.commit();
+  fs << prefix + "distortion_coefficients" << d;
+  fs << prefix + "fisheye_model" << (lens == LensModel::Fisheye ? 1 : 0);
 }
 
 CameraModel CameraModel::scaled_to(int new_width, int new_height) const {

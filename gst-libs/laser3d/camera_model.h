@@ -16,7 +16,13 @@
 #include <optional>
 #include <string>
 
+namespace cv {
+class FileStorage;
+}
+
 namespace laser3d {
+
+class CalibReader;
 
 enum class LensModel { Pinhole, Fisheye };
 
@@ -34,8 +40,12 @@ class CameraModel {
   static CameraModel ideal(int width, int height, double f, double cx, double cy);
   /* Loads a calibration file; throws CalibrationError naming the file and the key. */
   static CameraModel load(const std::string &path);
+  /* The same keys with a prefix (e.g. "camera_2_image_width" in a rig file, rig_model.h). */
+  static CameraModel load_from(const CalibReader &file, const std::string &prefix);
   /* Writes atomically in the same format; `comment` goes on top of the file. */
   void save(const std::string &path, const std::string &comment = "") const;
+  /* Writes the keys, with a prefix, into an open FileStorage (see load_from). */
+  void write_to(cv::FileStorage &fs, const std::string &prefix) const;
 
   /* The same camera at another stream resolution (binning or scaling of the whole sensor
    * area): focal lengths scale with the size ratio, and the principal point keeps its place

@@ -12,6 +12,7 @@ laser3d_core_sources = files(
   'media.cpp',
   'meta.cpp',
   'ply.cpp',
+  'rig_model.cpp',
 )
 laser3d_model_sources = files(
   'calibration.cpp',
@@ -20,6 +21,7 @@ laser3d_model_sources = files(
   'line_calibration.cpp',
   'line_models.cpp',
   'pipe_fit.cpp',
+  'rig_scene.cpp',
   'scene.cpp',
   'scene_params.cpp',
 )
@@ -38,6 +40,8 @@ laser3d_headers = files(
   'pipe_fit.h',
   'ply.h',
   'records.h',
+  'rig_model.h',
+  'rig_scene.h',
   'scene.h',
 )
 

@@ -8,6 +8,7 @@ bench_programs = {
   'rtppolar' : ['rtppolar'],
   'pipeline' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
   'linescan' : ['laserscene', 'laserpeak', 'linescan'],
+  'multiviewstereo' : ['polarmap', 'multiviewstereo'],
 }
 bench_executables = {}
 foreach name, needs : bench_programs
@@ -19,7 +20,7 @@ foreach name, needs : bench_programs
   if enabled
     deps = [laser3d_dep, opencv_dep, eigen_dep, gstapp_dep, thread_dep, gstcheck_dep]
     foreach v : ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'rtppolar_format_dep',
-                 'triangulate_kernels_dep', 'linescan_kernels_dep']
+                 'triangulate_kernels_dep', 'linescan_kernels_dep', 'multiviewstereo_kernels_dep']
       if is_variable(v)
         deps += get_variable(v)
       endif

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/* gst-laser3d: the multi-camera rig (001) and its calibration file.
+ *
+ * A rig is N cameras; camera 0 is the reference. Every camera has its intrinsics (CameraModel:
+ * pinhole + OpenCV distortion or fisheye, at its calibrated image size) and its pose relative to
+ * the reference, in OpenCV's stereo convention (cv::stereoCalibrate's R, T):
+ *
+ *     x_camera = R x_reference + t        (mm; R a rotation matrix, t in mm)
+ *
+ * so the camera centre in the reference frame is C = -R^T t. The reference has R = I, t = 0.
+ * Frames are OpenCV's: x right, y down, z along the optical axis.
+ *
+ * The file is an OpenCV FileStorage (YAML or XML) of top-level keys, the camera files' keys with
+ * a prefix `camera_<i>_` (docs/formats.md, "Rig file"):
+ *
+ *   rig_format: 1
+ *   camera_count: 5
+ *   camera_0_name: "centre"                      optional
+ *   camera_0_image_width / camera_0_image_height
+ *   camera_0_camera_matrix                       3x3
+ *   camera_0_distortion_coefficients             4, 5 or 8 (4 with fisheye_model 1)
+ *   camera_0_fisheye_model                       optional, 0/1
+ *   camera_0_rotation                            3x3, reference -> camera
+ *   camera_0_translation_mm                      3x1
+ *   camera_0_reprojection_rms_px                 optional, written by laser3d-calibrate-rig
+ *   calibration_rms_px, calibration_views, comment    optional
+ *
+ * Reading refuses unknown keys (a misspelt key must not silently keep a default), missing keys,
+ * a rotation that is not orthonormal with determinant +1, and a reference camera whose pose is
+ * not the identity; every error is one CalibrationError naming the file and the key.
+ */
+#pragma once
+
+#include "camera_model.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <string>
+#include <vector>
+
+namespace laser3d {
+
+struct RigCamera {
+  std::string name;                                         /* "centre", "left", ... */
+  CameraModel camera;                                       /* at its calibrated size */
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();   /* R: reference -> camera */
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero(); /* t */
+  double reprojection_rms_px = -1;                          /* < 0: unknown */
+
+  /* Camera centre in the reference frame, C = -R^T t (mm). */
+  Eigen::Vector3d centre_mm() const { return -rotation.transpose() * translation_mm; }
+  /* x_camera = reference_to_camera() * x_reference. */
+  Eigen::Isometry3d reference_to_camera() const;
+};
+
+struct Rig {
+  std::vector<RigCamera> cameras; /* [0] = reference */
+  double calibration_rms_px = -1; /* < 0: unknown */
+  int calibration_views = 0;
+  std::string comment;
+
+  static constexpr int kFormat = 1;
+  static constexpr int kMaxCameras = 16;
+
+  /* Throws CalibrationError naming the file and the key. */
+  static Rig load(const std::string &path);
+  /* Written atomically (temporary file + rename). `header` goes on top as a comment. */
+  void save(const std::string &path, const std::string &header = "") const;
+  /* Consistency (at least 2 cameras, reference at the identity, rotations orthonormal);
+   * throws std::invalid_argument with a one-line reason. */
+  void validate() const;
+
+  int size() const { return int(cameras.size()); }
+  /* Distance of camera i's centre from the reference centre, mm. */
+  double baseline_mm(int i) const { return cameras.at(size_t(i)).centre_mm().norm(); }
+};
+
+/* 001's sanity checks of a calibrated rig (section 4.1.2): every camera's translation close to
+ * the nominal baseline and mostly along one axis, and a rotation of less than about 10 deg
+ * (diagonal elements > 0.98, off-diagonal magnitudes < 0.17). */
+struct RigCheck {
+  int camera = 0;
+  double baseline_mm = 0;        /* |t| */
+  int main_axis = 0;             /* axis of the largest |t| component (0 x, 1 y, 2 z) */
+  double off_axis_mm = 0;        /* largest |t| component along the other axes */
+  double min_diagonal = 1;       /* min(r11, r22, r33) */
+  double max_off_diagonal = 0;   /* max |r_ij|, i != j */
+  double angle_deg = 0;          /* rotation angle */
+  bool baseline_ok = true;       /* within `baseline_tolerance` of the nominal (if given) */
+  bool rotation_ok = true;       /* diagonal > 0.98 and off-diagonal < 0.17 */
+};
+/* nominal_baseline_mm <= 0: the baseline is reported, not checked. `tolerance` is relative
+ * (0.1 = +-10 %), the off-axis components must stay below tolerance * nominal too. */
+std::vector<RigCheck> check_rig(const Rig &rig, double nominal_baseline_mm, double tolerance = 0.1);
+
+}  // namespace laser3d

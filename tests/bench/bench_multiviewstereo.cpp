@@ -1,0 +1,405 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/* Benchmark of the multiviewstereo kernel against OpenCV's StereoSGBM, in one run, on the
+ * synthetic 001 rig (laser3d::RigScene: face at 0.4 m, 640x480, true calibration).
+ *
+ *   bench-multiviewstereo [--size WxH] [--repeat N] [--cache DIR] [--save DIR]
+ *                         [--cost zncc|sssd] [--window N] [--step PX] [--best-views K]
+ *                         [--min-depth MM] [--max-depth MM] [--no-pairs] [--no-sgbm]
+ *
+ * Accuracy: per pixel of the undistorted reference grid against RigScene::truth (the exact
+ * depth of the ray through the pixel centre), DepthScore's figures; five views (best 3 of 4
+ * and all 4), every single pair (reference + one neighbour, our kernel), and SGBM (3-way, 5x5
+ * blocks) on the reference and the right camera, rectified with the true calibration
+ * (cv::stereoRectify + remap), its disparity turned into depth along the same rays.
+ * Speed: one core (cv::setNumThreads(1)), median of --repeat runs, ours (LUT resampling of the
+ * five views + sweep) beside SGBM (rectification remap + compute) at the same size and
+ * disparity range; memory of our working set per frame set. docs/benchmarks.md.
+ */
+#include "plane_sweep.h"
+#include "rig_stereo.h"
+
+#include <laser3d/rig_scene.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <sys/stat.h>
+#include <time.h>
+#include <vector>
+
+using namespace laser3d;
+using multiviewstereo::Cost;
+using multiviewstereo::RigStereo;
+using multiviewstereo::StreamLayout;
+using multiviewstereo::SweepOutput;
+using multiviewstereo::SweepSettings;
+using multiviewstereo::SweepStats;
+
+namespace {
+
+/* CPU time of this thread: on a shared, loaded machine it is what one core spends (wall time
+ * also counts the time the thread waits for a core). Both are printed. */
+double now_us() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e6 + double(t.tv_nsec) * 1e-3;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+bool file_exists(const std::string &p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+/* The five GRAY8 images, rendered or read back from the cache directory. */
+std::vector<cv::Mat> render_views(const RigScene &scene, const std::string &cache) {
+  std::vector<cv::Mat> images;
+  const RigSceneParams &p = scene.params();
+  char key[256];
+  std::snprintf(key, sizeof key, "rig-face-%dx%d-s%u-tex%.2f-c%.2f-n%.2f-v3", p.width, p.height, p.seed,
+                p.texture_scale_mm, p.texture_contrast, p.read_noise);
+  for (int c = 0; c < scene.camera_count(); ++c) {
+    const std::string path = cache.empty() ? "" : cache + "/" + key + "-cam" + std::to_string(c) + ".pgm";
+    if (!path.empty() && file_exists(path)) {
+      images.push_back(cv::imread(path, cv::IMREAD_UNCHANGED));
+      continue;
+    }
+    const RigView v = scene.render(c, 0);
+    cv::Mat m(v.height, v.width, CV_8U);
+    const std::vector<uint8_t> g = v.gray8();
+    std::memcpy(m.data, g.data(), g.size());
+    if (!path.empty()) cv::imwrite(path, m);
+    images.push_back(m);
+  }
+  return images;
+}
+
+struct Row {
+  std::string name;
+  DepthScore score;
+  double ms = 0;
+};
+
+void print_header() {
+  std::printf("%-34s %8s %8s %8s %8s %8s %8s %9s %9s %11s\n", "method", "coverage", "<=0.5mm", "<=1mm", "<=3mm",
+              "gross", "RMS mm", "bias mm", "patch ok", "occl ok");
+}
+
+void print_row(const Row &r) {
+  const DepthScore &s = r.score;
+  std::printf("%-34s %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.2f%% %8.3f %+9.3f %8.1f%% %5zu/%-5zu\n", r.name.c_str(),
+              100 * s.coverage(), 100 * s.share(s.within_05), 100 * s.share(s.within_1), 100 * s.share(s.within_3),
+              100 * s.share(s.gross), s.rms_rest_mm, s.mean_rest_mm,
+              s.patch ? 100.0 * double(s.patch - s.patch_valid) / double(s.patch) : 100.0,
+              s.occluded_valid - s.occluded_wrong, s.occluded);
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  int width = 640, height = 480, repeat = 5;
+  std::string cache, save;
+  SweepSettings settings;
+  bool pairs = true, sgbm = true, all_k = true;
+  double texture_scale = -1, read_noise = -1, contrast = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench-multiviewstereo: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--size") {
+      if (std::sscanf(next().c_str(), "%dx%d", &width, &height) != 2) return 2;
+    } else if (a == "--repeat") {
+      repeat = std::max(1, std::atoi(next().c_str()));
+    } else if (a == "--cache") {
+      cache = next();
+    } else if (a == "--save") {
+      save = next();
+    } else if (a == "--cost") {
+      settings.cost = next() == "sssd" ? Cost::Sssd : Cost::Zncc;
+    } else if (a == "--window") {
+      settings.window = std::atoi(next().c_str());
+    } else if (a == "--step") {
+      settings.plane_step_px = std::atof(next().c_str());
+    } else if (a == "--best-views") {
+      settings.best_views = std::atoi(next().c_str());
+      all_k = false;
+    } else if (a == "--min-depth") {
+      settings.min_depth_mm = std::atof(next().c_str());
+    } else if (a == "--max-depth") {
+      settings.max_depth_mm = std::atof(next().c_str());
+    } else if (a == "--min-score") {
+      settings.min_score = std::atof(next().c_str());
+    } else if (a == "--min-margin") {
+      settings.min_margin = std::atof(next().c_str());
+    } else if (a == "--texture-scale") {
+      texture_scale = std::atof(next().c_str());
+    } else if (a == "--read-noise") {
+      read_noise = std::atof(next().c_str());
+    } else if (a == "--contrast") {
+      contrast = std::atof(next().c_str());
+    } else if (a == "--no-slant") {
+      settings.slant_correction = false;
+    } else if (a == "--no-pairs") {
+      pairs = false;
+    } else if (a == "--no-sgbm") {
+      sgbm = false;
+    } else {
+      std::fprintf(stderr, "bench-multiviewstereo: unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  cv::setNumThreads(1);
+
+  RigSceneParams params = RigSceneParams::defaults();
+  params.width = width;
+  params.height = height;
+  if (texture_scale > 0) params.texture_scale_mm = texture_scale;
+  if (read_noise >= 0) params.read_noise = read_noise;
+  if (contrast >= 0) params.texture_contrast = contrast;
+  if (std::getenv("MVS_REF_NODIST")) params.rig.cameras[0].camera.dist.fill(0);
+  const double t_render = now_us();
+  RigScene scene(params);
+  const std::vector<cv::Mat> images = render_views(scene, cache);
+  const Rig &rig = scene.rig();
+  const double t_truth = now_us();
+  std::printf("scene: %dx%d, 5 cameras, rendered in %.1f s\n", width, height, (t_truth - t_render) * 1e-6);
+
+  std::vector<Row> rows;
+  auto run = [&](const std::string &name, const std::vector<int> &cameras, int k, bool timed, RigStereo **keep,
+                 SweepOutput *keep_out) {
+    SweepSettings s = settings;
+    s.best_views = k;
+    std::vector<StreamLayout> layouts(cameras.size(), StreamLayout{polarmap::LumaLayout::Gray8, size_t(width)});
+    auto *stereo = new RigStereo(rig, cameras, s, layouts);
+    std::vector<const uint8_t *> planes;
+    for (int c : cameras) planes.push_back(images[size_t(c)].data);
+    SweepOutput out;
+    SweepStats stats;
+    multiviewstereo::StereoTiming timing;
+    std::vector<double> times;
+    for (int r = 0; r < (timed ? repeat : 1); ++r) {
+      const double t0 = now_us();
+      stereo->compute(planes, &out, &stats, 1, &timing);
+      times.push_back(now_us() - t0);
+    }
+    static RigTruth truth;
+    static bool have_truth = false;
+    if (!have_truth) {
+      truth = scene.truth(0, 0, stereo->virtual_camera());
+      have_truth = true;
+    }
+    Row row;
+    row.name = name;
+    row.score = score_depth_map(out.depth_mm.data(), truth, scene.camera_count());
+    row.ms = median(times) * 1e-3;
+    rows.push_back(row);
+    print_row(row);
+    if (timed)
+      std::printf("    %d planes, kernel %s, %.1f ms (resample %.1f ms, sweep %.1f ms wall), working memory %.1f MB, "
+                  "%.1f planes/pixel searched (+ %.1f coarse)\n",
+                  stats.planes, stats.kernel, row.ms, timing.resample_us * 1e-3, timing.sweep_us * 1e-3,
+                  double(stereo->bytes()) / 1e6, double(stats.plane_evaluations) / (width * height),
+                  double(stats.coarse_plane_evaluations) / (width * height));
+    if (std::getenv("MVS_PHASE")) {
+      /* diagnostic: error against the fractional position of the true depth between planes */
+      double sum[10] = {0}, sum2[10] = {0};
+      int cnt[10] = {0};
+      const auto &sw = stereo->sweep();
+      const double z0 = sw.inverse_depth(0), dz = sw.inverse_depth(0) - sw.inverse_depth(1);
+      for (size_t i = 0; i < out.plane.size(); ++i) {
+        if (!std::isfinite(out.depth_mm[i]) || (truth.surface[i] != kRigFace)) continue;
+        const double kt = (z0 - 1.0 / truth.depth_mm[i]) / dz;
+        const double e = out.plane[i] - kt;
+        if (std::abs(e) > 2) continue;
+        const int b = std::min(9, int((kt - std::floor(kt)) * 10));
+        sum[b] += e; sum2[b] += e * e; cnt[b]++;
+      }
+      std::printf("    phase bins (plane units): ");
+      for (int b = 0; b < 10; ++b) std::printf("%+.3f/%.3f ", sum[b] / cnt[b], std::sqrt(sum2[b] / cnt[b]));
+      std::printf("\n");
+    }
+    if (std::getenv("MVS_SLOPE")) {
+      double sum2[6] = {0};
+      int cnt[6] = {0};
+      const double edges[6] = {0.1, 0.25, 0.5, 1, 2, 1e9};
+      for (int v = 1; v + 1 < height; ++v)
+        for (int u = 1; u + 1 < width; ++u) {
+          const size_t i = size_t(v) * width + u;
+          if (!std::isfinite(out.depth_mm[i]) || truth.surface[i] != kRigFace) continue;
+          const double z = truth.depth_mm[i], px = z / stereo->virtual_camera().fx;
+          const double gx = (truth.depth_mm[i + 1] - truth.depth_mm[i - 1]) / (2 * px);
+          const double gy = (truth.depth_mm[i + width] - truth.depth_mm[i - width]) / (2 * px);
+          const double sl = std::hypot(gx, gy), e = out.depth_mm[i] - z;
+          if (!std::isfinite(sl) || std::abs(e) > 10) continue;
+          int b = 0;
+          while (sl > edges[b]) ++b;
+          sum2[b] += e * e;
+          cnt[b]++;
+        }
+      std::printf("    RMS by slope (<0.1 <0.25 <0.5 <1 <2 >2): ");
+      for (int b = 0; b < 6; ++b) std::printf("%.3f (%d) ", std::sqrt(sum2[b] / std::max(1, cnt[b])), cnt[b]);
+      std::printf("\n");
+    }
+    if (keep) {
+      *keep = stereo;
+      *keep_out = out;
+    } else {
+      delete stereo;
+    }
+  };
+
+  std::printf("\naccuracy against the exact depth, face region of interest (undistorted reference grid):\n");
+  print_header();
+  RigStereo *main_stereo = nullptr;
+  SweepOutput main_out;
+  const std::vector<int> all = {0, 1, 2, 3, 4};
+  run(std::string("multiviewstereo 5 views, best ") + std::to_string(settings.best_views > 0 ? settings.best_views : 3) + " of 4",
+      all, settings.best_views > 0 ? settings.best_views : 3, true, &main_stereo, &main_out);
+  if (all_k) run("multiviewstereo 5 views, all 4", all, 4, false, nullptr, nullptr);
+  double best_pair_rms = HUGE_VAL;
+  if (pairs) {
+    const char *names[5] = {"", "left", "right", "top", "bottom"};
+    for (int j = 1; j <= 4; ++j) {
+      run(std::string("multiviewstereo pair 0+") + std::to_string(j) + " (" + names[j] + ")", {0, j}, 1, false,
+          nullptr, nullptr);
+      best_pair_rms = std::min(best_pair_rms, rows.back().score.rms_rest_mm);
+    }
+  }
+
+  if (sgbm) {
+    /* what a user would do today: rectify the reference and its right neighbour with the true
+     * calibration and run StereoSGBM (3-way, 5x5 blocks) */
+    const RigCamera &c0 = rig.cameras[0], &c2 = rig.cameras[2];
+    auto K = [](const CameraModel &c) { return cv::Mat((cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1)); };
+    auto D = [](const CameraModel &c) { return cv::Mat(1, 5, CV_64F, const_cast<double *>(c.dist.data())).clone(); };
+    cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) R.at<double>(a, b) = c2.rotation(a, b);
+      T.at<double>(a) = c2.translation_mm(a);
+    }
+    cv::Mat R1, R2, P1, P2, Q;
+    const cv::Size size(width, height);
+    cv::stereoRectify(K(c0.camera), D(c0.camera), K(c2.camera), D(c2.camera), size, R, T, R1, R2, P1, P2, Q,
+                      cv::CALIB_ZERO_DISPARITY, 0, size);
+    cv::Mat m1x, m1y, m2x, m2y;
+    cv::initUndistortRectifyMap(K(c0.camera), D(c0.camera), R1, P1, size, CV_16SC2, m1x, m1y);
+    cv::initUndistortRectifyMap(K(c2.camera), D(c2.camera), R2, P2, size, CV_16SC2, m2x, m2y);
+    const double f_rect = P1.at<double>(0, 0), baseline = -P2.at<double>(0, 3) / f_rect;
+    const int min_disp = int(std::floor(f_rect * baseline / settings.max_depth_mm));
+    const int max_disp = int(std::ceil(f_rect * baseline / settings.min_depth_mm));
+    const int num_disp = ((max_disp - min_disp + 15) / 16) * 16;
+    auto matcher = cv::StereoSGBM::create(min_disp, num_disp, 5, 8 * 25, 32 * 25, 1, 63, 10, 100, 2,
+                                          cv::StereoSGBM::MODE_SGBM_3WAY);
+    cv::Mat left, right, disp;
+    std::vector<double> times;
+    for (int r = 0; r < repeat; ++r) {
+      const double t0 = now_us();
+      cv::remap(images[0], left, m1x, m1y, cv::INTER_LINEAR);
+      cv::remap(images[2], right, m2x, m2y, cv::INTER_LINEAR);
+      matcher->compute(left, right, disp);
+      times.push_back(now_us() - t0);
+    }
+    /* depth along the rays of the virtual reference grid: pixel -> ray -> rectified pixel
+     * (exact), disparity of the nearest rectified pixel, point = Q (x_r, y_r, d, 1) */
+    const CameraModel &vc = main_stereo->virtual_camera();
+    std::vector<float> depth(size_t(width) * size_t(height), NAN);
+    Eigen::Matrix3d r1;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) r1(a, b) = R1.at<double>(a, b);
+    for (int v = 0; v < height; ++v)
+      for (int u = 0; u < width; ++u) {
+        const Eigen::Vector3d ray = r1 * Eigen::Vector3d((u - vc.cx) / vc.fx, (v - vc.cy) / vc.fy, 1);
+        if (ray.z() <= 0) continue;
+        const double xr = P1.at<double>(0, 0) * ray.x() / ray.z() + P1.at<double>(0, 2);
+        const double yr = P1.at<double>(1, 1) * ray.y() / ray.z() + P1.at<double>(1, 2);
+        const int xi = int(std::lround(xr)), yi = int(std::lround(yr));
+        if (xi < 0 || yi < 0 || xi >= width || yi >= height) continue;
+        const short d16 = disp.at<short>(yi, xi);
+        if (d16 < min_disp * 16) continue; /* invalid: (min_disp - 1) * 16 */
+        const double d = d16 / 16.0;
+        const cv::Mat X = Q * cv::Mat((cv::Mat_<double>(4, 1) << xr, yr, d, 1.0));
+        const Eigen::Vector3d pr(X.at<double>(0) / X.at<double>(3), X.at<double>(1) / X.at<double>(3),
+                                 X.at<double>(2) / X.at<double>(3));
+        depth[size_t(v) * size_t(width) + size_t(u)] = float((r1.transpose() * pr).z());
+      }
+    const RigTruth truth = scene.truth(0, 0, vc);
+    Row row;
+    row.name = "OpenCV StereoSGBM 3-way 5x5, 0+2";
+    row.score = score_depth_map(depth.data(), truth, scene.camera_count());
+    row.ms = median(times) * 1e-3;
+    rows.push_back(row);
+    print_row(row);
+    std::printf("    disparities %d..%d (%d), %.1f ms (rectification remap + compute)\n", min_disp, min_disp + num_disp,
+                num_disp, row.ms);
+    if (!save.empty()) {
+      cv::Mat dm(height, width, CV_32F, depth.data());
+      cv::Mat d8;
+      dm.convertTo(d8, CV_8U, -2, 2 * 480);
+      cv::imwrite(save + "/sgbm-depth.png", d8);
+    }
+  }
+
+  if (pairs) {
+    const DepthScore &five = rows[0].score;
+    std::printf("\neq. 9: five views vs the best single pair, RMS of the non-gross errors: %.3f mm vs %.3f mm = %.2fx "
+                "(sqrt(3) = 1.73 for 3 pairs, sqrt(4) = 2 for 4)\n",
+                five.rms_rest_mm, best_pair_rms, best_pair_rms / five.rms_rest_mm);
+    if (all_k && rows.size() > 1)
+      std::printf("       all 4 pairs: %.3f mm, %.2fx\n", rows[1].score.rms_rest_mm,
+                  best_pair_rms / rows[1].score.rms_rest_mm);
+  }
+  const Row *sg = nullptr;
+  for (const Row &r : rows)
+    if (r.name.rfind("OpenCV", 0) == 0) sg = &r;
+  std::printf("\nspeed on one core, %dx%d:\n", width, height);
+  std::printf("  multiviewstereo 5 views:  %8.1f ms  (%.1f depth maps/s)\n", rows[0].ms, 1000.0 / rows[0].ms);
+  if (sg)
+    std::printf("  StereoSGBM one pair:      %8.1f ms  (%.1f depth maps/s); ratio %.2fx\n", sg->ms, 1000.0 / sg->ms,
+                sg->ms / rows[0].ms);
+  std::printf("  001 (workstation, 1920x1080, 5 views): low resolution < 2000 ms, high resolution 420000 ms\n");
+  if (!save.empty()) {
+    cv::Mat dm(height, width, CV_32F, main_out.depth_mm.data());
+    cv::Mat d8;
+    dm.convertTo(d8, CV_8U, -2, 2 * 480);
+    cv::imwrite(save + "/mvs-depth.png", d8);
+    const RigTruth truth = scene.truth(0, 0, main_stereo->virtual_camera());
+    cv::Mat err(height, width, CV_8UC3, cv::Scalar(0, 0, 0));
+    for (int i = 0; i < width * height; ++i) {
+      const float d = main_out.depth_mm[size_t(i)], t = truth.depth_mm[size_t(i)];
+      if (!std::isfinite(d)) continue;
+      const double e = d - t;
+      cv::Vec3b &px = err.at<cv::Vec3b>(i / width, i % width);
+      if (std::abs(e) > 10) px = cv::Vec3b(255, 0, 255);
+      else if (std::abs(e) > 3) px = cv::Vec3b(0, 0, 255);
+      else if (std::abs(e) > 1) px = cv::Vec3b(0, 160, 255);
+      else if (std::abs(e) > 0.5) px = cv::Vec3b(0, 255, 255);
+      else px = cv::Vec3b(0, 200, 0);
+    }
+    cv::imwrite(save + "/mvs-error.png", err);
+    cv::Mat seen(height, width, CV_8U);
+    for (int i = 0; i < width * height; ++i)
+      seen.at<uint8_t>(i / width, i % width) = uint8_t(50 * __builtin_popcount(truth.seen_by[size_t(i)]));
+    cv::imwrite(save + "/seen-by.png", seen);
+  }
+  delete main_stereo;
+  return 0;
+}

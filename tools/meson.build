@@ -24,3 +24,9 @@ foreach tool : ['laser3d-calibrate-line-poly', 'laser3d-calibrate-laser-plane',
   executable(tool, tool + '.cpp', link_with : [line_tool_util, cone_tool_util, tool_args],
     dependencies : [laser3d_dep, gstapp_dep, gstvideo_dep, opencv_dep], install : true)
 endforeach
+
+# Multi-camera rig (001): the synthetic rig's images (what the boards would write).
+executable('laser3d-rig-scene', 'laser3d-rig-scene.cpp', link_with : tool_args,
+  dependencies : [laser3d_dep, opencv_dep], install : true)
+executable('laser3d-depth-view', 'laser3d-depth-view.cpp', link_with : tool_args,
+  dependencies : [laser3d_dep, opencv_dep], install : true)

@@ -25,3 +25,15 @@ multiviewstereo_kernels_dep = declare_dependency(
   include_directories : include_directories('.'),
   dependencies : [laser3d_dep, polarmap_kernels_dep, eigen_dep, thread_dep],
 )
+
+multiviewstereo_plugin = shared_library('gstmultiviewstereo',
+  'plugin.cpp',
+  'gstmultiviewstereo.cpp',
+  cpp_args : ['-DHAVE_CONFIG_H'],
+  include_directories : [config_inc],
+  dependencies : [multiviewstereo_kernels_dep, gstbase_dep, gstvideo_dep],
+  install : true,
+  install_dir : plugins_install_dir,
+)
+plugin_dirs += meson.current_build_dir()
+plugin_targets += multiviewstereo_plugin

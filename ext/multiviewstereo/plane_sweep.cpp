@@ -62,11 +62,13 @@ struct PlaneSweep::Impl {
   std::vector<std::vector<float>> normalised;
   std::vector<std::vector<Range>> valid;
   std::vector<uint8_t> texture_ok; /* reference, W x H */
+  std::vector<float> sssd_weight;  /* reference, W x H: -1 / (2 local variance), sssd only */
   cv::Mat data, mean, mean2;
   /* slant correction: texture-weighted centroid of every reference window (plane_sweep.h) */
   cv::Mat centroid_x, centroid_y;
   void window_centroids();
   void correct_slant(SweepOutput *out) const;
+  size_t remove_speckles(SweepOutput *out) const;
 
   /* coarse to fine: the same sweep at half resolution, every second plane, gives each tile the
    * range of planes to search (plane_sweep.h) */
@@ -258,9 +260,10 @@ void PlaneSweep::Impl::normalise(int j, const SweepInput &in) {
     }
     ranges[size_t(y)] = Range{lo, hi};
   }
+  const double global_sd = count ? std::sqrt(std::max(sum2 / double(count) - (sum / double(count)) * (sum / double(count)), 1e-6)) : 1;
   if (s.cost == Cost::Sssd) {
     const double mu = count ? sum / double(count) : 0;
-    const double sd = count ? std::sqrt(std::max(sum2 / double(count) - mu * mu, 1e-6)) : 1;
+    const double sd = global_sd;
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x)
         if (inside[size_t(y) * size_t(W) + size_t(x)])
@@ -283,7 +286,13 @@ void PlaneSweep::Impl::normalise(int j, const SweepInput &in) {
   cv::sqrBoxFilter(data, mean2, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_CONSTANT);
   const float eps2 = float(s.noise_floor * s.noise_floor);
   const float min_var = float(s.min_texture * s.min_texture);
-  if (j == 0) texture_ok.assign(size_t(W) * size_t(H), 0);
+  if (j == 0) {
+    texture_ok.assign(size_t(W) * size_t(H), 0);
+    if (s.cost == Cost::Sssd) sssd_weight.assign(size_t(W) * size_t(H), 0.f);
+  }
+  /* sssd: score = 1 - mean squared difference / (2 local variance of the reference), both in
+   * the globally normalised units, so that its scale is a correlation's */
+  const float var_unit = float(global_sd * global_sd);
   for (int y = 0; y < H; ++y) {
     const float *d = data.ptr<float>(y), *mu = mean.ptr<float>(y), *m2 = mean2.ptr<float>(y);
     const uint8_t *mask = &inside[size_t(y) * size_t(W)];
@@ -291,6 +300,8 @@ void PlaneSweep::Impl::normalise(int j, const SweepInput &in) {
     for (int x = 0; x < W; ++x) {
       const float var = std::max(0.f, m2[x] - mu[x] * mu[x]);
       if (j == 0) texture_ok[size_t(y) * size_t(W) + size_t(x)] = mask[x] && var >= min_var;
+      if (j == 0 && s.cost == Cost::Sssd)
+        sssd_weight[size_t(y) * size_t(W) + size_t(x)] = -0.5f * var_unit / (var + eps2);
       if (s.cost == Cost::Zncc) o[x] = mask[x] ? (d[x] - mu[x]) / std::sqrt(var + eps2) : 0.f;
     }
   }
@@ -362,6 +373,46 @@ void PlaneSweep::Impl::correct_slant(SweepOutput *out) const {
           z - slope(x, y, 1, 0) * centroid_x.at<float>(y, x) - slope(x, y, 0, 1) * centroid_y.at<float>(y, x);
       if (corrected > 0) out->depth_mm[i] = 1.f / corrected;
     }
+}
+
+size_t PlaneSweep::Impl::remove_speckles(SweepOutput *out) const {
+  /* connected regions of depth (4-neighbours whose sub-pixel planes differ by at most
+   * speckle_planes) smaller than speckle_pixels are isolated false matches: no depth */
+  const int W = g.width, H = g.height;
+  const size_t n = size_t(W) * size_t(H);
+  std::vector<int32_t> label(n, -1);
+  std::vector<int32_t> stack, members;
+  size_t removed = 0;
+  const float max_step = float(s.speckle_planes);
+  for (size_t start = 0; start < n; ++start) {
+    if (label[start] >= 0 || !std::isfinite(out->depth_mm[start])) continue;
+    members.clear();
+    stack.assign(1, int32_t(start));
+    label[start] = int32_t(start);
+    while (!stack.empty()) {
+      const int32_t i = stack.back();
+      stack.pop_back();
+      members.push_back(i);
+      const int x = i % W, y = i / W;
+      const float p = out->plane[size_t(i)];
+      const int32_t neighbours[4] = {x > 0 ? i - 1 : -1, x + 1 < W ? i + 1 : -1, y > 0 ? i - W : -1,
+                                     y + 1 < H ? i + W : -1};
+      for (int32_t q : neighbours) {
+        if (q < 0 || label[size_t(q)] >= 0 || !std::isfinite(out->depth_mm[size_t(q)])) continue;
+        if (!(std::abs(out->plane[size_t(q)] - p) <= max_step)) continue;
+        label[size_t(q)] = int32_t(start);
+        stack.push_back(q);
+      }
+    }
+    if (int(members.size()) < s.speckle_pixels) {
+      for (int32_t i : members) {
+        out->depth_mm[size_t(i)] = NAN;
+        out->confidence[size_t(i)] = 0.f;
+      }
+      removed += members.size();
+    }
+  }
+  return removed;
 }
 
 void PlaneSweep::Impl::downsample(int j, const SweepInput &in, SweepInput *half_in) {
@@ -500,11 +551,14 @@ void PlaneSweep::Impl::process_tile(const KernelTable &kt, int x0, int y0, int t
         kt.warp_sqdiff(job);
       else
         kt.warp_product(job);
-      kt.box_sum(terms.data(), terms_stride, th, twp, r, sssd ? -0.5f * scale : scale, view_scores[size_t(j - 1)],
-                 scratch.data());
+      kt.box_sum(terms.data(), terms_stride, th, twp, r, scale, view_scores[size_t(j - 1)], scratch.data());
       if (sssd) {
         float *v = view_scores[size_t(j - 1)];
-        for (size_t i = 0; i < npix; ++i) v[i] += 1.f;
+        for (int o = 0; o < th; ++o) {
+          const float *weight = sssd_weight.data() + size_t(y0 + o) * size_t(g.width) + size_t(x0);
+          float *row = v + size_t(o) * size_t(twp);
+          for (int c = 0; c < tw; ++c) row[c] = 1.f + row[c] * weight[c];
+        }
       }
       /* columns of each output row whose sample lies inside the view's data (both rows) */
       const std::vector<Range> &ranges = valid[size_t(j)];
@@ -625,6 +679,7 @@ void PlaneSweep::compute(const std::vector<SweepInput> &inputs, SweepOutput *out
     for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
     for (std::thread &t : pool) t.join();
   }
+  const size_t speckles = m.s.speckle_pixels > 1 ? m.remove_speckles(out) : 0;
   if (m.s.slant_correction) m.correct_slant(out);
   if (stats) {
     SweepStats s;
@@ -643,6 +698,8 @@ void PlaneSweep::compute(const std::vector<SweepInput> &inputs, SweepOutput *out
       s.plane_evaluations += p.plane_evaluations;
     }
     s.coarse_plane_evaluations = coarse_stats.plane_evaluations;
+    s.speckles = speckles;
+    s.valid -= std::min(s.valid, speckles);
     size_t bytes = 0;
     for (const auto &n : m.normalised) bytes += n.size() * sizeof(float);
     for (const auto &v : m.valid) bytes += v.size() * sizeof(Range);

@@ -79,6 +79,10 @@ struct SweepSettings {
    * coarse_min_score around the tile; tiles without any are not searched (no depth) */
   bool coarse_to_fine = true;
   bool slant_correction = true;
+  /* regions of fewer than speckle_pixels connected depths (neighbours within speckle_planes
+   * planes) are removed; <= 1: off */
+  int speckle_pixels = 100;
+  double speckle_planes = 1.5;
   double coarse_min_score = 0.3;
   int coarse_margin_planes = 3;
 };
@@ -115,6 +119,7 @@ struct SweepStats {
   int planes = 0, views = 0, best_views = 0;
   size_t valid = 0, low_texture = 0, low_score = 0, ambiguous = 0, out_of_range = 0, too_few_views = 0;
   size_t not_found = 0;         /* pixels of tiles the coarse pass found nothing in */
+  size_t speckles = 0;          /* valid pixels removed as small isolated regions */
   size_t plane_evaluations = 0; /* pixels x planes searched at full resolution */
   size_t coarse_plane_evaluations = 0;
   size_t bytes = 0; /* working memory of the kernel (buffers, tiles), excluding the inputs */

@@ -95,17 +95,18 @@ struct Row {
 };
 
 void print_header() {
-  std::printf("%-34s %8s %8s %8s %8s %8s %8s %9s %9s %11s\n", "method", "coverage", "<=0.5mm", "<=1mm", "<=3mm",
-              "gross", "RMS mm", "bias mm", "patch ok", "occl ok");
+  std::printf("%-34s %8s %8s %8s %8s %8s %8s %9s %9s %11s %9s\n", "method", "coverage", "<=0.5mm", "<=1mm", "<=3mm",
+              "gross", "RMS mm", "bias mm", "patch ok", "occl ok", "all gross");
 }
 
 void print_row(const Row &r) {
   const DepthScore &s = r.score;
-  std::printf("%-34s %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.2f%% %8.3f %+9.3f %8.1f%% %5zu/%-5zu\n", r.name.c_str(),
+  std::printf("%-34s %7.1f%% %7.1f%% %7.1f%% %7.1f%% %7.2f%% %8.3f %+9.3f %8.1f%% %5zu/%-5zu %8.2f%%\n", r.name.c_str(),
               100 * s.coverage(), 100 * s.share(s.within_05), 100 * s.share(s.within_1), 100 * s.share(s.within_3),
               100 * s.share(s.gross), s.rms_rest_mm, s.mean_rest_mm,
               s.patch ? 100.0 * double(s.patch - s.patch_valid) / double(s.patch) : 100.0,
-              s.occluded_valid - s.occluded_wrong, s.occluded);
+              s.occluded_valid - s.occluded_wrong, s.occluded,
+              s.valid_total ? 100.0 * double(s.gross_total) / double(s.valid_total) : 0.0);
 }
 
 }  // namespace
@@ -156,6 +157,8 @@ int main(int argc, char **argv) {
       read_noise = std::atof(next().c_str());
     } else if (a == "--contrast") {
       contrast = std::atof(next().c_str());
+    } else if (a == "--portable") {
+      multiviewstereo::select_kernels(multiviewstereo::KernelChoice::Portable);
     } else if (a == "--no-slant") {
       settings.slant_correction = false;
     } else if (a == "--no-pairs") {

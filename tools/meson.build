@@ -30,3 +30,5 @@ executable('laser3d-rig-scene', 'laser3d-rig-scene.cpp', link_with : tool_args,
   dependencies : [laser3d_dep, opencv_dep], install : true)
 executable('laser3d-depth-view', 'laser3d-depth-view.cpp', link_with : tool_args,
   dependencies : [laser3d_dep, opencv_dep], install : true)
+executable('laser3d-calibrate-rig', 'laser3d-calibrate-rig.cpp', link_with : tool_args,
+  dependencies : [laser3d_dep, opencv_dep], install : true)

@@ -144,7 +144,9 @@ std::vector<RigCheck> check_rig(const Rig &rig, double nominal_baseline_mm, doub
     const RigCamera &c = rig.cameras[size_t(i)];
     RigCheck k;
     k.camera = i;
-    const Eigen::Vector3d &t = c.translation_mm;
+    /* the camera centre, not t: with toe-in, t = -R C has a component B sin(toe) along z (7.8 mm
+     * at 6 deg), while the centre of a '+' camera lies along one axis whatever its angle */
+    const Eigen::Vector3d t = c.centre_mm();
     k.baseline_mm = t.norm();
     t.cwiseAbs().maxCoeff(&k.main_axis);
     for (int a = 0; a < 3; ++a)

@@ -78,12 +78,14 @@ struct Rig {
 
 /* 001's sanity checks of a calibrated rig (section 4.1.2): every camera's translation close to
  * the nominal baseline and mostly along one axis, and a rotation of less than about 10 deg
- * (diagonal elements > 0.98, off-diagonal magnitudes < 0.17). */
+ * (diagonal elements > 0.98, off-diagonal magnitudes < 0.17). The translation is checked on the
+ * camera centre C = -R^T t: 001 checked t itself, which for a toed-in camera has a component
+ * B sin(toe) along its optical axis (7.8 mm for 75 mm at 6 deg) while C stays on one axis. */
 struct RigCheck {
   int camera = 0;
-  double baseline_mm = 0;        /* |t| */
-  int main_axis = 0;             /* axis of the largest |t| component (0 x, 1 y, 2 z) */
-  double off_axis_mm = 0;        /* largest |t| component along the other axes */
+  double baseline_mm = 0;        /* |C| */
+  int main_axis = 0;             /* axis of the largest |C| component (0 x, 1 y, 2 z) */
+  double off_axis_mm = 0;        /* largest |C| component along the other axes */
   double min_diagonal = 1;       /* min(r11, r22, r33) */
   double max_off_diagonal = 0;   /* max |r_ij|, i != j */
   double angle_deg = 0;          /* rotation angle */

@@ -9,9 +9,13 @@
  * 46.8 and 59 mm) the ring's depth and image radius, the visible arc, and the resolutions in R
  * and Z (eq. 13, 14) for the given sampling error; plus the eq. 13 figure at --rc (default 002
  * III.D.3: r = 172 px, 0.4 px). docs/design-calculator.md explains every line.
+ *
+ *   laser3d-cone-design stereo [options]      the stereo rig calculator (001 eq. 1-16),
+ *                                             tools/stereo_design_command.cpp
  */
 #include <laser3d/cone_design.h>
 
+#include "stereo_design_command.h"
 #include "tool_args.h"
 
 #include <cmath>
@@ -34,7 +38,8 @@ void usage(FILE *out) {
                "  --noise PX          sampling error Delta_r of the ring radius, px (0.4)\n"
                "  --rc PX             image radius r_c for the eq. 13/14 line, px (172)\n"
                "  --pipe-radius MM    pipe radius to evaluate (repeatable; default 37.8 46.8 59)\n"
-               "  -h, --help\n");
+               "  -h, --help\n"
+               "or:    laser3d-cone-design stereo [options]   (the stereo rig of 001; stereo --help)\n");
 }
 
 /* The design options share one refusal, which the calibration test relies on
@@ -48,6 +53,7 @@ void usage(FILE *out) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  if (argc > 1 && std::string(argv[1]) == "stereo") return tools::stereo_design_command(argc - 1, argv + 1);
   ConeDesign d = ConeDesign::pirate();
   double noise = 0.4, r_c = 172;
   std::vector<double> radii;

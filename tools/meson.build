@@ -5,7 +5,8 @@ tool_args = static_library('laser3d-tool-args', 'tool_args.cpp')
 
 # Cone-laser pipe profiler (002): design calculator, calibration tools. The calibration tools
 # run the project's own polarmap ! laserpeak chain (found on GST_PLUGIN_PATH at run time).
-cone_design_tool = executable('laser3d-cone-design', 'laser3d-cone-design.cpp', link_with : tool_args,
+cone_design_tool = executable('laser3d-cone-design', 'laser3d-cone-design.cpp', 'stereo_design_command.cpp',
+  link_with : tool_args,
   dependencies : [laser3d_dep], install : true)
 cone_tool_util = static_library('laser3d-cone-tool-util', 'cone_tool_util.cpp',
   dependencies : [laser3d_dep, gstapp_dep, gstvideo_dep])

@@ -25,6 +25,7 @@ laser3d_model_sources = files(
   'rig_scene.cpp',
   'scene.cpp',
   'scene_params.cpp',
+  'stereo_design.cpp',
 )
 
 laser3d_headers = files(
@@ -45,6 +46,7 @@ laser3d_headers = files(
   'rig_model.h',
   'rig_scene.h',
   'scene.h',
+  'stereo_design.h',
 )
 
 laser3d_core_lib = shared_library('laser3d',

@@ -17,6 +17,9 @@ unit_tests = {
   'polar_lut' : ['polarmap'],
   'peak_kernels' : ['laserpeak'],
   'rtp_format' : ['rtppolar'],
+  'rig' : [],
+  'rig_calibration' : [],
+  'plane_sweep' : ['polarmap', 'multiviewstereo'],
 }
 foreach name, needs : unit_tests
   src = 'test_' + name + '.cpp'
@@ -28,7 +31,7 @@ foreach name, needs : unit_tests
     deps = [test_common_dep, opencv_dep, eigen_dep]
     # Element-private kernels (static libraries declared by the plugin directories).
     foreach v : ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'rtppolar_format_dep',
-                 'triangulate_kernels_dep', 'linescan_kernels_dep']
+                 'triangulate_kernels_dep', 'linescan_kernels_dep', 'multiviewstereo_kernels_dep']
       if is_variable(v)
         deps += get_variable(v)
       endif

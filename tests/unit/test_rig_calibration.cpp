@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/* Rig calibration (rig_calibration.h):
+ *  - synthetic: checkerboard views of the synthetic rig (9 x 7 squares of 20 mm, 001's
+ *    protocol) rendered with noise; the calibrated poses and intrinsics agree with the true
+ *    rig within tolerances derived from the noise (4 times the 1-sigma uncertainty the joint
+ *    refinement computes from its residuals and Jacobian, plus the rendering's corner bias), the
+ *    RMS is the corner detector's noise, 001's checks pass;
+ *  - a corrupted view is rejected and named;
+ *  - real photographs: Debian's opencv-doc stereo series (left01..14.jpg, right01..14.jpg) as a
+ *    two-camera rig: low reprojection error and a plausible baseline, the left camera's
+ *    intrinsics close to OpenCV's own calibration of them (left_intrinsics.yml).
+ */
+#include <laser3d/calibration.h>
+#include <laser3d/rig_calibration.h>
+#include <laser3d/rig_scene.h>
+
+#include "test_util.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace laser3d;
+
+namespace {
+
+struct Synthetic {
+  Rig truth;
+  std::vector<std::vector<CalibrationView>> views;
+  std::vector<cv::Size> sizes;
+};
+
+/* 12 of 001's 27 board positions, five cameras, corners found in the rendered images */
+const Synthetic &synthetic() {
+  static const Synthetic s = [] {
+    Synthetic out;
+    RigSceneParams p = RigSceneParams::defaults(RigSceneMode::Checkerboard);
+    std::vector<RigBoardPose> poses;
+    for (size_t i = 0; i < p.board_poses.size(); i += 2) poses.push_back(p.board_poses[i]);
+    p.board_poses = poses;
+    const RigScene scene(p);
+    out.truth = scene.rig();
+    const BoardSpec board{p.board_cols, p.board_rows, p.board_square_mm};
+    for (int c = 0; c < scene.camera_count(); ++c) {
+      std::vector<CalibrationView> camera;
+      for (size_t k = 0; k < poses.size(); ++k) {
+        const RigView v = scene.render(c, int64_t(k) * p.view_interval_ns);
+        const std::vector<uint8_t> g = v.gray8();
+        const cv::Mat gray(v.height, v.width, CV_8U, const_cast<uint8_t *>(g.data()));
+        CalibrationView view;
+        view.name = "cam" + std::to_string(c) + "-" + std::to_string(k);
+        if (const auto corners = find_checkerboard(gray, board)) view.corners = *corners;
+        camera.push_back(view);
+      }
+      out.views.push_back(camera);
+      out.sizes.emplace_back(p.width, p.height);
+    }
+    return out;
+  }();
+  return s;
+}
+
+RigCalibrationOptions synthetic_options() {
+  RigCalibrationOptions o;
+  o.board = BoardSpec{8, 6, 20};
+  o.names = {"centre", "left", "right", "top", "bottom"};
+  return o;
+}
+
+}  // namespace
+
+TEST(RigCalibration, SyntheticRigWithinTheNoise) {
+  const Synthetic &s = synthetic();
+  for (const auto &camera : s.views)
+    for (const CalibrationView &v : camera) ASSERT_EQ(v.corners.size(), 48u) << v.name;
+  const RigCalibration cal = calibrate_rig(s.views, s.sizes, synthetic_options());
+  EXPECT_EQ(cal.used_views, 14);
+  /* the corner detector's noise on these images is ~0.17 px (sensor noise, anti-aliased edges) */
+  EXPECT_LT(cal.rms_px, 0.25);
+  EXPECT_GT(cal.rms_px, 0.05);
+  for (int c = 1; c < 5; ++c) {
+    SCOPED_TRACE(c);
+    const RigCamera &est = cal.rig.cameras[size_t(c)], &tru = s.truth.cameras[size_t(c)];
+    const RigCameraReport &r = cal.cameras[size_t(c)];
+    /* tolerance = 4 sigma of the estimate + a floor for the rendering's own corner bias
+     * (< 0.015 px on these images, i.e. ~0.01 mm / 0.002 deg at 0.5 m) */
+    const Eigen::Vector3d dt = est.translation_mm - tru.translation_mm;
+    for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(dt(a)), 4 * r.translation_sigma_mm(a) + 0.02) << "t axis " << a;
+    const Eigen::AngleAxisd dr(est.rotation * tru.rotation.transpose());
+    EXPECT_LT(dr.angle() * 180 / M_PI, 4 * r.rotation_sigma_deg.norm() + 0.005);
+    EXPECT_LT(std::abs(est.camera.fx - tru.camera.fx), 4 * r.focal_sigma_px + 0.05);
+    EXPECT_LT(std::abs(est.camera.cx - tru.camera.cx), 4 * r.centre_sigma_px + 0.05);
+    EXPECT_LT(std::abs(est.camera.cy - tru.camera.cy), 4 * r.centre_sigma_px + 0.05);
+    /* the uncertainties themselves are what 0.17 px corners give: tenths of a mm, < 0.2 deg */
+    EXPECT_LT(r.translation_sigma_mm.maxCoeff(), 0.5);
+    EXPECT_LT(r.rotation_sigma_deg.maxCoeff(), 0.2);
+    /* the baseline is within a fraction of a mm of the truth */
+    EXPECT_NEAR(est.centre_mm().norm(), tru.centre_mm().norm(), 0.3);
+  }
+  /* 001's sanity checks */
+  for (const RigCheck &k : check_rig(cal.rig, 75)) {
+    EXPECT_TRUE(k.rotation_ok) << k.camera;
+    EXPECT_TRUE(k.baseline_ok) << k.camera;
+  }
+  const std::string report = format_rig_report(cal, 75);
+  EXPECT_NE(report.find("PASS"), std::string::npos);
+  EXPECT_EQ(report.find("FAIL"), std::string::npos) << report;
+}
+
+TEST(RigCalibration, CorruptedViewIsRejectedAndNamed) {
+  Synthetic s = synthetic();
+  /* camera 3's corners of view 5 shifted by a fraction of a square: it cannot agree with the
+   * other cameras' view of the same board */
+  for (cv::Point2f &p : s.views[3][5].corners) p.x += 1.5f + 0.02f * p.y;
+  const RigCalibration cal = calibrate_rig(s.views, s.sizes, synthetic_options());
+  EXPECT_FALSE(cal.views[5].used);
+  EXPECT_NE(cal.views[5].note.find("rejected"), std::string::npos) << cal.views[5].note;
+  EXPECT_EQ(cal.used_views, 13);
+  EXPECT_LT(cal.rms_px, 0.25);
+  const std::string report = format_rig_report(cal, 75);
+  EXPECT_NE(report.find(s.views[0][5].name + ": 5 cameras"), std::string::npos) << report;
+}
+
+TEST(RigCalibration, TooFewSharedViewsIsAOneLineError) {
+  Synthetic s = synthetic();
+  for (size_t v = 3; v < s.views[2].size(); ++v) s.views[2][v].corners.clear();
+  try {
+    calibrate_rig(s.views, s.sizes, synthetic_options());
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error &e) {
+    EXPECT_NE(std::string(e.what()).find("camera 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RigCalibration, OpencvDocStereoPairAsATwoCameraRig) {
+  const std::string dir = "/usr/share/doc/opencv-doc/examples/data";
+  if (!test::file_exists(dir + "/left01.jpg") || !test::file_exists(dir + "/right01.jpg"))
+    GTEST_SKIP() << "Debian's opencv-doc package is not installed (" << dir
+                 << "/left01.jpg): apt-get install opencv-doc to run the real-photograph rig calibration";
+  const BoardSpec board{9, 6, 25};
+  std::vector<std::vector<CalibrationView>> views(2);
+  std::vector<cv::Size> sizes(2);
+  for (int k = 1; k <= 14; ++k) {
+    char left[32], right[32];
+    std::snprintf(left, sizeof left, "/left%02d.jpg", k);
+    std::snprintf(right, sizeof right, "/right%02d.jpg", k);
+    if (!test::file_exists(dir + left)) continue; /* the series has no number 10 */
+    for (int c = 0; c < 2; ++c) {
+      const std::string path = dir + (c == 0 ? left : right);
+      const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(gray.empty()) << path;
+      sizes[size_t(c)] = gray.size();
+      CalibrationView v;
+      v.name = path.substr(path.rfind('/') + 1);
+      if (const auto corners = find_checkerboard(gray, board)) v.corners = *corners;
+      views[size_t(c)].push_back(v);
+    }
+  }
+  ASSERT_EQ(views[0].size(), 13u);
+  RigCalibrationOptions o;
+  o.board = board;
+  const RigCalibration cal = calibrate_rig(views, sizes, o);
+  EXPECT_GE(cal.used_views, 12);
+  EXPECT_LT(cal.rms_px, 0.3); /* measured 0.195 px */
+  /* a side-by-side pair: the right camera ~3.3 squares to the side, hardly turned */
+  const Eigen::Vector3d centre = cal.rig.cameras[1].centre_mm();
+  const double squares = centre.norm() / board.square_mm;
+  EXPECT_GT(squares, 3.0);
+  EXPECT_LT(squares, 3.7);
+  EXPECT_GT(std::abs(centre.x()), 0.98 * centre.norm()); /* along x */
+  EXPECT_TRUE(check_rig(cal.rig, 0)[0].rotation_ok);
+  EXPECT_LT(Eigen::AngleAxisd(cal.rig.cameras[1].rotation).angle() * 180 / M_PI, 2.0);
+  /* the left camera against OpenCV's own calibration of the same photographs */
+  if (test::file_exists(dir + "/left_intrinsics.yml")) {
+    cv::FileStorage fs(dir + "/left_intrinsics.yml", cv::FileStorage::READ);
+    cv::Mat k;
+    fs["camera_matrix"] >> k;
+    if (!k.empty()) {
+      EXPECT_NEAR(cal.rig.cameras[0].camera.fx, k.at<double>(0, 0), 0.01 * k.at<double>(0, 0));
+      EXPECT_NEAR(cal.rig.cameras[0].camera.cx, k.at<double>(0, 2), 5);
+      EXPECT_NEAR(cal.rig.cameras[0].camera.cy, k.at<double>(1, 2), 5);
+    }
+  }
+}

@@ -12,6 +12,8 @@
  *   --rig-file rig.yaml   also write the true calibration (the rig the images were rendered with)
  *   --truth depth.tiff    the reference's exact depth per pixel of the undistorted reference grid
  *                         (32-bit float TIFF, mm, NaN where nothing; what the tests score against)
+ *                         and beside it depth-surface.png, what each pixel sees (RigSurface: 1 wall,
+ *                         2 head, 3 face, 4 untextured patch)
  *   --size 640x480, --bits 8|16, --seed N, --skew-ms a,b,c,d,e (per camera time offsets),
  *   --texture-scale MM, --read-noise DN
  *
@@ -46,7 +48,8 @@ void usage(FILE *out) {
                "  --interval-ms MS     face: time between captures (100)\n"
                "  --velocity X,Y,Z     face: subject velocity, mm/s (0,0,0)\n"
                "  --skew-ms A,B,...    per camera capture time offset, ms (0)\n"
-               "  --views N            checkerboard: board views (all of the 001 protocol that every camera sees)\n"
+               "  --views N            checkerboard: board views, spread over the 001 protocol (default: all of its\n"
+               "                       27 positions that every camera sees)\n"
                "  --seed N             noise and texture seed (1)\n"
                "  --texture-scale MM   face texture wavelength (3)\n"
                "  --read-noise DN      sensor read noise (1)\n"
@@ -138,7 +141,13 @@ int main(int argc, char **argv) {
     if (mode == "checkerboard") {
       p.board_poses = default_board_poses(p.rig, width, height, p.board_cols, p.board_rows, p.board_square_mm,
                                           p.board_margin_mm);
-      if (views > 0 && views < int(p.board_poses.size())) p.board_poses.resize(size_t(views));
+      if (views > 0 && views < int(p.board_poses.size())) {
+        /* spread over the protocol (all depths and positions), not its first few */
+        std::vector<RigBoardPose> picked;
+        for (int k = 0; k < views; ++k)
+          picked.push_back(p.board_poses[size_t(k * int(p.board_poses.size()) / views)]);
+        p.board_poses = picked;
+      }
     }
     RigScene scene(p);
     const int cameras = scene.camera_count();
@@ -182,6 +191,8 @@ int main(int argc, char **argv) {
       const RigTruth t = scene.truth(0, int64_t(std::llround((skew.empty() ? 0 : skew[0]) * 1e6)), grid);
       cv::Mat depth(t.height, t.width, CV_32F, const_cast<float *>(t.depth_mm.data()));
       write_image(truth_file, depth.clone());
+      cv::Mat surface(t.height, t.width, CV_8U, const_cast<uint8_t *>(t.surface.data()));
+      write_image(truth_file.substr(0, truth_file.rfind('.')) + "-surface.png", surface.clone());
       std::printf("wrote the reference's exact depth to %s\n", truth_file.c_str());
     }
   } catch (const tools::UsageError &e) {

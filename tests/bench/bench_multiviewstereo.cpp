@@ -222,6 +222,11 @@ int main(int argc, char **argv) {
                   stats.planes, stats.kernel, row.ms, timing.resample_us * 1e-3, timing.sweep_us * 1e-3,
                   double(stereo->bytes()) / 1e6, double(stats.plane_evaluations) / (width * height),
                   double(stats.coarse_plane_evaluations) / (width * height));
+    if (timed)
+      std::printf("    pixels: %zu valid, %zu low texture, %zu low score, %zu ambiguous, %zu out of range, %zu too few "
+                  "views, %zu not searched (coarse), %zu speckles\n",
+                  stats.valid, stats.low_texture, stats.low_score, stats.ambiguous, stats.out_of_range,
+                  stats.too_few_views, stats.not_found, stats.speckles);
     if (std::getenv("MVS_PHASE")) {
       /* diagnostic: error against the fractional position of the true depth between planes */
       double sum[10] = {0}, sum2[10] = {0};

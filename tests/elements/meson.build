@@ -14,6 +14,7 @@ element_tests = {
   'profileplot' : ['profileplot'],
   'heightmap' : ['pointcloud'],
   'cloudmerge' : ['pointcloud'],
+  'multiviewstereo' : ['polarmap', 'multiviewstereo'],
 }
 # Element-private static libraries some element tests link (e.g. laserpeak's stripe renderer).
 element_private_deps = []

@@ -16,6 +16,7 @@ pipeline_tests = {
   'conveyor_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'mushroom_bottle_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
+  'rig_reconstruct' : ['polarmap', 'multiviewstereo', 'pointcloud'],
 }
 pipeline_env = test_env
 if get_option('b_sanitize') != 'none'

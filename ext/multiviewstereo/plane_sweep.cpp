@@ -227,7 +227,6 @@ void PlaneSweep::Impl::normalise(int j, const SweepInput &in) {
   const int PW = W + 2 * pad, PH = H + 2 * pad;
   std::vector<float> &n = normalised[size_t(j)];
   n.assign(size_t(PW) * size_t(PH), 0.f);
-  std::vector<float> in_data(size_t(W) * size_t(H), 0.f);
   std::vector<uint8_t> inside(size_t(W) * size_t(H), 0);
   double sum = 0, sum2 = 0;
   size_t count = 0;
@@ -235,7 +234,6 @@ void PlaneSweep::Impl::normalise(int j, const SweepInput &in) {
     const float *row = in.pixels + size_t(y) * in.stride;
     const int lo = std::max(0, int(in.first[y])), hi = std::min(W - 1, int(in.last[y]));
     for (int x = lo; x <= hi; ++x) {
-      in_data[size_t(y) * size_t(W) + size_t(x)] = row[x];
       inside[size_t(y) * size_t(W) + size_t(x)] = 1;
       sum += row[x];
       sum2 += double(row[x]) * row[x];
@@ -267,7 +265,7 @@ void PlaneSweep::Impl::normalise(int j, const SweepInput &in) {
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x)
         if (inside[size_t(y) * size_t(W) + size_t(x)])
-          n[size_t(y + pad) * size_t(PW) + size_t(x + pad)] = float((in_data[size_t(y) * size_t(W) + size_t(x)] - mu) / sd);
+          n[size_t(y + pad) * size_t(PW) + size_t(x + pad)] = float((in.pixels[size_t(y) * in.stride + size_t(x)] - mu) / sd);
   }
   const bool need_stats = s.cost == Cost::Zncc || j == 0;
   if (!need_stats) return;
@@ -277,7 +275,7 @@ void PlaneSweep::Impl::normalise(int j, const SweepInput &in) {
   data.create(H, W, CV_32F);
   for (int y = 0; y < H; ++y) {
     float *row = data.ptr<float>(y);
-    const float *src = &in_data[size_t(y) * size_t(W)];
+    const float *src = in.pixels + size_t(y) * in.stride;
     const uint8_t *mask = &inside[size_t(y) * size_t(W)];
     for (int x = 0; x < W; ++x) row[x] = mask[x] ? src[x] - offset : 0.f;
   }

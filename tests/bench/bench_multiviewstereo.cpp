@@ -88,6 +88,28 @@ std::vector<cv::Mat> render_views(const RigScene &scene, const std::string &cach
   return images;
 }
 
+/* Error per pixel: green <= 0.5 mm, yellow <= 1, orange <= 3, red <= 10, magenta > 10, black
+ * no depth, grey the face where there is none (the pictures of docs/rig.md). */
+void save_error_map(const std::string &path, const std::vector<float> &depth, const RigTruth &truth, int width,
+                    int height) {
+  cv::Mat err(height, width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int i = 0; i < width * height; ++i) {
+    const float d = depth[size_t(i)], t = truth.depth_mm[size_t(i)];
+    cv::Vec3b &px = err.at<cv::Vec3b>(i / width, i % width);
+    if (!std::isfinite(d)) {
+      if (truth.surface[size_t(i)] == kRigFace || truth.surface[size_t(i)] == kRigPatch) px = cv::Vec3b(70, 70, 70);
+      continue;
+    }
+    const double e = std::abs(double(d) - double(t));
+    if (!(e <= 10)) px = cv::Vec3b(255, 0, 255);
+    else if (e > 3) px = cv::Vec3b(0, 0, 255);
+    else if (e > 1) px = cv::Vec3b(0, 140, 255);
+    else if (e > 0.5) px = cv::Vec3b(0, 230, 255);
+    else px = cv::Vec3b(0, 190, 0);
+  }
+  cv::imwrite(path, err);
+}
+
 struct Row {
   std::string name;
   DepthScore score;
@@ -111,11 +133,36 @@ void print_row(const Row &r) {
 
 }  // namespace
 
+/* The measured loops, in functions of their own so that callgrind can count their instructions
+ * (--toggle-collect=multiviewstereo_frames / sgbm_frames, tests/bench/run.sh). */
+extern "C" __attribute__((noinline)) void multiviewstereo_frames(RigStereo *stereo, const std::vector<const uint8_t *> &planes,
+                                                      int n, SweepOutput *out, SweepStats *stats,
+                                                      multiviewstereo::StereoTiming *timing, std::vector<double> *times) {
+  for (int r = 0; r < n; ++r) {
+    const double t0 = now_us();
+    stereo->compute(planes, out, stats, 1, timing);
+    times->push_back(now_us() - t0);
+  }
+}
+
+extern "C" __attribute__((noinline)) void sgbm_frames(cv::StereoSGBM &matcher, const cv::Mat &a, const cv::Mat &b,
+                                           const cv::Mat &m1x, const cv::Mat &m1y, const cv::Mat &m2x,
+                                           const cv::Mat &m2y, int n, cv::Mat *disp, std::vector<double> *times) {
+  cv::Mat left, right;
+  for (int r = 0; r < n; ++r) {
+    const double t0 = now_us();
+    cv::remap(a, left, m1x, m1y, cv::INTER_LINEAR);
+    cv::remap(b, right, m2x, m2y, cv::INTER_LINEAR);
+    matcher.compute(left, right, *disp);
+    times->push_back(now_us() - t0);
+  }
+}
+
 int main(int argc, char **argv) {
   int width = 640, height = 480, repeat = 5;
   std::string cache, save;
   SweepSettings settings;
-  bool pairs = true, sgbm = true, all_k = true;
+  bool pairs = true, sgbm = true, all_k = true, score = true, ours = true;
   double texture_scale = -1, read_noise = -1, contrast = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -161,6 +208,10 @@ int main(int argc, char **argv) {
       multiviewstereo::select_kernels(multiviewstereo::KernelChoice::Portable);
     } else if (a == "--no-slant") {
       settings.slant_correction = false;
+    } else if (a == "--speed-only") {
+      score = pairs = all_k = false;
+    } else if (a == "--no-ours") {
+      ours = false;
     } else if (a == "--no-pairs") {
       pairs = false;
     } else if (a == "--no-sgbm") {
@@ -199,23 +250,19 @@ int main(int argc, char **argv) {
     SweepStats stats;
     multiviewstereo::StereoTiming timing;
     std::vector<double> times;
-    for (int r = 0; r < (timed ? repeat : 1); ++r) {
-      const double t0 = now_us();
-      stereo->compute(planes, &out, &stats, 1, &timing);
-      times.push_back(now_us() - t0);
-    }
+    multiviewstereo_frames(stereo, planes, timed ? repeat : 1, &out, &stats, &timing, &times);
     static RigTruth truth;
     static bool have_truth = false;
-    if (!have_truth) {
+    if (!have_truth && score) {
       truth = scene.truth(0, 0, stereo->virtual_camera());
       have_truth = true;
     }
     Row row;
     row.name = name;
-    row.score = score_depth_map(out.depth_mm.data(), truth, scene.camera_count());
+    if (score) row.score = score_depth_map(out.depth_mm.data(), truth, scene.camera_count());
     row.ms = median(times) * 1e-3;
     rows.push_back(row);
-    print_row(row);
+    if (score) print_row(row);
     if (timed)
       std::printf("    %d planes, kernel %s, %.1f ms (resample %.1f ms, sweep %.1f ms wall), working memory %.1f MB, "
                   "%.1f planes/pixel searched (+ %.1f coarse)\n",
@@ -227,7 +274,7 @@ int main(int argc, char **argv) {
                   "views, %zu not searched (coarse), %zu speckles\n",
                   stats.valid, stats.low_texture, stats.low_score, stats.ambiguous, stats.out_of_range,
                   stats.too_few_views, stats.not_found, stats.speckles);
-    if (std::getenv("MVS_PHASE")) {
+    if (std::getenv("MVS_PHASE") && score) {
       /* diagnostic: error against the fractional position of the true depth between planes */
       double sum[10] = {0}, sum2[10] = {0};
       int cnt[10] = {0};
@@ -245,7 +292,7 @@ int main(int argc, char **argv) {
       for (int b = 0; b < 10; ++b) std::printf("%+.3f/%.3f ", sum[b] / cnt[b], std::sqrt(sum2[b] / cnt[b]));
       std::printf("\n");
     }
-    if (std::getenv("MVS_SLOPE")) {
+    if (std::getenv("MVS_SLOPE") && score) {
       double sum2[6] = {0};
       int cnt[6] = {0};
       const double edges[6] = {0.1, 0.25, 0.5, 1, 2, 1e9};
@@ -280,8 +327,10 @@ int main(int argc, char **argv) {
   RigStereo *main_stereo = nullptr;
   SweepOutput main_out;
   const std::vector<int> all = {0, 1, 2, 3, 4};
-  run(std::string("multiviewstereo 5 views, best ") + std::to_string(settings.best_views > 0 ? settings.best_views : 3) + " of 4",
-      all, settings.best_views > 0 ? settings.best_views : 3, true, &main_stereo, &main_out);
+  if (ours)
+    run(std::string("multiviewstereo 5 views, best ") + std::to_string(settings.best_views > 0 ? settings.best_views : 3) +
+            " of 4",
+        all, settings.best_views > 0 ? settings.best_views : 3, true, &main_stereo, &main_out);
   if (all_k) run("multiviewstereo 5 views, all 4", all, 4, false, nullptr, nullptr);
   double best_pair_rms = HUGE_VAL;
   if (pairs) {
@@ -317,18 +366,13 @@ int main(int argc, char **argv) {
     const int num_disp = ((max_disp - min_disp + 15) / 16) * 16;
     auto matcher = cv::StereoSGBM::create(min_disp, num_disp, 5, 8 * 25, 32 * 25, 1, 63, 10, 100, 2,
                                           cv::StereoSGBM::MODE_SGBM_3WAY);
-    cv::Mat left, right, disp;
+    cv::Mat disp;
     std::vector<double> times;
-    for (int r = 0; r < repeat; ++r) {
-      const double t0 = now_us();
-      cv::remap(images[0], left, m1x, m1y, cv::INTER_LINEAR);
-      cv::remap(images[2], right, m2x, m2y, cv::INTER_LINEAR);
-      matcher->compute(left, right, disp);
-      times.push_back(now_us() - t0);
-    }
+    sgbm_frames(*matcher, images[0], images[2], m1x, m1y, m2x, m2y, repeat, &disp, &times);
     /* depth along the rays of the virtual reference grid: pixel -> ray -> rectified pixel
      * (exact), disparity of the nearest rectified pixel, point = Q (x_r, y_r, d, 1) */
-    const CameraModel &vc = main_stereo->virtual_camera();
+    CameraModel vc = CameraModel::ideal(width, height, c0.camera.fx, c0.camera.cx, c0.camera.cy);
+    vc.fy = c0.camera.fy;
     std::vector<float> depth(size_t(width) * size_t(height), NAN);
     Eigen::Matrix3d r1;
     for (int a = 0; a < 3; ++a)
@@ -349,24 +393,18 @@ int main(int argc, char **argv) {
                                  X.at<double>(2) / X.at<double>(3));
         depth[size_t(v) * size_t(width) + size_t(u)] = float((r1.transpose() * pr).z());
       }
-    const RigTruth truth = scene.truth(0, 0, vc);
     Row row;
     row.name = "OpenCV StereoSGBM 3-way 5x5, 0+2";
-    row.score = score_depth_map(depth.data(), truth, scene.camera_count());
+    if (score) row.score = score_depth_map(depth.data(), scene.truth(0, 0, vc), scene.camera_count());
     row.ms = median(times) * 1e-3;
     rows.push_back(row);
-    print_row(row);
+    if (score) print_row(row);
     std::printf("    disparities %d..%d (%d), %.1f ms (rectification remap + compute)\n", min_disp, min_disp + num_disp,
                 num_disp, row.ms);
-    if (!save.empty()) {
-      cv::Mat dm(height, width, CV_32F, depth.data());
-      cv::Mat d8;
-      dm.convertTo(d8, CV_8U, -2, 2 * 480);
-      cv::imwrite(save + "/sgbm-depth.png", d8);
-    }
+    if (!save.empty() && score) save_error_map(save + "/sgbm-error.png", depth, scene.truth(0, 0, vc), width, height);
   }
 
-  if (pairs) {
+  if (pairs && ours) {
     const DepthScore &five = rows[0].score;
     std::printf("\neq. 9: five views vs the best single pair, RMS of the non-gross errors: %.3f mm vs %.3f mm = %.2fx "
                 "(sqrt(3) = 1.73 for 3 pairs, sqrt(4) = 2 for 4)\n",
@@ -379,30 +417,20 @@ int main(int argc, char **argv) {
   for (const Row &r : rows)
     if (r.name.rfind("OpenCV", 0) == 0) sg = &r;
   std::printf("\nspeed on one core, %dx%d:\n", width, height);
-  std::printf("  multiviewstereo 5 views:  %8.1f ms  (%.1f depth maps/s)\n", rows[0].ms, 1000.0 / rows[0].ms);
-  if (sg)
-    std::printf("  StereoSGBM one pair:      %8.1f ms  (%.1f depth maps/s); ratio %.2fx\n", sg->ms, 1000.0 / sg->ms,
+  if (ours) std::printf("  multiviewstereo 5 views:  %8.1f ms  (%.1f depth maps/s)\n", rows[0].ms, 1000.0 / rows[0].ms);
+  if (sg && ours)
+    std::printf("  StereoSGBM one pair:      %8.1f ms  (%.1f depth maps/s); SGBM / ours %.2f\n", sg->ms, 1000.0 / sg->ms,
                 sg->ms / rows[0].ms);
+  else if (sg)
+    std::printf("  StereoSGBM one pair:      %8.1f ms  (%.1f depth maps/s)\n", sg->ms, 1000.0 / sg->ms);
   std::printf("  001 (workstation, 1920x1080, 5 views): low resolution < 2000 ms, high resolution 420000 ms\n");
-  if (!save.empty()) {
+  if (!save.empty() && ours && score) {
     cv::Mat dm(height, width, CV_32F, main_out.depth_mm.data());
     cv::Mat d8;
     dm.convertTo(d8, CV_8U, -2, 2 * 480);
     cv::imwrite(save + "/mvs-depth.png", d8);
     const RigTruth truth = scene.truth(0, 0, main_stereo->virtual_camera());
-    cv::Mat err(height, width, CV_8UC3, cv::Scalar(0, 0, 0));
-    for (int i = 0; i < width * height; ++i) {
-      const float d = main_out.depth_mm[size_t(i)], t = truth.depth_mm[size_t(i)];
-      if (!std::isfinite(d)) continue;
-      const double e = d - t;
-      cv::Vec3b &px = err.at<cv::Vec3b>(i / width, i % width);
-      if (std::abs(e) > 10) px = cv::Vec3b(255, 0, 255);
-      else if (std::abs(e) > 3) px = cv::Vec3b(0, 0, 255);
-      else if (std::abs(e) > 1) px = cv::Vec3b(0, 160, 255);
-      else if (std::abs(e) > 0.5) px = cv::Vec3b(0, 255, 255);
-      else px = cv::Vec3b(0, 200, 0);
-    }
-    cv::imwrite(save + "/mvs-error.png", err);
+    save_error_map(save + "/mvs-error.png", main_out.depth_mm, truth, width, height);
     cv::Mat seen(height, width, CV_8U);
     for (int i = 0; i < width * height; ++i)
       seen.at<uint8_t>(i / width, i % width) = uint8_t(50 * __builtin_popcount(truth.seen_by[size_t(i)]));

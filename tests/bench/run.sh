@@ -25,13 +25,14 @@ per_frame() {  # per_frame FRAMES TOGGLE PROGRAM ARGS...
     awk -v n="$frames" '/Collected/ {printf "%.0f instructions/frame\n", $4 / n}'
 }
 
-for b in polarmap laserpeak pipeline linescan rtppolar scene; do
+for b in polarmap laserpeak pipeline linescan rtppolar scene multiviewstereo; do
   [ -x "$bench/bench-$b" ] || { echo "(bench-$b not built: its plugins are disabled)"; continue; }
   case $b in
     laserpeak) run "$bench/bench-laserpeak"; run "$bench/bench-laserpeak" --accuracy ;;
     pipeline) run "$bench/bench-pipeline" --frames 300 ;;
     rtppolar) run "$bench/bench-rtppolar" 3000 600 ;;
     scene) run "$bench/bench-scene" 40 ;;
+    multiviewstereo) run "$bench/bench-multiviewstereo" --repeat 9 ;;
     *) run "$bench/bench-$b" ;;
   esac
 done
@@ -53,6 +54,12 @@ if [ -x "$bench/bench-pipeline" ]; then
   for v in polarmap laserpeak triangulate ours baseline; do
     printf 'pipeline %-12s ' "$v"; per_frame 50 measured_run "$bench/bench-pipeline" --only "$v" --frames 50
   done
+fi
+if [ -x "$bench/bench-multiviewstereo" ]; then
+  printf 'multiviewstereo 5 views 640x480  '
+  per_frame 3 multiviewstereo_frames "$bench/bench-multiviewstereo" --repeat 3 --speed-only --no-sgbm
+  printf 'StereoSGBM one pair 640x480      '
+  per_frame 3 sgbm_frames "$bench/bench-multiviewstereo" --repeat 3 --speed-only --no-ours
 fi
 if [ -x "$bench/bench-linescan" ]; then
   for size in 480x360 640x480; do

@@ -14,6 +14,9 @@ mkdir -p "$out"
 SELFTESTS=(
   "tests/cross/polar_kernels_selftest.cpp:ext/polarmap/polar_kernels.cpp:ext/polarmap"
 )
+if [ -f tests/cross/sweep_kernels_selftest.cpp ]; then
+  SELFTESTS+=("tests/cross/sweep_kernels_selftest.cpp:ext/multiviewstereo/sweep_kernels_portable.cpp:ext/multiviewstereo")
+fi
 if [ -f tests/cross/peak_kernels_selftest.cpp ]; then
   SELFTESTS+=("tests/cross/peak_kernels_selftest.cpp:gst/laserpeak/peak_detect.cpp:gst/laserpeak gst-libs")
 fi

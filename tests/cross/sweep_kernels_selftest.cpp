@@ -1,0 +1,184 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/* Self-test of multiviewstereo's portable sweep kernels (ext/multiviewstereo/sweep_kernels.h),
+ * built natively and for aarch64 / armhf NEON by tests/cross/run.sh: every kernel against a
+ * plain scalar reference written here from the kernels' specification, on random data.
+ * Exit status 0 when all agree. */
+#include "sweep_kernels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+using namespace multiviewstereo;
+
+namespace {
+
+int failures = 0;
+
+void check(bool ok, const char *what, double got, double want) {
+  if (!ok) {
+    if (failures < 10) std::printf("FAIL %s: got %.9g, want %.9g\n", what, got, want);
+    ++failures;
+  }
+}
+
+bool close(double a, double b, double tolerance) { return std::abs(a - b) <= tolerance * (1 + std::abs(b)); }
+
+void test_warp(const KernelTable &k, std::mt19937 &rng) {
+  std::uniform_real_distribution<float> value(-2, 2), frac(0, 1);
+  const int rows = 24, cols = 72, sw = 160, sh = 60;
+  std::vector<float> source(size_t(sw) * sh), reference(size_t(rows) * (cols + kPad));
+  for (float &v : source) v = value(rng);
+  for (float &v : reference) v = value(rng);
+  std::vector<int32_t> row_index(rows);
+  std::vector<float> row_frac(rows), col_frac(cols + kPad, 0.f);
+  for (int i = 0; i < rows; ++i) {
+    row_index[size_t(i)] = 10 + i;
+    row_frac[size_t(i)] = frac(rng);
+  }
+  for (int c = 0; c < cols; ++c) col_frac[size_t(c)] = frac(rng);
+  /* runs with offsets that change, as a scaled view produces them */
+  const std::vector<ColumnRun> runs{{0, 19, 30}, {19, 45, 31}, {45, 70, 32}, {70, cols, 34}};
+  std::vector<float> terms(size_t(rows) * (cols + 2 * kPad));
+  for (int sq = 0; sq < 2; ++sq) {
+    WarpJob job;
+    job.rows = rows;
+    job.cols = cols;
+    job.source = source.data();
+    job.source_stride = size_t(sw);
+    job.row_index = row_index.data();
+    job.row_frac = row_frac.data();
+    job.col_frac = col_frac.data();
+    job.runs = runs.data();
+    job.run_count = int(runs.size());
+    job.reference = reference.data();
+    job.reference_stride = size_t(cols + kPad);
+    job.terms = terms.data();
+    job.terms_stride = size_t(cols + 2 * kPad);
+    if (sq)
+      k.warp_sqdiff(job);
+    else
+      k.warp_product(job);
+    for (int i = 0; i < rows; ++i)
+      for (const ColumnRun &run : runs)
+        for (int c = run.begin; c < run.end; ++c) {
+          const float *s0 = &source[size_t(row_index[size_t(i)]) * sw + size_t(c + run.offset)];
+          const float *s1 = s0 + sw;
+          const double wx = col_frac[size_t(c)], wy = row_frac[size_t(i)];
+          const double v = (1 - wy) * ((1 - wx) * s0[0] + wx * s0[1]) + wy * ((1 - wx) * s1[0] + wx * s1[1]);
+          const double r = reference[size_t(i) * (cols + kPad) + size_t(c)];
+          const double want = sq ? (r - v) * (r - v) : r * v;
+          check(close(terms[size_t(i) * (cols + 2 * kPad) + size_t(c)], want, 1e-5), sq ? "warp_sqdiff" : "warp_product",
+                terms[size_t(i) * (cols + 2 * kPad) + size_t(c)], want);
+        }
+  }
+}
+
+void test_box(const KernelTable &k, std::mt19937 &rng) {
+  std::uniform_real_distribution<float> value(-1, 1);
+  for (int r : {1, 3, 4, 7}) {
+    const int th = 20, tw = 48, cols = tw + 2 * r, rows = th + 2 * r;
+    const size_t stride = size_t(cols + 2 * kPad);
+    std::vector<float> terms(size_t(rows) * stride), out(size_t(th) * tw), scratch(3 * size_t(cols + kPad));
+    for (float &v : terms) v = value(rng);
+    const float scale = 1.f / float((2 * r + 1) * (2 * r + 1));
+    k.box_sum(terms.data(), stride, th, tw, r, scale, out.data(), scratch.data());
+    for (int o = 0; o < th; ++o)
+      for (int c = 0; c < tw; ++c) {
+        double sum = 0;
+        for (int dy = 0; dy <= 2 * r; ++dy)
+          for (int dx = 0; dx <= 2 * r; ++dx) sum += terms[size_t(o + dy) * stride + size_t(c + dx)];
+        check(close(out[size_t(o) * tw + size_t(c)], sum * scale, 1e-4), "box_sum", out[size_t(o) * tw + size_t(c)],
+              sum * scale);
+      }
+  }
+}
+
+/* The tracking of plane_sweep.h, pixel by pixel. */
+struct Track {
+  float best = kNoScore, second = kNoScore, plane = kNoScore, before = kNoScore, after = kNoScore, last = kNoScore,
+        last2 = kNoScore;
+  void update(float s, float p) {
+    const float rising = last > last2 ? last : kNoScore;
+    const float m = last >= s ? rising : kNoScore;
+    if (m > best) {
+      before = last2;
+      after = s;
+      plane = p - 1;
+    }
+    second = std::max(second, std::min(m, best));
+    best = std::max(best, m);
+    last2 = last;
+    last = s;
+  }
+};
+
+void test_combine(const KernelTable &k, std::mt19937 &rng) {
+  std::uniform_real_distribution<float> value(-1, 1);
+  const int th = 6, tw = 32, m = 4, kk = 3, planes = 9;
+  const size_t n = size_t(th) * tw;
+  std::vector<float> state(10 * n, kNoScore), scores(size_t(m) * n), sort_rows(size_t(m) * tw), combined(tw);
+  TrackState ts;
+  ts.best = state.data();
+  ts.second = state.data() + n;
+  ts.last = state.data() + 2 * n;
+  ts.last2 = state.data() + 3 * n;
+  for (int b = 0; b < 2; ++b) {
+    ts.best_plane[b] = state.data() + size_t(4 + b) * n;
+    ts.before[b] = state.data() + size_t(6 + b) * n;
+    ts.after[b] = state.data() + size_t(8 + b) * n;
+  }
+  std::vector<float *> views(m), sorted(m);
+  for (int j = 0; j < m; ++j) {
+    views[size_t(j)] = scores.data() + size_t(j) * n;
+    sorted[size_t(j)] = sort_rows.data() + size_t(j) * tw;
+  }
+  std::vector<Track> reference(n);
+  std::vector<int32_t> first(size_t(m) * th), last(size_t(m) * th);
+  int from = 0;
+  for (int p = 0; p < planes; ++p) {
+    for (float &v : scores) v = value(rng);
+    for (int j = 0; j < m; ++j)
+      for (int o = 0; o < th; ++o) {
+        first[size_t(j) * th + size_t(o)] = (j * 3 + o + p) % 9;
+        last[size_t(j) * th + size_t(o)] = tw - 1 - (j + 2 * o + p) % 7;
+      }
+    for (int o = 0; o < th; ++o)
+      for (int c = 0; c < tw; ++c) {
+        std::vector<float> v;
+        for (int j = 0; j < m; ++j) {
+          const bool in = c >= first[size_t(j) * th + size_t(o)] && c <= last[size_t(j) * th + size_t(o)];
+          v.push_back(in ? views[size_t(j)][size_t(o) * tw + size_t(c)] : kNoScore);
+        }
+        std::sort(v.begin(), v.end(), [](float a, float b) { return a > b; });
+        float sum = v[0];
+        for (int j = 1; j < kk; ++j) sum += v[size_t(j)];
+        reference[size_t(o) * tw + size_t(c)].update(sum * (1.f / float(kk)), float(p));
+      }
+    k.combine_track(views.data(), m, kk, first.data(), last.data(), th, tw, float(p), ts, from, sorted.data(),
+                    combined.data());
+    from = 1 - from;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const Track &r = reference[i];
+    check(ts.best[i] == r.best, "track best", ts.best[i], r.best);
+    check(ts.second[i] == r.second, "track second", ts.second[i], r.second);
+    check(ts.best_plane[from][i] == r.plane, "track plane", ts.best_plane[from][i], r.plane);
+    check(ts.before[from][i] == r.before, "track before", ts.before[from][i], r.before);
+    check(ts.after[from][i] == r.after, "track after", ts.after[from][i], r.after);
+  }
+}
+
+}  // namespace
+
+int main() {
+  std::mt19937 rng(7);
+  const KernelTable &k = portable_kernels();
+  test_warp(k, rng);
+  test_box(k, rng);
+  test_combine(k, rng);
+  std::printf("sweep kernels (%s): %s\n", k.name, failures ? "FAILED" : "all agree with the scalar reference");
+  return failures ? 1 : 0;
+}

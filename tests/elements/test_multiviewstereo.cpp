@@ -296,6 +296,15 @@ TEST(MultiviewStereo, RigWithoutTheCameraOfAPadIsAnError) {
   EXPECT_NE(r->result.error_text.find(rig), std::string::npos) << r->result.error_text;
 }
 
+TEST(MultiviewStereo, NoReferencePadIsAnError) {
+  test::TempDir dir;
+  RunSetup s;
+  s.cameras = {1, 2};
+  const auto r = run(rig_file(dir), s);
+  ASSERT_TRUE(r->result.error);
+  EXPECT_NE(r->result.error_text.find("no sink_0"), std::string::npos) << r->result.error_text;
+}
+
 TEST(MultiviewStereo, MissingRigFileIsAnError) {
   test::TempDir dir;
   RunSetup s;

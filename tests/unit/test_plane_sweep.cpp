@@ -54,14 +54,15 @@ SweepSettings face_settings() {
   return s;
 }
 
-SweepOutput run(const std::vector<int> &cameras, const SweepSettings &settings, SweepStats *stats = nullptr) {
+SweepOutput run(const std::vector<int> &cameras, const SweepSettings &settings, SweepStats *stats = nullptr,
+                int threads = 1) {
   const Fixture &f = fixture();
   std::vector<StreamLayout> layouts(cameras.size(), StreamLayout{polarmap::LumaLayout::Gray8, 640});
   RigStereo stereo(f.scene->rig(), cameras, settings, layouts);
   std::vector<const uint8_t *> planes;
   for (int c : cameras) planes.push_back(f.images[size_t(c)].data());
   SweepOutput out;
-  stereo.compute(planes, &out, stats);
+  stereo.compute(planes, &out, stats, threads);
   return out;
 }
 
@@ -153,6 +154,14 @@ TEST(PlaneSweep, PortableKernelsAgreeWithAvx2) {
   /* FMA changes the last bits of a few sums: decisions at a threshold may differ, nothing else */
   EXPECT_GT(double(same), 0.999 * double(both)) << fast << " vs " << portable;
   EXPECT_LT(double(only_one), 0.002 * double(both));
+}
+
+TEST(PlaneSweep, ThreadsShareTilesWithoutChangingTheResult) {
+  const SweepOutput a = run({0, 1, 2, 3, 4}, face_settings(), nullptr, 1);
+  const SweepOutput b = run({0, 1, 2, 3, 4}, face_settings(), nullptr, 3);
+  ASSERT_EQ(a.depth_mm.size(), b.depth_mm.size());
+  for (size_t i = 0; i < a.depth_mm.size(); ++i)
+    ASSERT_TRUE(a.depth_mm[i] == b.depth_mm[i] || (std::isnan(a.depth_mm[i]) && std::isnan(b.depth_mm[i]))) << i;
 }
 
 TEST(PlaneSweep, CoarseToFineFindsWhatTheFullSweepFinds) {

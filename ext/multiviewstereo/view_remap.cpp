@@ -6,6 +6,31 @@
 
 namespace multiviewstereo {
 
+namespace {
+
+/* The radius (normalised ideal coordinates) up to which the pinhole model's radial part
+ * r (1 + k1 r^2 + k2 r^4 + k3 r^6) / (1 + k4 r^2 + k5 r^4 + k6 r^6) keeps increasing: inside it
+ * a distorted position has one ideal one, so the per-sample fold check (a Newton inversion) is
+ * needed only beyond it. 0 for the fisheye model (always checked). */
+double monotonic_radius(const laser3d::CameraModel &c) {
+  if (c.lens != laser3d::LensModel::Pinhole) return 0;
+  const auto &k = c.dist;
+  auto radial = [&](double r) {
+    const double r2 = r * r, r4 = r2 * r2, r6 = r4 * r2;
+    return r * (1 + k[0] * r2 + k[1] * r4 + k[4] * r6) / (1 + k[5] * r2 + k[6] * r4 + k[7] * r6);
+  };
+  const double step = 1e-3;
+  double previous = 0;
+  for (double r = step; r < 4; r += step) {
+    const double v = radial(r);
+    if (!(v > previous)) return r - 2 * step;
+    previous = v;
+  }
+  return 4;
+}
+
+}  // namespace
+
 ViewLut build_view_lut(const laser3d::CameraModel &camera, const Eigen::Matrix3d &rotation, double fx, double fy,
                        double cx, double cy, const ViewWindow &window, polarmap::LumaLayout luma, size_t stride) {
   ViewLut lut;
@@ -17,11 +42,14 @@ ViewLut build_view_lut(const laser3d::CameraModel &camera, const Eigen::Matrix3d
   t.interpolation = polarmap::Interpolation::Bilinear;
   const size_t step = size_t(polarmap::luma_step(luma));
   const bool check_fold = camera.has_distortion();
+  /* tangential terms shift the fold a little: keep a margin */
+  const double unique_radius = 0.9 * monotonic_radius(camera);
   lut.first.assign(size_t(window.height), 1);
   lut.last.assign(size_t(window.height), 0);
   std::vector<uint8_t> inside(size_t(window.width));
   std::vector<uint32_t> offset(size_t(window.width));
   std::vector<uint8_t> frac_x(size_t(window.width)), frac_y(size_t(window.width));
+  double worst2 = 0; /* squared quantisation error */
   for (int row = 0; row < window.height; ++row) {
     for (int col = 0; col < window.width; ++col) {
       inside[size_t(col)] = 0;
@@ -35,12 +63,12 @@ ViewLut build_view_lut(const laser3d::CameraModel &camera, const Eigen::Matrix3d
       if (X < 0 || Y < 0) continue;
       const long x0 = X >> 8, y0 = Y >> 8;
       if (x0 > camera.width - 2 || y0 > camera.height - 2) continue; /* 2x2 footprint inside */
-      if (check_fold) {
+      if (check_fold && !(ideal.norm() < unique_radius)) {
         const auto back = camera.undistort(camera.pixel_to_distorted(p));
         if (!back || (*back - ideal).norm() > 1e-9 * std::max(1.0, ideal.norm())) continue;
       }
-      lut.max_position_error =
-          std::max(lut.max_position_error, std::hypot(double(X) / 256.0 - p.x(), double(Y) / 256.0 - p.y()));
+      const double ex = double(X) / 256.0 - p.x(), ey = double(Y) / 256.0 - p.y();
+      worst2 = std::max(worst2, ex * ex + ey * ey);
       inside[size_t(col)] = 1;
       offset[size_t(col)] = uint32_t(size_t(y0) * stride + size_t(x0) * step);
       frac_x[size_t(col)] = uint8_t(X & 255);
@@ -73,6 +101,7 @@ ViewLut build_view_lut(const laser3d::CameraModel &camera, const Eigen::Matrix3d
     }
   }
   lut.inside = t.offset.size();
+  lut.max_position_error = std::sqrt(worst2);
   return lut;
 }
 

@@ -4,7 +4,12 @@
  *
  *   bench-multiviewstereo [--size WxH] [--repeat N] [--cache DIR] [--save DIR]
  *                         [--cost zncc|sssd] [--window N] [--step PX] [--best-views K]
- *                         [--min-depth MM] [--max-depth MM] [--no-pairs] [--no-sgbm]
+ *                         [--min-depth MM] [--max-depth MM] [--no-pairs] [--no-sgbm] [--no-ours]
+ *                         [--portable] [--no-slant] [--speed-only] [--diagnostics]
+ *                         [--texture-scale MM] [--read-noise DN] [--contrast C]
+ *
+ * --diagnostics prints the error against the true depth's position between two planes (10 bins,
+ * plane units: the sub-pixel fit's bias) and the RMS by surface slope (the fronto-parallel bias).
  *
  * Accuracy: per pixel of the undistorted reference grid against RigScene::truth (the exact
  * depth of the ray through the pixel centre), DepthScore's figures; five views (best 3 of 4
@@ -162,7 +167,7 @@ int main(int argc, char **argv) {
   int width = 640, height = 480, repeat = 5;
   std::string cache, save;
   SweepSettings settings;
-  bool pairs = true, sgbm = true, all_k = true, score = true, ours = true;
+  bool pairs = true, sgbm = true, all_k = true, score = true, ours = true, diagnostics = false;
   double texture_scale = -1, read_noise = -1, contrast = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -208,6 +213,8 @@ int main(int argc, char **argv) {
       multiviewstereo::select_kernels(multiviewstereo::KernelChoice::Portable);
     } else if (a == "--no-slant") {
       settings.slant_correction = false;
+    } else if (a == "--diagnostics") {
+      diagnostics = true;
     } else if (a == "--speed-only") {
       score = pairs = all_k = false;
     } else if (a == "--no-ours") {
@@ -229,7 +236,6 @@ int main(int argc, char **argv) {
   if (texture_scale > 0) params.texture_scale_mm = texture_scale;
   if (read_noise >= 0) params.read_noise = read_noise;
   if (contrast >= 0) params.texture_contrast = contrast;
-  if (std::getenv("MVS_REF_NODIST")) params.rig.cameras[0].camera.dist.fill(0);
   const double t_render = now_us();
   RigScene scene(params);
   const std::vector<cv::Mat> images = render_views(scene, cache);
@@ -274,7 +280,7 @@ int main(int argc, char **argv) {
                   "views, %zu not searched (coarse), %zu speckles\n",
                   stats.valid, stats.low_texture, stats.low_score, stats.ambiguous, stats.out_of_range,
                   stats.too_few_views, stats.not_found, stats.speckles);
-    if (std::getenv("MVS_PHASE") && score) {
+    if (diagnostics && score) {
       /* diagnostic: error against the fractional position of the true depth between planes */
       double sum[10] = {0}, sum2[10] = {0};
       int cnt[10] = {0};
@@ -292,7 +298,7 @@ int main(int argc, char **argv) {
       for (int b = 0; b < 10; ++b) std::printf("%+.3f/%.3f ", sum[b] / cnt[b], std::sqrt(sum2[b] / cnt[b]));
       std::printf("\n");
     }
-    if (std::getenv("MVS_SLOPE") && score) {
+    if (diagnostics && score) {
       double sum2[6] = {0};
       int cnt[6] = {0};
       const double edges[6] = {0.1, 0.25, 0.5, 1, 2, 1e9};

@@ -71,7 +71,7 @@ struct Settings {
   int window = 7;
   Cost cost = Cost::Zncc;
   int best_views = 0;
-  double min_score = 0.5, min_margin = 0.05, min_texture = 2.0;
+  double min_score = 0.5, min_margin = 0.05, min_view_score = 0.4, min_texture = 2.0;
   int speckle_size = 100;
   bool coarse_to_fine = true, slant_correction = true;
   guint64 max_skew = 1000000; /* ns */
@@ -89,6 +89,7 @@ struct Settings {
     s.best_views = best_views;
     s.min_score = min_score;
     s.min_margin = min_margin;
+    s.min_view_score = min_view_score;
     s.min_texture = min_texture;
     s.speckle_pixels = speckle_size;
     s.coarse_to_fine = coarse_to_fine;
@@ -183,6 +184,7 @@ enum {
   PROP_BEST_VIEWS,
   PROP_MIN_SCORE,
   PROP_MIN_MARGIN,
+  PROP_MIN_VIEW_SCORE,
   PROP_MIN_TEXTURE,
   PROP_SPECKLE_SIZE,
   PROP_COARSE_TO_FINE,
@@ -266,6 +268,7 @@ static void gst_multiview_stereo_set_property(GObject *object, guint id, const G
     case PROP_BEST_VIEWS: s.best_views = g_value_get_int(value); break;
     case PROP_MIN_SCORE: s.min_score = g_value_get_double(value); break;
     case PROP_MIN_MARGIN: s.min_margin = g_value_get_double(value); break;
+    case PROP_MIN_VIEW_SCORE: s.min_view_score = g_value_get_double(value); break;
     case PROP_MIN_TEXTURE: s.min_texture = g_value_get_double(value); break;
     case PROP_SPECKLE_SIZE: s.speckle_size = g_value_get_int(value); break;
     case PROP_COARSE_TO_FINE: s.coarse_to_fine = g_value_get_boolean(value); break;
@@ -294,6 +297,7 @@ static void gst_multiview_stereo_get_property(GObject *object, guint id, GValue 
     case PROP_BEST_VIEWS: g_value_set_int(value, s.best_views); break;
     case PROP_MIN_SCORE: g_value_set_double(value, s.min_score); break;
     case PROP_MIN_MARGIN: g_value_set_double(value, s.min_margin); break;
+    case PROP_MIN_VIEW_SCORE: g_value_set_double(value, s.min_view_score); break;
     case PROP_MIN_TEXTURE: g_value_set_double(value, s.min_texture); break;
     case PROP_SPECKLE_SIZE: g_value_set_int(value, s.speckle_size); break;
     case PROP_COARSE_TO_FINE: g_value_set_boolean(value, s.coarse_to_fine); break;
@@ -718,7 +722,7 @@ static GstFlowReturn process_set(GstMultiviewStereo *self, std::vector<GstMultiv
       "multiviewstereo-set", "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buffers[0]), "running-time", G_TYPE_UINT64,
       heads[0].running_time, "skew", G_TYPE_UINT64, skew, "views", G_TYPE_INT, int(pads.size()), "planes", G_TYPE_INT,
       stats.planes, "best-views", G_TYPE_INT, stats.best_views, "valid-pixels", G_TYPE_UINT64, guint64(stats.valid),
-      "low-texture", G_TYPE_UINT64, guint64(stats.low_texture), "ambiguous", G_TYPE_UINT64, guint64(stats.ambiguous),
+      "low-texture", G_TYPE_UINT64, guint64(stats.low_texture), "ambiguous", G_TYPE_UINT64, guint64(stats.ambiguous), "inconsistent", G_TYPE_UINT64, guint64(stats.inconsistent),
       "out-of-range", G_TYPE_UINT64, guint64(stats.out_of_range), "compute-ms", G_TYPE_DOUBLE, compute_ms,
       "dropped-frames", G_TYPE_UINT64, self->dropped.load(), "kernel", G_TYPE_STRING, stats.kernel, nullptr);
   std::vector<double> times;
@@ -883,6 +887,10 @@ static void gst_multiview_stereo_class_init(GstMultiviewStereoClass *klass) {
                  "Smallest difference between the best and the second local maximum of the score over the planes "
                  "(uniqueness); below it the pixel is ambiguous and has no depth",
                  0, 2, 0.05);
+  install_double(gobject_class, PROP_MIN_VIEW_SCORE, "min-view-score", "Minimum view score",
+                 "Smallest score of every one of the best-views views at the chosen plane (multi-view "
+                 "consistency: the views must agree, not only their mean); below it the pixel has no depth",
+                 -1, 1, 0.4);
   install_double(gobject_class, PROP_MIN_TEXTURE, "min-texture", "Minimum texture",
                  "Smallest standard deviation of the reference window, DN on the 8-bit scale; flatter windows "
                  "(untextured skin, saturation) have no depth",

@@ -481,16 +481,18 @@ void PlaneSweep::Impl::process_tile(const KernelTable &kt, int x0, int y0, int t
   std::vector<float> scores(size_t(views) * npix);
   std::vector<float *> view_scores(static_cast<size_t>(views));
   for (int j = 0; j < views; ++j) view_scores[size_t(j)] = scores.data() + size_t(j) * npix;
-  std::vector<float> state(10 * npix, kNoScore);
+  std::vector<float> state(13 * npix, kNoScore);
   TrackState ts;
   ts.best = state.data();
   ts.second = state.data() + npix;
   ts.last = state.data() + 2 * npix;
   ts.last2 = state.data() + 3 * npix;
+  ts.last_kth = state.data() + 4 * npix;
   for (int b = 0; b < 2; ++b) {
-    ts.best_plane[b] = state.data() + size_t(4 + b) * npix;
-    ts.before[b] = state.data() + size_t(6 + b) * npix;
-    ts.after[b] = state.data() + size_t(8 + b) * npix;
+    ts.best_plane[b] = state.data() + size_t(5 + b) * npix;
+    ts.before[b] = state.data() + size_t(7 + b) * npix;
+    ts.after[b] = state.data() + size_t(9 + b) * npix;
+    ts.best_kth[b] = state.data() + size_t(11 + b) * npix;
   }
   int from = 0; /* the set of the double-buffered arrays that holds the current values */
   std::vector<float> scratch(3 * size_t(cols + kPad), 0.f), combined(static_cast<size_t>(twp));
@@ -581,7 +583,8 @@ void PlaneSweep::Impl::process_tile(const KernelTable &kt, int x0, int y0, int t
   }
   kt.track_end(int(npix), ts, from);
   from = 1 - from;
-  const float *best_plane = ts.best_plane[from], *before_of = ts.before[from], *after_of = ts.after[from];
+  const float *best_plane = ts.best_plane[from], *before_of = ts.before[from], *after_of = ts.after[from],
+              *kth_of = ts.best_kth[from];
 
   /* results */
   const Range *ref_ranges = valid[0].data();
@@ -611,6 +614,8 @@ void PlaneSweep::Impl::process_tile(const KernelTable &kt, int x0, int y0, int t
         ++st->low_score;
       } else if (best - std::max(second, -1.f) < s.min_margin) {
         ++st->ambiguous;
+      } else if (kth_of[i] < s.min_view_score) {
+        ++st->inconsistent;
       } else {
         ++st->valid;
         depth = float(1.0 / zeta(plane));
@@ -693,6 +698,7 @@ void PlaneSweep::compute(const std::vector<SweepInput> &inputs, SweepOutput *out
       s.out_of_range += p.out_of_range;
       s.too_few_views += p.too_few_views;
       s.not_found += p.not_found;
+      s.inconsistent += p.inconsistent;
       s.plane_evaluations += p.plane_evaluations;
     }
     s.coarse_plane_evaluations = coarse_stats.plane_evaluations;
@@ -706,7 +712,7 @@ void PlaneSweep::compute(const std::vector<SweepInput> &inputs, SweepOutput *out
     bytes += coarse_stats.bytes;
     const size_t tile = size_t(m.s.tile_width) * size_t(m.s.tile_height);
     const size_t ext = size_t(m.s.tile_width + 3 * kPad + 2 * m.r) * size_t(m.s.tile_height + 2 * m.r);
-    bytes += size_t(threads) * (ext + (size_t(m.views) + 10) * tile) * sizeof(float);
+    bytes += size_t(threads) * (ext + (size_t(m.views) + 13) * tile) * sizeof(float);
     s.bytes = bytes;
     *stats = s;
   }

@@ -43,7 +43,9 @@
  * zeta(plane). Invalid (NaN) when the window has too little texture (std < min_texture DN),
  * the best score is below min_score, the second local maximum is within min_margin of it
  * (ambiguous), the best is at the first or last plane (the depth is outside the range), fewer
- * than K views see the pixel, or the window touches the image border. Confidence = best score
+ * than K views see the pixel, one of the K views kept at the best plane scores below
+ * min_view_score there (multi-view consistency: the views must agree, not just their mean), or
+ * the window touches the image border. Confidence = best score
  * x min(1, (best - second) / 0.2), in [0, 1].
  */
 #pragma once
@@ -70,6 +72,7 @@ struct SweepSettings {
   int best_views = 0;         /* K; 0 = M - 1 (at least 1) */
   double min_score = 0.5;
   double min_margin = 0.05;
+  double min_view_score = 0.4; /* every one of the best K views must reach it at the chosen plane */
   double min_texture = 2.0;   /* DN (8-bit scale) standard deviation in the reference window */
   double noise_floor = 1.0;   /* eps of the zncc normalisation, DN */
   int tile_width = 128, tile_height = 32;
@@ -119,6 +122,7 @@ struct SweepStats {
   int planes = 0, views = 0, best_views = 0;
   size_t valid = 0, low_texture = 0, low_score = 0, ambiguous = 0, out_of_range = 0, too_few_views = 0;
   size_t not_found = 0;         /* pixels of tiles the coarse pass found nothing in */
+  size_t inconsistent = 0;      /* the K views do not all agree at the best plane */
   size_t speckles = 0;          /* valid pixels removed as small isolated regions */
   size_t plane_evaluations = 0; /* pixels x planes searched at full resolution */
   size_t coarse_plane_evaluations = 0;

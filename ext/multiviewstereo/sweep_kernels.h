@@ -40,7 +40,9 @@ struct WarpJob {
  * instead of a masked store (slow on AMD, unavailable with SSE2). */
 struct TrackState {
   float *best, *second, *last, *last2;
+  float *last_kth;  /* the k-th best view score at the previous plane */
   float *best_plane[2], *before[2], *after[2];
+  float *best_kth[2]; /* the k-th best view score at the best plane (multi-view consistency) */
 };
 
 struct KernelTable {

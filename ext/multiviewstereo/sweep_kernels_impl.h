@@ -115,15 +115,19 @@ inline void box_sum_impl(const float *terms, size_t terms_stride, int th, int tw
 /* One plane's update of the tracking state (plane_sweep.h): plane - 1 is a local maximum m of
  * the combined score when last > last2 and last >= score; the two highest maxima are kept, and
  * the scores around the highest (read from set `from`, written to the other set). */
-inline void track_row(int n, const float *score, float plane, const TrackState &st, size_t row, int from) {
+inline void track_row(int n, const float *score, const float *kth, float plane, const TrackState &st, size_t row,
+                      int from) {
   const int to = 1 - from;
   const vfloat previous_plane = splat(plane - 1.f), none = splat(kNoScore);
   float *best = st.best + row, *second = st.second + row, *last = st.last + row, *last2 = st.last2 + row;
+  float *last_kth = st.last_kth + row;
   const float *plane_in = st.best_plane[from] + row, *before_in = st.before[from] + row,
-              *after_in = st.after[from] + row;
-  float *plane_out = st.best_plane[to] + row, *before_out = st.before[to] + row, *after_out = st.after[to] + row;
+              *after_in = st.after[from] + row, *kth_in = st.best_kth[from] + row;
+  float *plane_out = st.best_plane[to] + row, *before_out = st.before[to] + row, *after_out = st.after[to] + row,
+        *kth_out = st.best_kth[to] + row;
   for (int c = 0; c < n; c += MVS_LANES) {
     const vfloat s = load(score + c), l1 = load(last + c), l2 = load(last2 + c), b = load(best + c);
+    const vfloat lk = load(last_kth + c);
     const vfloat rising = l1 > l2 ? l1 : none;
     const vfloat m = l1 >= s ? rising : none;
     const vint new_best = m > b;
@@ -131,9 +135,11 @@ inline void track_row(int n, const float *score, float plane, const TrackState &
     store(before_out + c, new_best ? l2 : load(before_in + c));
     store(after_out + c, new_best ? s : load(after_in + c));
     store(plane_out + c, new_best ? previous_plane : load(plane_in + c));
+    store(kth_out + c, new_best ? lk : load(kth_in + c));
     store(best + c, vmax(b, m));
     store(last2 + c, l1);
     store(last + c, s);
+    store(last_kth + c, load(kth + c));
   }
 }
 
@@ -170,7 +176,7 @@ inline void combine_track_impl(float *const *views, int m, int k, const int32_t 
       for (int j = 1; j < k; ++j) sum += load(sorted[j] + c);
       store(combined + c, sum * inv_k);
     }
-    track_row(tw, combined, plane, st, row, from);
+    track_row(tw, combined, sorted[k - 1], plane, st, row, from);
   }
 }
 
@@ -187,6 +193,7 @@ inline void track_end_impl(int n, const TrackState &st, int from) {
     store(st.before[to] + c, new_best ? l2 : load(st.before[from] + c));
     store(st.after[to] + c, new_best ? none : load(st.after[from] + c));
     store(st.best_plane[to] + c, new_best ? minus_one : load(st.best_plane[from] + c));
+    store(st.best_kth[to] + c, new_best ? load(st.last_kth + c) : load(st.best_kth[from] + c));
     store(st.best + c, vmax(b, m));
   }
 }

@@ -201,6 +201,8 @@ int main(int argc, char **argv) {
       settings.max_depth_mm = std::atof(next().c_str());
     } else if (a == "--min-score") {
       settings.min_score = std::atof(next().c_str());
+    } else if (a == "--min-view-score") {
+      settings.min_view_score = std::atof(next().c_str());
     } else if (a == "--min-margin") {
       settings.min_margin = std::atof(next().c_str());
     } else if (a == "--texture-scale") {
@@ -276,10 +278,10 @@ int main(int argc, char **argv) {
                   double(stereo->bytes()) / 1e6, double(stats.plane_evaluations) / (width * height),
                   double(stats.coarse_plane_evaluations) / (width * height));
     if (timed)
-      std::printf("    pixels: %zu valid, %zu low texture, %zu low score, %zu ambiguous, %zu out of range, %zu too few "
-                  "views, %zu not searched (coarse), %zu speckles\n",
-                  stats.valid, stats.low_texture, stats.low_score, stats.ambiguous, stats.out_of_range,
-                  stats.too_few_views, stats.not_found, stats.speckles);
+      std::printf("    pixels: %zu valid, %zu low texture, %zu low score, %zu ambiguous, %zu inconsistent views, %zu out "
+                  "of range, %zu too few views, %zu not searched (coarse), %zu speckles\n",
+                  stats.valid, stats.low_texture, stats.low_score, stats.ambiguous, stats.inconsistent,
+                  stats.out_of_range, stats.too_few_views, stats.not_found, stats.speckles);
     if (diagnostics && score) {
       /* diagnostic: error against the fractional position of the true depth between planes */
       double sum[10] = {0}, sum2[10] = {0};

@@ -99,19 +99,21 @@ void test_box(const KernelTable &k, std::mt19937 &rng) {
 /* The tracking of plane_sweep.h, pixel by pixel. */
 struct Track {
   float best = kNoScore, second = kNoScore, plane = kNoScore, before = kNoScore, after = kNoScore, last = kNoScore,
-        last2 = kNoScore;
-  void update(float s, float p) {
+        last2 = kNoScore, kth = kNoScore, last_kth = kNoScore;
+  void update(float s, float k, float p) {
     const float rising = last > last2 ? last : kNoScore;
     const float m = last >= s ? rising : kNoScore;
     if (m > best) {
       before = last2;
       after = s;
       plane = p - 1;
+      kth = last_kth;
     }
     second = std::max(second, std::min(m, best));
     best = std::max(best, m);
     last2 = last;
     last = s;
+    last_kth = k;
   }
 };
 
@@ -119,16 +121,18 @@ void test_combine(const KernelTable &k, std::mt19937 &rng) {
   std::uniform_real_distribution<float> value(-1, 1);
   const int th = 6, tw = 32, m = 4, kk = 3, planes = 9;
   const size_t n = size_t(th) * tw;
-  std::vector<float> state(10 * n, kNoScore), scores(size_t(m) * n), sort_rows(size_t(m) * tw), combined(tw);
+  std::vector<float> state(13 * n, kNoScore), scores(size_t(m) * n), sort_rows(size_t(m) * tw), combined(tw);
   TrackState ts;
   ts.best = state.data();
   ts.second = state.data() + n;
   ts.last = state.data() + 2 * n;
   ts.last2 = state.data() + 3 * n;
+  ts.last_kth = state.data() + 4 * n;
   for (int b = 0; b < 2; ++b) {
-    ts.best_plane[b] = state.data() + size_t(4 + b) * n;
-    ts.before[b] = state.data() + size_t(6 + b) * n;
-    ts.after[b] = state.data() + size_t(8 + b) * n;
+    ts.best_plane[b] = state.data() + size_t(5 + b) * n;
+    ts.before[b] = state.data() + size_t(7 + b) * n;
+    ts.after[b] = state.data() + size_t(9 + b) * n;
+    ts.best_kth[b] = state.data() + size_t(11 + b) * n;
   }
   std::vector<float *> views(m), sorted(m);
   for (int j = 0; j < m; ++j) {
@@ -155,7 +159,7 @@ void test_combine(const KernelTable &k, std::mt19937 &rng) {
         std::sort(v.begin(), v.end(), [](float a, float b) { return a > b; });
         float sum = v[0];
         for (int j = 1; j < kk; ++j) sum += v[size_t(j)];
-        reference[size_t(o) * tw + size_t(c)].update(sum * (1.f / float(kk)), float(p));
+        reference[size_t(o) * tw + size_t(c)].update(sum * (1.f / float(kk)), v[size_t(kk - 1)], float(p));
       }
     k.combine_track(views.data(), m, kk, first.data(), last.data(), th, tw, float(p), ts, from, sorted.data(),
                     combined.data());
@@ -168,6 +172,7 @@ void test_combine(const KernelTable &k, std::mt19937 &rng) {
     check(ts.best_plane[from][i] == r.plane, "track plane", ts.best_plane[from][i], r.plane);
     check(ts.before[from][i] == r.before, "track before", ts.before[from][i], r.before);
     check(ts.after[from][i] == r.after, "track after", ts.after[from][i], r.after);
+    check(ts.best_kth[from][i] == r.kth, "track k-th view", ts.best_kth[from][i], r.kth);
   }
 }
 

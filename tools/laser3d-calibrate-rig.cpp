@@ -17,9 +17,10 @@
  * Exit status: 0 done; 1 the calibration failed or its joint RMS exceeds --max-rms; 2 usage;
  * 3 (with --strict) one of 001's checks failed.
  */
-#include <laser3d/calib_file.h>
-#include <laser3d/calibration.h>
-#include <laser3d/rig_calibration.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/calibration.h>
+#include <laser3d/calibration/rig_calibration.h>
+#include <laser3d/calibration/rig_file.h>
 
 #include "tool_args.h"
 
@@ -203,7 +204,7 @@ int main(int argc, char **argv) {
     cal.rig.comment = "laser3d-calibrate-rig: " + std::to_string(cal.used_views) + " views, board " +
                       std::to_string(options.board.cols) + "x" + std::to_string(options.board.rows) + " of " +
                       std::to_string(options.board.square_mm) + " mm";
-    cal.rig.save(output, "Rig calibration by laser3d-calibrate-rig (docs/calibration.md).");
+    save_model_file(cal.rig, output, "Rig calibration by laser3d-calibrate-rig (docs/calibration.md).");
   } catch (const std::exception &e) {
     std::fprintf(stderr, "laser3d-calibrate-rig: %s\n", e.what());
     return 1;

@@ -13,7 +13,7 @@
  *   laser3d-cone-design stereo [options]      the stereo rig calculator (001 eq. 1-16),
  *                                             tools/stereo_design_command.cpp
  */
-#include <laser3d/cone_design.h>
+#include <laser3d/geometry/cone_design.h>
 
 #include "stereo_design_command.h"
 #include "tool_args.h"

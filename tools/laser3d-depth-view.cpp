@@ -18,9 +18,9 @@
  * with the exact depth where that point projects in the truth's grid (camera 0 of
  * --truth-rig), so a calibrated rig is scored against the true surface, not the true pixels.
  */
-#include <laser3d/rig_model.h>
-#include <laser3d/rig_scene.h>
-#include <laser3d/calib_file.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/rig_file.h>
+#include <laser3d/simulation/rig_scene.h>
 
 #include "tool_args.h"
 
@@ -160,9 +160,9 @@ int main(int argc, char **argv) {
     /* the cameras of the two grids (undistorted camera 0 of each rig), the same by default */
     std::optional<CameraModel> map_camera, truth_camera;
     try {
-      if (!rig_file.empty()) map_camera = Rig::load(rig_file).cameras[0].camera.scaled_to(raw.cols, raw.rows);
+      if (!rig_file.empty()) map_camera = load_rig(rig_file).cameras[0].camera.scaled_to(raw.cols, raw.rows);
       if (!truth_rig_file.empty())
-        truth_camera = Rig::load(truth_rig_file).cameras[0].camera.scaled_to(raw.cols, raw.rows);
+        truth_camera = load_rig(truth_rig_file).cameras[0].camera.scaled_to(raw.cols, raw.rows);
     } catch (const std::exception &e) {
       std::fprintf(stderr, "laser3d-depth-view: %s\n", e.what());
       return 1;

@@ -19,8 +19,9 @@
  *
  * Every file is written atomically (temporary name + rename).
  */
-#include <laser3d/calib_file.h>
-#include <laser3d/rig_scene.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/rig_file.h>
+#include <laser3d/simulation/rig_scene.h>
 
 #include "tool_args.h"
 
@@ -180,7 +181,7 @@ int main(int argc, char **argv) {
       std::printf("wrote %d board views x %d cameras (%dx%d) to %s\n", n, cameras, width, height, output.c_str());
     }
     if (!rig_file.empty()) {
-      scene.rig().save(rig_file, "The true calibration of laser3d-rig-scene's synthetic rig (" + std::to_string(width) +
+      save_model_file(scene.rig(), rig_file, "The true calibration of laser3d-rig-scene's synthetic rig (" + std::to_string(width) +
                                      "x" + std::to_string(height) + ").");
       std::printf("wrote the true rig to %s\n", rig_file.c_str());
     }

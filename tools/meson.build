@@ -26,6 +26,10 @@ foreach tool : ['laser3d-calibrate-line-poly', 'laser3d-calibrate-laser-plane',
     dependencies : [laser3d_dep, gstapp_dep, gstvideo_dep, opencv_dep], install : true)
 endforeach
 
+# The launcher of the streaming scripts: a gst-launch-1.0 that stops without losing recordings
+# (SIGINT/SIGTERM -> EOS with a deadline, then a forced stop; one status line).
+launcher_tool = executable('laser3d-launch', 'laser3d-launch.cpp', link_with : tool_args,
+  dependencies : [gst_dep], install : true)
 # Multi-camera rig (001): the synthetic rig's images (what the boards would write).
 executable('laser3d-rig-scene', 'laser3d-rig-scene.cpp', link_with : tool_args,
   dependencies : [laser3d_dep, opencv_dep], install : true)

@@ -14,7 +14,7 @@
  */
 #include "stereo_design_command.h"
 
-#include <laser3d/stereo_design.h>
+#include <laser3d/geometry/stereo_design.h>
 
 #include "tool_args.h"
 

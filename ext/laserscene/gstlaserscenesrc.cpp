@@ -23,7 +23,7 @@
  * Every buffer carries a Laser3dSceneTruthMeta and (with `truth-messages`) the element posts a
  * `laserscene-truth` element message with the same fields: the scene kind, frame numbers, PTS,
  * the camera (at the output size), the cone sensor, the pipe, the conveyor objects, the plane
- * pose, the image model; laser3d::SceneParams::from_structure() turns it back into the
+ * pose, the image model; laser3d::scene_params_from_structure() turns it back into the
  * parameters, and laser3d::Scene::truth() gives the exact curve (docs/elements/laserscenesrc.md).
  *
  * Timestamps are a camera's: PTS = frame number x frame duration (live: plus the running time at
@@ -45,11 +45,13 @@
  */
 #include "gstlaserscenesrc.h"
 
-#include <laser3d/calib_file.h>
-#include <laser3d/cone_model.h>
-#include <laser3d/gst_util.h>
-#include <laser3d/meta.h>
-#include <laser3d/scene.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/model_files.h>
+#include <laser3d/geometry/cone_model.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/meta.h>
+#include <laser3d/gst/scene_structure.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gst/video/video.h>
 
@@ -301,50 +303,26 @@ const DoubleProperty kDoubles[] = {
 
 constexpr guint kDoubleCount = G_N_ELEMENTS(kDoubles);
 
-GType scene_kind_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(scene_kind_type, "GstLaserSceneKind",
       {int(SceneKind::Pipe), "Cone laser inside a pipe (002)", "pipe"},
       {int(SceneKind::Conveyor), "Line laser over objects on a conveyor (000)", "conveyor"},
-      {int(SceneKind::Plane), "Flat target / checkerboard for calibration", "plane"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneKind", values));
-  return type;
-}
+      {int(SceneKind::Plane), "Flat target / checkerboard for calibration", "plane"})
 
-GType conveyor_preset_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(conveyor_preset_type, "GstLaserSceneConveyorPreset",
       {int(ConveyorPreset::Mixed), "Two boxes and a bottle with buds", "mixed"},
       {int(ConveyorPreset::Blocks), "Three boxes of 20, 40 and 60 mm", "blocks"},
       {int(ConveyorPreset::Bottle), "One bottle with mushroom buds", "bottle"},
       {int(ConveyorPreset::Slabs), "Calibration slabs of 10, 25, 40, 60 mm across the belt", "slabs"},
-      {int(ConveyorPreset::Empty), "The bare belt", "empty"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneConveyorPreset", values));
-  return type;
-}
+      {int(ConveyorPreset::Empty), "The bare belt", "empty"})
 
-GType camera_preset_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(camera_preset_type, "GstLaserSceneCamera",
       {int(CameraPreset::Left), "Upstream of the sheet (y < 0) looking toward +y", "left"},
-      {int(CameraPreset::Right), "Downstream of the sheet (y > 0) looking back", "right"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserSceneCamera", values));
-  return type;
-}
+      {int(CameraPreset::Right), "Downstream of the sheet (y > 0) looking back", "right"})
 
-GType plane_laser_type() {
-  static GType type = 0;
-  static const GEnumValue values[] = {
+LASER3D_DEFINE_ENUM_TYPE(plane_laser_type, "GstLaserScenePlaneLaser",
       {int(PlaneLaser::None), "Unlit (camera calibration views)", "none"},
       {int(PlaneLaser::Cone), "The cone laser: rings (002 III.C)", "cone"},
-      {int(PlaneLaser::Line), "The conveyor rig's line laser (laser-plane calibration)", "line"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstLaserScenePlaneLaser", values));
-  return type;
-}
+      {int(PlaneLaser::Line), "The conveyor rig's line laser (laser-plane calibration)", "line"})
 
 #define LASERSCENE_CAPS                                                                     \
   "video/x-raw, format = (string) { GRAY8, GRAY16_LE, YUY2 }, width = (int) [ 16, 16384 ], " \
@@ -524,7 +502,7 @@ static bool rebuild_scene(GstLaserSceneSrc *self) {
   SceneParams described = st.scene->params();
   described.camera = st.scene->camera();
   st.truth_template.reset(gst_structure_new_empty("laserscene-truth"));
-  described.write_structure(st.truth_template.get());
+  scene_params_to_structure(described, st.truth_template.get());
   st.luma.assign(size_t(GST_VIDEO_INFO_WIDTH(&st.info)) * size_t(GST_VIDEO_INFO_HEIGHT(&st.info)),
                  0.0f);
   GST_INFO_OBJECT(self, "scene %s at %dx%d", to_string(described.kind),
@@ -542,8 +520,8 @@ static gboolean gst_laser_scene_src_start(GstBaseSrc *src) {
   GST_OBJECT_UNLOCK(self);
   st = State{};
   try {
-    if (!camera_file.empty()) st.file_camera = CameraModel::load(camera_file);
-    if (!sensor_file.empty()) st.file_sensor = ConeSensor::load(sensor_file);
+    if (!camera_file.empty()) st.file_camera = load_camera_model(camera_file);
+    if (!sensor_file.empty()) st.file_sensor = load_cone_sensor(sensor_file);
     if (!scene_file.empty()) {
       SceneParams probe; /* reads the whole file now so a bad file stops the pipeline at once */
       probe.load_scene_file(scene_file);

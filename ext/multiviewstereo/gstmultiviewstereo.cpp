@@ -39,9 +39,9 @@
 
 #include "rig_stereo.h"
 
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/rig_model.h>
+#include <laser3d/calibration/rig_file.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
 
 #include <gst/video/video.h>
 
@@ -369,7 +369,7 @@ static gboolean gst_multiview_stereo_start(GstAggregator *agg) {
     return FALSE;
   }
   try {
-    st.rig = Rig::load(s.rig_file);
+    st.rig = load_rig(s.rig_file);
   } catch (const CalibrationError &e) {
     LASER3D_POST_CALIBRATION_ERROR(self, e);
     return FALSE;

@@ -470,6 +470,25 @@ bool PlaneSweep::Impl::tile_planes(int x0, int y0, int tw, int th, int *first, i
   return *first + 2 <= *last;
 }
 
+TrackBuffers::TrackBuffers(size_t pixels)
+    : storage_(13 * pixels, kNoScore), state_(std::make_unique<TrackState>()) {
+  float *p = storage_.data();
+  TrackState &ts = *state_;
+  ts.best = p;
+  ts.second = p + pixels;
+  ts.last = p + 2 * pixels;
+  ts.last2 = p + 3 * pixels;
+  ts.last_kth = p + 4 * pixels;
+  for (int b = 0; b < 2; ++b) {
+    ts.best_plane[b] = p + size_t(5 + b) * pixels;
+    ts.before[b] = p + size_t(7 + b) * pixels;
+    ts.after[b] = p + size_t(9 + b) * pixels;
+    ts.best_kth[b] = p + size_t(11 + b) * pixels;
+  }
+}
+
+TrackBuffers::~TrackBuffers() = default;
+
 void PlaneSweep::Impl::process_tile(const KernelTable &kt, int x0, int y0, int tw, int th, int plane_first,
                                     int plane_last, SweepOutput *out, SweepStats *st) const {
   /* kernel rows are padded to kPad columns; columns tw..twp - 1 are computed and dropped */
@@ -481,19 +500,8 @@ void PlaneSweep::Impl::process_tile(const KernelTable &kt, int x0, int y0, int t
   std::vector<float> scores(size_t(views) * npix);
   std::vector<float *> view_scores(static_cast<size_t>(views));
   for (int j = 0; j < views; ++j) view_scores[size_t(j)] = scores.data() + size_t(j) * npix;
-  std::vector<float> state(13 * npix, kNoScore);
-  TrackState ts;
-  ts.best = state.data();
-  ts.second = state.data() + npix;
-  ts.last = state.data() + 2 * npix;
-  ts.last2 = state.data() + 3 * npix;
-  ts.last_kth = state.data() + 4 * npix;
-  for (int b = 0; b < 2; ++b) {
-    ts.best_plane[b] = state.data() + size_t(5 + b) * npix;
-    ts.before[b] = state.data() + size_t(7 + b) * npix;
-    ts.after[b] = state.data() + size_t(9 + b) * npix;
-    ts.best_kth[b] = state.data() + size_t(11 + b) * npix;
-  }
+  const TrackBuffers track(npix);
+  const TrackState &ts = track.state();
   int from = 0; /* the set of the double-buffered arrays that holds the current values */
   std::vector<float> scratch(3 * size_t(cols + kPad), 0.f), combined(static_cast<size_t>(twp));
   std::vector<float> sort_rows(size_t(views) * size_t(twp));

@@ -157,6 +157,22 @@ class PlaneSweep {
   std::unique_ptr<Impl> impl_;
 };
 
+/* The arrays of a sweep_kernels.h TrackState over `pixels` pixels, every value kNoScore (no
+ * maximum yet), in one allocation: the plane sweep's tiles and the kernel tests use it. */
+struct TrackState;
+class TrackBuffers {
+ public:
+  explicit TrackBuffers(size_t pixels);
+  ~TrackBuffers();
+  const TrackState &state() const { return *state_; }
+  /* every array, one after the other (13 x pixels floats) */
+  const std::vector<float> &storage() const { return storage_; }
+
+ private:
+  std::vector<float> storage_;
+  std::unique_ptr<TrackState> state_;
+};
+
 /* Kernel selection for tests and benchmarks (process-wide): auto (AVX2 + FMA when the CPU has
  * it), or the portable build (SSE2 on x86-64, NEON on aarch64). */
 enum class KernelChoice { Auto, Portable };

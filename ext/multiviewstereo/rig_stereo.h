@@ -8,7 +8,7 @@
 #include "plane_sweep.h"
 #include "view_remap.h"
 
-#include <laser3d/rig_model.h>
+#include <laser3d/geometry/rig_model.h>
 
 #include <cstdint>
 #include <memory>

@@ -51,7 +51,7 @@ struct KernelTable {
   void (*warp_product)(const WarpJob &job);
   void (*warp_sqdiff)(const WarpJob &job);
   /* out (th x tw, stride tw) = scale * box sum (2r + 1)^2 of terms (th + 2r rows, tw + 2r cols);
-   * `scratch` holds at least 4 * (tw + 2r) floats */
+   * `scratch` holds at least 3 * (tw + 2r + kPad) floats */
   void (*box_sum)(const float *terms, size_t terms_stride, int th, int tw, int r, float scale, float *out,
                   float *scratch);
   /* score = mean of the best k of the m view scores (view j's pixel (o, c) counts when

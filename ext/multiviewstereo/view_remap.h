@@ -19,7 +19,7 @@
 
 #include <polar_kernels.h>
 
-#include <laser3d/camera_model.h>
+#include <laser3d/geometry/camera_model.h>
 
 #include <Eigen/Core>
 

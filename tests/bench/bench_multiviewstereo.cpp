@@ -23,7 +23,7 @@
 #include "plane_sweep.h"
 #include "rig_stereo.h"
 
-#include <laser3d/rig_scene.h>
+#include <laser3d/simulation/rig_scene.h>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>

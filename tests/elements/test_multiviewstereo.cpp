@@ -5,9 +5,10 @@
  * from GRAY16 and YUY2, and every bad input a one-line error: a rig file without the camera of
  * a pad, a missing rig file, a size that does not match the calibration, a depth range behind
  * the cameras. */
-#include <laser3d/gst_util.h>
-#include <laser3d/media.h>
-#include <laser3d/rig_scene.h>
+#include <laser3d/calibration/rig_file.h>
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+#include <laser3d/simulation/rig_scene.h>
 
 #include <gst/app/gstappsink.h>
 #include <gst/video/video.h>
@@ -110,7 +111,7 @@ std::string rig_file(const test::TempDir &dir, int cameras = 5) {
   Rig rig = views().scene->rig();
   rig.cameras.resize(size_t(cameras));
   const std::string path = dir.file("rig.yaml");
-  rig.save(path);
+  save_model_file(rig, path);
   return path;
 }
 

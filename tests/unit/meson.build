@@ -2,6 +2,7 @@
 # plugins whose private kernels the test links (empty: the laser3d library alone).
 fs = import('fs')
 unit_tests = {
+  'numeric' : [],
   'media' : [],
   'calib_file' : [],
   'camera_model' : [],
@@ -20,6 +21,7 @@ unit_tests = {
   'rig' : [],
   'rig_calibration' : [],
   'plane_sweep' : ['polarmap', 'multiviewstereo'],
+  'sweep_kernels' : ['polarmap', 'multiviewstereo'],
 }
 foreach name, needs : unit_tests
   src = 'test_' + name + '.cpp'

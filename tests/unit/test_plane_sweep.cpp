@@ -14,7 +14,7 @@
 #include "plane_sweep.h"
 #include "rig_stereo.h"
 
-#include <laser3d/rig_scene.h>
+#include <laser3d/simulation/rig_scene.h>
 
 #include "test_util.h"
 

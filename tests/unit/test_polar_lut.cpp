@@ -6,7 +6,8 @@
 #include "polar_kernels.h"
 #include "polar_lut.h"
 
-#include <laser3d/camera_model.h>
+#include <laser3d/core/numeric.h>
+#include <laser3d/geometry/camera_model.h>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -18,10 +19,10 @@
 
 using namespace polarmap;
 using laser3d::CameraModel;
+using laser3d::kDeg;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 /* A realistic barrel-distorted 1280x960 calibration (002 calibrates at 1280x960). */
 CameraModel pirate_like_camera() {
@@ -434,8 +435,9 @@ TEST(PolarKernels, EveryLayoutBitIdenticalOddSizesAndStrides) {
         const int x0 = int(p.x()), y0 = int(p.y());
         const int wx = lut->table.fx[entry], wy = lut->table.fy[entry];
         auto L = [&](int x, int y) { return int(f.luma[size_t(y) * size_t(w) + size_t(x)]); };
-        const long sum = long((L(x0, y0) * (256 - wx) + L(x0 + 1, y0) * wx)) * (256 - wy) +
-                         long((L(x0, y0 + 1) * (256 - wx) + L(x0 + 1, y0 + 1) * wx)) * wy;
+        /* int64_t, not long: 257 * sum reaches 2^32 and long is 32 bits on armhf */
+        const int64_t sum = int64_t((L(x0, y0) * (256 - wx) + L(x0 + 1, y0) * wx)) * (256 - wy) +
+                            int64_t((L(x0, y0 + 1) * (256 - wx) + L(x0 + 1, y0 + 1) * wx)) * wy;
         ASSERT_EQ(tight[idx], (sum + 32768) >> 16);
         ASSERT_EQ(v16, (257 * sum + 32768) >> 16);
         ++e;

@@ -5,10 +5,10 @@
  * occlusion; the moving subject; the checkerboard corners; determinism; gains and noise), 001's
  * sanity checks, and the stereo design calculator against 001's published numbers (eq. 3-16).
  */
-#include <laser3d/calib_file.h>
-#include <laser3d/rig_model.h>
-#include <laser3d/rig_scene.h>
-#include <laser3d/stereo_design.h>
+#include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/rig_file.h>
+#include <laser3d/geometry/stereo_design.h>
+#include <laser3d/simulation/rig_scene.h>
 
 #include "test_util.h"
 
@@ -51,8 +51,8 @@ void write_text(const std::string &path, const std::string &text) { std::ofstrea
 TEST(RigFile, RoundTripKeepsEveryNumber) {
   test::TempDir dir;
   const Rig rig = synthetic_plus_rig();
-  rig.save(dir.file("rig.yaml"));
-  const Rig back = Rig::load(dir.file("rig.yaml"));
+  save_model_file(rig, dir.file("rig.yaml"));
+  const Rig back = load_rig(dir.file("rig.yaml"));
   ASSERT_EQ(back.size(), 5);
   for (int i = 0; i < 5; ++i) {
     const RigCamera &a = rig.cameras[size_t(i)], &b = back.cameras[size_t(i)];
@@ -69,13 +69,13 @@ TEST(RigFile, RoundTripKeepsEveryNumber) {
 TEST(RigFile, ErrorsNameTheFileAndTheKey) {
   test::TempDir dir;
   const std::string good = dir.file("rig.yaml");
-  synthetic_plus_rig().save(good);
+  save_model_file(synthetic_plus_rig(), good);
   const std::string text = test::read_file(good);
   auto expect_error = [&](const std::string &content, const std::string &key, const std::string &what) {
     const std::string path = dir.file("bad.yaml");
     write_text(path, content);
     try {
-      Rig::load(path);
+      load_rig(path);
       ADD_FAILURE() << "no error for key " << key;
     } catch (const CalibrationError &e) {
       const std::string message = e.what();
@@ -98,7 +98,7 @@ TEST(RigFile, ErrorsNameTheFileAndTheKey) {
   expect_error(rewrite(text, "rig_format: 1", "rig_format: 2"), "rig_format", "version 2 is not supported");
   /* a file that does not exist */
   try {
-    Rig::load(dir.file("nothing.yaml"));
+    load_rig(dir.file("nothing.yaml"));
     ADD_FAILURE() << "no error for a missing file";
   } catch (const CalibrationError &e) {
     EXPECT_EQ(e.kind(), CalibrationError::Kind::FileNotFound);
@@ -110,7 +110,7 @@ TEST(RigFile, ReferenceMustBeTheIdentity) {
   Rig rig = synthetic_plus_rig();
   std::swap(rig.cameras[0], rig.cameras[1]);
   EXPECT_THROW(rig.validate(), std::invalid_argument);
-  EXPECT_THROW(rig.save(dir.file("rig.yaml")), std::invalid_argument);
+  EXPECT_THROW(save_model_file(rig, dir.file("rig.yaml")), std::invalid_argument);
 }
 
 TEST(RigChecks, Document001Criteria) {

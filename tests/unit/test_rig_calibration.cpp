@@ -10,9 +10,9 @@
  *    two-camera rig: low reprojection error and a plausible baseline, the left camera's
  *    intrinsics close to OpenCV's own calibration of them (left_intrinsics.yml).
  */
-#include <laser3d/calibration.h>
-#include <laser3d/rig_calibration.h>
-#include <laser3d/rig_scene.h>
+#include <laser3d/calibration/calibration.h>
+#include <laser3d/calibration/rig_calibration.h>
+#include <laser3d/simulation/rig_scene.h>
 
 #include "test_util.h"
 

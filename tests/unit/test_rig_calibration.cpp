@@ -5,6 +5,10 @@
  *    rig within tolerances derived from the noise (4 times the 1-sigma uncertainty the joint
  *    refinement computes from its residuals and Jacobian, plus the rendering's corner bias), the
  *    RMS is the corner detector's noise, 001's checks pass;
+ *  - fisheye lenses (RigCalibrationOptions::camera.lens): corners projected through a rig of
+ *    fisheye cameras (the synthetic rig's poses, OpenCV's equidistant model) with 0.15 px of
+ *    noise per coordinate; the poses and focal lengths come back within 4 sigma, the RMS is the
+ *    noise;
  *  - a corrupted view is rejected and named;
  *  - real photographs: Debian's opencv-doc stereo series (left01..14.jpg, right01..14.jpg) as a
  *    two-camera rig: low reprojection error and a plausible baseline, the left camera's
@@ -22,6 +26,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 using namespace laser3d;
 
@@ -33,7 +38,7 @@ struct Synthetic {
   std::vector<cv::Size> sizes;
 };
 
-/* 12 of 001's 27 board positions, five cameras, corners found in the rendered images */
+/* every second of 001's 27 board positions (14), five cameras, corners found in the rendered images */
 const Synthetic &synthetic() {
   static const Synthetic s = [] {
     Synthetic out;
@@ -90,6 +95,10 @@ TEST(RigCalibration, SyntheticRigWithinTheNoise) {
     const Eigen::Vector3d dt = est.translation_mm - tru.translation_mm;
     for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(dt(a)), 4 * r.translation_sigma_mm(a) + 0.02) << "t axis " << a;
     const Eigen::AngleAxisd dr(est.rotation * tru.rotation.transpose());
+    std::printf("camera %d: t error (%.3f, %.3f, %.3f) mm, 1 sigma (%.3f, %.3f, %.3f); rotation error %.3f deg; "
+                "f error %.2f px\n",
+                c, dt.x(), dt.y(), dt.z(), r.translation_sigma_mm.x(), r.translation_sigma_mm.y(),
+                r.translation_sigma_mm.z(), dr.angle() * 180 / M_PI, est.camera.fx - tru.camera.fx);
     EXPECT_LT(dr.angle() * 180 / M_PI, 4 * r.rotation_sigma_deg.norm() + 0.005);
     EXPECT_LT(std::abs(est.camera.fx - tru.camera.fx), 4 * r.focal_sigma_px + 0.05);
     EXPECT_LT(std::abs(est.camera.cx - tru.camera.cx), 4 * r.centre_sigma_px + 0.05);
@@ -108,6 +117,71 @@ TEST(RigCalibration, SyntheticRigWithinTheNoise) {
   const std::string report = format_rig_report(cal, 75);
   EXPECT_NE(report.find("PASS"), std::string::npos);
   EXPECT_EQ(report.find("FAIL"), std::string::npos) << report;
+}
+
+TEST(RigCalibration, FisheyeRigFromProjectedCorners) {
+  /* the synthetic rig's poses, every camera a fisheye (equidistant, OpenCV's 4 coefficients) */
+  Rig truth = synthetic_plus_rig();
+  for (size_t c = 0; c < truth.cameras.size(); ++c) {
+    CameraModel &m = truth.cameras[c].camera;
+    m.lens = LensModel::Fisheye;
+    m.dist = {};
+    m.dist[0] = 0.08 - 0.01 * double(c);
+    m.dist[1] = -0.02;
+    m.dist[2] = 0.01;
+    m.num_coefficients = 4;
+  }
+  const BoardSpec board{8, 6, 20};
+  const std::vector<cv::Point3f> object = board.object_points();
+  const std::vector<RigBoardPose> all = default_board_poses(truth, 640, 480);
+  std::vector<RigBoardPose> poses; /* every second, as above */
+  for (size_t i = 0; i < all.size(); i += 2) poses.push_back(all[i]);
+  ASSERT_GE(poses.size(), 12u);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 0.15);
+  std::vector<std::vector<CalibrationView>> views(truth.cameras.size());
+  for (size_t c = 0; c < truth.cameras.size(); ++c) {
+    const RigCamera &rc = truth.cameras[c];
+    for (size_t k = 0; k < poses.size(); ++k) {
+      CalibrationView v;
+      v.name = "pose" + std::to_string(k);
+      const Eigen::Isometry3d board_to_camera = rc.reference_to_camera() * poses[k].board_to_reference();
+      for (const cv::Point3f &p : object) {
+        /* object points start at the first corner; the pose is the board's centre */
+        const Eigen::Vector3d q(p.x - 0.5 * (board.cols - 1) * board.square_mm,
+                                p.y - 0.5 * (board.rows - 1) * board.square_mm, 0);
+        const auto px = rc.camera.project(board_to_camera * q);
+        ASSERT_TRUE(px) << v.name;
+        v.corners.emplace_back(float(px->x() + noise(rng)), float(px->y() + noise(rng)));
+      }
+      views[c].push_back(v);
+    }
+  }
+  RigCalibrationOptions o = synthetic_options();
+  o.camera.lens = LensModel::Fisheye;
+  const RigCalibration cal = calibrate_rig(views, std::vector<cv::Size>(5, cv::Size(640, 480)), o);
+  EXPECT_EQ(cal.used_views, int(poses.size()));
+  /* the corners' noise: 0.15 px per coordinate is 0.212 px per corner (OpenCV's RMS) */
+  EXPECT_GT(cal.rms_px, 0.19);
+  EXPECT_LT(cal.rms_px, 0.23) << format_rig_report(cal, 75);
+  for (int c = 0; c < 5; ++c) {
+    SCOPED_TRACE(c);
+    const RigCamera &est = cal.rig.cameras[size_t(c)], &tru = truth.cameras[size_t(c)];
+    const RigCameraReport &r = cal.cameras[size_t(c)];
+    EXPECT_EQ(est.camera.lens, LensModel::Fisheye);
+    EXPECT_LT(std::abs(est.camera.fx - tru.camera.fx), 4 * r.focal_sigma_px + 0.01);
+    /* (k1 itself trades against f over this field of view: the poses and f are what is checked) */
+    if (c == 0) continue;
+    const Eigen::Vector3d dt = est.translation_mm - tru.translation_mm;
+    for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(dt(a)), 4 * r.translation_sigma_mm(a) + 0.005) << "t axis " << a;
+    const Eigen::AngleAxisd dr(est.rotation * tru.rotation.transpose());
+    EXPECT_LT(dr.angle() * 180 / M_PI, 4 * r.rotation_sigma_deg.norm() + 0.001);
+    EXPECT_LT(r.translation_sigma_mm.maxCoeff(), 0.5);
+  }
+  for (const RigCheck &k : check_rig(cal.rig, 75)) {
+    EXPECT_TRUE(k.rotation_ok) << k.camera;
+    EXPECT_TRUE(k.baseline_ok) << k.camera;
+  }
 }
 
 TEST(RigCalibration, CorruptedViewIsRejectedAndNamed) {

@@ -4,6 +4,7 @@
 
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
+#include <gst/app/gstappsink.h>
 
 #include <cstdio>
 
@@ -181,6 +182,34 @@ std::string read_file(const std::string &path) {
 bool file_exists(const std::string &path) {
   struct stat st;
   return ::stat(path.c_str(), &st) == 0;
+}
+
+CollectedSamples::~CollectedSamples() {
+  for (GstBuffer *b : buffers) gst_buffer_unref(b);
+}
+
+namespace {
+GstFlowReturn on_new_sample(GstAppSink *sink, gpointer data) {
+  auto *c = static_cast<CollectedSamples *>(data);
+  GstSample *sample = gst_app_sink_pull_sample(sink);
+  if (!sample) return GST_FLOW_EOS;
+  gchar *caps = gst_caps_to_string(gst_sample_get_caps(sample));
+  {
+    std::lock_guard<std::mutex> guard(c->lock);
+    c->buffers.push_back(gst_buffer_ref(gst_sample_get_buffer(sample)));
+    c->caps = caps ? caps : "";
+  }
+  g_free(caps);
+  gst_sample_unref(sample);
+  return GST_FLOW_OK;
+}
+}  // namespace
+
+void collect_samples(GstElement *pipeline, const char *name, CollectedSamples *out) {
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipeline), name);
+  ASSERT_NE(sink, nullptr) << "no appsink called " << name;
+  g_signal_connect(sink, "new-sample", G_CALLBACK(on_new_sample), out);
+  gst_object_unref(sink);
 }
 
 }  // namespace laser3d::test

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,19 @@ RunResult run_pipeline(const std::string &description, double timeout_s = 60,
  * eos() ends its stream. */
 void appsrc_push(GstElement *pipeline, const char *name, GstBuffer *buffer);
 void appsrc_eos(GstElement *pipeline, const char *name);
+
+/* Every buffer an appsink (emit-signals=true) delivers, with the caps of the latest. */
+struct CollectedSamples {
+  std::mutex lock;
+  std::vector<GstBuffer *> buffers; /* owned */
+  std::string caps;
+  CollectedSamples() = default;
+  CollectedSamples(const CollectedSamples &) = delete;
+  CollectedSamples &operator=(const CollectedSamples &) = delete;
+  ~CollectedSamples();
+};
+/* Connects the appsink called `name` inside `pipeline` to `out` (which must outlive it). */
+void collect_samples(GstElement *pipeline, const char *name, CollectedSamples *out);
 
 /* The element inside a harness created with gst_harness_new_parse (borrowed). */
 GstElement *harness_element(struct _GstHarness *h, const char *factory);

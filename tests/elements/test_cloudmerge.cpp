@@ -5,11 +5,9 @@
 #include <laser3d/gst/gst_util.h>
 #include <laser3d/gst/media.h>
 
-#include <gst/app/gstappsink.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <mutex>
 #include <random>
 
 #include "test_util.h"
@@ -39,25 +37,7 @@ GstBuffer *line_cloud(double x0, double dx, int n, double y0, float strength, ui
   return b;
 }
 
-struct Collected {
-  std::mutex lock;
-  std::vector<GstBuffer *> buffers;
-  std::string caps;
-  ~Collected() {
-    for (GstBuffer *b : buffers) gst_buffer_unref(b);
-  }
-};
-
-GstFlowReturn on_sample(GstAppSink *sink, gpointer data) {
-  auto *c = static_cast<Collected *>(data);
-  GstSample *sample = gst_app_sink_pull_sample(sink);
-  std::lock_guard<std::mutex> guard(c->lock);
-  c->buffers.push_back(gst_buffer_ref(gst_sample_get_buffer(sample)));
-  GCharPtr text(gst_caps_to_string(gst_sample_get_caps(sample)));
-  c->caps = text.get();
-  gst_sample_unref(sample);
-  return GST_FLOW_OK;
-}
+using Collected = laser3d::test::CollectedSamples;
 
 const char *kOrganizedCaps = "application/x-point-cloud,version=1,organized=true,frame=scan";
 
@@ -72,11 +52,7 @@ std::string merge_pipeline(const std::string &props, int n_a, int n_b, bool orga
          "appsrc name=b format=time caps=\"" + caps_b + "\" ! merge.sink_1";
 }
 
-void connect_sink(GstElement *pipeline, Collected *c) {
-  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipeline), "out");
-  g_signal_connect(sink, "new-sample", G_CALLBACK(on_sample), c);
-  gst_object_unref(sink);
-}
+void connect_sink(GstElement *pipeline, Collected *c) { laser3d::test::collect_samples(pipeline, "out", c); }
 
 }  // namespace
 

@@ -10,14 +10,12 @@
 #include <laser3d/gst/media.h>
 #include <laser3d/simulation/rig_scene.h>
 
-#include <gst/app/gstappsink.h>
 #include <gst/video/video.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <memory>
-#include <mutex>
 
 #include "test_util.h"
 
@@ -51,31 +49,9 @@ const Views &views() {
   return v;
 }
 
-struct Collected {
-  std::mutex lock;
-  std::vector<GstBuffer *> buffers;
-  std::string caps;
-  ~Collected() {
-    for (GstBuffer *b : buffers) gst_buffer_unref(b);
-  }
-};
+using Collected = laser3d::test::CollectedSamples;
 
-GstFlowReturn on_sample(GstAppSink *sink, gpointer data) {
-  auto *c = static_cast<Collected *>(data);
-  GstSample *sample = gst_app_sink_pull_sample(sink);
-  std::lock_guard<std::mutex> guard(c->lock);
-  c->buffers.push_back(gst_buffer_ref(gst_sample_get_buffer(sample)));
-  GCharPtr text(gst_caps_to_string(gst_sample_get_caps(sample)));
-  c->caps = text.get();
-  gst_sample_unref(sample);
-  return GST_FLOW_OK;
-}
-
-void connect(GstElement *pipeline, const char *name, Collected *c) {
-  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipeline), name);
-  g_signal_connect(sink, "new-sample", G_CALLBACK(on_sample), c);
-  gst_object_unref(sink);
-}
+void connect(GstElement *pipeline, const char *name, Collected *c) { laser3d::test::collect_samples(pipeline, name, c); }
 
 /* A frame of camera c in `format` (GRAY8, GRAY16_LE, YUY2) at pts. */
 GstBuffer *frame(int c, const char *format, GstClockTime pts) {

@@ -7,6 +7,7 @@
  *  - five views beat the best single pair by about eq. 9's factor;
  *  - the untextured patch and the occluded band get no depth rather than a wrong one, and
  *    nothing outside the face (wall behind it, outside the depth range) gets a wrong depth;
+ *  - multi-view consistency (min_view_score) removes wrong depths at little cost of coverage;
  *  - the AVX2 and portable kernels agree; the coarse-to-fine search finds what the full sweep
  *    finds;
  *  - bad geometry is refused with one line.
@@ -130,6 +131,30 @@ TEST(PlaneSweep, FiveViewsBeatTheBestPairByEq9) {
    * the noise-limited one. */
   EXPECT_GT(ratio, 0.85 * std::sqrt(3.0));
   EXPECT_LT(ratio, 2.3);
+}
+
+TEST(PlaneSweep, MultiViewConsistencyRemovesWrongDepthsNotGoodOnes) {
+  /* min_view_score: every one of the K views kept at the chosen plane must score at least this
+   * much; -1 turns the check off (scores are >= -1) */
+  SweepSettings off = face_settings();
+  off.min_view_score = -1;
+  SweepStats with_stats, off_stats;
+  const DepthScore with = score_depth_map(run({0, 1, 2, 3, 4}, face_settings(), &with_stats).depth_mm.data(),
+                                          fixture().truth, 5);
+  const DepthScore without = score_depth_map(run({0, 1, 2, 3, 4}, off, &off_stats).depth_mm.data(), fixture().truth, 5);
+  print("min-view-score 0.4", with);
+  print("min-view-score off", without);
+  EXPECT_EQ(off_stats.inconsistent, 0u);
+  EXPECT_GT(with_stats.inconsistent, 0u);
+  /* a share of the pixels it removes are wrong ones (measured: 46 removed, 20 of them gross,
+   * at the face's silhouette; none of the face's coverage) */
+  EXPECT_LT(with.gross_total, without.gross_total);
+  EXPECT_LE(with.occluded_wrong, without.occluded_wrong);
+  const size_t removed = without.valid_total - with.valid_total;
+  EXPECT_GT(removed, 0u);
+  EXPECT_GT(double(without.gross_total - with.gross_total), 0.2 * double(removed));
+  /* and cost little of the face */
+  EXPECT_GT(with.coverage(), without.coverage() - 0.03);
 }
 
 TEST(PlaneSweep, PortableKernelsAgreeWithAvx2) {

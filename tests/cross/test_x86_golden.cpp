@@ -35,6 +35,7 @@
 #if LASER3D_GOLDEN_MULTIVIEWSTEREO
 #include "plane_sweep.h"
 #include "rig_stereo.h"
+#include "sweep_cases.h"
 #include "sweep_kernels.h"
 
 #include <laser3d/geometry/rig_model.h>
@@ -544,38 +545,14 @@ TEST(X86Golden, SweepWarpWithinTolerance) {
   for (const KernelTable *k : sweep_tables()) {
     SCOPED_TRACE(k->name);
     SplitMix rng(1101);
-    const int rows = 24, cols = 72, sw = 160, sh = 60;
-    std::vector<float> source(size_t(sw) * sh), reference(size_t(rows) * (cols + kPad));
-    fill(source, rng);
-    fill(reference, rng);
-    std::vector<int32_t> row_index(rows);
-    std::vector<float> row_frac(rows), col_frac(cols + kPad, 0.f);
-    for (int i = 0; i < rows; ++i) {
-      row_index[size_t(i)] = 10 + i;
-      row_frac[size_t(i)] = float(rng.below(257)) / 256.f;
-    }
-    for (int c = 0; c < cols; ++c) col_frac[size_t(c)] = float(rng.below(257)) / 256.f;
-    const std::vector<ColumnRun> runs{{0, 19, 30}, {19, 45, 31}, {45, 70, 32}, {70, cols, 34}};
+    /* values in steps of 1/512, weights in steps of 1/256: exact on every architecture */
+    laser3d::test::WarpCase w([&] { return float(int(rng.below(4097)) - 2048) / 512.f; },
+                              [&] { return float(rng.below(257)) / 256.f; });
     for (bool squared : {false, true}) {
-      std::vector<float> terms(size_t(rows) * (cols + 2 * kPad), 0.f);
-      WarpJob job;
-      job.rows = rows;
-      job.cols = cols;
-      job.source = source.data();
-      job.source_stride = size_t(sw);
-      job.row_index = row_index.data();
-      job.row_frac = row_frac.data();
-      job.col_frac = col_frac.data();
-      job.runs = runs.data();
-      job.run_count = int(runs.size());
-      job.reference = reference.data();
-      job.reference_stride = size_t(cols + kPad);
-      job.terms = terms.data();
-      job.terms_stride = size_t(cols + 2 * kPad);
-      (squared ? k->warp_sqdiff : k->warp_product)(job);
+      (squared ? k->warp_sqdiff : k->warp_product)(w.job());
       std::vector<double> values;
-      for (int i = 0; i < rows; ++i)
-        for (int c = 0; c < cols; ++c) values.push_back(terms[size_t(i) * job.terms_stride + size_t(c)]);
+      for (int i = 0; i < w.rows; ++i)
+        for (int c = 0; c < w.cols; ++c) values.push_back(w.terms[size_t(i) * w.terms_stride() + size_t(c)]);
       check_values(squared ? "sweep.warp.sqdiff" : "sweep.warp.product", values, 1e-4);
     }
   }

@@ -8,6 +8,7 @@
  * armhf builds (cross/run.sh); tests/cross/test_x86_golden.cpp checks that those builds give
  * x86-64's results. */
 #include "plane_sweep.h"
+#include "sweep_cases.h"
 #include "sweep_kernels.h"
 
 #include <gtest/gtest.h>
@@ -43,50 +44,24 @@ bool close(double a, double b, double tolerance) { return std::abs(a - b) <= tol
 
 void test_warp(const KernelTable &k, std::mt19937 &rng, Checker &check) {
   std::uniform_real_distribution<float> value(-2, 2), frac(0, 1);
-  const int rows = 24, cols = 72, sw = 160, sh = 60;
-  std::vector<float> source(size_t(sw) * sh), reference(size_t(rows) * (cols + kPad));
-  for (float &v : source) v = value(rng);
-  for (float &v : reference) v = value(rng);
-  std::vector<int32_t> row_index(rows);
-  std::vector<float> row_frac(rows), col_frac(cols + kPad, 0.f);
-  for (int i = 0; i < rows; ++i) {
-    row_index[size_t(i)] = 10 + i;
-    row_frac[size_t(i)] = frac(rng);
-  }
-  for (int c = 0; c < cols; ++c) col_frac[size_t(c)] = frac(rng);
-  /* runs with offsets that change, as a scaled view produces them */
-  const std::vector<ColumnRun> runs{{0, 19, 30}, {19, 45, 31}, {45, 70, 32}, {70, cols, 34}};
-  std::vector<float> terms(size_t(rows) * (cols + 2 * kPad));
+  laser3d::test::WarpCase w([&] { return value(rng); }, [&] { return frac(rng); });
+  const int rows = w.rows, sw = w.source_width;
+  const std::vector<float> &source = w.source, &reference = w.reference, &terms = w.terms;
+  const std::vector<float> &row_frac = w.row_frac, &col_frac = w.col_frac;
+  const std::vector<int32_t> &row_index = w.row_index;
   for (int sq = 0; sq < 2; ++sq) {
-    WarpJob job;
-    job.rows = rows;
-    job.cols = cols;
-    job.source = source.data();
-    job.source_stride = size_t(sw);
-    job.row_index = row_index.data();
-    job.row_frac = row_frac.data();
-    job.col_frac = col_frac.data();
-    job.runs = runs.data();
-    job.run_count = int(runs.size());
-    job.reference = reference.data();
-    job.reference_stride = size_t(cols + kPad);
-    job.terms = terms.data();
-    job.terms_stride = size_t(cols + 2 * kPad);
-    if (sq)
-      k.warp_sqdiff(job);
-    else
-      k.warp_product(job);
+    (sq ? k.warp_sqdiff : k.warp_product)(w.job());
     for (int i = 0; i < rows; ++i)
-      for (const ColumnRun &run : runs)
+      for (const ColumnRun &run : w.runs)
         for (int c = run.begin; c < run.end; ++c) {
           const float *s0 = &source[size_t(row_index[size_t(i)]) * sw + size_t(c + run.offset)];
           const float *s1 = s0 + sw;
           const double wx = col_frac[size_t(c)], wy = row_frac[size_t(i)];
           const double v = (1 - wy) * ((1 - wx) * s0[0] + wx * s0[1]) + wy * ((1 - wx) * s1[0] + wx * s1[1]);
-          const double r = reference[size_t(i) * (cols + kPad) + size_t(c)];
+          const double r = reference[size_t(i) * w.reference_stride() + size_t(c)];
           const double want = sq ? (r - v) * (r - v) : r * v;
-          check(close(terms[size_t(i) * (cols + 2 * kPad) + size_t(c)], want, 1e-5), sq ? "warp_sqdiff" : "warp_product",
-                terms[size_t(i) * (cols + 2 * kPad) + size_t(c)], want);
+          const float got = terms[size_t(i) * w.terms_stride() + size_t(c)];
+          check(close(got, want, 1e-5), sq ? "warp_sqdiff" : "warp_product", got, want);
         }
   }
 }

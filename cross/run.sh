@@ -16,7 +16,9 @@
 #          diameter asserted within 0.1 mm of the truth as in the native pipeline test
 #
 # Env: CROSS_BUILD_DIR (default build-<arch>), LASER3D_SYSROOT_CACHE (cross/sysroot.sh),
-#      MESON_TEST_ARGS (extra arguments for meson test, e.g. a test name).
+#      MESON_TEST_ARGS (extra arguments for meson test, e.g. a test name), CROSS_ALL_TESTS=1
+#      (also the suite slow-under-qemu: the rig's calibration and plane-sweep accuracy tests, minutes
+#      each under qemu; x86_golden checks the same kernels and the rig chain in seconds).
 # Needs (./setup.sh <arch> installs them): g++-aarch64-linux-gnu / g++-arm-linux-gnueabihf,
 # qemu-user-static, meson, ninja, pkg-config, python3.
 set -euo pipefail
@@ -61,8 +63,10 @@ if [ "$what" = test ] || [ "$what" = all ]; then
   step "meson test under qemu-user: unit, elements, cross"
   # qemu-user runs these 3-10x slower than the host (TCG): longer timeouts
   # shellcheck disable=SC2086
+  skip_slow=(--no-suite slow-under-qemu)
+  [ "${CROSS_ALL_TESTS:-0}" = 1 ] && skip_slow=()
   meson test -C "$build" --print-errorlogs --num-processes 2 --timeout-multiplier 4 \
-    --suite unit --suite elements --suite cross ${MESON_TEST_ARGS:-}
+    --suite unit --suite elements --suite cross "${skip_slow[@]}" ${MESON_TEST_ARGS:-}
 fi
 
 if [ "$what" = demo ] || [ "$what" = all ]; then

@@ -4,9 +4,9 @@
 # layer is one shared library that links only the layers below it:
 #
 #   core/         records, profile geometry, errors, atomic files, PLY     (C++ standard library)
-#   geometry/     camera, cone and line-laser models, pipe fit, design     (+ Eigen)
-#   calibration/  calibration files and the model files, calibrations      (+ OpenCV)
-#   simulation/   the synthetic scenes of laserscenesrc                    (+ OpenCV imgproc)
+#   geometry/     camera, cone, line-laser and rig models, pipe fit, design (+ Eigen)
+#   calibration/  calibration and model files, rig file, calibrations      (+ OpenCV)
+#   simulation/   the synthetic scenes of laserscenesrc, the synthetic rig (+ OpenCV imgproc)
 #   gst/          media types, metas, GStreamer helpers, serialisers       (+ GStreamer)
 #
 # gst/ is the only layer that knows GStreamer, and its shared library (liblaser3d-gst) is the
@@ -38,6 +38,8 @@ laser3d_geometry_lib = shared_library('laser3d-geometry',
   'geometry/cone_model.cpp',
   'geometry/line_models.cpp',
   'geometry/pipe_fit.cpp',
+  'geometry/rig_model.cpp',
+  'geometry/stereo_design.cpp',
   cpp_args : lib_args,
   dependencies : [laser3d_core_dep, eigen_dep],
   version : meson.project_version(),
@@ -52,6 +54,8 @@ laser3d_calibration_lib = shared_library('laser3d-calibration',
   'calibration/calibration.cpp',
   'calibration/line_calibration.cpp',
   'calibration/model_files.cpp',
+  'calibration/rig_calibration.cpp',
+  'calibration/rig_file.cpp',
   cpp_args : lib_args,
   dependencies : [laser3d_geometry_dep, opencv_dep],
   version : meson.project_version(),
@@ -63,6 +67,7 @@ laser3d_calibration_dep = declare_dependency(link_with : laser3d_calibration_lib
 
 laser3d_simulation_lib = shared_library('laser3d-simulation',
   'simulation/calibration_slabs.cpp',
+  'simulation/rig_scene.cpp',
   'simulation/scene.cpp',
   'simulation/scene_params.cpp',
   cpp_args : lib_args,

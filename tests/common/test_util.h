@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,19 @@ class HarnessPtr {
  * harness (gst_harness_new_parse puts it in a bin behind ghost pads, whose own accept-caps
  * check refuses caps before the element's pad sees the event). */
 GstHarness *harness_new_element(const std::string &description);
+
+/* Every buffer an appsink (emit-signals=true) delivers, with the caps of the latest. */
+struct CollectedSamples {
+  std::mutex lock;
+  std::vector<GstBuffer *> buffers; /* owned */
+  std::string caps;
+  CollectedSamples() = default;
+  CollectedSamples(const CollectedSamples &) = delete;
+  CollectedSamples &operator=(const CollectedSamples &) = delete;
+  ~CollectedSamples();
+};
+/* Connects the appsink called `name` inside `pipeline` to `out` (which must outlive it). */
+void collect_samples(GstElement *pipeline, const char *name, CollectedSamples *out);
 
 /* The element inside a harness created with gst_harness_new_parse (borrowed). */
 GstElement *harness_element(GstHarness *h, const char *factory);

@@ -13,20 +13,35 @@
  *  - polarmap's remap kernels (every luma layout, nearest and bilinear, odd sizes and strides),
  *    with every kernel path this CPU has (x86-64: AVX2, AVX2 gather, SSE2; ARM: NEON);
  *  - laserpeak's detector, vectorised and reference implementations (every method, both axes,
- *    8 and 16 bit, polar valid ranges, automatic threshold, gap filling).
+ *    8 and 16 bit, polar valid ranges, automatic threshold, gap filling);
+ *  - multiviewstereo's box sum and best-K combination with the best-plane tracking (adds,
+ *    compares and selects in a fixed order), with every kernel build this CPU has (x86-64: SSE2
+ *    and AVX2 + FMA; ARM: NEON / VFP).
  * Within a tolerance, where floating point in libm / Eigen / OpenCV may round differently
  * (FMA contraction on ARM, glibc's FMA variants on x86-64):
  *  - the pipe chain polarmap ! laserpeak ! conetriangulate on an integer-rendered YUY2 ring
  *    (the polar LUT is built in double precision from the 002 camera file): profile positions
  *    within 1e-3 px, cloud points within 1e-3 mm, the pipe fit's diameter within 1e-4 mm;
  *  - the line chain laserpeak axis=rows ! linetriangulate (plane model) on an integer-rendered
- *    line: points within 1e-3 mm.
+ *    line: points within 1e-3 mm;
+ *  - multiviewstereo's bilinear warp terms (a multiply-add that GCC contracts into FMA on
+ *    AArch64 and in the AVX2 build) within 1e-4 DN^2, and the rig chain (view LUTs, polarmap's
+ *    remap, the plane sweep of five integer-rendered views of a stepped scene) within 0.01 mm of
+ *    depth (1/20 of the kernel's 0.2 mm RMS error on the face), the same pixels valid.
  * 1e-3 mm is 1/350 of 002's resolution (0.35 mm at r = 172 px): a difference that large would be
  * a bug, not rounding. Each comparison prints how many values were bit-identical and the largest
  * difference, the evidence quoted in docs/benchmarks.md (the x86-64 build itself must reproduce
  * every value exactly: that shows the file is current). */
 #include "peak_detect.h"
 #include "polar_kernels.h"
+#if LASER3D_GOLDEN_MULTIVIEWSTEREO
+#include "plane_sweep.h"
+#include "rig_stereo.h"
+#include "sweep_cases.h"
+#include "sweep_kernels.h"
+
+#include <laser3d/geometry/rig_model.h>
+#endif
 
 #include <laser3d/geometry/camera_model.h>
 #include <laser3d/geometry/line_models.h>
@@ -507,5 +522,188 @@ TEST(X86Golden, LineChainWithinTolerance) {
   gst_harness_teardown(h);
   check_values("line.cloud.xyz", points, 1e-3);
 }
+
+/* ---- multiviewstereo (001's rig) --------------------------------------------------------- */
+
+#if LASER3D_GOLDEN_MULTIVIEWSTEREO
+
+/* Every sweep-kernel build this CPU runs. */
+std::vector<const multiviewstereo::KernelTable *> sweep_tables() {
+  std::vector<const multiviewstereo::KernelTable *> tables{&multiviewstereo::portable_kernels()};
+#if MULTIVIEWSTEREO_HAVE_AVX2
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+    tables.push_back(&multiviewstereo::avx2_kernels());
+#endif
+  return tables;
+}
+
+/* Floats in [-4, 4] in steps of 1/512: exact on every architecture. */
+void fill(std::vector<float> &v, SplitMix &rng) {
+  for (float &x : v) x = float(int(rng.below(4097)) - 2048) / 512.f;
+}
+
+TEST(X86Golden, SweepWarpWithinTolerance) {
+  using namespace multiviewstereo;
+  for (const KernelTable *k : sweep_tables()) {
+    SCOPED_TRACE(k->name);
+    SplitMix rng(1101);
+    /* values in steps of 1/512, weights in steps of 1/256: exact on every architecture */
+    laser3d::test::WarpCase w([&] { return float(int(rng.below(4097)) - 2048) / 512.f; },
+                              [&] { return float(rng.below(257)) / 256.f; });
+    for (bool squared : {false, true}) {
+      (squared ? k->warp_sqdiff : k->warp_product)(w.job());
+      std::vector<double> values;
+      for (int i = 0; i < w.rows; ++i)
+        for (int c = 0; c < w.cols; ++c) values.push_back(w.terms[size_t(i) * w.terms_stride() + size_t(c)]);
+      check_values(squared ? "sweep.warp.sqdiff" : "sweep.warp.product", values, 1e-4);
+    }
+  }
+}
+
+TEST(X86Golden, SweepBoxSumBitIdentical) {
+  using namespace multiviewstereo;
+  for (const KernelTable *k : sweep_tables()) {
+    SCOPED_TRACE(k->name);
+    SplitMix rng(1102);
+    for (int r : {1, 3, 4, 7}) {
+      const int th = 20, tw = 48, cols = tw + 2 * r, rows = th + 2 * r;
+      const size_t stride = size_t(cols + 2 * kPad);
+      std::vector<float> terms(size_t(rows) * stride), out(size_t(th) * tw), scratch(3 * size_t(cols + kPad));
+      fill(terms, rng);
+      k->box_sum(terms.data(), stride, th, tw, r, 1.f / float((2 * r + 1) * (2 * r + 1)), out.data(),
+                 scratch.data());
+      check_hash("sweep.box_sum.r" + std::to_string(r), fnv1a(out.data(), out.size() * sizeof(float)));
+    }
+  }
+}
+
+TEST(X86Golden, SweepCombineTrackBitIdentical) {
+  using namespace multiviewstereo;
+  for (const KernelTable *k : sweep_tables()) {
+    SCOPED_TRACE(k->name);
+    SplitMix rng(1103);
+    const int th = 6, tw = 32, m = 4, planes = 9;
+    const size_t n = size_t(th) * tw;
+    for (int best : {1, 3, 4}) {
+      std::vector<float> scores(size_t(m) * n), sort_rows(size_t(m) * tw), combined(tw);
+      const TrackBuffers track(n);
+      const TrackState &ts = track.state();
+      std::vector<float *> views(m), sorted(m);
+      for (int j = 0; j < m; ++j) {
+        views[size_t(j)] = scores.data() + size_t(j) * n;
+        sorted[size_t(j)] = sort_rows.data() + size_t(j) * tw;
+      }
+      std::vector<int32_t> first(size_t(m) * th), last(size_t(m) * th);
+      int from = 0;
+      for (int p = 0; p < planes; ++p) {
+        fill(scores, rng);
+        for (int j = 0; j < m; ++j)
+          for (int o = 0; o < th; ++o) {
+            first[size_t(j) * th + size_t(o)] = (j * 3 + o + p) % 9;
+            last[size_t(j) * th + size_t(o)] = tw - 1 - (j + 2 * o + p) % 7;
+          }
+        k->combine_track(views.data(), m, best, first.data(), last.data(), th, tw, float(p), ts, from, sorted.data(),
+                         combined.data());
+        from = 1 - from;
+      }
+      k->track_end(int(n), ts, from);
+      const std::vector<float> &state = track.storage();
+      check_hash("sweep.combine_track.k" + std::to_string(best), fnv1a(state.data(), state.size() * sizeof(float)));
+    }
+  }
+}
+
+/* The rig chain on five integer-rendered views of a stepped scene: a textured wall at
+ * kFar mm and a textured box face at kNear mm over a rectangle of the reference image, seen by
+ * ideal pinhole cameras in 001's '+' (75 mm, no rotation). f = 336 px makes both disparities
+ * whole pixels (f B / Z = 60 and 70 px), so every view is the reference's texture shifted by an
+ * integer (occlusion exact); each camera has its own integer gain and offset. */
+constexpr int kRigWidth = 320, kRigHeight = 240;
+constexpr int kRigFocal = 336, kFar = 420, kNear = 360;
+constexpr int kBoxX0 = 110, kBoxX1 = 210, kBoxY0 = 80, kBoxY1 = 160; /* reference pixels */
+const int kCentres[5][2] = {{0, 0}, {-75, 0}, {75, 0}, {0, -75}, {0, 75}};
+
+/* A band-limited integer texture: 3x3 sums of a hash, 0..2295. */
+int texture(int64_t x, int64_t y, uint64_t seed) {
+  int sum = 0;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      SplitMix h(seed ^ (uint64_t(x + dx + 100000) * 0x1F123BB5ull) ^ (uint64_t(y + dy + 100000) << 32));
+      sum += int(h.next() >> 56);
+    }
+  return sum;
+}
+
+std::vector<uint8_t> rig_view(int camera) {
+  std::vector<uint8_t> image(size_t(kRigWidth) * kRigHeight);
+  /* pixel (u, v) of camera j shows the reference pixel (u - s, v - t), s = -f C_x / Z */
+  const int near_sx = -kRigFocal * kCentres[camera][0] / kNear, near_sy = -kRigFocal * kCentres[camera][1] / kNear;
+  const int far_sx = -kRigFocal * kCentres[camera][0] / kFar, far_sy = -kRigFocal * kCentres[camera][1] / kFar;
+  for (int v = 0; v < kRigHeight; ++v)
+    for (int u = 0; u < kRigWidth; ++u) {
+      const int bu = u - near_sx, bv = v - near_sy;
+      const bool box = bu >= kBoxX0 && bu < kBoxX1 && bv >= kBoxY0 && bv < kBoxY1;
+      const int t = box ? texture(bu, bv, 77) : texture(u - far_sx, v - far_sy, 5);
+      const int value = 30 + t * 190 / 2295;
+      image[size_t(v) * kRigWidth + size_t(u)] = uint8_t(value * (92 + 4 * camera) / 100 + camera % 3);
+    }
+  return image;
+}
+
+TEST(X86Golden, RigChainWithinTolerance) {
+  using namespace multiviewstereo;
+  static_assert(kRigFocal * 75 % kFar == 0 && kRigFocal * 75 % kNear == 0, "whole-pixel disparities");
+  laser3d::Rig rig;
+  for (int c = 0; c < 5; ++c) {
+    laser3d::RigCamera rc;
+    rc.name = "camera " + std::to_string(c);
+    rc.camera = laser3d::CameraModel::ideal(kRigWidth, kRigHeight, kRigFocal, (kRigWidth - 1) / 2.0,
+                                            (kRigHeight - 1) / 2.0);
+    rc.translation_mm = -Eigen::Vector3d(kCentres[c][0], kCentres[c][1], 0); /* t = -R C */
+    rig.cameras.push_back(rc);
+  }
+  rig.validate();
+  std::vector<std::vector<uint8_t>> views;
+  std::vector<const uint8_t *> planes;
+  for (int c = 0; c < 5; ++c) views.push_back(rig_view(c));
+  for (const auto &v : views) planes.push_back(v.data());
+  SweepSettings settings;
+  settings.min_depth_mm = 330;
+  settings.max_depth_mm = 520;
+  const std::vector<StreamLayout> layouts(5, StreamLayout{polarmap::LumaLayout::Gray8, size_t(kRigWidth)});
+  for (KernelChoice choice : {KernelChoice::Portable, KernelChoice::Auto}) {
+    select_kernels(choice);
+    SCOPED_TRACE(kernel_path());
+    RigStereo stereo(rig, {0, 1, 2, 3, 4}, settings, layouts);
+    SweepOutput out;
+    stereo.compute(planes, &out);
+    ASSERT_EQ(out.depth_mm.size(), size_t(kRigWidth) * kRigHeight);
+    /* the truth first (the golden file must hold a right answer, not only a repeatable one).
+     * Planes are 7 mm apart at 420 mm here, and on these fronto-parallel surfaces at exactly
+     * whole-pixel disparities the parabola's sub-plane estimate leans towards the nearest plane
+     * (measured: mean -0.59 mm, 94 % within 1 mm, 99.6 % within 3 mm). */
+    size_t valid = 0, within_1 = 0, within_3 = 0;
+    for (int v = 0; v < kRigHeight; ++v)
+      for (int u = 0; u < kRigWidth; ++u) {
+        const float d = out.depth_mm[size_t(v) * kRigWidth + size_t(u)];
+        if (!std::isfinite(d)) continue;
+        const bool box = u >= kBoxX0 && u < kBoxX1 && v >= kBoxY0 && v < kBoxY1;
+        const double error = std::abs(d - (box ? kNear : kFar));
+        ++valid;
+        within_1 += error < 1.0;
+        within_3 += error < 3.0;
+      }
+    std::printf("rig chain (%s): %zu of %d pixels with a depth, %zu of them within 1 mm of the truth, %zu within "
+                "3 mm\n",
+                kernel_path(), valid, kRigWidth * kRigHeight, within_1, within_3);
+    EXPECT_GT(valid, size_t(kRigWidth * kRigHeight) / 2);
+    EXPECT_GT(double(within_1), 0.90 * double(valid));
+    EXPECT_GT(double(within_3), 0.99 * double(valid));
+    check_values("multiviewstereo.rig.depth", std::vector<double>(out.depth_mm.begin(), out.depth_mm.end()), 0.01);
+  }
+  select_kernels(KernelChoice::Auto);
+}
+
+#endif  // LASER3D_GOLDEN_MULTIVIEWSTEREO
 
 }  // namespace

@@ -7,6 +7,8 @@
  * fails on them), no object may leak (GST_TRACERS=leaks in ./setup.sh leaks). The elements that
  * need a file get one in a temporary directory; their defaults are used otherwise. */
 #include <laser3d/calibration/model_files.h>
+#include <laser3d/calibration/rig_file.h>
+#include <laser3d/simulation/rig_scene.h>
 #include <laser3d/geometry/line_models.h>
 
 #include <gtest/gtest.h>
@@ -33,6 +35,11 @@ const std::map<std::string, std::function<void(GstElement *, const TempDir &)>> 
      [](GstElement *e, const TempDir &dir) {
        laser3d::save_model_file(laser3d::LinePolynomialModel{}, dir.file("poly.yaml"));
        g_object_set(e, "calibration-file", dir.file("poly.yaml").c_str(), nullptr);
+     }},
+    {"multiviewstereo",
+     [](GstElement *e, const TempDir &dir) {
+       laser3d::save_model_file(laser3d::synthetic_plus_rig(), dir.file("rig.yaml"));
+       g_object_set(e, "rig-file", dir.file("rig.yaml").c_str(), nullptr);
      }},
 };
 

@@ -19,6 +19,7 @@ pipeline_tests = {
   'conveyor_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'mushroom_bottle_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
+  'rig_reconstruct' : ['polarmap', 'multiviewstereo', 'pointcloud'],
 }
 pipeline_env = test_env
 pipeline_env.set('LASER3D_PLUGINS', ','.join(enabled_plugins))

@@ -21,7 +21,15 @@ unit_tests = {
   'polar_lut' : ['polarmap'],
   'peak_kernels' : ['laserpeak'],
   'rtp_format' : ['rtppolar'],
+  'rig' : [],
+  'rig_calibration' : [],
+  'plane_sweep' : ['polarmap', 'multiviewstereo'],
+  'sweep_kernels' : ['polarmap', 'multiviewstereo'],
 }
+# Minutes each under qemu-user (the rig's calibration and plane-sweep accuracy runs): left out of
+# the ARM test stage unless CROSS_ALL_TESTS=1 (cross/run.sh); x86_golden checks the same kernels
+# and the rig chain on every architecture in seconds.
+slow_under_qemu = ['rig', 'rig_calibration', 'plane_sweep']
 foreach name, needs : unit_tests
   src = 'test_' + name + '.cpp'
   enabled = true
@@ -32,12 +40,13 @@ foreach name, needs : unit_tests
     deps = [test_common_dep, opencv_dep, eigen_dep]
     # Element-private kernels (static libraries declared by the plugin directories).
     foreach v : ['polarmap_kernels_dep', 'laserpeak_kernels_dep', 'rtppolar_format_dep',
-                 'triangulate_kernels_dep', 'linescan_kernels_dep']
+                 'triangulate_kernels_dep', 'linescan_kernels_dep', 'multiviewstereo_kernels_dep']
       if is_variable(v)
         deps += get_variable(v)
       endif
     endforeach
     exe = executable('unit-' + name, src, dependencies : deps)
-    test(name, exe, env : test_env, suite : 'unit', timeout : 300, protocol : 'gtest')
+    test(name, exe, env : test_env, timeout : 300, protocol : 'gtest',
+         suite : slow_under_qemu.contains(name) ? ['unit', 'slow-under-qemu'] : ['unit'])
   endif
 endforeach

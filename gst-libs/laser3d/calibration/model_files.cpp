@@ -50,48 +50,53 @@ void check_model_key(const CalibReader &file, const char *expected) {
 
 /* ---- camera ------------------------------------------------------------------------------ */
 
-CameraModel load_camera_model(const std::string &path) {
-  CalibReader file(path);
+CameraModel load_camera_model(const std::string &path) { return read_camera_model(CalibReader(path)); }
+
+CameraModel read_camera_model(const CalibReader &file, const std::string &prefix) {
+  const auto key = [&](const char *name) { return prefix + name; };
   CameraModel m;
-  m.width = file.integer("image_width");
-  m.height = file.integer("image_height");
-  if (m.width < 1 || m.width > 65535) file.fail("image_width", "must be in [1, 65535]");
-  if (m.height < 1 || m.height > 65535) file.fail("image_height", "must be in [1, 65535]");
-  const cv::Mat k = file.matrix("camera_matrix", 3, 3);
+  m.width = file.integer(key("image_width"));
+  m.height = file.integer(key("image_height"));
+  if (m.width < 1 || m.width > 65535) file.fail(key("image_width"), "must be in [1, 65535]");
+  if (m.height < 1 || m.height > 65535) file.fail(key("image_height"), "must be in [1, 65535]");
+  const cv::Mat k = file.matrix(key("camera_matrix"), 3, 3);
   m.fx = k.at<double>(0, 0);
   m.fy = k.at<double>(1, 1);
   m.cx = k.at<double>(0, 2);
   m.cy = k.at<double>(1, 2);
-  if (!(m.fx > 0) || !(m.fy > 0)) file.fail("camera_matrix", "focal lengths must be positive");
+  if (!(m.fx > 0) || !(m.fy > 0)) file.fail(key("camera_matrix"), "focal lengths must be positive");
   if (std::abs(k.at<double>(0, 1)) > 1e-9)
-    file.fail("camera_matrix", "non-zero skew is not supported (OpenCV's models ignore it)");
+    file.fail(key("camera_matrix"), "non-zero skew is not supported (OpenCV's models ignore it)");
   if (k.at<double>(1, 0) != 0 || k.at<double>(2, 0) != 0 || k.at<double>(2, 1) != 0 ||
       k.at<double>(2, 2) != 1)
-    file.fail("camera_matrix", "expected [fx 0 cx; 0 fy cy; 0 0 1]");
-  const int fisheye = file.integer_or("fisheye_model", 0);
-  if (fisheye != 0 && fisheye != 1) file.fail("fisheye_model", "must be 0 or 1");
+    file.fail(key("camera_matrix"), "expected [fx 0 cx; 0 fy cy; 0 0 1]");
+  const int fisheye = file.integer_or(key("fisheye_model"), 0);
+  if (fisheye != 0 && fisheye != 1) file.fail(key("fisheye_model"), "must be 0 or 1");
   m.lens = fisheye ? LensModel::Fisheye : LensModel::Pinhole;
   const std::vector<double> d =
-      m.lens == LensModel::Fisheye ? file.vector("distortion_coefficients", {4})
-                                   : file.vector("distortion_coefficients", {4, 5, 8});
+      m.lens == LensModel::Fisheye ? file.vector(key("distortion_coefficients"), {4})
+                                   : file.vector(key("distortion_coefficients"), {4, 5, 8});
   m.dist.fill(0);
   for (size_t i = 0; i < d.size(); ++i) m.dist[i] = d[i];
   m.num_coefficients = int(d.size());
   return m;
 }
 
-void save_model_file(const CameraModel &m, const std::string &path, const std::string &comment) {
-  CalibWriter writer(path);
-  if (!comment.empty()) writer.comment(comment);
-  cv::FileStorage &fs = writer.fs();
-  fs << "image_width" << m.width << "image_height" << m.height;
+void write_camera_model(cv::FileStorage &fs, const CameraModel &m, const std::string &prefix) {
+  fs << prefix + "image_width" << m.width << prefix + "image_height" << m.height;
   const cv::Mat k = (cv::Mat_<double>(3, 3) << m.fx, 0, m.cx, 0, m.fy, m.cy, 0, 0, 1);
-  fs << "camera_matrix" << k;
+  fs << prefix + "camera_matrix" << k;
   const int n = m.lens == LensModel::Fisheye ? 4 : m.num_coefficients;
   cv::Mat d(n, 1, CV_64F);
   for (int i = 0; i < n; ++i) d.at<double>(i) = m.dist[size_t(i)];
-  fs << "distortion_coefficients" << d;
-  fs << "fisheye_model" << (m.lens == LensModel::Fisheye ? 1 : 0);
+  fs << prefix + "distortion_coefficients" << d;
+  fs << prefix + "fisheye_model" << (m.lens == LensModel::Fisheye ? 1 : 0);
+}
+
+void save_model_file(const CameraModel &m, const std::string &path, const std::string &comment) {
+  CalibWriter writer(path);
+  if (!comment.empty()) writer.comment(comment);
+  write_camera_model(writer.fs(), m);
   writer.commit();
 }
 

@@ -11,6 +11,7 @@
  *   line models  `model: "polynomial"` or `model: "plane"` and their keys:
  *                geometry/line_models.h
  *   height map   the sidecar of a heightmap PNG: geometry/line_models.h (HeightMapGrid)
+ *   rig          the cameras' keys with a prefix camera_<i>_ and their poses: rig_file.h
  *
  * Loaders throw CalibrationError naming the file and the key; writers replace the file
  * atomically (`comment` goes on top of the file; empty: a description of the model).
@@ -27,6 +28,10 @@
 namespace laser3d {
 
 CameraModel load_camera_model(const std::string &path);
+/* The camera keys, with a prefix, from an open file (e.g. "camera_2_image_width" in a rig file,
+ * rig_file.h) and into an open FileStorage. */
+CameraModel read_camera_model(const CalibReader &file, const std::string &prefix = "");
+void write_camera_model(cv::FileStorage &fs, const CameraModel &camera, const std::string &prefix = "");
 void save_model_file(const CameraModel &camera, const std::string &path,
                      const std::string &comment = "");
 

@@ -51,6 +51,7 @@
 #include <laser3d/gst/gst_util.h>
 #include <laser3d/gst/meta.h>
 #include <laser3d/gst/scene_structure.h>
+#include <laser3d/simulation/scene_parameters.h>
 #include <laser3d/simulation/scene.h>
 
 #include <gst/video/video.h>
@@ -70,7 +71,14 @@ namespace {
 
 enum class CameraPreset { Left, Right };
 
-constexpr double kDefaultSpeed = 50.0;
+/* The values of the table's properties (laser3d/simulation/scene_parameters.h): every row at
+ * its default, ambient at -1 (the scene's default, resolved in build_params()). */
+SceneParams table_defaults() {
+  SceneParams p;
+  for (const SceneParameter &row : scene_parameter_rows())
+    row.set(p, row.has_automatic ? -1 : row.fallback);
+  return p;
+}
 
 /* Everything the properties set; guarded by the object lock. The streaming thread takes a
  * copy whenever `generation` changed. */
@@ -80,24 +88,12 @@ struct Settings {
   guint cache_frames = 0;
   bool truth_messages = true;
   std::string camera_file, sensor_file, scene_file;
-  ConeSensor cone = ConeSensor::pirate_aligned();
-  ConeOcclusion occlusion;
-  PipeParams pipe;
-  double speed = kDefaultSpeed;
+  SceneParams values = table_defaults(); /* the table's rows only */
   ConveyorPreset preset = ConveyorPreset::Mixed;
-  double laser_height = 400, laser_tilt = 0, laser_fan = 45;
   CameraPreset camera = CameraPreset::Left;
   std::string camera_pose;
-  PlanePose plane_pose;
   std::string plane_poses;
   PlaneLaser plane_laser = PlaneLaser::Cone;
-  int board_cols = 0, board_rows = 0;
-  double board_square = 20, board_margin = 15;
-  ImageModel image = [] {
-    ImageModel m;
-    m.ambient = -1; /* the scene's default */
-    return m;
-  }();
   guint64 generation = 1;
 };
 
@@ -133,7 +129,6 @@ enum {
   PROP_SCENE,
   PROP_IS_LIVE,
   PROP_CACHE_FRAMES,
-  PROP_SEED,
   PROP_TRUTH_MESSAGES,
   PROP_CAMERA_FILE,
   PROP_SENSOR_FILE,
@@ -143,156 +138,10 @@ enum {
   PROP_CAMERA_POSE,
   PROP_PLANE_POSES,
   PROP_PLANE_LASER,
-  PROP_CHECKERBOARD_COLS,
-  PROP_CHECKERBOARD_ROWS,
-  PROP_FIRST_DOUBLE, /* the table below */
+  PROP_FIRST_ROW, /* the scene parameter table, in its order */
 };
 
 namespace {
-
-/* Double properties: one table, so name, range, default and field cannot disagree. */
-struct DoubleProperty {
-  const char *name, *nick, *blurb;
-  double minimum, maximum, fallback;
-  double &(*field)(Settings &);
-};
-
-const DoubleProperty kDoubles[] = {
-    {"speed", "Speed",
-     "Scene motion (mm/s): the sensor along the pipe, or the objects along the belt.",
-     -10000, 10000, kDefaultSpeed, [](Settings &s) -> double & { return s.speed; }},
-    {"cone-half-angle", "Cone half angle",
-     "Half fan angle alpha of the laser cone (deg), unless sensor-file is set.",
-     1, 60, 17.4, [](Settings &s) -> double & { return s.cone.half_angle_deg; }},
-    {"cone-base-distance", "Cone base distance t_z",
-     "Distance t_z (mm) from the camera centre back to the cone apex, unless sensor-file set.",
-     0.1, 1000, 76.3, [](Settings &s) -> double & { return s.cone.tz_mm; }},
-    {"cone-tx", "Cone apex offset t_x",
-     "Translational misalignment t_x of the cone (mm), unless sensor-file is set.",
-     -50, 50, 0, [](Settings &s) -> double & { return s.cone.tx_mm; }},
-    {"cone-ty", "Cone apex offset t_y",
-     "Translational misalignment t_y of the cone (mm), unless sensor-file is set.",
-     -50, 50, 0, [](Settings &s) -> double & { return s.cone.ty_mm; }},
-    {"cone-phi", "Cone tilt phi",
-     "Tilt phi of the cone axis about the camera x axis (deg), unless sensor-file is set.",
-     -20, 20, 0, [](Settings &s) -> double & { return s.cone.phi_deg; }},
-    {"cone-omega", "Cone tilt omega",
-     "Tilt omega of the cone axis about the camera y axis (deg), unless sensor-file is set.",
-     -20, 20, 0, [](Settings &s) -> double & { return s.cone.omega_deg; }},
-    {"occluded-start", "Occluded sector start",
-     "Start of the sector of cone angles blocked by the camera wiring (deg).",
-     0, 360, 0, [](Settings &s) -> double & { return s.occlusion.start_deg; }},
-    {"occluded-width", "Occluded sector width",
-     "Width of the blocked sector of cone angles (deg), 0 = none.",
-     0, 360, 0, [](Settings &s) -> double & { return s.occlusion.width_deg; }},
-    {"pipe-radius", "Pipe radius",
-     "Nominal inner radius of the pipe (mm).",
-     5, 2000, 59, [](Settings &s) -> double & { return s.pipe.radius_mm; }},
-    {"pipe-offset-x", "Pipe offset x",
-     "Camera-frame x (mm) where the pipe axis crosses the camera centre's plane z = 0.",
-     -500, 500, 0, [](Settings &s) -> double & { return s.pipe.offset_x_mm; }},
-    {"pipe-offset-y", "Pipe offset y",
-     "Camera-frame y (mm) where the pipe axis crosses the camera centre's plane z = 0.",
-     -500, 500, 0, [](Settings &s) -> double & { return s.pipe.offset_y_mm; }},
-    {"pipe-tilt-x", "Pipe tilt about x",
-     "Tilt of the pipe axis about the camera x axis (deg).",
-     -45, 45, 0, [](Settings &s) -> double & { return s.pipe.tilt_x_deg; }},
-    {"pipe-tilt-y", "Pipe tilt about y",
-     "Tilt of the pipe axis about the camera y axis (deg).",
-     -45, 45, 0, [](Settings &s) -> double & { return s.pipe.tilt_y_deg; }},
-    {"pipe-ovality", "Pipe ovality",
-     "Ovality (D_max - D_min) / D_nominal of an elliptic cross-section, 0 = round.",
-     0, 0.4, 0, [](Settings &s) -> double & { return s.pipe.ovality; }},
-    {"pipe-ovality-angle", "Pipe ovality angle",
-     "Pipe angle of the largest diameter (deg).",
-     -180, 180, 0, [](Settings &s) -> double & { return s.pipe.ovality_angle_deg; }},
-    {"dent-depth", "Dent depth",
-     "Inward depth of a dent in the pipe wall (mm), 0 = no dent.",
-     0, 100, 0, [](Settings &s) -> double & { return s.pipe.dent.depth_mm; }},
-    {"dent-angle", "Dent angle",
-     "Pipe angle of the dent centre (deg).",
-     -360, 360, 90, [](Settings &s) -> double & { return s.pipe.dent.angle_deg; }},
-    {"dent-width", "Dent width",
-     "Full width of the dent along the wall (mm of arc).",
-     0.1, 2000, 20, [](Settings &s) -> double & { return s.pipe.dent.width_mm; }},
-    {"dent-length", "Dent length",
-     "Full axial length of the dent (mm), 0 = along the whole pipe.",
-     0, 100000, 0, [](Settings &s) -> double & { return s.pipe.dent.length_mm; }},
-    {"dent-position", "Dent position",
-     "Axial position of the dent centre (mm from the camera centre at time 0).",
-     -1e6, 1e6, 0, [](Settings &s) -> double & { return s.pipe.dent.position_mm; }},
-    {"laser-height", "Line laser height",
-     "Height of the line laser's fan origin above the belt (mm).",
-     1, 10000, 400, [](Settings &s) -> double & { return s.laser_height; }},
-    {"laser-tilt", "Line laser tilt",
-     "Tilt of the light sheet about the x axis (deg), 0 = vertical.",
-     -60, 60, 0, [](Settings &s) -> double & { return s.laser_tilt; }},
-    {"laser-fan-angle", "Line laser fan half angle",
-     "Half opening angle of the laser fan within the sheet (deg).",
-     1, 85, 45, [](Settings &s) -> double & { return s.laser_fan; }},
-    {"plane-distance", "Plane distance",
-     "Distance of the target centre along the camera z axis (mm) without plane-poses.",
-     1, 100000, 300, [](Settings &s) -> double & { return s.plane_pose.distance_mm; }},
-    {"plane-tilt-x", "Plane tilt about x",
-     "Tilt of the target about the camera x axis (deg).",
-     -85, 85, 0, [](Settings &s) -> double & { return s.plane_pose.tilt_x_deg; }},
-    {"plane-tilt-y", "Plane tilt about y",
-     "Tilt of the target about the camera y axis (deg).",
-     -85, 85, 0, [](Settings &s) -> double & { return s.plane_pose.tilt_y_deg; }},
-    {"plane-offset-x", "Plane offset x",
-     "Camera-frame x of the target centre (mm).",
-     -10000, 10000, 0, [](Settings &s) -> double & { return s.plane_pose.offset_x_mm; }},
-    {"plane-offset-y", "Plane offset y",
-     "Camera-frame y of the target centre (mm).",
-     -10000, 10000, 0, [](Settings &s) -> double & { return s.plane_pose.offset_y_mm; }},
-    {"checkerboard-square", "Checkerboard square",
-     "Side of a checkerboard square (mm).",
-     0.5, 1000, 20, [](Settings &s) -> double & { return s.board_square; }},
-    {"checkerboard-margin", "Checkerboard margin",
-     "White margin around the checkerboard squares, where the target ends (mm).",
-     0, 1000, 15, [](Settings &s) -> double & { return s.board_margin; }},
-    {"stripe-sigma", "Stripe sigma",
-     "Standard deviation of the stripe's Gaussian cross-section (px).",
-     0.3, 50, 1.5, [](Settings &s) -> double & { return s.image.stripe_sigma_px; }},
-    {"peak-level", "Peak level",
-     "Stripe centre level on albedo 1 before clipping (DN, 8-bit scale).",
-     0, 10000, 200, [](Settings &s) -> double & { return s.image.peak_level; }},
-    {"saturation", "Saturation",
-     "Full-scale clip level (DN, 8-bit scale).",
-     1, 255, 255, [](Settings &s) -> double & { return s.image.saturation; }},
-    {"ambient", "Ambient light",
-     "Ambient light on albedo 1 at the image centre (DN), -1 = the scene's default.",
-     -1, 255, -1, [](Settings &s) -> double & { return s.image.ambient; }},
-    {"ambient-gradient-x", "Ambient gradient x",
-     "Change of the ambient light from the left to the right edge (DN).",
-     -255, 255, 0, [](Settings &s) -> double & { return s.image.ambient_gradient_x; }},
-    {"ambient-gradient-y", "Ambient gradient y",
-     "Change of the ambient light from the top to the bottom edge (DN).",
-     -255, 255, 0, [](Settings &s) -> double & { return s.image.ambient_gradient_y; }},
-    {"blur", "Lens blur",
-     "Gaussian sigma of the lens blur of the lit surfaces (px).",
-     0, 20, 1.0, [](Settings &s) -> double & { return s.image.blur_px; }},
-    {"speckle", "Speckle",
-     "Relative standard deviation of the laser speckle, 0 = none.",
-     0, 1, 0.1, [](Settings &s) -> double & { return s.image.speckle; }},
-    {"noise-sigma", "Noise sigma",
-     "Standard deviation of the sensor noise (DN, 8-bit scale).",
-     0, 50, 1.0, [](Settings &s) -> double & { return s.image.noise_sigma; }},
-    {"spot-level", "Spot level",
-     "Peak of the cone's undiffracted spot (DN), 0 = none.",
-     0, 10000, 0, [](Settings &s) -> double & { return s.image.spot_level; }},
-    {"spot-sigma", "Spot sigma",
-     "Gaussian radius of the undiffracted spot (px).",
-     0.3, 100, 2.5, [](Settings &s) -> double & { return s.image.spot_sigma_px; }},
-    {"glow-level", "Glow level",
-     "Stray-light glow at the spot's centre (DN), 0 = none.",
-     0, 255, 0, [](Settings &s) -> double & { return s.image.glow_level; }},
-    {"glow-radius", "Glow radius",
-     "Half-level radius of the stray-light glow (px).",
-     1, 10000, 80, [](Settings &s) -> double & { return s.image.glow_radius_px; }},
-};
-
-constexpr guint kDoubleCount = G_N_ELEMENTS(kDoubles);
 
 LASER3D_DEFINE_ENUM_TYPE(scene_kind_type, "GstLaserSceneKind",
       {int(SceneKind::Pipe), "Cone laser inside a pipe (002)", "pipe"},
@@ -323,19 +172,62 @@ LASER3D_DEFINE_ENUM_TYPE(plane_laser_type, "GstLaserScenePlaneLaser",
 GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASERSCENE_CAPS));
 
+/* ---- the scene parameter table as GObject properties: the same key, range and default;
+ * a row with an automatic value also takes -1 (the scene's default) */
+double property_minimum(const SceneParameter &row) {
+  return row.has_automatic ? -1 : row.minimum;
+}
+
+double property_default(const SceneParameter &row) {
+  return row.has_automatic ? -1 : row.fallback;
+}
+
+void install_scene_parameter_properties(GObjectClass *klass, guint first_id, GParamFlags flags) {
+  guint id = first_id;
+  for (const SceneParameter &row : scene_parameter_rows()) {
+    GParamSpec *spec = nullptr;
+    switch (row.type) {
+      case SceneParameterType::Real:
+        spec = g_param_spec_double(row.key, row.nick, row.blurb, property_minimum(row),
+                                   row.maximum, property_default(row), flags);
+        break;
+      case SceneParameterType::Int:
+        spec = g_param_spec_int(row.key, row.nick, row.blurb, int(property_minimum(row)),
+                                int(row.maximum), int(property_default(row)), flags);
+        break;
+      case SceneParameterType::UInt:
+        spec = g_param_spec_uint(row.key, row.nick, row.blurb, guint(property_minimum(row)),
+                                 guint(row.maximum), guint(property_default(row)), flags);
+        break;
+    }
+    g_object_class_install_property(klass, id++, spec);
+  }
+}
+
+void set_row_from_value(const SceneParameter &row, SceneParams &values, const GValue *value) {
+  switch (row.type) {
+    case SceneParameterType::Real: row.set(values, g_value_get_double(value)); break;
+    case SceneParameterType::Int: row.set(values, g_value_get_int(value)); break;
+    case SceneParameterType::UInt: row.set(values, g_value_get_uint(value)); break;
+  }
+}
+
+void set_value_from_row(const SceneParameter &row, const SceneParams &values, GValue *value) {
+  switch (row.type) {
+    case SceneParameterType::Real: g_value_set_double(value, row.get(values)); break;
+    case SceneParameterType::Int: g_value_set_int(value, int(row.get(values))); break;
+    case SceneParameterType::UInt: g_value_set_uint(value, guint(row.get(values))); break;
+  }
+}
+
 /* The scene parameters the settings describe (files loaded in start()). Throws
  * CalibrationError (scene file) or std::invalid_argument (inconsistent values). */
 SceneParams build_params(const Settings &s, const State &st) {
   SceneParams p = SceneParams::defaults(s.scene);
   p.plane.laser = s.plane_laser;
-  p.cone = st.file_sensor ? *st.file_sensor : s.cone;
-  p.occlusion = s.occlusion;
-  p.pipe = s.pipe;
-  p.speed_mm_s = s.speed;
+  for (const SceneParameter &row : scene_parameter_rows()) row.set(p, row.get(s.values));
+  if (st.file_sensor) p.cone = *st.file_sensor;
   p.conveyor.objects = ConveyorParams::preset(s.preset);
-  p.conveyor.laser.origin_mm = Eigen::Vector3d(0, 0, s.laser_height);
-  p.conveyor.laser.tilt_deg = s.laser_tilt;
-  p.conveyor.laser.fan_half_angle_deg = s.laser_fan;
   if (!s.camera_pose.empty()) {
     const auto pose = CameraPose::parse(s.camera_pose);
     if (!pose)
@@ -352,24 +244,16 @@ SceneParams build_params(const Settings &s, const State &st) {
       throw std::invalid_argument("plane-poses '" + s.plane_poses +
                                   "': expected distance,tilt_x,tilt_y[,offset_x,offset_y];...");
     p.plane.poses = *poses;
-  } else {
-    p.plane.poses = {s.plane_pose};
   }
-  p.plane.board.cols = s.board_cols;
-  p.plane.board.rows = s.board_rows;
-  p.plane.board.square_mm = s.board_square;
-  p.plane.board.margin_mm = s.board_margin;
-  const double scene_ambient = p.image.ambient;
-  p.image = s.image;
-  p.image.ambient = scene_ambient;
   if (!s.scene_file.empty()) p.load_scene_file(s.scene_file);
-  /* defaults that depend on what the scene file chose */
-  if (s.image.ambient >= 0)
-    p.image.ambient = s.image.ambient;
-  else if (p.kind == SceneKind::Plane)
-    p.image.ambient = p.plane.board.enabled() ? 160 : 12;
-  else
-    p.image.ambient = p.kind == SceneKind::Conveyor ? 12 : 4;
+  /* ambient = -1: the default of the scene the file may have chosen */
+  const bool file_ambient = p.image.ambient >= 0;
+  if (!file_ambient) {
+    if (p.kind == SceneKind::Plane)
+      p.image.ambient = p.plane.board.enabled() ? 160 : 12;
+    else
+      p.image.ambient = p.kind == SceneKind::Conveyor ? 12 : 4;
+  }
   p.camera = st.file_camera ? *st.file_camera
                             : (p.uses_conveyor_rig() ? conveyor_camera() : pirate_camera());
   return p;
@@ -402,7 +286,6 @@ static void gst_laser_scene_src_set_property(GObject *object, guint prop_id, con
       live = s.is_live;
       break;
     case PROP_CACHE_FRAMES: s.cache_frames = g_value_get_uint(value); break;
-    case PROP_SEED: s.image.seed = g_value_get_uint(value); break;
     case PROP_TRUTH_MESSAGES: s.truth_messages = g_value_get_boolean(value); break;
     case PROP_CAMERA_FILE: s.camera_file = string_from_value(value); break;
     case PROP_SENSOR_FILE: s.sensor_file = string_from_value(value); break;
@@ -412,11 +295,9 @@ static void gst_laser_scene_src_set_property(GObject *object, guint prop_id, con
     case PROP_CAMERA_POSE: s.camera_pose = string_from_value(value); break;
     case PROP_PLANE_POSES: s.plane_poses = string_from_value(value); break;
     case PROP_PLANE_LASER: s.plane_laser = PlaneLaser(g_value_get_enum(value)); break;
-    case PROP_CHECKERBOARD_COLS: s.board_cols = g_value_get_int(value); break;
-    case PROP_CHECKERBOARD_ROWS: s.board_rows = g_value_get_int(value); break;
     default:
-      if (prop_id >= PROP_FIRST_DOUBLE && prop_id < PROP_FIRST_DOUBLE + kDoubleCount) {
-        kDoubles[prop_id - PROP_FIRST_DOUBLE].field(s) = g_value_get_double(value);
+      if (prop_id >= PROP_FIRST_ROW && prop_id < PROP_FIRST_ROW + scene_parameter_count()) {
+        set_row_from_value(scene_parameters_begin()[prop_id - PROP_FIRST_ROW], s.values, value);
         break;
       }
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -436,7 +317,6 @@ static void gst_laser_scene_src_get_property(GObject *object, guint prop_id, GVa
     case PROP_SCENE: g_value_set_enum(value, int(s.scene)); break;
     case PROP_IS_LIVE: g_value_set_boolean(value, s.is_live); break;
     case PROP_CACHE_FRAMES: g_value_set_uint(value, s.cache_frames); break;
-    case PROP_SEED: g_value_set_uint(value, s.image.seed); break;
     case PROP_TRUTH_MESSAGES: g_value_set_boolean(value, s.truth_messages); break;
     case PROP_CAMERA_FILE: g_value_set_string(value, s.camera_file.c_str()); break;
     case PROP_SENSOR_FILE: g_value_set_string(value, s.sensor_file.c_str()); break;
@@ -446,11 +326,9 @@ static void gst_laser_scene_src_get_property(GObject *object, guint prop_id, GVa
     case PROP_CAMERA_POSE: g_value_set_string(value, s.camera_pose.c_str()); break;
     case PROP_PLANE_POSES: g_value_set_string(value, s.plane_poses.c_str()); break;
     case PROP_PLANE_LASER: g_value_set_enum(value, int(s.plane_laser)); break;
-    case PROP_CHECKERBOARD_COLS: g_value_set_int(value, s.board_cols); break;
-    case PROP_CHECKERBOARD_ROWS: g_value_set_int(value, s.board_rows); break;
     default:
-      if (prop_id >= PROP_FIRST_DOUBLE && prop_id < PROP_FIRST_DOUBLE + kDoubleCount) {
-        g_value_set_double(value, kDoubles[prop_id - PROP_FIRST_DOUBLE].field(s));
+      if (prop_id >= PROP_FIRST_ROW && prop_id < PROP_FIRST_ROW + scene_parameter_count()) {
+        set_value_from_row(scene_parameters_begin()[prop_id - PROP_FIRST_ROW], s.values, value);
         break;
       }
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -767,11 +645,6 @@ static void gst_laser_scene_src_class_init(GstLaserSceneSrcClass *klass) {
                         "Frames rendered once and replayed cyclically, 0 = render every frame.",
                         0, 3600, 0, kParamReadWriteReady));
   g_object_class_install_property(
-      gobject_class, PROP_SEED,
-      g_param_spec_uint("seed", "Seed",
-                        "Seed of the noise and speckle: the same seed gives the same frames.",
-                        0, G_MAXUINT, 0, kParamReadWritePlaying));
-  g_object_class_install_property(
       gobject_class, PROP_TRUTH_MESSAGES,
       g_param_spec_boolean("truth-messages", "Truth messages",
                            "Post a laserscene-truth element message for every frame.",
@@ -818,23 +691,7 @@ static void gst_laser_scene_src_class_init(GstLaserSceneSrcClass *klass) {
       g_param_spec_enum("plane-laser", "Plane laser",
                         "What lights the calibration target.",
                         plane_laser_type(), int(PlaneLaser::Cone), kParamReadWritePlaying));
-  g_object_class_install_property(
-      gobject_class, PROP_CHECKERBOARD_COLS,
-      g_param_spec_int("checkerboard-cols", "Checkerboard columns",
-                       "Inner corners per checkerboard row, 0 = a plain target.",
-                       0, 100, 0, kParamReadWritePlaying));
-  g_object_class_install_property(
-      gobject_class, PROP_CHECKERBOARD_ROWS,
-      g_param_spec_int("checkerboard-rows", "Checkerboard rows",
-                       "Inner corners per checkerboard column, 0 = a plain target.",
-                       0, 100, 0, kParamReadWritePlaying));
-  for (guint i = 0; i < kDoubleCount; ++i) {
-    const DoubleProperty &d = kDoubles[i];
-    g_object_class_install_property(
-        gobject_class, PROP_FIRST_DOUBLE + i,
-        g_param_spec_double(d.name, d.nick, d.blurb, d.minimum, d.maximum, d.fallback,
-                            kParamReadWritePlaying));
-  }
+  install_scene_parameter_properties(gobject_class, PROP_FIRST_ROW, kParamReadWritePlaying);
 
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(

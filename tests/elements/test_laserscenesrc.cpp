@@ -3,6 +3,7 @@
  * curve, files and properties are checked, negotiation failures name what is accepted. */
 #include <laser3d/gst/meta.h>
 #include <laser3d/gst/scene_structure.h>
+#include <laser3d/simulation/scene_parameters.h>
 #include <laser3d/simulation/scene.h>
 
 #include <gst/app/gstappsink.h>
@@ -10,7 +11,9 @@
 #include <gst/video/video.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -326,7 +329,7 @@ TEST(LaserSceneSrc, TruthMessageReconstructsTheFrameAndTheCurve) {
 TEST(LaserSceneSrc, ConveyorTruthCarriesTheMovingObjects) {
   TempDir dir;
   const std::string path = dir.file("scene.yaml");
-  std::ofstream(path) << "%YAML:1.0\n---\nscene: conveyor\nspeed_mm_per_s: 60\n"
+  std::ofstream(path) << "%YAML:1.0\n---\nscene: conveyor\nspeed: 60\n"
                          "objects:\n  - { type: box, x_mm: 10, y_mm: -30, length_mm: 50, width_mm: 40, height_mm: 20 }\n";
   const auto frames =
       pull_frames("scene-file=" + path + " camera=right", "video/x-raw,width=640,height=480,framerate=10/1", 4);
@@ -473,3 +476,65 @@ TEST(LaserSceneSrc, PropertiesChangedWhilePlayingApplyToTheNextFrames) {
 }
 
 }  // namespace
+
+/* Every row of the scene parameter table is a property with the row's range and default, and
+ * its value reaches the scene: property -> truth structure -> scene file -> SceneParams. */
+TEST(LaserSceneSrc, EveryTableRowRoundTripsPropertyStructureAndSceneFile) {
+  using namespace laser3d;
+  GstElement *e = gst_element_factory_make("laserscenesrc", nullptr);
+  ASSERT_TRUE(e);
+  std::string props = "scene=pipe";
+  std::vector<double> values;
+  for (const SceneParameter &row : scene_parameter_rows()) {
+    GParamSpec *spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), row.key);
+    ASSERT_TRUE(spec) << row.key << " is no property";
+    EXPECT_STREQ(g_param_spec_get_blurb(spec), row.blurb);
+    const double lo = row.has_automatic ? -1 : row.minimum;
+    const double def = row.has_automatic ? -1 : row.fallback;
+    if (G_IS_PARAM_SPEC_DOUBLE(spec)) {
+      EXPECT_EQ(G_PARAM_SPEC_DOUBLE(spec)->minimum, lo) << row.key;
+      EXPECT_EQ(G_PARAM_SPEC_DOUBLE(spec)->maximum, row.maximum) << row.key;
+      EXPECT_EQ(G_PARAM_SPEC_DOUBLE(spec)->default_value, def) << row.key;
+    } else if (G_IS_PARAM_SPEC_INT(spec)) {
+      EXPECT_EQ(G_PARAM_SPEC_INT(spec)->minimum, lo) << row.key;
+      EXPECT_EQ(G_PARAM_SPEC_INT(spec)->maximum, row.maximum) << row.key;
+      EXPECT_EQ(G_PARAM_SPEC_INT(spec)->default_value, def) << row.key;
+    } else {
+      ASSERT_TRUE(G_IS_PARAM_SPEC_UINT(spec)) << row.key;
+      EXPECT_EQ(G_PARAM_SPEC_UINT(spec)->minimum, lo) << row.key;
+      EXPECT_EQ(G_PARAM_SPEC_UINT(spec)->maximum, row.maximum) << row.key;
+      EXPECT_EQ(G_PARAM_SPEC_UINT(spec)->default_value, def) << row.key;
+    }
+    /* an in-range value 1 % of the range from the default (the pipe stays valid) */
+    const double step = std::max(0.01 * (row.maximum - row.minimum), 1e-3);
+    double v = row.fallback + step <= row.maximum ? row.fallback + step : row.fallback - step;
+    if (row.type != SceneParameterType::Real) v = std::round(v) == row.fallback ? v + 1 : std::round(v);
+    values.push_back(v);
+    char text[48];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    props += std::string(" ") + row.key + "=" + text;
+  }
+  gst_object_unref(e);
+  const auto frames = pull_frames(props, "video/x-raw,width=160,height=120,framerate=10/1", 1);
+  ASSERT_EQ(frames.size(), 1u);
+  const SceneParams from_truth = scene_params_from_structure(frames[0].meta);
+  TempDir dir;
+  const std::string path = dir.file("scene.yaml");
+  {
+    std::ofstream yaml(path);
+    yaml << "%YAML:1.0\n---\n";
+    for (const SceneParameter &row : scene_parameter_rows()) {
+      char text[48];
+      std::snprintf(text, sizeof text, "%.17g", row.get(from_truth));
+      yaml << row.key << ": " << text << "\n";
+    }
+  }
+  SceneParams from_file = SceneParams::defaults(SceneKind::Conveyor);
+  from_file.load_scene_file(path);
+  size_t i = 0;
+  for (const SceneParameter &row : scene_parameter_rows()) {
+    EXPECT_EQ(row.get(from_truth), values[i]) << row.key << ": property -> structure";
+    EXPECT_EQ(row.get(from_file), values[i]) << row.key << ": structure -> scene file";
+    ++i;
+  }
+}

@@ -8,6 +8,7 @@ unit_tests = {
   'camera_model' : [],
   'ply' : [],
   'scene' : [],
+  'scene_parameters' : [],
   'cone_geometry' : [],
   'cone_kernels' : ['triangulate'],
   'pipe_fit' : [],

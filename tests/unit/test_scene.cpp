@@ -286,6 +286,29 @@ TEST(ScenePipe, DentOvalityAndOccludedSector) {
               1e-9);
 }
 
+/* The top of pipe-ovality's range (scene_parameters.h): the stripe still lies on the cone and
+ * on the ellipse with semi-axes 1.25 R and 0.75 R. */
+TEST(ScenePipe, OvalityAtTheTopOfItsRange) {
+  SceneParams p = SceneParams::defaults(SceneKind::Pipe);
+  p.pipe.ovality = 0.5;
+  p.pipe.ovality_angle_deg = 30;
+  const Scene scene(p, 640, 480);
+  const FrameTruth truth = scene.truth(0, 0);
+  ASSERT_EQ(truth.curves.size(), 1u);
+  EXPECT_TRUE(truth.curves[0].closed);
+  double rmin = 1e9, rmax = 0;
+  for (const StripePoint &sp : truth.curves[0].points) {
+    const double r = std::hypot(sp.scene_point.x(), sp.scene_point.y());
+    const double phi = std::atan2(sp.scene_point.y(), sp.scene_point.x());
+    EXPECT_NEAR(r, expected_wall_radius(p.pipe, phi, sp.scene_point.z()), 1e-6);
+    EXPECT_NEAR(p.cone.cone_residual(sp.camera_point), 0, 1e-6);
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
+  EXPECT_NEAR(rmax, 59 * 1.25, 0.01);
+  EXPECT_NEAR(rmin, 59 * 0.75, 0.01);
+}
+
 TEST(ScenePipe, MotionAlongThePipeMovesAnAxialDent) {
   SceneParams p = SceneParams::defaults(SceneKind::Pipe);
   p.pipe.dent = PipeDent{2.0, -90, 30, 20, 300};
@@ -784,18 +807,18 @@ TEST(SceneFile, ObjectsPosesAndPipeAreRead) {
   test::TempDir dir;
   const std::string path = dir.file("scene.yaml");
   std::ofstream(path) << "%YAML:1.0\n---\n"
-                         "scene: conveyor\nspeed_mm_per_s: 25.5\n"
+                         "scene: conveyor\nspeed: 25.5\n"
                          "objects:\n"
                          "  - { type: box, x_mm: -20, y_mm: -40, length_mm: 30, width_mm: 20, height_mm: 12.5, yaw_deg: 15 }\n"
                          "  - { type: bottle, x_mm: 40, y_mm: -100, radius_mm: 30, height_mm: 90,\n"
                          "      buds: [ { dx_mm: 5, dy_mm: -3, radius_mm: 8, height_mm: 12 } ] }\n"
                          "  - { type: slab, y_mm: -200, height_mm: 15 }\n"
-                         "camera_pose: { x_mm: 10, y_mm: -250, z_mm: 300, yaw_deg: 5, pitch_deg: 50, roll_deg: 2 }\n"
-                         "laser: { origin_z_mm: 500, tilt_deg: 5 }\n"
-                         "pipe: { radius_mm: 40, tilt_x_deg: 2 }\n"
-                         "dent: { depth_mm: 1.5, angle_deg: 45 }\n"
-                         "plane_poses: [ { distance_mm: 200, tilt_x_deg: 10 }, { distance_mm: 300 } ]\n"
-                         "checkerboard: { cols: 7, rows: 5, square_mm: 25 }\n";
+                         "camera-pose: \"10,-250,300,5,50,2\"\n"
+                         "laser-height: 500\nlaser-tilt: 5\n"
+                         "pipe-radius: 40\npipe-tilt-x: 2\n"
+                         "dent-depth: 1.5\ndent-angle: 45\n"
+                         "plane-poses: [ { plane-distance: 200, plane-tilt-x: 10 }, { plane-distance: 300 } ]\n"
+                         "checkerboard-cols: 7\ncheckerboard-rows: 5\ncheckerboard-square: 25\n";
   SceneParams p = SceneParams::defaults(SceneKind::Pipe);
   p.load_scene_file(path);
   EXPECT_EQ(p.kind, SceneKind::Conveyor);
@@ -838,8 +861,12 @@ TEST(SceneFile, ErrorsNameTheFileAndTheKey) {
                           "objects[1].height_mm");
   expect_scene_file_error("objects:\n  - { type: cone }\n", "objects[0].type");
   expect_scene_file_error("scene: tube\n", "scene");
-  expect_scene_file_error("pipe: { radius_mm: abc }\n", "pipe.radius_mm");
-  expect_scene_file_error("speed: 3\n", "speed");
+  expect_scene_file_error("pipe-radius: abc\n", "pipe-radius");
+  expect_scene_file_error("speed_mm_per_s: 3\n", "speed_mm_per_s");
+  expect_scene_file_error("plane-poses: [ { plane-distance: 200, pipe-radius: 10 } ]\n",
+                          "plane-poses[0].pipe-radius");
+  expect_scene_file_error("checkerboard-cols: 2.5\n", "checkerboard-cols");
+  expect_scene_file_error("camera-pose: \"1,2,3\"\n", "camera-pose");
   expect_scene_file_error("objects:\n  - { type: bottle, radius_mm: 20, buds: [ { radius_mm: 30 } ] }\n",
                           "objects[0].buds[0].radius_mm");
   SceneParams p;

@@ -2,6 +2,8 @@
 
 #include "gst_util.h"
 
+#include <laser3d/simulation/scene_parameters.h>
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -84,51 +86,29 @@ ConveyorObject object_from_structure(const GstStructure *s) {
 void scene_params_to_structure(const SceneParams &params, GstStructure *s) {
   const SceneParams &p = params;
   gst_structure_set(
-      s, "scene", G_TYPE_STRING, to_string(p.kind), "speed", G_TYPE_DOUBLE, p.speed_mm_s,
+      s, "scene", G_TYPE_STRING, to_string(p.kind),
       /* camera */
       "camera-width", G_TYPE_INT, p.camera.width, "camera-height", G_TYPE_INT, p.camera.height,
       "camera-fx", G_TYPE_DOUBLE, p.camera.fx, "camera-fy", G_TYPE_DOUBLE, p.camera.fy, "camera-cx",
       G_TYPE_DOUBLE, p.camera.cx, "camera-cy", G_TYPE_DOUBLE, p.camera.cy, "camera-lens",
-      G_TYPE_STRING, p.camera.lens == LensModel::Fisheye ? "fisheye" : "pinhole",
-      /* cone sensor */
-      "cone-half-angle", G_TYPE_DOUBLE, p.cone.half_angle_deg, "cone-tz", G_TYPE_DOUBLE,
-      p.cone.tz_mm, "cone-tx", G_TYPE_DOUBLE, p.cone.tx_mm, "cone-ty", G_TYPE_DOUBLE, p.cone.ty_mm,
-      "cone-phi", G_TYPE_DOUBLE, p.cone.phi_deg, "cone-omega", G_TYPE_DOUBLE, p.cone.omega_deg,
-      "occluded-start", G_TYPE_DOUBLE, p.occlusion.start_deg, "occluded-width", G_TYPE_DOUBLE,
-      p.occlusion.width_deg,
-      /* pipe */
-      "pipe-radius", G_TYPE_DOUBLE, p.pipe.radius_mm, "pipe-offset-x", G_TYPE_DOUBLE,
-      p.pipe.offset_x_mm, "pipe-offset-y", G_TYPE_DOUBLE, p.pipe.offset_y_mm, "pipe-tilt-x",
-      G_TYPE_DOUBLE, p.pipe.tilt_x_deg, "pipe-tilt-y", G_TYPE_DOUBLE, p.pipe.tilt_y_deg,
-      "pipe-ovality", G_TYPE_DOUBLE, p.pipe.ovality, "pipe-ovality-angle", G_TYPE_DOUBLE,
-      p.pipe.ovality_angle_deg, "pipe-albedo", G_TYPE_DOUBLE, p.pipe.albedo, "dent-depth",
-      G_TYPE_DOUBLE, p.pipe.dent.depth_mm, "dent-angle", G_TYPE_DOUBLE, p.pipe.dent.angle_deg,
-      "dent-width", G_TYPE_DOUBLE, p.pipe.dent.width_mm, "dent-length", G_TYPE_DOUBLE,
-      p.pipe.dent.length_mm, "dent-position", G_TYPE_DOUBLE, p.pipe.dent.position_mm,
-      /* conveyor */
-      "laser-origin-x", G_TYPE_DOUBLE, p.conveyor.laser.origin_mm.x(), "laser-origin-y",
-      G_TYPE_DOUBLE, p.conveyor.laser.origin_mm.y(), "laser-origin-z", G_TYPE_DOUBLE,
-      p.conveyor.laser.origin_mm.z(), "laser-tilt", G_TYPE_DOUBLE, p.conveyor.laser.tilt_deg,
-      "laser-fan-half-angle", G_TYPE_DOUBLE, p.conveyor.laser.fan_half_angle_deg, "camera-pose",
-      G_TYPE_STRING, p.conveyor.camera.to_text().c_str(), "belt-albedo", G_TYPE_DOUBLE,
-      p.conveyor.belt_albedo,
-      /* plane */
-      "plane-poses", G_TYPE_STRING, PlanePose::to_text(p.plane.poses).c_str(), "plane-laser",
-      G_TYPE_STRING, to_string(p.plane.laser), "plane-albedo", G_TYPE_DOUBLE, p.plane.albedo,
-      "background-albedo", G_TYPE_DOUBLE, p.plane.background_albedo, "board-cols", G_TYPE_INT,
-      p.plane.board.cols, "board-rows", G_TYPE_INT, p.plane.board.rows, "board-square",
-      G_TYPE_DOUBLE, p.plane.board.square_mm, "board-margin", G_TYPE_DOUBLE, p.plane.board.margin_mm,
-      "board-white", G_TYPE_DOUBLE, p.plane.board.white_albedo, "board-black", G_TYPE_DOUBLE,
-      p.plane.board.black_albedo,
-      /* image model */
-      "stripe-sigma", G_TYPE_DOUBLE, p.image.stripe_sigma_px, "peak-level", G_TYPE_DOUBLE,
-      p.image.peak_level, "saturation", G_TYPE_DOUBLE, p.image.saturation, "ambient", G_TYPE_DOUBLE,
-      p.image.ambient, "ambient-gradient-x", G_TYPE_DOUBLE, p.image.ambient_gradient_x,
-      "ambient-gradient-y", G_TYPE_DOUBLE, p.image.ambient_gradient_y, "blur", G_TYPE_DOUBLE, p.image.blur_px, "speckle", G_TYPE_DOUBLE,
-      p.image.speckle, "noise-sigma", G_TYPE_DOUBLE, p.image.noise_sigma, "spot-level",
-      G_TYPE_DOUBLE, p.image.spot_level, "spot-sigma", G_TYPE_DOUBLE, p.image.spot_sigma_px,
-      "glow-level", G_TYPE_DOUBLE, p.image.glow_level, "glow-radius", G_TYPE_DOUBLE,
-      p.image.glow_radius_px, "seed", G_TYPE_UINT, p.image.seed, nullptr);
+      G_TYPE_STRING, p.camera.lens == LensModel::Fisheye ? "fisheye" : "pinhole", "camera-pose",
+      G_TYPE_STRING, p.conveyor.camera.to_text().c_str(), "plane-poses", G_TYPE_STRING,
+      PlanePose::to_text(p.plane.poses).c_str(), "plane-laser", G_TYPE_STRING,
+      to_string(p.plane.laser), nullptr);
+  /* every scalar of the parameter table, under its property name */
+  for (const SceneParameter &row : scene_parameter_rows()) {
+    switch (row.type) {
+      case SceneParameterType::Real:
+        gst_structure_set(s, row.key, G_TYPE_DOUBLE, row.get(p), nullptr);
+        break;
+      case SceneParameterType::Int:
+        gst_structure_set(s, row.key, G_TYPE_INT, int(row.get(p)), nullptr);
+        break;
+      case SceneParameterType::UInt:
+        gst_structure_set(s, row.key, G_TYPE_UINT, guint(row.get(p)), nullptr);
+        break;
+    }
+  }
   set_double_array(s, "camera-distortion", p.camera.dist.data(),
                    p.camera.lens == LensModel::Fisheye ? 4 : p.camera.num_coefficients);
   GValue objects = G_VALUE_INIT;
@@ -147,7 +127,6 @@ SceneParams scene_params_from_structure(const GstStructure *s) {
   const auto kind = scene_kind_from_string(get_string(s, "scene"));
   if (!kind) throw std::invalid_argument("laserscene-truth: unknown scene");
   p.kind = *kind;
-  p.speed_mm_s = get_double(s, "speed");
   CameraModel &c = p.camera;
   c.width = get_int(s, "camera-width");
   c.height = get_int(s, "camera-height");
@@ -162,35 +141,9 @@ SceneParams scene_params_from_structure(const GstStructure *s) {
   c.dist.fill(0);
   for (size_t i = 0; i < dist.size(); ++i) c.dist[i] = dist[i];
   c.num_coefficients = int(dist.size());
-  p.cone.half_angle_deg = get_double(s, "cone-half-angle");
-  p.cone.tz_mm = get_double(s, "cone-tz");
-  p.cone.tx_mm = get_double(s, "cone-tx");
-  p.cone.ty_mm = get_double(s, "cone-ty");
-  p.cone.phi_deg = get_double(s, "cone-phi");
-  p.cone.omega_deg = get_double(s, "cone-omega");
-  p.occlusion.start_deg = get_double(s, "occluded-start");
-  p.occlusion.width_deg = get_double(s, "occluded-width");
-  p.pipe.radius_mm = get_double(s, "pipe-radius");
-  p.pipe.offset_x_mm = get_double(s, "pipe-offset-x");
-  p.pipe.offset_y_mm = get_double(s, "pipe-offset-y");
-  p.pipe.tilt_x_deg = get_double(s, "pipe-tilt-x");
-  p.pipe.tilt_y_deg = get_double(s, "pipe-tilt-y");
-  p.pipe.ovality = get_double(s, "pipe-ovality");
-  p.pipe.ovality_angle_deg = get_double(s, "pipe-ovality-angle");
-  p.pipe.albedo = get_double(s, "pipe-albedo");
-  p.pipe.dent.depth_mm = get_double(s, "dent-depth");
-  p.pipe.dent.angle_deg = get_double(s, "dent-angle");
-  p.pipe.dent.width_mm = get_double(s, "dent-width");
-  p.pipe.dent.length_mm = get_double(s, "dent-length");
-  p.pipe.dent.position_mm = get_double(s, "dent-position");
-  p.conveyor.laser.origin_mm = {get_double(s, "laser-origin-x"), get_double(s, "laser-origin-y"),
-                                get_double(s, "laser-origin-z")};
-  p.conveyor.laser.tilt_deg = get_double(s, "laser-tilt");
-  p.conveyor.laser.fan_half_angle_deg = get_double(s, "laser-fan-half-angle");
   const auto pose = CameraPose::parse(get_string(s, "camera-pose"));
   if (!pose) throw std::invalid_argument("laserscene-truth: malformed camera-pose");
   p.conveyor.camera = *pose;
-  p.conveyor.belt_albedo = get_double(s, "belt-albedo");
   const GValue *objects = gst_structure_get_value(s, "objects");
   if (!objects || !GST_VALUE_HOLDS_ARRAY(objects))
     throw std::invalid_argument("laserscene-truth: missing array field 'objects'");
@@ -207,32 +160,25 @@ SceneParams scene_params_from_structure(const GstStructure *s) {
   const auto laser = plane_laser_from_string(get_string(s, "plane-laser"));
   if (!laser) throw std::invalid_argument("laserscene-truth: unknown plane-laser");
   p.plane.laser = *laser;
-  p.plane.albedo = get_double(s, "plane-albedo");
-  p.plane.background_albedo = get_double(s, "background-albedo");
-  p.plane.board.cols = get_int(s, "board-cols");
-  p.plane.board.rows = get_int(s, "board-rows");
-  p.plane.board.square_mm = get_double(s, "board-square");
-  p.plane.board.margin_mm = get_double(s, "board-margin");
-  p.plane.board.white_albedo = get_double(s, "board-white");
-  p.plane.board.black_albedo = get_double(s, "board-black");
-  ImageModel &m = p.image;
-  m.stripe_sigma_px = get_double(s, "stripe-sigma");
-  m.peak_level = get_double(s, "peak-level");
-  m.saturation = get_double(s, "saturation");
-  m.ambient = get_double(s, "ambient");
-  m.ambient_gradient_x = get_double(s, "ambient-gradient-x");
-  m.ambient_gradient_y = get_double(s, "ambient-gradient-y");
-  m.blur_px = get_double(s, "blur");
-  m.speckle = get_double(s, "speckle");
-  m.noise_sigma = get_double(s, "noise-sigma");
-  m.spot_level = get_double(s, "spot-level");
-  m.spot_sigma_px = get_double(s, "spot-sigma");
-  m.glow_level = get_double(s, "glow-level");
-  m.glow_radius_px = get_double(s, "glow-radius");
-  guint seed = 0;
-  if (!gst_structure_get_uint(s, "seed", &seed))
-    throw std::invalid_argument("laserscene-truth: missing or non-uint field 'seed'");
-  m.seed = seed;
+  /* the table's scalars after the pose list: the plane-* rows address its first pose */
+  for (const SceneParameter &row : scene_parameter_rows()) {
+    double v = 0;
+    switch (row.type) {
+      case SceneParameterType::Real: v = get_double(s, row.key); break;
+      case SceneParameterType::Int: v = get_int(s, row.key); break;
+      case SceneParameterType::UInt: {
+        guint u = 0;
+        if (!gst_structure_get_uint(s, row.key, &u))
+          throw std::invalid_argument(std::string("laserscene-truth: missing or non-uint field '") +
+                                      row.key + "'");
+        v = u;
+        break;
+      }
+    }
+    if (const auto why = row.refusal(v))
+      throw std::invalid_argument(std::string("laserscene-truth: field '") + row.key + "' " + *why);
+    row.set(p, v);
+  }
   return p;
 }
 

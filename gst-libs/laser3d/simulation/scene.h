@@ -118,7 +118,7 @@ struct PipeParams {
   double radius_mm = 59;                /* nominal inner radius (002's 118 mm test pipe) */
   double offset_x_mm = 0, offset_y_mm = 0; /* pipe axis through (offset_x, offset_y, 0) */
   double tilt_x_deg = 0, tilt_y_deg = 0;   /* pipe axis = R_y(tilt_y) R_x(tilt_x) e_z */
-  double ovality = 0;                   /* (D_max - D_min) / D_nominal, [0, 0.5) */
+  double ovality = 0;                   /* (D_max - D_min) / D_nominal, [0, 0.5] */
   double ovality_angle_deg = 0;         /* direction phi of D_max */
   PipeDent dent;
   double albedo = 0.8;                  /* wall reflectance (stripe level and ambient) */
@@ -222,7 +222,8 @@ struct PlaneParams {
 };
 
 /* Everything that defines a scene. `camera` is given at its calibrated size and scaled to
- * the rendered size with CameraModel::scaled_to. */
+ * the rendered size with CameraModel::scaled_to. Every scalar member has one row (key, unit,
+ * range, default) in scene_parameters.h: add a row with a new member. */
 struct SceneParams {
   SceneKind kind = SceneKind::Pipe;
   CameraModel camera;     /* defaults(): pirate_camera() or conveyor_camera() */

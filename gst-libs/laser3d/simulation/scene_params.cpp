@@ -1,6 +1,7 @@
 /* Scene parameters: defaults, presets, the scene file and the truth structure round trip.
  * The geometry and the renderer are in scene.cpp. */
 #include "scene.h"
+#include "scene_parameters.h"
 
 #include <laser3d/calibration/calib_file.h>
 #include <laser3d/core/numeric.h>
@@ -123,6 +124,9 @@ class NodeReader {
   }
   /* Unknown keys are errors: a misspelt key must not silently keep a default. */
   void only(std::initializer_list<const char *> allowed) const {
+    only(std::vector<std::string>(allowed.begin(), allowed.end()));
+  }
+  void only(const std::vector<std::string> &allowed) const {
     std::set<std::string> names(allowed.begin(), allowed.end());
     for (const std::string &k : node_.keys())
       if (!names.count(k)) fail(k, "unknown key");
@@ -426,6 +430,22 @@ bool SceneParams::uses_conveyor_rig() const {
          (kind == SceneKind::Plane && plane.laser == PlaneLaser::Line);
 }
 
+namespace {
+
+/* Reads every table row present in `n` into *p (range-checked). */
+void read_rows(const NodeReader &n, SceneParams *p) {
+  for (const SceneParameter &row : scene_parameter_rows()) {
+    if (!n.has(row.key)) continue;
+    const cv::FileNode v = n.get(row.key);
+    if (row.type != SceneParameterType::Real && !v.isInt()) n.fail(row.key, "expected an integer");
+    const double value = row.type == SceneParameterType::Real ? n.real(row.key) : v.real();
+    if (const auto why = row.refusal(value)) n.fail(row.key, *why);
+    row.set(*p, value);
+  }
+}
+
+}  // namespace
+
 void SceneParams::load_scene_file(const std::string &path) {
   const CalibReader checked(path); /* file exists, parses, has a top-level map */
   cv::FileStorage fs;
@@ -435,43 +455,15 @@ void SceneParams::load_scene_file(const std::string &path) {
     throw CalibrationError(CalibrationError::Kind::Syntax, path, "", "malformed file: " + e.err);
   }
   const NodeReader top(path, fs.root(), "");
-  top.only({"scene", "speed_mm_per_s", "pipe", "dent", "occluded_sector", "objects", "laser",
-            "camera_pose", "belt_albedo", "plane_poses", "plane_laser", "checkerboard",
-            "plane_albedo", "background_albedo"});
+  std::vector<std::string> allowed{"scene", "objects", "camera-pose", "plane-poses", "plane-laser"};
+  for (const SceneParameter &row : scene_parameter_rows()) allowed.emplace_back(row.key);
+  top.only(allowed);
   if (top.has("scene")) {
     const auto k = scene_kind_from_string(top.text("scene"));
     if (!k) top.fail("scene", "expected pipe, conveyor or plane");
     kind = *k;
   }
-  top.real_into("speed_mm_per_s", &speed_mm_s, -10000, 10000);
-  if (top.has("pipe")) {
-    const NodeReader n = top.map("pipe");
-    n.only({"radius_mm", "offset_x_mm", "offset_y_mm", "tilt_x_deg", "tilt_y_deg", "ovality",
-            "ovality_angle_deg", "albedo"});
-    n.real_into("radius_mm", &pipe.radius_mm, 5, 5000);
-    n.real_into("offset_x_mm", &pipe.offset_x_mm, -1000, 1000);
-    n.real_into("offset_y_mm", &pipe.offset_y_mm, -1000, 1000);
-    n.real_into("tilt_x_deg", &pipe.tilt_x_deg, -45, 45);
-    n.real_into("tilt_y_deg", &pipe.tilt_y_deg, -45, 45);
-    n.real_into("ovality", &pipe.ovality, 0, 0.5);
-    n.real_into("ovality_angle_deg", &pipe.ovality_angle_deg, -360, 360);
-    n.real_into("albedo", &pipe.albedo, 0, 1);
-  }
-  if (top.has("dent")) {
-    const NodeReader n = top.map("dent");
-    n.only({"depth_mm", "angle_deg", "width_mm", "length_mm", "position_mm"});
-    n.real_into("depth_mm", &pipe.dent.depth_mm, 0, 1000);
-    n.real_into("angle_deg", &pipe.dent.angle_deg, -360, 360);
-    n.real_into("width_mm", &pipe.dent.width_mm, 0.1, 10000);
-    n.real_into("length_mm", &pipe.dent.length_mm, 0, 100000);
-    n.real_into("position_mm", &pipe.dent.position_mm, -1e6, 1e6);
-  }
-  if (top.has("occluded_sector")) {
-    const NodeReader n = top.map("occluded_sector");
-    n.only({"start_deg", "width_deg"});
-    n.real_into("start_deg", &occlusion.start_deg, -360, 360);
-    n.real_into("width_deg", &occlusion.width_deg, 0, 360);
-  }
+  read_rows(top, this);
   if (top.has("objects")) {
     conveyor.objects.clear();
     for (const NodeReader &n : top.list("objects")) {
@@ -516,70 +508,52 @@ void SceneParams::load_scene_file(const std::string &path) {
       conveyor.objects.push_back(o);
     }
   }
-  if (top.has("laser")) {
-    const NodeReader n = top.map("laser");
-    n.only({"origin_x_mm", "origin_y_mm", "origin_z_mm", "tilt_deg", "fan_half_angle_deg"});
-    n.real_into("origin_x_mm", &conveyor.laser.origin_mm.x(), -1e5, 1e5);
-    n.real_into("origin_y_mm", &conveyor.laser.origin_mm.y(), -1e5, 1e5);
-    n.real_into("origin_z_mm", &conveyor.laser.origin_mm.z(), 1, 1e5);
-    n.real_into("tilt_deg", &conveyor.laser.tilt_deg, -60, 60);
-    n.real_into("fan_half_angle_deg", &conveyor.laser.fan_half_angle_deg, 1, 85);
+  if (top.has("camera-pose")) {
+    const auto pose = CameraPose::parse(top.text("camera-pose"));
+    if (!pose) top.fail("camera-pose", "expected \"x,y,z,yaw,pitch,roll\" (mm, deg)");
+    conveyor.camera = *pose;
   }
-  if (top.has("camera_pose")) {
-    const NodeReader n = top.map("camera_pose");
-    n.only({"x_mm", "y_mm", "z_mm", "yaw_deg", "pitch_deg", "roll_deg"});
-    n.real_into("x_mm", &conveyor.camera.position_mm.x(), -1e5, 1e5);
-    n.real_into("y_mm", &conveyor.camera.position_mm.y(), -1e5, 1e5);
-    n.real_into("z_mm", &conveyor.camera.position_mm.z(), 1, 1e5);
-    n.real_into("yaw_deg", &conveyor.camera.yaw_deg, -360, 360);
-    n.real_into("pitch_deg", &conveyor.camera.pitch_deg, -90, 90);
-    n.real_into("roll_deg", &conveyor.camera.roll_deg, -180, 180);
-  }
-  top.real_into("belt_albedo", &conveyor.belt_albedo, 0, 1);
-  if (top.has("plane_poses")) {
-    plane.poses.clear();
-    for (const NodeReader &n : top.list("plane_poses")) {
-      n.only({"distance_mm", "tilt_x_deg", "tilt_y_deg", "offset_x_mm", "offset_y_mm"});
-      PlanePose p;
-      n.real_into("distance_mm", &p.distance_mm, 1, 1e5);
-      n.real_into("tilt_x_deg", &p.tilt_x_deg, -85, 85);
-      n.real_into("tilt_y_deg", &p.tilt_y_deg, -85, 85);
-      n.real_into("offset_x_mm", &p.offset_x_mm, -1e5, 1e5);
-      n.real_into("offset_y_mm", &p.offset_y_mm, -1e5, 1e5);
-      plane.poses.push_back(p);
+  if (top.has("plane-poses")) {
+    /* each pose is a map of the plane-distance, plane-tilt-x, ... rows (absent: their default) */
+    std::vector<std::string> pose_keys;
+    SceneParams probe;
+    for (const SceneParameter &row : scene_parameter_rows())
+      if (row.lies_in(probe, &probe.plane.poses.front(), sizeof(PlanePose)))
+        pose_keys.emplace_back(row.key);
+    std::vector<PlanePose> poses;
+    for (const NodeReader &n : top.list("plane-poses")) {
+      n.only(pose_keys);
+      SceneParams one;
+      read_rows(n, &one);
+      poses.push_back(one.plane.poses.front());
     }
-    if (plane.poses.empty()) top.fail("plane_poses", "needs at least one pose");
+    if (poses.empty()) top.fail("plane-poses", "needs at least one pose");
+    plane.poses = poses;
   }
-  if (top.has("plane_laser")) {
-    const auto l = plane_laser_from_string(top.text("plane_laser"));
-    if (!l) top.fail("plane_laser", "expected none, cone or line");
+  if (top.has("plane-laser")) {
+    const auto l = plane_laser_from_string(top.text("plane-laser"));
+    if (!l) top.fail("plane-laser", "expected none, cone or line");
     plane.laser = *l;
   }
-  if (top.has("checkerboard")) {
-    const NodeReader n = top.map("checkerboard");
-    n.only({"cols", "rows", "square_mm", "margin_mm", "white_albedo", "black_albedo"});
-    n.int_into("cols", &plane.board.cols, 0, 100);
-    n.int_into("rows", &plane.board.rows, 0, 100);
-    n.real_into("square_mm", &plane.board.square_mm, 0.5, 1000);
-    n.real_into("margin_mm", &plane.board.margin_mm, 0, 1000);
-    n.real_into("white_albedo", &plane.board.white_albedo, 0, 1);
-    n.real_into("black_albedo", &plane.board.black_albedo, 0, 1);
-  }
-  top.real_into("plane_albedo", &plane.albedo, 0, 1);
-  top.real_into("background_albedo", &plane.background_albedo, 0, 1);
 }
 
 void SceneParams::validate() const {
   auto fail = [](const std::string &what) { throw std::invalid_argument(what); };
   if (!(camera.width > 0 && camera.height > 0 && camera.fx > 0 && camera.fy > 0))
     fail("camera: invalid intrinsics");
-  if (!(image.stripe_sigma_px >= 0.3 && image.stripe_sigma_px <= 50))
-    fail("stripe sigma must be in [0.3, 50] px");
-  if (!(image.saturation > 0)) fail("saturation must be positive");
-  if (!(image.blur_px >= 0 && image.blur_px <= 20)) fail("blur must be in [0, 20] px");
+  if (plane.poses.empty()) fail("the scene needs at least one plane pose");
+  /* the table's ranges, for every plane pose in turn (the rows address the first) */
+  for (size_t i = 0; i < plane.poses.size(); ++i) {
+    SceneParams one = *this;
+    one.plane.poses = {plane.poses[i]};
+    for (const SceneParameter &row : scene_parameter_rows()) {
+      if (i > 0 && !row.lies_in(one, &one.plane.poses.front(), sizeof(PlanePose))) continue;
+      if (const auto why = row.refusal(row.get(one)))
+        fail(std::string(row.key) + (i > 0 ? " of plane pose " + std::to_string(i) : "") + " " +
+             *why);
+    }
+  }
   if (kind == SceneKind::Pipe) {
-    if (!(pipe.radius_mm > 0)) fail("pipe radius must be positive");
-    if (!(pipe.ovality >= 0 && pipe.ovality < 0.5)) fail("pipe ovality must be in [0, 0.5)");
     const double inner = pipe.radius_mm * (1 - pipe.ovality / 2) - pipe.dent.depth_mm;
     if (!(inner > 0)) fail("the dent is deeper than the pipe radius");
     /* the camera centre and the cone apex must be inside the (smallest) wall */
@@ -611,9 +585,6 @@ void SceneParams::validate() const {
     }
   }
   if (kind == SceneKind::Plane) {
-    if (plane.poses.empty()) fail("the plane scene needs at least one pose");
-    for (const PlanePose &p : plane.poses)
-      if (!(p.distance_mm > 0)) fail("plane distance must be positive");
     if ((plane.board.cols > 0) != (plane.board.rows > 0))
       fail("checkerboard needs both cols and rows (or neither)");
   }

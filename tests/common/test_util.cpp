@@ -1,5 +1,9 @@
 #include "test_util.h"
 
+#include <laser3d/simulation/scene_parameters.h>
+
+#include <cmath>
+
 #include <algorithm>
 
 #include <gst/check/gstcheck.h>
@@ -14,6 +18,14 @@
 #include <unistd.h>
 
 namespace laser3d::test {
+
+double scene_parameter_test_value(const SceneParameter &row) {
+  const double step = std::max(0.01 * (row.maximum - row.minimum), 1e-3);
+  double v = row.fallback + step <= row.maximum ? row.fallback + step : row.fallback - step;
+  if (row.type != SceneParameterType::Real) v = std::round(v) == row.fallback ? v + 1 : std::round(v);
+  return v;
+}
+
 
 TempDir::TempDir() {
   const char *base = g_get_tmp_dir();

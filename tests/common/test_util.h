@@ -10,7 +10,16 @@
 #include <string>
 #include <vector>
 
+namespace laser3d {
+struct SceneParameter;
+}
+
 namespace laser3d::test {
+
+/* An in-range value of a scene parameter row (simulation/scene_parameters.h) other than its
+ * default: 1 % of the range away from it (integers rounded); a default pipe stays valid with
+ * every row at once. */
+double scene_parameter_test_value(const SceneParameter &row);
 
 /* A fresh directory under $TMPDIR, removed with its files when the object dies. */
 class TempDir {

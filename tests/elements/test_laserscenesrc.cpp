@@ -505,10 +505,7 @@ TEST(LaserSceneSrc, EveryTableRowRoundTripsPropertyStructureAndSceneFile) {
       EXPECT_EQ(G_PARAM_SPEC_UINT(spec)->maximum, row.maximum) << row.key;
       EXPECT_EQ(G_PARAM_SPEC_UINT(spec)->default_value, def) << row.key;
     }
-    /* an in-range value 1 % of the range from the default (the pipe stays valid) */
-    const double step = std::max(0.01 * (row.maximum - row.minimum), 1e-3);
-    double v = row.fallback + step <= row.maximum ? row.fallback + step : row.fallback - step;
-    if (row.type != SceneParameterType::Real) v = std::round(v) == row.fallback ? v + 1 : std::round(v);
+    const double v = laser3d::test::scene_parameter_test_value(row);
     values.push_back(v);
     char text[48];
     std::snprintf(text, sizeof text, "%.17g", v);

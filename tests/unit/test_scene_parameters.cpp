@@ -25,14 +25,6 @@ using namespace laser3d;
 
 namespace {
 
-/* An in-range value other than the default: 1 % of the range away from it. */
-double test_value(const SceneParameter &row) {
-  const double step = std::max(0.01 * (row.maximum - row.minimum), 1e-3);
-  double v = row.fallback + step <= row.maximum ? row.fallback + step : row.fallback - step;
-  if (row.type != SceneParameterType::Real) v = std::round(v) == row.fallback ? v + 1 : std::round(v);
-  return v;
-}
-
 std::string number(double v) {
   char text[40];
   std::snprintf(text, sizeof text, "%.17g", v);
@@ -114,7 +106,7 @@ TEST(SceneParameters, EveryRowRoundTripsTheSceneFileAndTheStructure) {
   test::TempDir dir;
   for (const SceneParameter &row : scene_parameter_rows()) {
     SCOPED_TRACE(row.key);
-    const double v = test_value(row);
+    const double v = test::scene_parameter_test_value(row);
     ASSERT_NE(v, row.get(SceneParams::defaults(SceneKind::Pipe)));
     /* scene file: the key sets this member and no other */
     const SceneParams base = SceneParams::defaults(SceneKind::Pipe);

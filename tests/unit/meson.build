@@ -11,6 +11,7 @@ unit_tests = {
   'camera_model' : [],
   'ply' : [],
   'scene' : [],
+  'scene_parameters' : [],
   'cone_geometry' : [],
   'cone_kernels' : ['triangulate'],
   'pipe_fit' : [],

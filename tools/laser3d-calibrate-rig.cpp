@@ -30,6 +30,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,17 +71,24 @@ std::string base_name(const std::string &path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
-}  // namespace
-
-int main(int argc, char **argv) {
-  RigCalibrationOptions options;
+/* What the command line asks for. */
+struct RigToolOptions {
+  RigCalibrationOptions calibration;
   std::vector<std::string> patterns;
-  std::string output, report_file, names;
+  std::string output, report_file;
   double baseline = 0, max_rms = 1.0;
-  bool strict = false, reject_given = false;
+  bool strict = false;
+};
+
+/* Parses the command line into *opts; returns an exit status when the tool must stop (--help, a
+ * usage error), nothing when it can go on. */
+std::optional<int> parse_options(int argc, char **argv, RigToolOptions *opts) {
+  RigCalibrationOptions &options = opts->calibration;
+  std::string names;
+  bool reject_given = false;
   double reject_above = 0;
   tools::ArgParser args("laser3d-calibrate-rig", usage);
-  args.texts("--camera", &patterns)
+  args.texts("--camera", &opts->patterns)
       .text("--board",
             [&](const std::string &v) {
               const auto size = tools::parse_size(v);
@@ -98,7 +106,7 @@ int main(int argc, char **argv) {
       .number("--baseline",
               [&](double v) {
                 if (!(v > 0)) throw tools::UsageError("--baseline must be positive", true);
-                baseline = v;
+                opts->baseline = v;
               })
       .text("--names", &names)
       .number("--reject-above",
@@ -117,13 +125,14 @@ int main(int argc, char **argv) {
                  if (v < 3) throw tools::UsageError("--min-views must be at least 3", true);
                  options.min_views = options.camera.min_views = v;
                })
-      .number("--max-rms", &max_rms)
-      .flag("--strict", [&] { strict = true; })
-      .text("--report", &report_file)
-      .text("-o|--output", &output);
+      .number("--max-rms", &opts->max_rms)
+      .flag("--strict", [&] { opts->strict = true; })
+      .text("--report", &opts->report_file)
+      .text("-o|--output", &opts->output);
   if (const auto status = args.parse(argc, argv)) return *status;
-  if (patterns.size() < 2) return args.usage_error("at least two --camera patterns are needed (the reference first)");
-  if (output.empty()) return args.usage_error("-o FILE is required");
+  if (opts->patterns.size() < 2)
+    return args.usage_error("at least two --camera patterns are needed (the reference first)");
+  if (opts->output.empty()) return args.usage_error("-o FILE is required");
   if (reject_given) options.reject_above_px = options.camera.reject_above_px = reject_above;
   if (!names.empty()) {
     size_t start = 0;
@@ -134,16 +143,27 @@ int main(int argc, char **argv) {
       start = comma + 1;
     }
   }
+  return std::nullopt;
+}
 
-  /* images and corners */
+/* Every camera's images and the checkerboard corners found in them. */
+struct RigViews {
   std::vector<std::vector<CalibrationView>> views;
   std::vector<cv::Size> sizes;
+};
+
+/* Reads every camera's views (the n-th file of every pattern is the same instant) and finds the
+ * board in each; prints one line per camera. False, after a one-line error, when a pattern matches
+ * nothing, the cameras disagree on the number of views, or an image is unreadable or of another size. */
+bool load_views(const std::vector<std::string> &patterns, const BoardSpec &board, RigViews *out) {
+  std::vector<std::vector<CalibrationView>> &views = out->views;
+  std::vector<cv::Size> &sizes = out->sizes;
   size_t count = 0;
   for (size_t c = 0; c < patterns.size(); ++c) {
     const std::vector<std::string> files = expand(patterns[c]);
     if (files.empty()) {
       std::fprintf(stderr, "laser3d-calibrate-rig: camera %zu: no file matches '%s'\n", c, patterns[c].c_str());
-      return 1;
+      return false;
     }
     if (c == 0) count = files.size();
     if (files.size() != count) {
@@ -151,7 +171,7 @@ int main(int argc, char **argv) {
                    "laser3d-calibrate-rig: camera %zu has %zu views ('%s'), the reference has %zu: every camera needs "
                    "one image per instant\n",
                    c, files.size(), patterns[c].c_str(), count);
-      return 1;
+      return false;
     }
     std::vector<CalibrationView> camera_views;
     cv::Size size;
@@ -160,17 +180,17 @@ int main(int argc, char **argv) {
       const cv::Mat gray = cv::imread(f, cv::IMREAD_GRAYSCALE);
       if (gray.empty()) {
         std::fprintf(stderr, "laser3d-calibrate-rig: %s: cannot read the image\n", f.c_str());
-        return 1;
+        return false;
       }
       if (size.area() == 0) size = gray.size();
       if (gray.size() != size) {
         std::fprintf(stderr, "laser3d-calibrate-rig: %s is %dx%d, the camera's other views are %dx%d\n", f.c_str(),
                      gray.cols, gray.rows, size.width, size.height);
-        return 1;
+        return false;
       }
       CalibrationView v;
       v.name = base_name(f);
-      if (const auto corners = find_checkerboard(gray, options.board)) {
+      if (const auto corners = find_checkerboard(gray, board)) {
         v.corners = *corners;
         ++found;
       }
@@ -183,20 +203,20 @@ int main(int argc, char **argv) {
   /* the report names a view by all its files */
   for (size_t v = 0; v < count; ++v)
     for (size_t c = 1; c < views.size(); ++c) views[0][v].name += (c == 1 ? " + " : ", ") + views[c][v].name;
+  return true;
+}
 
-  RigCalibration cal;
-  try {
-    cal = calibrate_rig(views, sizes, options);
-  } catch (const std::exception &e) {
-    std::fprintf(stderr, "laser3d-calibrate-rig: %s\n", e.what());
-    return 1;
-  }
-  const std::string report = format_rig_report(cal, baseline);
+/* Prints the report (and writes it to --report), writes the rig file atomically; returns the exit
+ * status: 1 when a file cannot be written or the joint RMS exceeds --max-rms, 3 when --strict and
+ * one of 001's checks fails, 0 otherwise. */
+int write_results(RigCalibration &cal, const RigToolOptions &opts) {
+  const RigCalibrationOptions &options = opts.calibration;
+  const std::string report = format_rig_report(cal, opts.baseline);
   std::fputs(report.c_str(), stdout);
-  if (!report_file.empty()) {
+  if (!opts.report_file.empty()) {
     std::string error;
-    if (!write_file_atomically(report_file, [&](FILE *f) { return std::fputs(report.c_str(), f) >= 0; }, &error)) {
-      std::fprintf(stderr, "laser3d-calibrate-rig: %s: %s\n", report_file.c_str(), error.c_str());
+    if (!write_file_atomically(opts.report_file, [&](FILE *f) { return std::fputs(report.c_str(), f) >= 0; }, &error)) {
+      std::fprintf(stderr, "laser3d-calibrate-rig: %s: %s\n", opts.report_file.c_str(), error.c_str());
       return 1;
     }
   }
@@ -204,22 +224,40 @@ int main(int argc, char **argv) {
     cal.rig.comment = "laser3d-calibrate-rig: " + std::to_string(cal.used_views) + " views, board " +
                       std::to_string(options.board.cols) + "x" + std::to_string(options.board.rows) + " of " +
                       std::to_string(options.board.square_mm) + " mm";
-    save_model_file(cal.rig, output, "Rig calibration by laser3d-calibrate-rig (docs/calibration.md).");
+    save_model_file(cal.rig, opts.output, "Rig calibration by laser3d-calibrate-rig (docs/calibration.md).");
   } catch (const std::exception &e) {
     std::fprintf(stderr, "laser3d-calibrate-rig: %s\n", e.what());
     return 1;
   }
-  std::printf("wrote %s\n", output.c_str());
-  if (cal.rms_px > max_rms) {
-    std::fprintf(stderr, "laser3d-calibrate-rig: joint RMS %.3f px exceeds --max-rms %.3f px\n", cal.rms_px, max_rms);
+  std::printf("wrote %s\n", opts.output.c_str());
+  if (cal.rms_px > opts.max_rms) {
+    std::fprintf(stderr, "laser3d-calibrate-rig: joint RMS %.3f px exceeds --max-rms %.3f px\n", cal.rms_px,
+                 opts.max_rms);
     return 1;
   }
-  if (strict) {
-    for (const RigCheck &k : check_rig(cal.rig, baseline))
+  if (opts.strict) {
+    for (const RigCheck &k : check_rig(cal.rig, opts.baseline))
       if (!k.rotation_ok || !k.baseline_ok) {
         std::fprintf(stderr, "laser3d-calibrate-rig: camera %d fails 001's sanity checks (see the report)\n", k.camera);
         return 3;
       }
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  RigToolOptions opts;
+  if (const auto status = parse_options(argc, argv, &opts)) return *status;
+  RigViews loaded;
+  if (!load_views(opts.patterns, opts.calibration.board, &loaded)) return 1;
+  RigCalibration cal;
+  try {
+    cal = calibrate_rig(loaded.views, loaded.sizes, opts.calibration);
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "laser3d-calibrate-rig: %s\n", e.what());
+    return 1;
+  }
+  return write_results(cal, opts);
 }

@@ -37,6 +37,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <sys/stat.h>
 #include <time.h>
@@ -163,12 +165,21 @@ extern "C" __attribute__((noinline)) void sgbm_frames(cv::StereoSGBM &matcher, c
   }
 }
 
-int main(int argc, char **argv) {
+namespace {
+
+/* What the command line asks for. */
+struct BenchOptions {
   int width = 640, height = 480, repeat = 5;
   std::string cache, save;
   SweepSettings settings;
   bool pairs = true, sgbm = true, all_k = true, score = true, ours = true, diagnostics = false;
   double texture_scale = -1, read_noise = -1, contrast = -1;
+};
+
+/* Parses the command line into *o; returns the exit status when the bench must stop (a bad or
+ * unknown option), nothing when it can go on. --portable selects the kernels here. */
+std::optional<int> parse_bench_options(int argc, char **argv, BenchOptions *o) {
+  SweepSettings &settings = o->settings;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -179,13 +190,13 @@ int main(int argc, char **argv) {
       return argv[++i];
     };
     if (a == "--size") {
-      if (std::sscanf(next().c_str(), "%dx%d", &width, &height) != 2) return 2;
+      if (std::sscanf(next().c_str(), "%dx%d", &o->width, &o->height) != 2) return 2;
     } else if (a == "--repeat") {
-      repeat = std::max(1, std::atoi(next().c_str()));
+      o->repeat = std::max(1, std::atoi(next().c_str()));
     } else if (a == "--cache") {
-      cache = next();
+      o->cache = next();
     } else if (a == "--save") {
-      save = next();
+      o->save = next();
     } else if (a == "--cost") {
       settings.cost = next() == "sssd" ? Cost::Sssd : Cost::Zncc;
     } else if (a == "--window") {
@@ -194,7 +205,7 @@ int main(int argc, char **argv) {
       settings.plane_step_px = std::atof(next().c_str());
     } else if (a == "--best-views") {
       settings.best_views = std::atoi(next().c_str());
-      all_k = false;
+      o->all_k = false;
     } else if (a == "--min-depth") {
       settings.min_depth_mm = std::atof(next().c_str());
     } else if (a == "--max-depth") {
@@ -206,244 +217,282 @@ int main(int argc, char **argv) {
     } else if (a == "--min-margin") {
       settings.min_margin = std::atof(next().c_str());
     } else if (a == "--texture-scale") {
-      texture_scale = std::atof(next().c_str());
+      o->texture_scale = std::atof(next().c_str());
     } else if (a == "--read-noise") {
-      read_noise = std::atof(next().c_str());
+      o->read_noise = std::atof(next().c_str());
     } else if (a == "--contrast") {
-      contrast = std::atof(next().c_str());
+      o->contrast = std::atof(next().c_str());
     } else if (a == "--portable") {
       multiviewstereo::select_kernels(multiviewstereo::KernelChoice::Portable);
     } else if (a == "--no-slant") {
       settings.slant_correction = false;
     } else if (a == "--diagnostics") {
-      diagnostics = true;
+      o->diagnostics = true;
     } else if (a == "--speed-only") {
-      score = pairs = all_k = false;
+      o->score = o->pairs = o->all_k = false;
     } else if (a == "--no-ours") {
-      ours = false;
+      o->ours = false;
     } else if (a == "--no-pairs") {
-      pairs = false;
+      o->pairs = false;
     } else if (a == "--no-sgbm") {
-      sgbm = false;
+      o->sgbm = false;
     } else {
       std::fprintf(stderr, "bench-multiviewstereo: unknown option %s\n", a.c_str());
       return 2;
     }
   }
-  cv::setNumThreads(1);
+  return std::nullopt;
+}
 
-  RigSceneParams params = RigSceneParams::defaults();
-  params.width = width;
-  params.height = height;
-  if (texture_scale > 0) params.texture_scale_mm = texture_scale;
-  if (read_noise >= 0) params.read_noise = read_noise;
-  if (contrast >= 0) params.texture_contrast = contrast;
-  const double t_render = now_us();
-  RigScene scene(params);
-  const std::vector<cv::Mat> images = render_views(scene, cache);
-  const Rig &rig = scene.rig();
-  const double t_truth = now_us();
-  std::printf("scene: %dx%d, 5 cameras, rendered in %.1f s\n", width, height, (t_truth - t_render) * 1e-6);
-
+/* The rendered scene every method runs on, and the rows of the accuracy table so far. */
+struct BenchRun {
+  const BenchOptions &opts;
+  const RigScene &scene;
+  const std::vector<cv::Mat> &images;
+  /* the truth on the first multiviewstereo run's virtual camera, which every run shares */
+  RigTruth truth;
+  bool have_truth = false;
   std::vector<Row> rows;
-  auto run = [&](const std::string &name, const std::vector<int> &cameras, int k, bool timed, RigStereo **keep,
-                 SweepOutput *keep_out) {
-    SweepSettings s = settings;
-    s.best_views = k;
-    std::vector<StreamLayout> layouts(cameras.size(), StreamLayout{polarmap::LumaLayout::Gray8, size_t(width)});
-    auto *stereo = new RigStereo(rig, cameras, s, layouts);
-    std::vector<const uint8_t *> planes;
-    for (int c : cameras) planes.push_back(images[size_t(c)].data);
-    SweepOutput out;
-    SweepStats stats;
-    multiviewstereo::StereoTiming timing;
-    std::vector<double> times;
-    multiviewstereo_frames(stereo, planes, timed ? repeat : 1, &out, &stats, &timing, &times);
-    static RigTruth truth;
-    static bool have_truth = false;
-    if (!have_truth && score) {
-      truth = scene.truth(0, 0, stereo->virtual_camera());
-      have_truth = true;
-    }
-    Row row;
-    row.name = name;
-    if (score) row.score = score_depth_map(out.depth_mm.data(), truth, scene.camera_count());
-    row.ms = median(times) * 1e-3;
-    rows.push_back(row);
-    if (score) print_row(row);
-    if (timed)
-      std::printf("    %d planes, kernel %s, %.1f ms (resample %.1f ms, sweep %.1f ms wall), working memory %.1f MB, "
-                  "%.1f planes/pixel searched (+ %.1f coarse)\n",
-                  stats.planes, stats.kernel, row.ms, timing.resample_us * 1e-3, timing.sweep_us * 1e-3,
-                  double(stereo->bytes()) / 1e6, double(stats.plane_evaluations) / (width * height),
-                  double(stats.coarse_plane_evaluations) / (width * height));
-    if (timed)
-      std::printf("    pixels: %zu valid, %zu low texture, %zu low score, %zu ambiguous, %zu inconsistent views, %zu out "
-                  "of range, %zu too few views, %zu not searched (coarse), %zu speckles\n",
-                  stats.valid, stats.low_texture, stats.low_score, stats.ambiguous, stats.inconsistent,
-                  stats.out_of_range, stats.too_few_views, stats.not_found, stats.speckles);
-    if (diagnostics && score) {
-      /* diagnostic: error against the fractional position of the true depth between planes */
-      double sum[10] = {0}, sum2[10] = {0};
-      int cnt[10] = {0};
-      const auto &sw = stereo->sweep();
-      const double z0 = sw.inverse_depth(0), dz = sw.inverse_depth(0) - sw.inverse_depth(1);
-      for (size_t i = 0; i < out.plane.size(); ++i) {
-        if (!std::isfinite(out.depth_mm[i]) || (truth.surface[i] != kRigFace)) continue;
-        const double kt = (z0 - 1.0 / truth.depth_mm[i]) / dz;
-        const double e = out.plane[i] - kt;
-        if (std::abs(e) > 2) continue;
-        const int b = std::min(9, int((kt - std::floor(kt)) * 10));
-        sum[b] += e; sum2[b] += e * e; cnt[b]++;
-      }
-      std::printf("    phase bins (plane units): ");
-      for (int b = 0; b < 10; ++b) std::printf("%+.3f/%.3f ", sum[b] / cnt[b], std::sqrt(sum2[b] / cnt[b]));
-      std::printf("\n");
-    }
-    if (diagnostics && score) {
-      double sum2[6] = {0};
-      int cnt[6] = {0};
-      const double edges[6] = {0.1, 0.25, 0.5, 1, 2, 1e9};
-      for (int v = 1; v + 1 < height; ++v)
-        for (int u = 1; u + 1 < width; ++u) {
-          const size_t i = size_t(v) * width + u;
-          if (!std::isfinite(out.depth_mm[i]) || truth.surface[i] != kRigFace) continue;
-          const double z = truth.depth_mm[i], px = z / stereo->virtual_camera().fx;
-          const double gx = (truth.depth_mm[i + 1] - truth.depth_mm[i - 1]) / (2 * px);
-          const double gy = (truth.depth_mm[i + width] - truth.depth_mm[i - width]) / (2 * px);
-          const double sl = std::hypot(gx, gy), e = out.depth_mm[i] - z;
-          if (!std::isfinite(sl) || std::abs(e) > 10) continue;
-          int b = 0;
-          while (sl > edges[b]) ++b;
-          sum2[b] += e * e;
-          cnt[b]++;
-        }
-      std::printf("    RMS by slope (<0.1 <0.25 <0.5 <1 <2 >2): ");
-      for (int b = 0; b < 6; ++b) std::printf("%.3f (%d) ", std::sqrt(sum2[b] / std::max(1, cnt[b])), cnt[b]);
-      std::printf("\n");
-    }
-    if (keep) {
-      *keep = stereo;
-      *keep_out = out;
-    } else {
-      delete stereo;
-    }
-  };
+};
 
-  std::printf("\naccuracy against the exact depth, face region of interest (undistorted reference grid):\n");
-  print_header();
-  RigStereo *main_stereo = nullptr;
-  SweepOutput main_out;
-  const std::vector<int> all = {0, 1, 2, 3, 4};
-  if (ours)
-    run(std::string("multiviewstereo 5 views, best ") + std::to_string(settings.best_views > 0 ? settings.best_views : 3) +
-            " of 4",
-        all, settings.best_views > 0 ? settings.best_views : 3, true, &main_stereo, &main_out);
-  if (all_k) run("multiviewstereo 5 views, all 4", all, 4, false, nullptr, nullptr);
-  double best_pair_rms = HUGE_VAL;
-  if (pairs) {
-    const char *names[5] = {"", "left", "right", "top", "bottom"};
-    for (int j = 1; j <= 4; ++j) {
-      run(std::string("multiviewstereo pair 0+") + std::to_string(j) + " (" + names[j] + ")", {0, j}, 1, false,
-          nullptr, nullptr);
-      best_pair_rms = std::min(best_pair_rms, rows.back().score.rms_rest_mm);
-    }
+/* diagnostic: error against the fractional position of the true depth between planes */
+void print_plane_phase_bins(const RigStereo &stereo, const SweepOutput &out, const RigTruth &truth) {
+  double sum[10] = {0}, sum2[10] = {0};
+  int cnt[10] = {0};
+  const auto &sw = stereo.sweep();
+  const double z0 = sw.inverse_depth(0), dz = sw.inverse_depth(0) - sw.inverse_depth(1);
+  for (size_t i = 0; i < out.plane.size(); ++i) {
+    if (!std::isfinite(out.depth_mm[i]) || (truth.surface[i] != kRigFace)) continue;
+    const double kt = (z0 - 1.0 / truth.depth_mm[i]) / dz;
+    const double e = out.plane[i] - kt;
+    if (std::abs(e) > 2) continue;
+    const int b = std::min(9, int((kt - std::floor(kt)) * 10));
+    sum[b] += e; sum2[b] += e * e; cnt[b]++;
   }
+  std::printf("    phase bins (plane units): ");
+  for (int b = 0; b < 10; ++b) std::printf("%+.3f/%.3f ", sum[b] / cnt[b], std::sqrt(sum2[b] / cnt[b]));
+  std::printf("\n");
+}
 
-  if (sgbm) {
-    /* what a user would do today: rectify the reference and its right neighbour with the true
-     * calibration and run StereoSGBM (3-way, 5x5 blocks) */
-    const RigCamera &c0 = rig.cameras[0], &c2 = rig.cameras[2];
-    auto K = [](const CameraModel &c) { return cv::Mat((cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1)); };
-    auto D = [](const CameraModel &c) { return cv::Mat(1, 5, CV_64F, const_cast<double *>(c.dist.data())).clone(); };
-    cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) R.at<double>(a, b) = c2.rotation(a, b);
-      T.at<double>(a) = c2.translation_mm(a);
+/* diagnostic: RMS of the depth error by the slope of the true surface (the fronto-parallel bias) */
+void print_rms_by_slope(const RigStereo &stereo, const SweepOutput &out, const RigTruth &truth, int width,
+                        int height) {
+  double sum2[6] = {0};
+  int cnt[6] = {0};
+  const double edges[6] = {0.1, 0.25, 0.5, 1, 2, 1e9};
+  for (int v = 1; v + 1 < height; ++v)
+    for (int u = 1; u + 1 < width; ++u) {
+      const size_t i = size_t(v) * width + u;
+      if (!std::isfinite(out.depth_mm[i]) || truth.surface[i] != kRigFace) continue;
+      const double z = truth.depth_mm[i], px = z / stereo.virtual_camera().fx;
+      const double gx = (truth.depth_mm[i + 1] - truth.depth_mm[i - 1]) / (2 * px);
+      const double gy = (truth.depth_mm[i + width] - truth.depth_mm[i - width]) / (2 * px);
+      const double sl = std::hypot(gx, gy), e = out.depth_mm[i] - z;
+      if (!std::isfinite(sl) || std::abs(e) > 10) continue;
+      int b = 0;
+      while (sl > edges[b]) ++b;
+      sum2[b] += e * e;
+      cnt[b]++;
     }
-    cv::Mat R1, R2, P1, P2, Q;
-    const cv::Size size(width, height);
-    cv::stereoRectify(K(c0.camera), D(c0.camera), K(c2.camera), D(c2.camera), size, R, T, R1, R2, P1, P2, Q,
-                      cv::CALIB_ZERO_DISPARITY, 0, size);
-    cv::Mat m1x, m1y, m2x, m2y;
-    cv::initUndistortRectifyMap(K(c0.camera), D(c0.camera), R1, P1, size, CV_16SC2, m1x, m1y);
-    cv::initUndistortRectifyMap(K(c2.camera), D(c2.camera), R2, P2, size, CV_16SC2, m2x, m2y);
-    const double f_rect = P1.at<double>(0, 0), baseline = -P2.at<double>(0, 3) / f_rect;
-    const int min_disp = int(std::floor(f_rect * baseline / settings.max_depth_mm));
-    const int max_disp = int(std::ceil(f_rect * baseline / settings.min_depth_mm));
-    const int num_disp = ((max_disp - min_disp + 15) / 16) * 16;
-    auto matcher = cv::StereoSGBM::create(min_disp, num_disp, 5, 8 * 25, 32 * 25, 1, 63, 10, 100, 2,
-                                          cv::StereoSGBM::MODE_SGBM_3WAY);
-    cv::Mat disp;
-    std::vector<double> times;
-    sgbm_frames(*matcher, images[0], images[2], m1x, m1y, m2x, m2y, repeat, &disp, &times);
-    /* depth along the rays of the virtual reference grid: pixel -> ray -> rectified pixel
-     * (exact), disparity of the nearest rectified pixel, point = Q (x_r, y_r, d, 1) */
-    CameraModel vc = CameraModel::ideal(width, height, c0.camera.fx, c0.camera.cx, c0.camera.cy);
-    vc.fy = c0.camera.fy;
-    std::vector<float> depth(size_t(width) * size_t(height), NAN);
-    Eigen::Matrix3d r1;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) r1(a, b) = R1.at<double>(a, b);
-    for (int v = 0; v < height; ++v)
-      for (int u = 0; u < width; ++u) {
-        const Eigen::Vector3d ray = r1 * Eigen::Vector3d((u - vc.cx) / vc.fx, (v - vc.cy) / vc.fy, 1);
-        if (ray.z() <= 0) continue;
-        const double xr = P1.at<double>(0, 0) * ray.x() / ray.z() + P1.at<double>(0, 2);
-        const double yr = P1.at<double>(1, 1) * ray.y() / ray.z() + P1.at<double>(1, 2);
-        const int xi = int(std::lround(xr)), yi = int(std::lround(yr));
-        if (xi < 0 || yi < 0 || xi >= width || yi >= height) continue;
-        const short d16 = disp.at<short>(yi, xi);
-        if (d16 < min_disp * 16) continue; /* invalid: (min_disp - 1) * 16 */
-        const double d = d16 / 16.0;
-        const cv::Mat X = Q * cv::Mat((cv::Mat_<double>(4, 1) << xr, yr, d, 1.0));
-        const Eigen::Vector3d pr(X.at<double>(0) / X.at<double>(3), X.at<double>(1) / X.at<double>(3),
-                                 X.at<double>(2) / X.at<double>(3));
-        depth[size_t(v) * size_t(width) + size_t(u)] = float((r1.transpose() * pr).z());
-      }
-    Row row;
-    row.name = "OpenCV StereoSGBM 3-way 5x5, 0+2";
-    if (score) row.score = score_depth_map(depth.data(), scene.truth(0, 0, vc), scene.camera_count());
-    row.ms = median(times) * 1e-3;
-    rows.push_back(row);
-    if (score) print_row(row);
-    std::printf("    disparities %d..%d (%d), %.1f ms (rectification remap + compute)\n", min_disp, min_disp + num_disp,
-                num_disp, row.ms);
-    if (!save.empty() && score) save_error_map(save + "/sgbm-error.png", depth, scene.truth(0, 0, vc), width, height);
-  }
+  std::printf("    RMS by slope (<0.1 <0.25 <0.5 <1 <2 >2): ");
+  for (int b = 0; b < 6; ++b) std::printf("%.3f (%d) ", std::sqrt(sum2[b] / std::max(1, cnt[b])), cnt[b]);
+  std::printf("\n");
+}
 
-  if (pairs && ours) {
+/* Runs our kernel on the given cameras (the first the reference) with the best k views, scores it
+ * (a row of the table in b->rows) and, when timed, over --repeat frame sets with its timings and
+ * pixel counts. Returns the stereo, its depth map in *out. */
+std::unique_ptr<RigStereo> run_multiviewstereo(BenchRun *b, const std::string &name, const std::vector<int> &cameras,
+                                               int k, bool timed, SweepOutput *out) {
+  const BenchOptions &o = b->opts;
+  const int width = o.width, height = o.height;
+  SweepSettings s = o.settings;
+  s.best_views = k;
+  std::vector<StreamLayout> layouts(cameras.size(), StreamLayout{polarmap::LumaLayout::Gray8, size_t(width)});
+  auto stereo = std::make_unique<RigStereo>(b->scene.rig(), cameras, s, layouts);
+  std::vector<const uint8_t *> planes;
+  for (int c : cameras) planes.push_back(b->images[size_t(c)].data);
+  SweepStats stats;
+  multiviewstereo::StereoTiming timing;
+  std::vector<double> times;
+  multiviewstereo_frames(stereo.get(), planes, timed ? o.repeat : 1, out, &stats, &timing, &times);
+  if (!b->have_truth && o.score) {
+    b->truth = b->scene.truth(0, 0, stereo->virtual_camera());
+    b->have_truth = true;
+  }
+  Row row;
+  row.name = name;
+  if (o.score) row.score = score_depth_map(out->depth_mm.data(), b->truth, b->scene.camera_count());
+  row.ms = median(times) * 1e-3;
+  b->rows.push_back(row);
+  if (o.score) print_row(row);
+  if (timed)
+    std::printf("    %d planes, kernel %s, %.1f ms (resample %.1f ms, sweep %.1f ms wall), working memory %.1f MB, "
+                "%.1f planes/pixel searched (+ %.1f coarse)\n",
+                stats.planes, stats.kernel, row.ms, timing.resample_us * 1e-3, timing.sweep_us * 1e-3,
+                double(stereo->bytes()) / 1e6, double(stats.plane_evaluations) / (width * height),
+                double(stats.coarse_plane_evaluations) / (width * height));
+  if (timed)
+    std::printf("    pixels: %zu valid, %zu low texture, %zu low score, %zu ambiguous, %zu inconsistent views, %zu out "
+                "of range, %zu too few views, %zu not searched (coarse), %zu speckles\n",
+                stats.valid, stats.low_texture, stats.low_score, stats.ambiguous, stats.inconsistent,
+                stats.out_of_range, stats.too_few_views, stats.not_found, stats.speckles);
+  if (o.diagnostics && o.score) print_plane_phase_bins(*stereo, *out, b->truth);
+  if (o.diagnostics && o.score) print_rms_by_slope(*stereo, *out, b->truth, width, height);
+  return stereo;
+}
+
+/* What a user would do today: rectify the reference and its right neighbour with the true
+ * calibration and run StereoSGBM (3-way, 5x5 blocks), timed over --repeat frame sets; its row of
+ * the table goes to b->rows, its error map to --save. */
+void run_sgbm(BenchRun *b) {
+  const BenchOptions &o = b->opts;
+  const int width = o.width, height = o.height;
+  const RigScene &scene = b->scene;
+  const Rig &rig = scene.rig();
+  const RigCamera &c0 = rig.cameras[0], &c2 = rig.cameras[2];
+  auto K = [](const CameraModel &c) { return cv::Mat((cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1)); };
+  auto D = [](const CameraModel &c) { return cv::Mat(1, 5, CV_64F, const_cast<double *>(c.dist.data())).clone(); };
+  cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
+  for (int a = 0; a < 3; ++a) {
+    for (int c = 0; c < 3; ++c) R.at<double>(a, c) = c2.rotation(a, c);
+    T.at<double>(a) = c2.translation_mm(a);
+  }
+  cv::Mat R1, R2, P1, P2, Q;
+  const cv::Size size(width, height);
+  cv::stereoRectify(K(c0.camera), D(c0.camera), K(c2.camera), D(c2.camera), size, R, T, R1, R2, P1, P2, Q,
+                    cv::CALIB_ZERO_DISPARITY, 0, size);
+  cv::Mat m1x, m1y, m2x, m2y;
+  cv::initUndistortRectifyMap(K(c0.camera), D(c0.camera), R1, P1, size, CV_16SC2, m1x, m1y);
+  cv::initUndistortRectifyMap(K(c2.camera), D(c2.camera), R2, P2, size, CV_16SC2, m2x, m2y);
+  const double f_rect = P1.at<double>(0, 0), baseline = -P2.at<double>(0, 3) / f_rect;
+  const int min_disp = int(std::floor(f_rect * baseline / o.settings.max_depth_mm));
+  const int max_disp = int(std::ceil(f_rect * baseline / o.settings.min_depth_mm));
+  const int num_disp = ((max_disp - min_disp + 15) / 16) * 16;
+  auto matcher = cv::StereoSGBM::create(min_disp, num_disp, 5, 8 * 25, 32 * 25, 1, 63, 10, 100, 2,
+                                        cv::StereoSGBM::MODE_SGBM_3WAY);
+  cv::Mat disp;
+  std::vector<double> times;
+  sgbm_frames(*matcher, b->images[0], b->images[2], m1x, m1y, m2x, m2y, o.repeat, &disp, &times);
+  /* depth along the rays of the virtual reference grid: pixel -> ray -> rectified pixel
+   * (exact), disparity of the nearest rectified pixel, point = Q (x_r, y_r, d, 1) */
+  CameraModel vc = CameraModel::ideal(width, height, c0.camera.fx, c0.camera.cx, c0.camera.cy);
+  vc.fy = c0.camera.fy;
+  std::vector<float> depth(size_t(width) * size_t(height), NAN);
+  Eigen::Matrix3d r1;
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) r1(a, c) = R1.at<double>(a, c);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      const Eigen::Vector3d ray = r1 * Eigen::Vector3d((u - vc.cx) / vc.fx, (v - vc.cy) / vc.fy, 1);
+      if (ray.z() <= 0) continue;
+      const double xr = P1.at<double>(0, 0) * ray.x() / ray.z() + P1.at<double>(0, 2);
+      const double yr = P1.at<double>(1, 1) * ray.y() / ray.z() + P1.at<double>(1, 2);
+      const int xi = int(std::lround(xr)), yi = int(std::lround(yr));
+      if (xi < 0 || yi < 0 || xi >= width || yi >= height) continue;
+      const short d16 = disp.at<short>(yi, xi);
+      if (d16 < min_disp * 16) continue; /* invalid: (min_disp - 1) * 16 */
+      const double d = d16 / 16.0;
+      const cv::Mat X = Q * cv::Mat((cv::Mat_<double>(4, 1) << xr, yr, d, 1.0));
+      const Eigen::Vector3d pr(X.at<double>(0) / X.at<double>(3), X.at<double>(1) / X.at<double>(3),
+                               X.at<double>(2) / X.at<double>(3));
+      depth[size_t(v) * size_t(width) + size_t(u)] = float((r1.transpose() * pr).z());
+    }
+  Row row;
+  row.name = "OpenCV StereoSGBM 3-way 5x5, 0+2";
+  if (o.score) row.score = score_depth_map(depth.data(), scene.truth(0, 0, vc), scene.camera_count());
+  row.ms = median(times) * 1e-3;
+  b->rows.push_back(row);
+  if (o.score) print_row(row);
+  std::printf("    disparities %d..%d (%d), %.1f ms (rectification remap + compute)\n", min_disp, min_disp + num_disp,
+              num_disp, row.ms);
+  if (!o.save.empty() && o.score) save_error_map(o.save + "/sgbm-error.png", depth, scene.truth(0, 0, vc), width, height);
+}
+
+/* 001's eq. 9 (five views against the best single pair) and the speed table, ours beside SGBM. */
+void print_summary(const BenchOptions &o, const std::vector<Row> &rows, double best_pair_rms) {
+  if (o.pairs && o.ours) {
     const DepthScore &five = rows[0].score;
     std::printf("\neq. 9: five views vs the best single pair, RMS of the non-gross errors: %.3f mm vs %.3f mm = %.2fx "
                 "(sqrt(3) = 1.73 for 3 pairs, sqrt(4) = 2 for 4)\n",
                 five.rms_rest_mm, best_pair_rms, best_pair_rms / five.rms_rest_mm);
-    if (all_k && rows.size() > 1)
+    if (o.all_k && rows.size() > 1)
       std::printf("       all 4 pairs: %.3f mm, %.2fx\n", rows[1].score.rms_rest_mm,
                   best_pair_rms / rows[1].score.rms_rest_mm);
   }
   const Row *sg = nullptr;
   for (const Row &r : rows)
     if (r.name.rfind("OpenCV", 0) == 0) sg = &r;
-  std::printf("\nspeed on one core, %dx%d:\n", width, height);
-  if (ours) std::printf("  multiviewstereo 5 views:  %8.1f ms  (%.1f depth maps/s)\n", rows[0].ms, 1000.0 / rows[0].ms);
-  if (sg && ours)
+  std::printf("\nspeed on one core, %dx%d:\n", o.width, o.height);
+  if (o.ours) std::printf("  multiviewstereo 5 views:  %8.1f ms  (%.1f depth maps/s)\n", rows[0].ms, 1000.0 / rows[0].ms);
+  if (sg && o.ours)
     std::printf("  StereoSGBM one pair:      %8.1f ms  (%.1f depth maps/s); SGBM / ours %.2f\n", sg->ms, 1000.0 / sg->ms,
                 sg->ms / rows[0].ms);
   else if (sg)
     std::printf("  StereoSGBM one pair:      %8.1f ms  (%.1f depth maps/s)\n", sg->ms, 1000.0 / sg->ms);
   std::printf("  001 (workstation, 1920x1080, 5 views): low resolution < 2000 ms, high resolution 420000 ms\n");
-  if (!save.empty() && ours && score) {
-    cv::Mat dm(height, width, CV_32F, main_out.depth_mm.data());
-    cv::Mat d8;
-    dm.convertTo(d8, CV_8U, -2, 2 * 480);
-    cv::imwrite(save + "/mvs-depth.png", d8);
-    const RigTruth truth = scene.truth(0, 0, main_stereo->virtual_camera());
-    save_error_map(save + "/mvs-error.png", main_out.depth_mm, truth, width, height);
-    cv::Mat seen(height, width, CV_8U);
-    for (int i = 0; i < width * height; ++i)
-      seen.at<uint8_t>(i / width, i % width) = uint8_t(50 * __builtin_popcount(truth.seen_by[size_t(i)]));
-    cv::imwrite(save + "/seen-by.png", seen);
+}
+
+/* --save: the five-view depth map, its error map and how many cameras see each pixel (docs/rig.md). */
+void save_pictures(const BenchOptions &o, const RigScene &scene, const RigStereo &main_stereo, SweepOutput &main_out) {
+  const int width = o.width, height = o.height;
+  cv::Mat dm(height, width, CV_32F, main_out.depth_mm.data());
+  cv::Mat d8;
+  dm.convertTo(d8, CV_8U, -2, 2 * 480);
+  cv::imwrite(o.save + "/mvs-depth.png", d8);
+  const RigTruth truth = scene.truth(0, 0, main_stereo.virtual_camera());
+  save_error_map(o.save + "/mvs-error.png", main_out.depth_mm, truth, width, height);
+  cv::Mat seen(height, width, CV_8U);
+  for (int i = 0; i < width * height; ++i)
+    seen.at<uint8_t>(i / width, i % width) = uint8_t(50 * __builtin_popcount(truth.seen_by[size_t(i)]));
+  cv::imwrite(o.save + "/seen-by.png", seen);
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  BenchOptions opts;
+  if (const auto status = parse_bench_options(argc, argv, &opts)) return *status;
+  cv::setNumThreads(1);
+
+  RigSceneParams params = RigSceneParams::defaults();
+  params.width = opts.width;
+  params.height = opts.height;
+  if (opts.texture_scale > 0) params.texture_scale_mm = opts.texture_scale;
+  if (opts.read_noise >= 0) params.read_noise = opts.read_noise;
+  if (opts.contrast >= 0) params.texture_contrast = opts.contrast;
+  const double t_render = now_us();
+  RigScene scene(params);
+  const std::vector<cv::Mat> images = render_views(scene, opts.cache);
+  const double t_truth = now_us();
+  std::printf("scene: %dx%d, 5 cameras, rendered in %.1f s\n", opts.width, opts.height, (t_truth - t_render) * 1e-6);
+
+  BenchRun run{opts, scene, images, RigTruth(), false, {}};
+  std::printf("\naccuracy against the exact depth, face region of interest (undistorted reference grid):\n");
+  print_header();
+  std::unique_ptr<RigStereo> main_stereo;
+  SweepOutput main_out;
+  const std::vector<int> all = {0, 1, 2, 3, 4};
+  const int best_views = opts.settings.best_views > 0 ? opts.settings.best_views : 3;
+  if (opts.ours)
+    main_stereo = run_multiviewstereo(&run, "multiviewstereo 5 views, best " + std::to_string(best_views) + " of 4",
+                                      all, best_views, true, &main_out);
+  if (opts.all_k) {
+    SweepOutput out;
+    run_multiviewstereo(&run, "multiviewstereo 5 views, all 4", all, 4, false, &out);
   }
-  delete main_stereo;
+  double best_pair_rms = HUGE_VAL;
+  if (opts.pairs) {
+    const char *names[5] = {"", "left", "right", "top", "bottom"};
+    for (int j = 1; j <= 4; ++j) {
+      SweepOutput out;
+      run_multiviewstereo(&run, std::string("multiviewstereo pair 0+") + std::to_string(j) + " (" + names[j] + ")",
+                          {0, j}, 1, false, &out);
+      best_pair_rms = std::min(best_pair_rms, run.rows.back().score.rms_rest_mm);
+    }
+  }
+  if (opts.sgbm) run_sgbm(&run);
+  print_summary(opts, run.rows, best_pair_rms);
+  if (!opts.save.empty() && opts.ours && opts.score) save_pictures(opts, scene, *main_stereo, main_out);
   return 0;
 }

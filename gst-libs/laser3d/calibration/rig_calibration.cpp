@@ -255,6 +255,221 @@ struct Joint {
   }
 };
 
+using ViewsPerCamera = std::vector<std::vector<CalibrationView>>;
+
+/* Camera c found the whole board in view v. */
+bool board_found(const ViewsPerCamera &views, int c, size_t v, size_t corners) {
+  return views[size_t(c)][v].corners.size() == corners;
+}
+
+/* 1. intrinsics, camera by camera: into out->cameras[c].intrinsics; returns the camera models. */
+std::vector<CameraModel> calibrate_intrinsics(const ViewsPerCamera &views, const std::vector<cv::Size> &image_sizes,
+                                              const RigCalibrationOptions &options, RigCalibration *out) {
+  const int N = int(views.size());
+  std::vector<CameraModel> models(static_cast<size_t>(N));
+  for (int c = 0; c < N; ++c) {
+    try {
+      out->cameras[size_t(c)].intrinsics =
+          calibrate_camera(views[size_t(c)], options.board, image_sizes[size_t(c)], options.camera);
+    } catch (const std::exception &e) {
+      throw std::runtime_error("camera " + std::to_string(c) + ": " + e.what());
+    }
+    models[size_t(c)] = out->cameras[size_t(c)].intrinsics.camera;
+  }
+  return models;
+}
+
+/* 2. camera c against the reference (cv::stereoCalibrate, intrinsics fixed) over the views where
+ * both see the whole board; its RMS and view count into *report. */
+Pose stereo_pose_to_reference(int c, const ViewsPerCamera &views, const std::vector<cv::Size> &image_sizes,
+                              const std::vector<CameraModel> &models, const std::vector<cv::Point3f> &object,
+                              const RigCalibrationOptions &options, RigCameraReport *report) {
+  std::vector<std::vector<cv::Point3f>> obj;
+  std::vector<std::vector<cv::Point2f>> img0, imgc;
+  for (size_t v = 0; v < views[0].size(); ++v)
+    if (board_found(views, 0, v, object.size()) && board_found(views, c, v, object.size())) {
+      obj.push_back(object);
+      img0.push_back(views[0][v].corners);
+      imgc.push_back(views[size_t(c)][v].corners);
+    }
+  if (int(obj.size()) < options.min_views)
+    throw std::runtime_error("camera " + std::to_string(c) + " sees the whole board in only " +
+                             std::to_string(obj.size()) + " views that the reference also sees; need at least " +
+                             std::to_string(options.min_views));
+  cv::Mat r, t, e, f;
+  double rms = 0;
+  try {
+    if (options.camera.lens == LensModel::Fisheye) {
+      cv::Matx33d k0 = cv::Matx33d(camera_matrix(models[0])), kc = cv::Matx33d(camera_matrix(models[size_t(c)]));
+      cv::Vec4d d0, dc;
+      for (int i = 0; i < 4; ++i) {
+        d0[i] = models[0].dist[size_t(i)];
+        dc[i] = models[size_t(c)].dist[size_t(i)];
+      }
+      rms = cv::fisheye::stereoCalibrate(obj, img0, imgc, k0, d0, kc, dc, image_sizes[0], r, t,
+                                         cv::fisheye::CALIB_FIX_INTRINSIC,
+                                         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+    } else {
+      cv::Mat k0 = camera_matrix(models[0]), kc = camera_matrix(models[size_t(c)]);
+      cv::Mat d0 = distortion(models[0]), dc = distortion(models[size_t(c)]);
+      rms = cv::stereoCalibrate(obj, img0, imgc, k0, d0, kc, dc, image_sizes[0], r, t, e, f, cv::CALIB_FIX_INTRINSIC,
+                                cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+    }
+  } catch (const cv::Exception &ex) {
+    throw std::runtime_error("camera " + std::to_string(c) + ": OpenCV stereo calibration failed: " + ex.what());
+  }
+  Eigen::Matrix3d rot;
+  Eigen::Vector3d trans;
+  r.convertTo(r, CV_64F);
+  t.convertTo(t, CV_64F);
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) rot(a, b) = r.at<double>(a, b);
+    trans(a) = t.at<double>(a);
+  }
+  report->stereo_rms_px = rms;
+  report->stereo_views = int(obj.size());
+  return Pose::from(rot, trans);
+}
+
+/* 3a. the starting point of the joint refinement: the board pose of every view that two cameras or
+ * more see, from the first camera that saw it, through that camera's pose; the views' reports
+ * (out->views) say why the others are left out. */
+void initial_board_poses(const std::vector<CameraModel> &models, Joint *joint, RigCalibration *out) {
+  const ViewsPerCamera &views = *joint->views;
+  const int N = int(views.size());
+  const size_t V = views[0].size();
+  const std::vector<cv::Point3f> &object = joint->object;
+  joint->board_pose.resize(V);
+  out->views.resize(V);
+  for (size_t v = 0; v < V; ++v) {
+    RigViewReport &report = out->views[v];
+    report.name = views[0][v].name;
+    report.camera_rms_px.assign(size_t(N), std::numeric_limits<double>::quiet_NaN());
+    for (int c = 0; c < N; ++c) report.cameras += board_found(views, c, v, object.size());
+    if (report.cameras < 2) {
+      report.note = report.cameras == 0 ? "board not found" : "board found by one camera only";
+      continue;
+    }
+    /* initial board pose from the first camera that saw it, through that camera's pose */
+    for (int c = 0; c < N; ++c) {
+      if (!board_found(views, c, v, object.size())) continue;
+      Eigen::Matrix3d rot;
+      Eigen::Vector3d trans;
+      if (!board_pose(models[size_t(c)], object, views[size_t(c)][v].corners, &rot, &trans)) continue;
+      const Eigen::Matrix3d rc = joint->camera_pose[size_t(c)].rotation();
+      joint->board_pose[v] = Pose::from(rc.transpose() * rot, rc.transpose() * (trans - joint->camera_pose[size_t(c)].t));
+      joint->used.push_back(int(v));
+      break;
+    }
+    if (joint->used.empty() || joint->used.back() != int(v)) report.note = "board pose could not be solved";
+  }
+}
+
+/* 3b. the joint refinement, dropping the worst view and refining again while it is far off
+ * (above both options.reject_above_px and reject_factor x the median view RMS); the final normal
+ * matrix into *h, the residual count into *observations. */
+void refine_rejecting_views(const RigCalibrationOptions &options, Joint *joint, RigCalibration *out,
+                            Eigen::MatrixXd *h, size_t *observations) {
+  const int N = joint->camera_count();
+  const std::vector<cv::Point3f> &object = joint->object;
+  std::vector<double> view_rms;
+  for (;;) {
+    out->iterations += joint->refine(options.max_iterations, h, observations);
+    /* per view RMS over its cameras; drop the worst when it is far off */
+    view_rms.assign(joint->used.size(), 0);
+    std::vector<double> r(2 * object.size());
+    for (size_t u = 0; u < joint->used.size(); ++u) {
+      double sse = 0;
+      size_t n = 0;
+      for (int c = 0; c < N; ++c) {
+        if (!joint->seen(c, joint->used[u])) continue;
+        joint->residuals(c, joint->used[u], r.data());
+        for (double e : r) sse += e * e;
+        n += object.size();
+      }
+      view_rms[u] = std::sqrt(sse / double(std::max<size_t>(1, n)));
+    }
+    const double med = median(view_rms);
+    const size_t worst = size_t(std::max_element(view_rms.begin(), view_rms.end()) - view_rms.begin());
+    const double limit = std::max(options.reject_above_px, options.reject_factor * med);
+    if (view_rms[worst] > limit && int(joint->used.size()) > options.min_views) {
+      RigViewReport &report = out->views[size_t(joint->used[worst])];
+      report.note = "rejected: reprojection RMS " + fixed(view_rms[worst], 3) + " px > " + fixed(limit, 3) +
+                    " px (max of " + fixed(options.reject_above_px, 2) + " px and " + fixed(options.reject_factor, 1) +
+                    " x median " + fixed(med, 3) + " px)";
+      report.rms_px = view_rms[worst];
+      joint->used.erase(joint->used.begin() + long(worst));
+      continue;
+    }
+    break;
+  }
+}
+
+/* 4. results: the rig, per camera and per view RMS, uncertainties (the covariance sigma^2 H^-1 of
+ * the refined parameters, from the final normal matrix h). */
+void report_results(const Joint &joint, const Eigen::MatrixXd &h, size_t observations,
+                    const RigCalibrationOptions &options, RigCalibration *out) {
+  const int N = joint.camera_count();
+  const std::vector<cv::Point3f> &object = joint.object;
+  std::vector<double> camera_sse(static_cast<size_t>(N), 0);
+  std::vector<size_t> camera_n(static_cast<size_t>(N), 0);
+  double sse_all = 0;
+  std::vector<double> r(2 * object.size());
+  for (int v : joint.used) {
+    RigViewReport &report = out->views[size_t(v)];
+    report.used = true;
+    double sse = 0;
+    size_t n = 0;
+    for (int c = 0; c < N; ++c) {
+      if (!joint.seen(c, v)) continue;
+      joint.residuals(c, v, r.data());
+      double s = 0;
+      for (double e : r) s += e * e;
+      report.camera_rms_px[size_t(c)] = std::sqrt(s / double(object.size()));
+      camera_sse[size_t(c)] += s;
+      camera_n[size_t(c)] += object.size();
+      sse += s;
+      n += object.size();
+      ++out->cameras[size_t(c)].joint_views;
+    }
+    report.rms_px = std::sqrt(sse / double(std::max<size_t>(1, n)));
+    sse_all += sse;
+  }
+  size_t corners = 0;
+  for (size_t n : camera_n) corners += n;
+  out->rms_px = std::sqrt(sse_all / double(std::max<size_t>(1, corners)));
+  out->used_views = int(joint.used.size());
+  const double dof = double(observations) - double(joint.parameters());
+  const double sigma2 = dof > 0 ? sse_all / dof : 0;
+  const Eigen::MatrixXd covariance = sigma2 * h.ldlt().solve(Eigen::MatrixXd::Identity(h.rows(), h.cols()));
+  out->rig.calibration_rms_px = out->rms_px;
+  out->rig.calibration_views = out->used_views;
+  for (int c = 0; c < N; ++c) {
+    RigCamera rc;
+    rc.name = size_t(c) < options.names.size() ? options.names[size_t(c)]
+                                               : (c == 0 ? std::string("reference") : "camera " + std::to_string(c));
+    rc.camera = joint.cameras[size_t(c)];
+    RigCameraReport &camera = out->cameras[size_t(c)];
+    if (c > 0) {
+      rc.rotation = joint.camera_pose[size_t(c)].rotation();
+      rc.translation_mm = joint.camera_pose[size_t(c)].t;
+      for (int a = 0; a < 3; ++a) {
+        camera.rotation_sigma_deg(a) = std::sqrt(std::max(0.0, covariance(6 * (c - 1) + a, 6 * (c - 1) + a))) / kDeg;
+        camera.translation_sigma_mm(a) = std::sqrt(std::max(0.0, covariance(6 * (c - 1) + 3 + a, 6 * (c - 1) + 3 + a)));
+      }
+    }
+    if (options.refine_intrinsics) {
+      const int o = joint.intrinsic_offset(c);
+      camera.focal_sigma_px = std::sqrt(std::max(0.0, covariance(o, o)));
+      camera.centre_sigma_px = std::sqrt(std::max({0.0, covariance(o + 2, o + 2), covariance(o + 3, o + 3)}));
+    }
+    camera.joint_rms_px = std::sqrt(camera_sse[size_t(c)] / double(std::max<size_t>(1, camera_n[size_t(c)])));
+    rc.reprojection_rms_px = camera.joint_rms_px;
+    out->rig.cameras.push_back(rc);
+  }
+  out->rig.validate();
+}
+
 }  // namespace
 
 RigCalibration calibrate_rig(const std::vector<std::vector<CalibrationView>> &views,
@@ -271,68 +486,14 @@ RigCalibration calibrate_rig(const std::vector<std::vector<CalibrationView>> &vi
 
   RigCalibration out;
   out.cameras.resize(size_t(N));
-  std::vector<CameraModel> models(static_cast<size_t>(N));
   /* 1. intrinsics, camera by camera */
-  for (int c = 0; c < N; ++c) {
-    try {
-      out.cameras[size_t(c)].intrinsics =
-          calibrate_camera(views[size_t(c)], options.board, image_sizes[size_t(c)], options.camera);
-    } catch (const std::exception &e) {
-      throw std::runtime_error("camera " + std::to_string(c) + ": " + e.what());
-    }
-    models[size_t(c)] = out.cameras[size_t(c)].intrinsics.camera;
-  }
-  auto found = [&](int c, size_t v) { return views[size_t(c)][v].corners.size() == object.size(); };
+  const std::vector<CameraModel> models = calibrate_intrinsics(views, image_sizes, options, &out);
 
   /* 2. every camera against the reference (cv::stereoCalibrate, intrinsics fixed) */
   std::vector<Pose> camera_pose(static_cast<size_t>(N));
-  for (int c = 1; c < N; ++c) {
-    std::vector<std::vector<cv::Point3f>> obj;
-    std::vector<std::vector<cv::Point2f>> img0, imgc;
-    for (size_t v = 0; v < V; ++v)
-      if (found(0, v) && found(c, v)) {
-        obj.push_back(object);
-        img0.push_back(views[0][v].corners);
-        imgc.push_back(views[size_t(c)][v].corners);
-      }
-    if (int(obj.size()) < options.min_views)
-      throw std::runtime_error("camera " + std::to_string(c) + " sees the whole board in only " +
-                               std::to_string(obj.size()) + " views that the reference also sees; need at least " +
-                               std::to_string(options.min_views));
-    cv::Mat r, t, e, f;
-    double rms = 0;
-    try {
-      if (options.camera.lens == LensModel::Fisheye) {
-        cv::Matx33d k0 = cv::Matx33d(camera_matrix(models[0])), kc = cv::Matx33d(camera_matrix(models[size_t(c)]));
-        cv::Vec4d d0, dc;
-        for (int i = 0; i < 4; ++i) {
-          d0[i] = models[0].dist[size_t(i)];
-          dc[i] = models[size_t(c)].dist[size_t(i)];
-        }
-        rms = cv::fisheye::stereoCalibrate(obj, img0, imgc, k0, d0, kc, dc, image_sizes[0], r, t,
-                                           cv::fisheye::CALIB_FIX_INTRINSIC,
-                                           cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
-      } else {
-        cv::Mat k0 = camera_matrix(models[0]), kc = camera_matrix(models[size_t(c)]);
-        cv::Mat d0 = distortion(models[0]), dc = distortion(models[size_t(c)]);
-        rms = cv::stereoCalibrate(obj, img0, imgc, k0, d0, kc, dc, image_sizes[0], r, t, e, f, cv::CALIB_FIX_INTRINSIC,
-                                  cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
-      }
-    } catch (const cv::Exception &ex) {
-      throw std::runtime_error("camera " + std::to_string(c) + ": OpenCV stereo calibration failed: " + ex.what());
-    }
-    Eigen::Matrix3d rot;
-    Eigen::Vector3d trans;
-    r.convertTo(r, CV_64F);
-    t.convertTo(t, CV_64F);
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) rot(a, b) = r.at<double>(a, b);
-      trans(a) = t.at<double>(a);
-    }
-    camera_pose[size_t(c)] = Pose::from(rot, trans);
-    out.cameras[size_t(c)].stereo_rms_px = rms;
-    out.cameras[size_t(c)].stereo_views = int(obj.size());
-  }
+  for (int c = 1; c < N; ++c)
+    camera_pose[size_t(c)] =
+        stereo_pose_to_reference(c, views, image_sizes, models, object, options, &out.cameras[size_t(c)]);
 
   /* 3. the joint refinement */
   Joint joint;
@@ -341,127 +502,17 @@ RigCalibration calibrate_rig(const std::vector<std::vector<CalibrationView>> &vi
   joint.views = &views;
   joint.object = object;
   joint.camera_pose = camera_pose;
-  joint.board_pose.resize(V);
-  out.views.resize(V);
-  for (size_t v = 0; v < V; ++v) {
-    RigViewReport &report = out.views[v];
-    report.name = views[0][v].name;
-    report.camera_rms_px.assign(size_t(N), std::numeric_limits<double>::quiet_NaN());
-    for (int c = 0; c < N; ++c) report.cameras += found(c, v);
-    if (report.cameras < 2) {
-      report.note = report.cameras == 0 ? "board not found" : "board found by one camera only";
-      continue;
-    }
-    /* initial board pose from the first camera that saw it, through that camera's pose */
-    for (int c = 0; c < N; ++c) {
-      if (!found(c, v)) continue;
-      Eigen::Matrix3d rot;
-      Eigen::Vector3d trans;
-      if (!board_pose(models[size_t(c)], object, views[size_t(c)][v].corners, &rot, &trans)) continue;
-      const Eigen::Matrix3d rc = camera_pose[size_t(c)].rotation();
-      joint.board_pose[v] = Pose::from(rc.transpose() * rot, rc.transpose() * (trans - camera_pose[size_t(c)].t));
-      joint.used.push_back(int(v));
-      break;
-    }
-    if (joint.used.empty() || joint.used.back() != int(v)) report.note = "board pose could not be solved";
-  }
+  initial_board_poses(models, &joint, &out);
   if (int(joint.used.size()) < options.min_views)
     throw std::runtime_error("only " + std::to_string(joint.used.size()) +
                              " views show the board to two cameras or more; need at least " +
                              std::to_string(options.min_views));
   Eigen::MatrixXd h;
   size_t observations = 0;
-  std::vector<double> view_rms;
-  for (;;) {
-    out.iterations += joint.refine(options.max_iterations, &h, &observations);
-    /* per view RMS over its cameras; drop the worst when it is far off */
-    view_rms.assign(joint.used.size(), 0);
-    std::vector<double> r(2 * object.size());
-    for (size_t u = 0; u < joint.used.size(); ++u) {
-      double sse = 0;
-      size_t n = 0;
-      for (int c = 0; c < N; ++c) {
-        if (!joint.seen(c, joint.used[u])) continue;
-        joint.residuals(c, joint.used[u], r.data());
-        for (double e : r) sse += e * e;
-        n += object.size();
-      }
-      view_rms[u] = std::sqrt(sse / double(std::max<size_t>(1, n)));
-    }
-    const double med = median(view_rms);
-    const size_t worst = size_t(std::max_element(view_rms.begin(), view_rms.end()) - view_rms.begin());
-    const double limit = std::max(options.reject_above_px, options.reject_factor * med);
-    if (view_rms[worst] > limit && int(joint.used.size()) > options.min_views) {
-      RigViewReport &report = out.views[size_t(joint.used[worst])];
-      report.note = "rejected: reprojection RMS " + fixed(view_rms[worst], 3) + " px > " + fixed(limit, 3) +
-                    " px (max of " + fixed(options.reject_above_px, 2) + " px and " + fixed(options.reject_factor, 1) +
-                    " x median " + fixed(med, 3) + " px)";
-      report.rms_px = view_rms[worst];
-      joint.used.erase(joint.used.begin() + long(worst));
-      continue;
-    }
-    break;
-  }
+  refine_rejecting_views(options, &joint, &out, &h, &observations);
 
-  /* results: the rig, per camera and per view RMS, uncertainties */
-  std::vector<double> camera_sse(static_cast<size_t>(N), 0);
-  std::vector<size_t> camera_n(static_cast<size_t>(N), 0);
-  double sse_all = 0;
-  std::vector<double> r(2 * object.size());
-  for (int v : joint.used) {
-    RigViewReport &report = out.views[size_t(v)];
-    report.used = true;
-    double sse = 0;
-    size_t n = 0;
-    for (int c = 0; c < N; ++c) {
-      if (!joint.seen(c, v)) continue;
-      joint.residuals(c, v, r.data());
-      double s = 0;
-      for (double e : r) s += e * e;
-      report.camera_rms_px[size_t(c)] = std::sqrt(s / double(object.size()));
-      camera_sse[size_t(c)] += s;
-      camera_n[size_t(c)] += object.size();
-      sse += s;
-      n += object.size();
-      ++out.cameras[size_t(c)].joint_views;
-    }
-    report.rms_px = std::sqrt(sse / double(std::max<size_t>(1, n)));
-    sse_all += sse;
-  }
-  size_t corners = 0;
-  for (size_t n : camera_n) corners += n;
-  out.rms_px = std::sqrt(sse_all / double(std::max<size_t>(1, corners)));
-  out.used_views = int(joint.used.size());
-  const double dof = double(observations) - double(joint.parameters());
-  const double sigma2 = dof > 0 ? sse_all / dof : 0;
-  const Eigen::MatrixXd covariance = sigma2 * h.ldlt().solve(Eigen::MatrixXd::Identity(h.rows(), h.cols()));
-  out.rig.calibration_rms_px = out.rms_px;
-  out.rig.calibration_views = out.used_views;
-  for (int c = 0; c < N; ++c) {
-    RigCamera rc;
-    rc.name = size_t(c) < options.names.size() ? options.names[size_t(c)]
-                                               : (c == 0 ? std::string("reference") : "camera " + std::to_string(c));
-    rc.camera = joint.cameras[size_t(c)];
-    if (c > 0) {
-      rc.rotation = joint.camera_pose[size_t(c)].rotation();
-      rc.translation_mm = joint.camera_pose[size_t(c)].t;
-      for (int a = 0; a < 3; ++a) {
-        out.cameras[size_t(c)].rotation_sigma_deg(a) = std::sqrt(std::max(0.0, covariance(6 * (c - 1) + a, 6 * (c - 1) + a))) / kDeg;
-        out.cameras[size_t(c)].translation_sigma_mm(a) =
-            std::sqrt(std::max(0.0, covariance(6 * (c - 1) + 3 + a, 6 * (c - 1) + 3 + a)));
-      }
-    }
-    if (options.refine_intrinsics) {
-      const int o = joint.intrinsic_offset(c);
-      out.cameras[size_t(c)].focal_sigma_px = std::sqrt(std::max(0.0, covariance(o, o)));
-      out.cameras[size_t(c)].centre_sigma_px =
-          std::sqrt(std::max({0.0, covariance(o + 2, o + 2), covariance(o + 3, o + 3)}));
-    }
-    out.cameras[size_t(c)].joint_rms_px = std::sqrt(camera_sse[size_t(c)] / double(std::max<size_t>(1, camera_n[size_t(c)])));
-    rc.reprojection_rms_px = out.cameras[size_t(c)].joint_rms_px;
-    out.rig.cameras.push_back(rc);
-  }
-  out.rig.validate();
+  /* 4. results: the rig, per camera and per view RMS, uncertainties */
+  report_results(joint, h, observations, options, &out);
   return out;
 }
 

@@ -112,7 +112,7 @@ struct BusWatch {
 double row_centre(int y) { return 100.0 + 0.3 * y + 0.137; }
 
 TEST(LaserPeak, RowsGeometryPositionsAndTimestamps) {
-  GstHarness *h = gst_harness_new_parse("laserpeak axis=rows method=gaussian");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak axis=rows method=gaussian");
   gst_harness_set_src_caps_str(h, video_caps("GRAY8", 320, 120).c_str());
   GstBuffer *in = render<uint8_t>(320, 120, true, row_centre, 200, 2, 1);
   GST_BUFFER_PTS(in) = 5 * GST_SECOND;
@@ -139,11 +139,11 @@ TEST(LaserPeak, RowsGeometryPositionsAndTimestamps) {
     EXPECT_NEAR(s[size_t(y)].width, 2.3548 * std::sqrt(2.25 + 1.0 / 12), 0.3);
   }
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LaserPeak, ColumnsGeometryGray16) {
-  GstHarness *h = gst_harness_new_parse("laserpeak");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak");
   gst_harness_set_src_caps_str(h, video_caps("GRAY16_LE", 200, 90).c_str());
   auto centre = [](int x) { return 45.0 + 20.0 * std::sin(x / 30.0); };
   GstBuffer *out = gst_harness_push_and_pull(h, render<uint16_t>(200, 90, false, centre, 200, 3, 2));
@@ -157,7 +157,7 @@ TEST(LaserPeak, ColumnsGeometryGray16) {
   EXPECT_LT(std::sqrt(sum2 / 200), 0.05);
   EXPECT_NEAR(s[0].strength, 190 * 256, 15 * 256) << "strength in DN of the 16-bit input";
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 /* The warnings logged in category `category` while it lives (the level is raised to WARNING
@@ -187,7 +187,7 @@ class WarningLog {
 /* ACCEPT_CAPS only answers (autoplugging asks elements it then does not use): no bus message;
  * a refusal is logged naming what is accepted, and the caps event fails. */
 TEST(LaserPeak, AcceptCapsAnswersWithoutSideEffects) {
-  GstHarness *h = gst_harness_new_parse("laserpeak");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak");
   BusWatch watch(h);
   GstPad *sink = gst_element_get_static_pad(h->element, "sink");
   ASSERT_NE(sink, nullptr);
@@ -212,11 +212,11 @@ TEST(LaserPeak, AcceptCapsAnswersWithoutSideEffects) {
   EXPECT_NE(log.find("GRAY16_LE"), std::string::npos) << log;
   EXPECT_NE(log.find("RGB"), std::string::npos) << "says what it got: " << log;
   gst_object_unref(sink);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LaserPeak, PolarInputGivesPolarProfileAndWrapsGaps) {
-  GstHarness *h = gst_harness_new_parse("laserpeak max-gap=10 method=gaussian");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak max-gap=10 method=gaussian");
   PolarImageInfo polar;
   polar.grid = {320.5, 240.25, 30.0, 0.5, 0.0, 3.0};
   polar.undistorted = true;
@@ -272,11 +272,11 @@ TEST(LaserPeak, PolarInputGivesPolarProfileAndWrapsGaps) {
     }
   }
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LaserPeak, PolarInputRefusesAxisRows) {
-  GstHarness *h = gst_harness_new_parse("laserpeak axis=rows");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak axis=rows");
   BusWatch watch(h);
   PolarImageInfo polar;
   CapsPtr caps(gst_caps_from_string(video_caps("GRAY8", 72, 40).c_str()));
@@ -285,11 +285,11 @@ TEST(LaserPeak, PolarInputRefusesAxisRows) {
   EXPECT_EQ(gst_harness_push(h, render<uint8_t>(72, 40, false, [](int) { return 20.0; }, 100, 0, 4)),
             GST_FLOW_NOT_NEGOTIATED);
   EXPECT_NE(watch.first_error().find("axis=columns"), std::string::npos);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LaserPeak, SixSampleOcclusionFilledFortyLeftWithMaxGap10) {
-  GstHarness *h = gst_harness_new_parse("laserpeak axis=rows max-gap=10");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak axis=rows max-gap=10");
   gst_harness_set_src_caps_str(h, video_caps("GRAY8", 256, 200).c_str());
   auto centre = [](int y) {
     if ((y >= 50 && y < 56) || (y >= 120 && y < 160)) return std::nan("");
@@ -304,7 +304,7 @@ TEST(LaserPeak, SixSampleOcclusionFilledFortyLeftWithMaxGap10) {
   for (int y = 120; y < 160; ++y) EXPECT_TRUE(std::isnan(s[size_t(y)].position)) << y;
   EXPECT_EQ(s[49].flags, 0u);
   gst_buffer_unref(out);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 /* Ambient light rising along each row to near white: the plain threshold is defeated. */
@@ -318,7 +318,7 @@ int hits(const std::vector<ProfileSample> &s) {
 }
 
 TEST(LaserPeak, BackgroundReferenceByCaptureSignalBeatsTheGradient) {
-  GstHarness *h = gst_harness_new_parse("laserpeak axis=rows background=reference");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak axis=rows background=reference");
   BusWatch watch(h);
   gst_harness_set_src_caps_str(h, video_caps("GRAY8", 320, 60).c_str());
   auto none = [](int) { return std::nan(""); };
@@ -343,11 +343,11 @@ TEST(LaserPeak, BackgroundReferenceByCaptureSignalBeatsTheGradient) {
   for (int y = 0; y < 60; ++y) worst = std::max(worst, std::fabs(s[size_t(y)].position - row_centre(y)));
   EXPECT_LT(worst, 0.25);
   gst_buffer_unref(on);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LaserPeak, AlternateFramesOneProfilePerLaserOnFrame) {
-  GstHarness *h = gst_harness_new_parse("laserpeak axis=rows background=alternate");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak axis=rows background=alternate");
   gst_harness_set_src_caps_str(h, video_caps("GRAY8", 320, 60).c_str());
   auto none = [](int) { return std::nan(""); };
   for (int k = 0; k < 6; ++k) {
@@ -365,7 +365,7 @@ TEST(LaserPeak, AlternateFramesOneProfilePerLaserOnFrame) {
     EXPECT_EQ(hits(samples_of(out)), 60);
     gst_buffer_unref(out);
   }
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 /* The harness starts PLAYING; file properties are read at start, so restart with them set. */
@@ -379,7 +379,7 @@ void restart_with(GstHarness *h, const std::function<void(GstElement *)> &config
 TEST(LaserPeak, BackgroundFileErrorsNameTheFile) {
   laser3d::test::TempDir dir;
   {
-    GstHarness *h = gst_harness_new_parse("laserpeak");
+    laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak");
     BusWatch watch(h);
     const std::string missing = dir.file("missing.png");
     restart_with(h, [&](GstElement *e) {
@@ -387,12 +387,12 @@ TEST(LaserPeak, BackgroundFileErrorsNameTheFile) {
     });
     const std::string error = watch.first_error();
     EXPECT_NE(error.find(missing), std::string::npos) << error;
-    gst_harness_teardown(h);
+    h.reset();
   }
   {
     const std::string file = dir.file("small.png");
     ASSERT_TRUE(cv::imwrite(file, cv::Mat(10, 20, CV_8UC1, cv::Scalar(3))));
-    GstHarness *h = gst_harness_new_parse("laserpeak axis=rows");
+    laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak axis=rows");
     BusWatch watch(h);
     restart_with(h, [&](GstElement *e) {
       g_object_set(e, "background-file", file.c_str(), "background", 1, nullptr);
@@ -402,7 +402,7 @@ TEST(LaserPeak, BackgroundFileErrorsNameTheFile) {
     const std::string error = watch.first_error();
     EXPECT_NE(error.find(file), std::string::npos) << error;
     EXPECT_NE(error.find("20x10"), std::string::npos) << error;
-    gst_harness_teardown(h);
+    h.reset();
   }
   {
     /* a matching file is the reference */
@@ -413,29 +413,29 @@ TEST(LaserPeak, BackgroundFileErrorsNameTheFile) {
     ASSERT_TRUE(cv::imwrite(file, cv::Mat(60, 320, CV_8UC1, map.data).clone()));
     gst_buffer_unmap(dark, &map);
     gst_buffer_unref(dark);
-    GstHarness *h = gst_harness_new_parse("laserpeak axis=rows background=reference");
+    laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak axis=rows background=reference");
     restart_with(h, [&](GstElement *e) { g_object_set(e, "background-file", file.c_str(), nullptr); });
     gst_harness_set_src_caps_str(h, video_caps("GRAY8", 320, 60).c_str());
     GstBuffer *out = gst_harness_push_and_pull(h, render<uint8_t>(320, 60, true, row_centre, 60, 0, 12, gradient));
     EXPECT_EQ(hits(samples_of(out)), 60);
     gst_buffer_unref(out);
-    gst_harness_teardown(h);
+    h.reset();
   }
 }
 
 TEST(LaserPeak, ShortBufferIsAnErrorNotAnOverread) {
-  GstHarness *h = gst_harness_new_parse("laserpeak");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak");
   BusWatch watch(h);
   gst_harness_set_src_caps_str(h, video_caps("GRAY8", 64, 48).c_str());
   GstBuffer *in = gst_buffer_new_allocate(nullptr, 64 * 48 - 100, nullptr);
   gst_buffer_memset(in, 0, 0, 64 * 48 - 100);
   EXPECT_EQ(gst_harness_push(h, in), GST_FLOW_ERROR);
   EXPECT_NE(watch.first_error().find("smaller than"), std::string::npos);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 TEST(LaserPeak, PropertiesChangeWhilePlaying) {
-  GstHarness *h = gst_harness_new_parse("laserpeak axis=rows");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak axis=rows");
   gst_harness_set_src_caps_str(h, video_caps("GRAY8", 128, 8).c_str());
   GstElement *e = laser3d::test::harness_element(h, "laserpeak");
   auto frame = [] { return render<uint8_t>(128, 8, true, [](int) { return 64.3; }, 150, 0, 13); };
@@ -453,7 +453,7 @@ TEST(LaserPeak, PropertiesChangeWhilePlaying) {
   GstBuffer *c = gst_harness_push_and_pull(h, frame());
   EXPECT_TRUE(std::isnan(samples_of(c)[0].position));
   for (GstBuffer *x : {a, b, c}) gst_buffer_unref(x);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 }  // namespace

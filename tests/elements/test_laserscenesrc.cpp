@@ -57,7 +57,7 @@ struct Frame {
 
 /* Pulls `n` buffers of laserscenesrc with `properties` negotiated to `caps`. */
 std::vector<Frame> pull_frames(const std::string &properties, const std::string &caps, int n) {
-  GstHarness *h = gst_harness_new_parse(("laserscenesrc " + properties).c_str());
+  laser3d::test::HarnessPtr h = gst_harness_new_parse(("laserscenesrc " + properties).c_str());
   gst_harness_set_sink_caps_str(h, caps.c_str());
   gst_harness_play(h);
   std::vector<Frame> frames;
@@ -80,7 +80,7 @@ std::vector<Frame> pull_frames(const std::string &properties, const std::string 
     f.buffer = b;
     frames.push_back(std::move(f));
   }
-  gst_harness_teardown(h);
+  h.reset();
   return frames;
 }
 
@@ -454,7 +454,7 @@ TEST(LaserSceneSrc, InconsistentScenesAndRefusedCapsAreClearErrors) {
 }
 
 TEST(LaserSceneSrc, PropertiesChangedWhilePlayingApplyToTheNextFrames) {
-  GstHarness *h = gst_harness_new_parse("laserscenesrc");
+  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserscenesrc");
   gst_harness_set_sink_caps_str(h, "video/x-raw,format=GRAY8,width=160,height=120,framerate=30/1");
   gst_harness_play(h);
   GstBuffer *first = gst_harness_pull(h);
@@ -474,7 +474,7 @@ TEST(LaserSceneSrc, PropertiesChangedWhilePlayingApplyToTheNextFrames) {
     gst_buffer_unref(b);
   }
   EXPECT_TRUE(seen);
-  gst_harness_teardown(h);
+  h.reset();
 }
 
 }  // namespace

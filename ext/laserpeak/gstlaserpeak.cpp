@@ -263,24 +263,25 @@ static GstCaps *gst_laser_peak_transform_caps(GstBaseTransform *trans, GstPadDir
   return result;
 }
 
-/* The ACCEPT_CAPS query only answers (autoplugging and renegotiation ask it of candidates that
- * are then not used): a refusal is logged with what is accepted, and the failure reaches the
- * application as upstream's not-negotiated error. Caps that pass here but cannot be used
- * (malformed polar fields, polar input with axis=rows) are refused in set_caps with an
- * element error. */
+/* The reason sink caps are refused ("" when they are GRAY8/GRAY16_LE video). No side effect:
+ * it answers ACCEPT_CAPS queries (autoplugging and renegotiation ask them of candidates that are
+ * then not used); watch_caps_refusals() posts it as the element's error when such caps really
+ * arrive. Caps that pass here but cannot be used (malformed polar fields, polar input with
+ * axis=rows) are refused in set_caps with an element error. */
+static std::string sink_caps_refusal(GstElement *, GstCaps *caps) {
+  CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
+  if (gst_caps_is_subset(caps, accepted.get())) return "";
+  return describe_caps_refusal("laserpeak accepts GRAY8 or GRAY16_LE video only "
+                               "(convert with videoconvert, or use polarmap)",
+                               caps, accepted.get());
+}
+
 static gboolean gst_laser_peak_accept_caps(GstBaseTransform *trans, GstPadDirection direction,
                                            GstCaps *caps) {
-  const gboolean ok =
-      GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
-  if (!ok && direction == GST_PAD_SINK && gst_caps_is_fixed(caps)) {
-    CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
-    GST_WARNING_OBJECT(trans, "%s",
-                       describe_caps_refusal("laserpeak accepts GRAY8 or GRAY16_LE video only "
-                                             "(convert with videoconvert, or use polarmap)",
-                                             caps, accepted.get())
-                           .c_str());
-  }
-  return ok;
+  if (direction == GST_PAD_SINK && gst_caps_is_fixed(caps) &&
+      !sink_caps_refusal(GST_ELEMENT(trans), caps).empty())
+    return FALSE;
+  return GST_BASE_TRANSFORM_CLASS(parent_class)->accept_caps(trans, direction, caps);
 }
 
 static bool check_background_image(GstLaserPeak *self) {
@@ -701,6 +702,7 @@ static void gst_laser_peak_init(GstLaserPeak *self) {
   construct_member(&self->state);
   self->capture_requested = false;
   self->last_threshold = 0;
+  watch_caps_refusals(GST_BASE_TRANSFORM_SINK_PAD(self), sink_caps_refusal);
 }
 
 static void gst_laser_peak_class_init(GstLaserPeakClass *klass) {

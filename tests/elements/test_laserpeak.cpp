@@ -160,34 +160,11 @@ TEST(LaserPeak, ColumnsGeometryGray16) {
   h.reset();
 }
 
-/* The warnings logged in category `category` while it lives (the level is raised to WARNING
- * for that category, the test environment's GST_DEBUG is *:1). */
-class WarningLog {
- public:
-  explicit WarningLog(const char *category) : category_(category) {
-    gst_debug_set_threshold_for_name(category, GST_LEVEL_WARNING);
-    gst_debug_add_log_function(&WarningLog::collect, this, nullptr);
-  }
-  ~WarningLog() {
-    gst_debug_remove_log_function_by_data(this);
-    gst_debug_unset_threshold_for_name(category_.c_str());
-  }
-  std::string text() const { return text_; }
-
- private:
-  static void collect(GstDebugCategory *category, GstDebugLevel level, const gchar *, const gchar *,
-                      gint, GObject *, GstDebugMessage *message, gpointer data) {
-    auto *self = static_cast<WarningLog *>(data);
-    if (level == GST_LEVEL_WARNING && self->category_ == gst_debug_category_get_name(category))
-      self->text_ += std::string(gst_debug_message_get(message)) + "\n";
-  }
-  std::string category_, text_;
-};
-
-/* ACCEPT_CAPS only answers (autoplugging asks elements it then does not use): no bus message;
- * a refusal is logged naming what is accepted, and the caps event fails. */
+/* ACCEPT_CAPS only answers (autoplugging asks elements it then does not use): no bus message
+ * for any answer. Refused caps that really arrive (the CAPS event) fail and post one error
+ * naming what was got and what is accepted. */
 TEST(LaserPeak, AcceptCapsAnswersWithoutSideEffects) {
-  laser3d::test::HarnessPtr h = gst_harness_new_parse("laserpeak");
+  laser3d::test::HarnessPtr h = laser3d::test::harness_new_element("laserpeak");
   BusWatch watch(h);
   GstPad *sink = gst_element_get_static_pad(h->element, "sink");
   ASSERT_NE(sink, nullptr);
@@ -195,22 +172,20 @@ TEST(LaserPeak, AcceptCapsAnswersWithoutSideEffects) {
     CapsPtr caps(gst_caps_from_string(video_caps(format, 64, 48).c_str()));
     return bool(gst_pad_query_accept_caps(sink, caps.get()));
   };
-  std::string log;
-  {
-    WarningLog warnings("laserpeak");
-    EXPECT_TRUE(accepts("GRAY8"));
-    EXPECT_TRUE(accepts("GRAY16_LE"));
-    EXPECT_FALSE(accepts("RGB"));
-    CapsPtr rgb(gst_caps_from_string(video_caps("RGB", 64, 48).c_str()));
-    EXPECT_FALSE(gst_pad_send_event(sink, gst_event_new_caps(rgb.get())));
-    log = warnings.text();
-  }
+  EXPECT_TRUE(accepts("GRAY8"));
+  EXPECT_TRUE(accepts("GRAY16_LE"));
+  EXPECT_FALSE(accepts("RGB"));
+  EXPECT_FALSE(accepts("I420"));
   GstMessage *message = gst_bus_pop(watch.bus);
   EXPECT_EQ(message, nullptr) << "the query posted " << GST_MESSAGE_TYPE_NAME(message);
   if (message) gst_message_unref(message);
-  EXPECT_NE(log.find("GRAY8"), std::string::npos) << log;
-  EXPECT_NE(log.find("GRAY16_LE"), std::string::npos) << log;
-  EXPECT_NE(log.find("RGB"), std::string::npos) << "says what it got: " << log;
+
+  CapsPtr rgb(gst_caps_from_string(video_caps("RGB", 64, 48).c_str()));
+  EXPECT_FALSE(gst_pad_send_event(sink, gst_event_new_caps(rgb.get())));
+  const std::string error = watch.first_error();
+  EXPECT_NE(error.find("GRAY8"), std::string::npos) << error;
+  EXPECT_NE(error.find("GRAY16_LE"), std::string::npos) << error;
+  EXPECT_NE(error.find("RGB"), std::string::npos) << "says what it got: " << error;
   gst_object_unref(sink);
   h.reset();
 }

@@ -20,6 +20,12 @@
 #          FISHEYE=1        OpenCV's fisheye model
 #          KEEP=dir         keep the synthetic views in dir
 set -euo pipefail
+for tool in laser3d-rig-scene laser3d-calibrate-rig; do
+  command -v "$tool" >/dev/null || {
+    echo "calibrate-rig.sh: $tool not found (run inside meson devenv -C build -w ., or install)" >&2
+    exit 2
+  }
+done
 
 OUTPUT=${1:-rig.yaml}
 CAMERAS=${CAMERAS:-5}

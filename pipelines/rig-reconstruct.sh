@@ -20,6 +20,12 @@
 #          WINDOW=px        matching window (7), DEPTH_SCALE=mm per level (0.02)
 #          THREADS=n        threads of multiviewstereo (1)
 set -euo pipefail
+for tool in laser3d-rig-scene laser3d-depth-view gst-launch-1.0; do
+  command -v "$tool" >/dev/null || {
+    echo "rig-reconstruct.sh: $tool not found (run inside meson devenv -C build -w ., or install)" >&2
+    exit 2
+  }
+done
 
 OUT=${1:-rig-reconstruction}
 MIN_DEPTH=${MIN_DEPTH:-330}

@@ -174,7 +174,10 @@ TEST(MultiviewStereo, DepthMapAndCloudAgainstTheTruth) {
   const CameraModel &ref = views().scene->rig().cameras[0].camera;
   const double fx = caps_double(caps, "fx"), cx = caps_double(caps, "cx"), fy = caps_double(caps, "fy"),
                cy = caps_double(caps, "cy");
+  /* the virtual reference camera keeps the reference's pinhole matrix (rig_stereo.cpp) */
   EXPECT_DOUBLE_EQ(fx, ref.fx);
+  EXPECT_DOUBLE_EQ(fy, ref.fy);
+  EXPECT_DOUBLE_EQ(cx, ref.cx);
   EXPECT_DOUBLE_EQ(cy, ref.cy);
   EXPECT_EQ(GST_BUFFER_PTS(r->depth.buffers[0]), 0u);
   /* the depth against the exact depth of the same rays (320x240: a pixel is 1.1 mm at 0.4 m) */
@@ -205,9 +208,9 @@ TEST(MultiviewStereo, DepthMapAndCloudAgainstTheTruth) {
       EXPECT_NEAR(p.y, p.z * (v - cy) / fy, 1e-3);
       EXPECT_GT(p.strength, 0.f);
       EXPECT_LE(p.strength, 1.f);
-      /* against the surface point the truth ray meets */
+      /* against the surface point the truth ray meets (the true camera, not the caps) */
       const float t = views().truth.depth_mm[i];
-      const Eigen::Vector3d truth(t * (u - cx) / fx, t * (v - cy) / fy, t);
+      const Eigen::Vector3d truth(t * (u - ref.cx) / ref.fx, t * (v - ref.cy) / ref.fy, t);
       if ((Eigen::Vector3d(p.x, p.y, p.z) - truth).norm() < 3) ++close;
     }
   EXPECT_GT(double(close), 0.98 * double(points));
@@ -353,9 +356,10 @@ TEST(MultiviewStereo, LumaIsReadInPlaceFromYuy2AndGray16) {
 TEST(MultiviewStereo, EvenWindowIsRefused) {
   GstElement *e = gst_element_factory_make("multiviewstereo", nullptr);
   ASSERT_TRUE(e);
-  g_object_set(e, "window", 8, nullptr);
+  g_object_set(e, "window", 9, nullptr);
+  g_object_set(e, "window", 8, nullptr); /* refused: the previous value stays */
   int window = 0;
   g_object_get(e, "window", &window, nullptr);
-  EXPECT_EQ(window, 7);
+  EXPECT_EQ(window, 9);
   gst_object_unref(e);
 }

@@ -21,8 +21,9 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # "... within 1 mm 99.88 %, ..." -> 99.88
 figure() { sed -n "s/.*$2 \([0-9.]*\) %.*/\1/p" "$1" | tail -1; }
-at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= b) }'; }
-below() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b) }'; }
+# a figure missing from the log (empty, or more than one line) fails: awk would compare "" as text
+at_least() { awk -v a="$1" -v b="$2" 'BEGIN { if (a !~ /^-?[0-9.]+$/) exit 1; exit !(a + 0 >= b + 0) }'; }
+below() { awk -v a="$1" -v b="$2" 'BEGIN { if (a !~ /^-?[0-9.]+$/) exit 1; exit !(a + 0 < b + 0) }'; }
 
 echo "== reconstruction with the true rig"
 "$root/pipelines/rig-reconstruct.sh" "$work/true" > true.log 2>&1 || { cat true.log; fail "rig-reconstruct.sh"; }

@@ -8,13 +8,25 @@
 
 #include <gst/gst.h>
 
-#include <regex>
+#include <cctype>
 #include <set>
 #include <string>
 
 #include "test_util.h"
 
 namespace {
+
+/* A full stop between a lower-case letter or ')' and a capital: "... mm. The ..." (no
+ * std::regex: GCC 12's <regex> trips -Wmaybe-uninitialized in the sanitizer build). */
+bool has_second_sentence(const std::string &text) {
+  for (size_t i = 1; i + 2 < text.size(); ++i) {
+    const char before = text[i - 1];
+    if (text[i] == '.' && text[i + 1] == ' ' && std::isupper(static_cast<unsigned char>(text[i + 2])) &&
+        (std::islower(static_cast<unsigned char>(before)) || before == ')'))
+      return true;
+  }
+  return false;
+}
 
 TEST(Documentation, EveryElementIsDocumented) {
   const auto factories = laser3d::test::project_factories();
@@ -54,7 +66,7 @@ TEST(Documentation, EveryElementIsDocumented) {
         const std::string text = blurb;
         EXPECT_LE(text.size(), 110u) << "one-sentence blurb: " << text;
         EXPECT_EQ(text.find('\n'), std::string::npos) << text;
-        EXPECT_FALSE(std::regex_search(text, std::regex("[a-z)]\\. [A-Z]"))) << "one sentence: " << text;
+        EXPECT_FALSE(has_second_sentence(text)) << "one sentence: " << text;
       }
       EXPECT_TRUE(g_param_spec_get_nick(spec) && *g_param_spec_get_nick(spec));
       EXPECT_TRUE(spec->flags & G_PARAM_STATIC_STRINGS) << "G_PARAM_STATIC_STRINGS";

@@ -97,7 +97,7 @@ case "${1:-}" in
     export GST_REGISTRY_FORK=no
     sysdir=$(pkg-config --variable=pluginsdir gstreamer-1.0)
     mkdir -p "$BUILD_DIR/system-plugins"
-    for p in coreelements app videoconvertscale videorate videotestsrc png pnm multifile rtp \
+    for p in coreelements app videoconvertscale videofilter videorate videotestsrc png pnm multifile rtp \
              rtpmanager udp netsim debugutilsbad playback typefindfunctions; do
       ln -sf "$sysdir/libgst$p.so" "$BUILD_DIR/system-plugins/"
     done

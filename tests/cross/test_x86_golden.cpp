@@ -307,7 +307,9 @@ TEST(X86Golden, PolarmapKernelsBitIdentical) {
       std::vector<uint8_t> plane(stride * size_t(height));
       for (auto &b : plane) b = uint8_t(rng.next() >> 56);
       const RemapTable t = random_table(l.layout, interp, width, height, stride, rng);
-      const size_t out_stride = size_t(t.out_width) * size_t(output_bytes(l.layout)) + 3;
+      /* padded rows; 16-bit output rows stay 2-byte aligned (uint16_t stores) */
+      const size_t out_stride =
+          size_t(t.out_width) * size_t(output_bytes(l.layout)) + (output_bytes(l.layout) == 2 ? 4 : 3);
       const std::string key = std::string("polarmap.") + l.name +
                               (interp == Interpolation::Bilinear ? ".bilinear" : ".nearest");
       for (KernelChoice choice : choices) {

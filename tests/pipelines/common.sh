@@ -81,3 +81,16 @@ scene_pipe_radius() {
   # (awk reads to the end: an early exit would kill gst-inspect-1.0 with SIGPIPE)
   gst-inspect-1.0 laserscenesrc | awk '/^  pipe-radius/ {found = 1} found && !done && /Default:/ {print $NF; done = 1}'
 }
+
+# The robot -> host profiler's plugins, elements and launcher (skip with 77 when a plugin is not
+# built), and the scene's true pipe radius, printed: radius=$(need_streaming_profiler)
+need_streaming_profiler() {
+  need_plugins laserscene polarmap laserpeak triangulate profileplot pointcloud rtppolar
+  command -v laser3d-launch >/dev/null || fail "laser3d-launch is not on PATH (build the tools)"
+  need_elements laserscenesrc polarmap laserpeak conetriangulate profileplot pointcloudsink \
+    rtppolarpay rtppolardepay
+  local r
+  r=$(scene_pipe_radius)
+  [ -n "$r" ] || fail "no pipe-radius default in gst-inspect-1.0 laserscenesrc"
+  echo "$r"
+}

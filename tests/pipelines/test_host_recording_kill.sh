@@ -18,13 +18,8 @@
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 
-need_plugins laserscene polarmap laserpeak triangulate profileplot pointcloud rtppolar
-command -v laser3d-launch >/dev/null || fail "laser3d-launch is not on PATH (build the tools)"
-need_elements laserscenesrc polarmap laserpeak conetriangulate profileplot pointcloudsink \
-  rtppolarpay rtppolardepay
 KILL_AFTER=${KILL_AFTER:-45}
-radius=$(scene_pipe_radius)
-[ -n "$radius" ] || fail "no pipe-radius default in gst-inspect-1.0 laserscenesrc"
+radius=$(need_streaming_profiler)
 
 # The rings the PLY on disk counts now (0 while there is none).
 rings_on_disk() {

@@ -17,13 +17,8 @@
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 
-need_plugins laserscene polarmap laserpeak triangulate profileplot pointcloud rtppolar
-command -v laser3d-launch >/dev/null || fail "laser3d-launch is not on PATH (build the tools)"
-need_elements laserscenesrc polarmap laserpeak conetriangulate profileplot pointcloudsink \
-  rtppolarpay rtppolardepay
 FRAMES=${FRAMES:-150}
-radius=$(scene_pipe_radius)
-[ -n "$radius" ] || fail "no pipe-radius default in gst-inspect-1.0 laserscenesrc"
+radius=$(need_streaming_profiler)
 read -r A B C <<<"$(free_ports 3)"
 export ROBOT=127.0.0.1 HOST=127.0.0.1 PROFILE_PORT=$A POINTS_PORT=$B PREVIEW_PORT=$C
 

@@ -25,6 +25,7 @@ BUILD_PACKAGES=(
 )
 TEST_PACKAGES=(
   libgtest-dev gstreamer1.0-plugins-bad python3
+  valgrind     # tests/bench/callgrind_counts.py: the instruction counts of docs/benchmarks.md
   opencv-doc   # its 640x480 checkerboard photographs: the real-image camera calibration test
 )
 # ./setup.sh arm64|armhf: the cross compiler of that architecture is added; qemu-user-static runs
@@ -35,7 +36,7 @@ CROSS_PACKAGES=(
   meson ninja-build pkg-config ccache python3 qemu-user-static qemu-user
 )
 CI_PACKAGES=(
-  clang libclang-rt-14-dev valgrind
+  clang libclang-rt-14-dev
 )
 
 as_root() {

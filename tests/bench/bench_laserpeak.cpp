@@ -23,6 +23,7 @@
  *        valgrind --tool=callgrind --toggle-collect=laserpeak_bench_frames
  *   bench-laserpeak --list
  */
+#include "callgrind_region.h"
 #include "peak_detect.h"
 #include "stripe_render.h"
 
@@ -335,18 +336,23 @@ int main(int argc, char **argv) {
   std::map<Axis, TestFrame> f;
   f[Axis::Rows] = make_frame(Axis::Rows);
   f[Axis::Columns] = make_frame(Axis::Columns);
-  for (const Variant &v : variants(f)) {
-    if (variant == "?") {
-      std::printf("%s\t%s\n", v.name.c_str(), v.description.c_str());
-    } else if (v.name == variant) {
-      laserpeak_bench_frames(&v, &f[v.axis], frames);
-      std::printf("%s: %d frames\n", v.name.c_str(), frames);
-      return 0;
-    }
+  const std::vector<Variant> all = variants(f);
+  if (variant == "?") {
+    for (const Variant &v : all) std::printf("%s\t%s\n", v.name.c_str(), v.description.c_str());
+    return 0;
   }
-  if (variant != "?") {
-    std::fprintf(stderr, "unknown variant %s (--list)\n", variant.c_str());
-    return 2;
+  /* NAME[,NAME...]: one counted call per variant, in this order (callgrind --dump-after) */
+  for (const std::string &name : bench_split_list(variant)) {
+    const Variant *found = nullptr;
+    for (const Variant &v : all)
+      if (v.name == name) found = &v;
+    if (!found) {
+      std::fprintf(stderr, "unknown variant %s (--list)\n", name.c_str());
+      return 2;
+    }
+    bench_start_counting();
+    laserpeak_bench_frames(found, &f[found->axis], frames);
+    std::printf("%s: %d frames\n", found->name.c_str(), frames);
   }
   return 0;
 }

@@ -24,6 +24,8 @@
  *   bench-linescan --list
  * GST_PLUGIN_PATH must hold the laserpeak and linescan plugins (meson devenv, tests/bench/run.sh).
  */
+#include "callgrind_region.h"
+
 #include <laser3d/calibration/model_files.h>
 #include <laser3d/geometry/camera_model.h>
 #include <laser3d/geometry/line_models.h>
@@ -379,14 +381,21 @@ int main(int argc, char **argv) {
       return 0;
     }
     if (!variant.empty()) {
-      for (const Variant &v : vs)
-        if (v.name == variant) {
-          linescan_bench_frames(&v, frames);
+      /* NAME[,NAME...]: one counted call per variant, in this order (callgrind --dump-after) */
+      for (const std::string &name : bench_split_list(variant)) {
+        const Variant *found = nullptr;
+        for (const Variant &v : vs)
+          if (v.name == name) found = &v;
+        if (!found) {
+          std::fprintf(stderr, "bench-linescan: no variant %s (--list)\n", name.c_str());
           remove_setup(p.setup);
-          return 0;
+          return 2;
         }
-      std::fprintf(stderr, "bench-linescan: no variant %s (--list)\n", variant.c_str());
-      return 2;
+        bench_start_counting();
+        linescan_bench_frames(found, frames);
+      }
+      remove_setup(p.setup);
+      return 0;
     }
     std::printf("\n%dx%d GRAY8, conveyor blocks, one core\n", size.width, size.height);
     std::printf("| variant | us/frame | frames/s | 000 (OpenCV) / this | 000's 0.5 s / this |\n");

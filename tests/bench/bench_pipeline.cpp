@@ -22,6 +22,8 @@
  *           bench-pipeline --only ours --frames 50
  *       (instructions per frame = Ir / N); docs/benchmarks.md has the figures.
  */
+#include "callgrind_region.h"
+
 #include <laser3d/calibration/model_files.h>
 #include <laser3d/geometry/camera_model.h>
 #include <laser3d/geometry/cone_model.h>
@@ -208,25 +210,30 @@ int main(int argc, char **argv) {
   const std::vector<GstBuffer *> frames = render_frames();
 
   if (!only.empty()) {
-    const char *stages[] = {"polarmap", "laserpeak", "triangulate", "ours"};
-    int stage = -1;
-    for (int i = 0; i < 4; ++i)
-      if (only == stages[i]) stage = i;
-    if (stage >= 0) {
-      GstHarness *h = make_chain(chain(stage));
-      push_frames(h, frames, 5); /* warm-up outside the counted section */
-      measured_run(h, nullptr, &frames, n);
-      gst_harness_teardown(h);
-    } else if (only == "baseline") {
-      Baseline b;
-      for (int i = 0; i < 5; ++i) b.frame(gst_buffer_ref(frames[size_t(i)]));
-      measured_run(nullptr, &b, &frames, n);
-    } else {
-      std::fprintf(stderr, "bench-pipeline: --only polarmap, laserpeak, triangulate, ours or baseline\n");
-      return 2;
+    /* NAME[,NAME...]: one counted call per variant, in this order (callgrind --dump-after) */
+    for (const std::string &name : bench_split_list(only)) {
+      const char *stages[] = {"polarmap", "laserpeak", "triangulate", "ours"};
+      int stage = -1;
+      for (int i = 0; i < 4; ++i)
+        if (name == stages[i]) stage = i;
+      if (stage >= 0) {
+        GstHarness *h = make_chain(chain(stage));
+        push_frames(h, frames, 5); /* warm-up outside the counted section */
+        bench_start_counting();
+        measured_run(h, nullptr, &frames, n);
+        gst_harness_teardown(h);
+      } else if (name == "baseline") {
+        Baseline b;
+        for (int i = 0; i < 5; ++i) b.frame(gst_buffer_ref(frames[size_t(i)]));
+        bench_start_counting();
+        measured_run(nullptr, &b, &frames, n);
+      } else {
+        std::fprintf(stderr, "bench-pipeline: --only polarmap, laserpeak, triangulate, ours or baseline\n");
+        return 2;
+      }
+      std::printf("ran %d frames of %s\n", n, name.c_str());
     }
     for (GstBuffer *f : frames) gst_buffer_unref(f);
-    std::printf("ran %d frames of %s\n", n, only.c_str());
     return 0;
   }
 

@@ -17,6 +17,7 @@
  *   bench-polarmap --list
  */
 #include "band_pool.h"
+#include "callgrind_region.h"
 #include "polar_kernels.h"
 #include "polar_lut.h"
 
@@ -302,15 +303,21 @@ int main(int argc, char **argv) {
   make_setup(s);
   const std::vector<Variant> all = variants();
   if (!only.empty()) {
-    for (const Variant &v : all)
-      if (only == v.name) {
-        v.frame(s); /* warm-up outside the counted region (lazy set-up, page faults) */
-        polarmap_bench_frames(&v, &s, frames);
-        std::printf("%s: %d frames\n", v.name, frames);
-        return 0;
+    /* NAME[,NAME...]: one counted call per variant, in this order (callgrind --dump-after) */
+    for (const std::string &name : bench_split_list(only)) {
+      const Variant *found = nullptr;
+      for (const Variant &v : all)
+        if (name == v.name) found = &v;
+      if (!found) {
+        std::fprintf(stderr, "unknown variant %s (--list)\n", name.c_str());
+        return 2;
       }
-    std::fprintf(stderr, "unknown variant %s (--list)\n", only.c_str());
-    return 2;
+      found->frame(s); /* warm-up outside the counted region (lazy set-up, page faults) */
+      bench_start_counting();
+      polarmap_bench_frames(found, &s, frames);
+      std::printf("%s: %d frames\n", found->name, frames);
+    }
+    return 0;
   }
 
   std::printf("polarmap benchmark: 640x480 -> %dx%d, barrel-distorted camera, one thread, kernel "

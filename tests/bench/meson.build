@@ -31,3 +31,22 @@ foreach name, needs : bench_programs
                                             include_directories : include_directories('.'))}
   endif
 endforeach
+
+# The instruction counts docs/benchmarks.md quotes, enforced within 10 % (callgrind_counts.py):
+# the release build's counts on x86-64 (AVX2 + FMA: skipped elsewhere), not a sanitizer or an
+# unoptimised build's. valgrind is one of setup.sh's test packages.
+if host_machine.cpu_family() == 'x86_64' and get_option('b_sanitize') == 'none' and \
+   get_option('optimization') == '3'
+  counted = []
+  foreach b : ['polarmap', 'laserpeak', 'pipeline', 'linescan']
+    if b in bench_executables
+      counted += bench_executables[b]
+    endif
+  endforeach
+  if counted.length() == 4
+    test('callgrind_counts', find_program('python3'),
+         args : [files('callgrind_counts.py'), meson.project_build_root(),
+                 '--docs', meson.project_source_root() / 'docs' / 'benchmarks.md'],
+         env : test_env, suite : 'bench', depends : counted + plugin_targets, timeout : 300)
+  endif
+endif

@@ -18,6 +18,8 @@
 #          FISHEYE=1            fisheye model
 #          PREVIEW=1            show the camera while capturing (autovideosink)
 #          KEEP=dir             keep the captured PNG views in dir
+#          SCENE_CAMERA=file    synthetic only: the camera laserscenesrc films the board with
+#                               (default its own, pipelines/calib/pirate-camera-640x480.yaml)
 set -euo pipefail
 
 OUTPUT=${1:-camera.yaml}
@@ -56,7 +58,8 @@ else
   POSES+="350,-20,20,0,50;375,20,-20,-70,0;300,-20,-20,70,0;325,10,-30,40,30;350,30,10,-40,-30;375,-10,30,30,-45"
   echo ">> synthetic checkerboard views (laserscenesrc scene=plane), 12 poses"
   gst-launch-1.0 -q laserscenesrc scene=plane plane-laser=none checkerboard-cols="${BOARD%x*}" \
-    checkerboard-rows="${BOARD#*x}" checkerboard-square="$SQUARE" plane-poses="$POSES" num-buffers=12 ! \
+    checkerboard-rows="${BOARD#*x}" checkerboard-square="$SQUARE" plane-poses="$POSES" num-buffers=12 \
+    ${SCENE_CAMERA:+camera-file="$SCENE_CAMERA"} ! \
     videoconvert ! video/x-raw,format=GRAY8 ! pngenc ! multifilesink location="$views/view-%03d.png"
 fi
 

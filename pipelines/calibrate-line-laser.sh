@@ -14,7 +14,10 @@
 # Writes:  OUTDIR/line-poly-$SIDE.yaml, OUTDIR/line-plane-$SIDE.yaml, OUTDIR/*-$SIDE.txt reports
 # Env:     SIDE=left|right    the camera: left = upstream (looks along the motion), right =
 #                             downstream (default left)
-#          CAMERA=file        camera intrinsics (default pipelines/calib/conveyor-camera-640x480.yaml)
+#          CAMERA=file        camera intrinsics (default pipelines/calib/conveyor-camera-640x480.yaml;
+#                             yours from calibrate-camera.sh)
+#          SCENE_CAMERA=file  synthetic only: the camera laserscenesrc renders with (default the
+#                             same file), so CAMERA can be one calibrated from its frames
 #          DEVICE=/dev/videoN real camera (GRAY8/YUY2 640x480): the script asks you to place the
 #                             slabs and boards and press Enter (default: synthetic, laserscenesrc)
 #          SLABS=file         scene file of your slabs (default: the `slabs` preset, 300 mm wide
@@ -31,6 +34,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 OUT=${1:-.}
 SIDE=${SIDE:-left}
 CAMERA=${CAMERA:-$here/calib/conveyor-camera-640x480.yaml}
+SCENE_CAMERA=${SCENE_CAMERA:-$here/calib/conveyor-camera-640x480.yaml}
 BOARD=${BOARD:-9x6}
 SQUARE=${SQUARE:-20}
 PEAK=${PEAK:-axis=columns}
@@ -56,7 +60,7 @@ capture() { # name frames: real camera frames into $work/name-%03d.png
     video/x-raw,format=GRAY8,width=640,height=480 ! pngenc ! multifilesink location="$work/$1-%03d.png"
 }
 
-scene="camera=$SIDE camera-file=$CAMERA"
+scene="camera=$SIDE camera-file=$SCENE_CAMERA"
 board="scene=plane checkerboard-cols=$cols checkerboard-rows=$rows checkerboard-square=$SQUARE $scene"
 render() { # name poses laser frames
   gst-launch-1.0 -q laserscenesrc $board plane-laser="$3" plane-poses="$2" num-buffers="$4" ! \

@@ -5,10 +5,15 @@
 # calibrate-cone.sh) in their synthetic mode, checked against the scene they render:
 #  - the camera file recovers laserscenesrc's camera (f within 0.5 %, principal point within 2 px)
 #    and lists every view;
+#  - the mirror aid and the cone characterisation use that calibrated camera file, not the
+#    scene's (docs/calibration.md: "calibrated from the frames only");
 #  - the mirror aid says ALIGNED for an aligned cone and not for a 3 deg tilt, whose tilt it
 #    estimates;
-#  - the sensor file recovers 002 Table I with its misalignment: half angle within 0.02 deg, t_z
-#    within 0.2 mm, phi/omega within 0.05 deg (issue 7);
+#  - the sensor file recovers 002 Table I with its misalignment: half angle within 0.005 deg
+#    (the fit reports +- 0.0005: 10 sigma), t_z within 0.1 mm (+- 0.010), phi/omega within
+#    0.05 deg (the calibrated camera's principal point, 0.2 px off, tilts the axis by
+#    0.2 / 375 rad = 0.03 deg), t_x/t_y within 0.05 mm (+- 0.003); issue 7's targets are 0.02 deg,
+#    0.2 mm, 0.05 deg (docs/calibration.md quotes both);
 #  - a missing camera file is a one-line error naming the file.
 set -euo pipefail
 root=${LASER3D_SOURCE_ROOT:-$(cd "$(dirname "$0")/../.." && pwd)}
@@ -43,10 +48,10 @@ near "$cy" 241.3 2 || fail "cy $cy, scene 241.3"
 grep -q "reprojection RMS 0.0" camera.log || fail "sub-0.1 px RMS expected"
 
 echo "== mirror alignment"
-PHI=0 OMEGA=0 FRAMES=8 "$root/pipelines/mirror-alignment.sh" > aligned.log
+CAMERA="$work/camera.yaml" PHI=0 OMEGA=0 FRAMES=8 "$root/pipelines/mirror-alignment.sh" > aligned.log
 tail -n 1 aligned.log
 tail -n 1 aligned.log | grep -q "ALIGNED" || fail "aligned cone not reported ALIGNED"
-PHI=3 OMEGA=0 FRAMES=8 "$root/pipelines/mirror-alignment.sh" > tilted.log
+CAMERA="$work/camera.yaml" PHI=3 OMEGA=0 FRAMES=8 "$root/pipelines/mirror-alignment.sh" > tilted.log
 tail -n 1 tilted.log
 tail -n 1 tilted.log | grep -q "turn the mirror screws" || fail "3 deg tilt not reported"
 tilt=$(tail -n 1 tilted.log | sed -n 's/.* tilt *\([0-9.]*\) deg.*/\1/p')
@@ -54,16 +59,16 @@ near "$tilt" 3.0 0.6 || fail "tilt estimate $tilt, rendered 3.0"
 grep -q "major  *[0-9.]* mm" tilted.log || fail "radii in mm with the plane distance"
 
 echo "== cone characterisation"
-FRAMES=2 "$root/pipelines/calibrate-cone.sh" "$work/sensor.yaml" > cone.log
+CAMERA="$work/camera.yaml" FRAMES=2 "$root/pipelines/calibrate-cone.sh" "$work/sensor.yaml" > cone.log
 cat cone.log
-near "$(yaml sensor.yaml cone_half_angle_deg)" 17.4 0.02 || fail "half angle"
-near "$(yaml sensor.yaml base_distance_tz_mm)" 76.3 0.2 || fail "t_z"
+near "$(yaml sensor.yaml cone_half_angle_deg)" 17.4 0.005 || fail "half angle"
+near "$(yaml sensor.yaml base_distance_tz_mm)" 76.3 0.1 || fail "t_z"
 near "$(yaml sensor.yaml axis_tilt_phi_deg)" 1.0 0.05 || fail "phi"
 near "$(yaml sensor.yaml axis_tilt_omega_deg)" 0.1 0.05 || fail "omega"
-near "$(yaml sensor.yaml apex_offset_tx_mm)" 1.4 0.2 || fail "t_x"
-near "$(yaml sensor.yaml apex_offset_ty_mm)" 0.8 0.2 || fail "t_y"
+near "$(yaml sensor.yaml apex_offset_tx_mm)" 1.4 0.05 || fail "t_x"
+near "$(yaml sensor.yaml apex_offset_ty_mm)" 0.8 0.05 || fail "t_y"
 # the sensor file drives conetriangulate
-gst-launch-1.0 -q laserscenesrc scene=pipe num-buffers=1 ! polarmap camera-file="$root/pipelines/calib/pirate-camera-640x480.yaml" ! \
+gst-launch-1.0 -q laserscenesrc scene=pipe num-buffers=1 ! polarmap camera-file="$work/camera.yaml" ! \
   laserpeak ! conetriangulate sensor-file="$work/sensor.yaml" ! fakesink || fail "conetriangulate reads the sensor file"
 
 echo "== design calculator (002 eq. 13-17)"

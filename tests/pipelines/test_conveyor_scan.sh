@@ -2,11 +2,13 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 # Copyright (C) 2026 The gst-laser3d authors
 # The line-laser conveyor scanner of 000 end to end, as a user runs it (issue 5 targets):
-#  - pipelines/calibrate-line-laser.sh calibrates both models from calibration frames only
-#    (slabs of known size, checkerboards), never from the scene's true parameters;
+#  - pipelines/calibrate-camera.sh calibrates the conveyor camera from checkerboard views, and
+#    pipelines/calibrate-line-laser.sh both models with that camera file, from calibration frames
+#    only (slabs of known size, checkerboards), never from the scene's true parameters; the scan
+#    uses the calibrated camera file too;
 #  - a scene of three blocks (listed here, so the truth is known) is scanned once; the same
 #    profiles go through the polynomial and the plane model;
-#  - every block's height is within 0.25 mm, its width and length within 0.5 mm, for both
+#  - every block's height is within 0.1 mm, its width and length within 0.5 mm, for both
 #    models (000: 2 mm and 3 mm);
 #  - both models agree within 0.2 mm (95th percentile) point by point over the calibrated
 #    volume (0..60 mm, |x| <= 140 mm), and within 0.3 mm everywhere in it;
@@ -18,10 +20,15 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
-camera="$root/pipelines/calib/conveyor-camera-640x480.yaml"
+scene_camera="$root/pipelines/calib/conveyor-camera-640x480.yaml"  # what laserscenesrc renders with
+camera="$work/camera.yaml"
 
+echo "== camera calibration (checkerboard views of the scene's camera)"
+SCENE_CAMERA="$scene_camera" "$root/pipelines/calibrate-camera.sh" "$camera" > camera.log || {
+  cat camera.log; fail "camera calibration"; }
+grep -E "^camera|reprojection" camera.log
 echo "== calibration (left camera)"
-SIDE=left "$root/pipelines/calibrate-line-laser.sh" "$work/calib" > calibration.log || {
+CAMERA="$camera" SIDE=left "$root/pipelines/calibrate-line-laser.sh" "$work/calib" > calibration.log || {
   cat calibration.log; fail "calibration"; }
 grep -E "height RMS|laser plane:|camera centre" calibration.log
 
@@ -74,7 +81,10 @@ for model in ("plane", "poly"):
     for (cx, cy, length, width, height) in blocks:
         top = [p[2] for p in pts.values()
                if abs(p[0] - cx) < width / 2 - 2 and abs(p[1] - cy) < length / 2 - 2]
-        check("block %g mm: height" % height, median(top), height, 0.25)
+        # docs/calibration.md quotes "within 0.05 mm" (measured 0.000-0.045 with the chained
+        # camera); the median over the top's ~1000 points has ~0.004 mm of noise (height RMS
+        # 0.11 mm per point), so what is left is calibration bias: 0.1 mm is 2x the worst seen
+        check("block %g mm: height" % height, median(top), height, 0.1)
         # width, per profile: at a wall the laser lights (the side facing the laser), the wall's
         # points stand at the edge; at a side in the laser's shadow the stripe on the top fades
         # out past the edge, which lies where its strength falls to half

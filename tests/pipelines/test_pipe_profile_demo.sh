@@ -4,7 +4,11 @@
 # The pipe-profiler demo (pipelines/pipe-profile-demo.sh, the README's first command): synthetic
 # 118 mm pipe -> polarmap -> laserpeak -> conetriangulate -> tee -> pointcloudsink + profileplot.
 # Asserts:
-#  - the printed fitted diameter is within 0.1 mm of the true 118 mm, and the dent is found;
+#  - the printed fitted diameter is within 0.1 mm of the true 118 mm;
+#  - the dent is found where it is: the demo's 45 frames (its default, 3 s at 40 mm/s) bring the
+#    ring (Z ~ 112 mm) onto the 2.5 mm dent 220 mm ahead at 250 deg, so the deepest point printed
+#    is -2.5 +- 0.3 mm at 250 +- 3 deg; the first 8 rings, ~100 mm short of it, see no dent
+#    (every ring's deepest deviation above -0.3 mm);
 #  - pipe.ply parses (header, vertex count, binary body of exactly that many 16-byte vertices)
 #    and its points lie on the 59 mm wall around the sensor (3 mm off-axis) at the ring's depth;
 #  - pipe-profile.png is a 640x480 PNG with a drawing on it;
@@ -16,20 +20,31 @@ WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-OUT="$WORK/out" FRAMES=8 "$ROOT/pipelines/pipe-profile-demo.sh" | tee "$WORK/demo.log"
+FRAMES=45
+OUT="$WORK/out" FRAMES=$FRAMES "$ROOT/pipelines/pipe-profile-demo.sh" | tee "$WORK/demo.log"
 for f in pipe.ply pipe-profile.png pipe-camera.png pipe-fit.log; do
   test -s "$WORK/out/$f" || fail "$f missing"
 done
-[ "$(grep -c 'valid=(boolean)true' "$WORK/out/pipe-fit.log")" -eq 8 ] || fail "8 valid pipe fits expected"
+[ "$(grep -c 'valid=(boolean)true' "$WORK/out/pipe-fit.log")" -eq $FRAMES ] || fail "$FRAMES valid pipe fits expected"
 
-python3 - "$WORK/demo.log" "$WORK/out" <<'PY'
+python3 - "$WORK/demo.log" "$WORK/out" "$FRAMES" <<'PY'
 import math, re, struct, sys, zlib
-log, out = open(sys.argv[1]).read(), sys.argv[2]
+log, out, frames = open(sys.argv[1]).read(), sys.argv[2], int(sys.argv[3])
+
+m = re.search(r"deepest point (-?[0-9.]+) mm at ([0-9.]+) deg", log)
+assert m, "no deepest point line in the demo's output"
+depth, angle = float(m.group(1)), float(m.group(2))
+assert abs(depth + 2.5) <= 0.3, f"deepest point {depth} mm, the dent is 2.5 mm deep"
+assert abs((angle - 250 + 180) % 360 - 180) <= 3, f"deepest point at {angle} deg, the dent is at 250 deg"
+fits = [l for l in open(f"{out}/pipe-fit.log") if "valid=(boolean)true" in l]
+early = [float(re.search(r"deepest-deviation=\(double\)(-?[0-9.e+-]+)", l).group(1)) for l in fits[:8]]
+assert len(early) == 8 and min(early) > -0.3, f"a dent found before the ring reaches it: {early}"
+print(f"ok: dent {depth} mm at {angle} deg; first 8 rings' deepest {min(early):.3f} mm")
 
 m = re.search(r"fitted diameter ([0-9.]+) mm \(mean of (\d+) rings.*true ([0-9.]+) mm", log)
 assert m, "no diameter line in the demo's output"
 fitted, rings, truth = float(m.group(1)), int(m.group(2)), float(m.group(3))
-assert rings == 8, f"{rings} rings"
+assert rings == frames, f"{rings} rings"
 assert abs(fitted - truth) <= 0.1, f"fitted {fitted} mm, true {truth} mm"
 print(f"ok: fitted diameter {fitted:.3f} mm, true {truth:.3f} mm")
 
@@ -42,7 +57,7 @@ count = int(next(l for l in header if l.startswith("element vertex")).split()[2]
 props = [l.split()[2] for l in header if l.startswith("property")]
 assert props == ["x", "y", "z", "strength"], props
 assert len(data) - end == count * 16, f"body {len(data) - end} bytes for {count} vertices"
-assert count > 8 * 650, f"only {count} points in 8 rings"
+assert count > frames * 650, f"only {count} points in {frames} rings"
 pts = [struct.unpack_from("<4f", data, end + 16 * i) for i in range(count)]
 # the sensor sits 3 mm / -1.5 mm off the pipe axis (tilt 1.5 deg): distance from (3, -1.5) ~ 59 mm
 radii = sorted(math.hypot(x - 3.0, y + 1.5) for x, y, z, s in pts)
@@ -105,5 +120,4 @@ sectors = {int(math.degrees(math.atan2(y - cy, x - cx))) % 360 for (x, y), r in 
 assert len(sectors) > 330, f"ring covers only {len(sectors)} of 360 degrees"
 print(f"ok: pipe-camera.png ring of {len(ring)} pixels, mean radius {mean:.1f} px, {len(sectors)} of 360 degrees lit")
 PY
-grep -q "deepest point -" "$WORK/demo.log" || fail "no inward deepest point reported"
 echo PASS

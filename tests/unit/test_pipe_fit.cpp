@@ -428,6 +428,36 @@ TEST(PipeFit, TrigonometricRegressionReproduces002Statistics) {
   EXPECT_FALSE(fit_trigonometric(short_theta, short_r).valid);
 }
 
+/* The `pipe-fit` fields as docs/elements/conetriangulate.md lists them (what host logs and the
+ * demo's awk read from gst-launch -m's text), written out here, not taken from the header. */
+const char *const kDocumentedPipeFitFields[] = {
+    "timestamp", "stream-time", "running-time", "duration", "valid", "reason", "shape", "rings",
+    "points", "inliers", "samples", "diameter", "diameter-error", "radius", "radius-error",
+    "center-x", "center-y", "ring-depth", "axis-x", "axis-y", "tilt-x", "tilt-y", "tilt",
+    "tilt-error", "rms", "sigma", "ovality", "diameter-max", "diameter-min", "nominal-diameter",
+    "ovality-angle", "fourier-mean", "fourier-cos", "fourier-sin", "fourier-sigma",
+    "fourier-mean-px", "fourier-cos-px", "fourier-sin-px", "fourier-sigma-px",
+    "deepest-deviation", "deepest-angle", "deepest-index", "deviations", "outlier-sectors",
+    "gap-sectors"};
+
+void expect_same_regression(const TrigRegression &a, const TrigRegression &b, const char *what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.mean, b.mean);
+  EXPECT_EQ(a.sigma_est, b.sigma_est);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a.cos[size_t(k)], b.cos[size_t(k)]) << k;
+    EXPECT_EQ(a.sin[size_t(k)], b.sin[size_t(k)]) << k;
+  }
+}
+
+void expect_same_sectors(const std::vector<AngularSector> &a, const std::vector<AngularSector> &b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].start_deg, b[i].start_deg) << i;
+    EXPECT_EQ(a[i].end_deg, b[i].end_deg) << i;
+  }
+}
+
 TEST(PipeFit, StructureRoundTripKeepsEveryField) {
   Wall wall;
   wall.offset_x = 2;
@@ -439,40 +469,79 @@ TEST(PipeFit, StructureRoundTripKeepsEveryField) {
                     ring.points.end());
   const PipeFit f = fit(ring);
   ASSERT_TRUE(f.valid);
-  GstStructure *s = gst_structure_new_empty(pipe_fit_field::kMessageName);
-  pipe_fit_to_structure(f, s);
-  pipe_fit_set_times(s, 5 * GST_SECOND, 5 * GST_SECOND, 2 * GST_SECOND, GST_SECOND / 30);
-  /* through the text form too (what gst-launch -m prints and a host log keeps) */
-  gchar *text = gst_structure_to_string(s);
+  ASSERT_FALSE(f.gap_sectors.empty());
+  GstStructure *original = gst_structure_new_empty(pipe_fit_field::kMessageName);
+  pipe_fit_to_structure(f, original);
+  pipe_fit_set_times(original, 5 * GST_SECOND, 4 * GST_SECOND, 2 * GST_SECOND, GST_SECOND / 30);
+  /* through the text form (what gst-launch -m prints and a host log keeps), parsed back */
+  gchar *text = gst_structure_to_string(original);
   ASSERT_NE(text, nullptr);
-  EXPECT_NE(std::string(text).find("diameter=(double)"), std::string::npos);
+  GstStructure *s = gst_structure_from_string(text, nullptr);
+  ASSERT_NE(s, nullptr) << text;
   g_free(text);
+  EXPECT_TRUE(gst_structure_is_equal(s, original)) << "every field's value survives the text";
+  /* exactly the documented fields */
+  EXPECT_EQ(gst_structure_n_fields(s), int(G_N_ELEMENTS(kDocumentedPipeFitFields)));
+  for (const char *field : kDocumentedPipeFitFields) EXPECT_TRUE(gst_structure_has_field(s, field)) << field;
+  gst_structure_free(original);
+
   const auto back = pipe_fit_from_structure(s);
   ASSERT_TRUE(back);
-  EXPECT_EQ(back->diameter_mm(), f.diameter_mm());
+  /* every member the message carries */
+  EXPECT_EQ(back->valid, f.valid);
+  EXPECT_EQ(back->reason, f.reason);
+  EXPECT_EQ(back->shape, f.shape);
+  EXPECT_EQ(back->rings, f.rings);
+  EXPECT_EQ(back->points, f.points);
+  EXPECT_EQ(back->inliers, f.inliers);
+  EXPECT_EQ(back->samples, f.samples);
+  EXPECT_EQ(back->radius_mm, f.radius_mm);
   EXPECT_EQ(back->radius_error_mm, f.radius_error_mm);
-  EXPECT_EQ(back->axis_x_mm, f.axis_x_mm);
+  EXPECT_EQ(back->center_x_mm, f.center_x_mm);
   EXPECT_EQ(back->center_y_mm, f.center_y_mm);
+  EXPECT_EQ(back->ring_depth_mm, f.ring_depth_mm);
+  EXPECT_EQ(back->axis_x_mm, f.axis_x_mm);
+  EXPECT_EQ(back->axis_y_mm, f.axis_y_mm);
+  EXPECT_EQ(back->tilt_x_deg, f.tilt_x_deg);
   EXPECT_EQ(back->tilt_y_deg, f.tilt_y_deg);
+  EXPECT_EQ(back->tilt_deg, f.tilt_deg);
+  EXPECT_EQ(back->tilt_error_deg, f.tilt_error_deg);
+  EXPECT_EQ(back->rms_mm, f.rms_mm);
+  EXPECT_EQ(back->sigma_mm, f.sigma_mm);
   EXPECT_EQ(back->ovality, f.ovality);
+  EXPECT_EQ(back->diameter_max_mm, f.diameter_max_mm);
+  EXPECT_EQ(back->diameter_min_mm, f.diameter_min_mm);
+  EXPECT_EQ(back->nominal_diameter_mm, f.nominal_diameter_mm);
+  EXPECT_EQ(back->ovality_angle_deg, f.ovality_angle_deg);
+  expect_same_regression(back->fourier_mm, f.fourier_mm, "fourier mm");
+  expect_same_regression(back->fourier_px, f.fourier_px, "fourier px");
+  EXPECT_EQ(back->deepest_deviation_mm, f.deepest_deviation_mm);
+  EXPECT_EQ(back->deepest_angle_deg, f.deepest_angle_deg);
   EXPECT_EQ(back->deepest_index, f.deepest_index);
-  EXPECT_EQ(back->fourier_px.mean, f.fourier_px.mean);
-  EXPECT_EQ(back->fourier_mm.sin, f.fourier_mm.sin);
   ASSERT_EQ(back->deviation_mm.size(), 720u);
   for (size_t i = 0; i < 720; ++i) {
     if (std::isnan(f.deviation_mm[i]))
-      EXPECT_TRUE(std::isnan(back->deviation_mm[i]));
+      EXPECT_TRUE(std::isnan(back->deviation_mm[i])) << i;
     else
-      EXPECT_EQ(back->deviation_mm[i], f.deviation_mm[i]);
+      EXPECT_EQ(back->deviation_mm[i], f.deviation_mm[i]) << i;
   }
-  ASSERT_EQ(back->gap_sectors.size(), f.gap_sectors.size());
-  ASSERT_EQ(back->outlier_sectors.size(), f.outlier_sectors.size());
-  EXPECT_EQ(back->gap_sectors[0].start_deg, f.gap_sectors[0].start_deg);
-  guint64 ts = 0, rt = 0;
-  EXPECT_TRUE(gst_structure_get_uint64(s, pipe_fit_field::kTimestamp, &ts));
-  EXPECT_TRUE(gst_structure_get_uint64(s, pipe_fit_field::kRunningTime, &rt));
+  expect_same_sectors(back->gap_sectors, f.gap_sectors);
+  expect_same_sectors(back->outlier_sectors, f.outlier_sectors);
+  /* the fields that are not PipeFit members, as the awk reads them */
+  double diameter = 0, diameter_error = 0;
+  EXPECT_TRUE(gst_structure_get_double(s, "diameter", &diameter));
+  EXPECT_EQ(diameter, f.diameter_mm());
+  EXPECT_TRUE(gst_structure_get_double(s, "diameter-error", &diameter_error));
+  EXPECT_EQ(diameter_error, 2 * f.radius_error_mm);
+  guint64 ts = 0, st = 0, rt = 0, duration = 0;
+  EXPECT_TRUE(gst_structure_get_uint64(s, "timestamp", &ts));
+  EXPECT_TRUE(gst_structure_get_uint64(s, "stream-time", &st));
+  EXPECT_TRUE(gst_structure_get_uint64(s, "running-time", &rt));
+  EXPECT_TRUE(gst_structure_get_uint64(s, "duration", &duration));
   EXPECT_EQ(ts, 5 * GST_SECOND);
+  EXPECT_EQ(st, 4 * GST_SECOND);
   EXPECT_EQ(rt, 2 * GST_SECOND);
+  EXPECT_EQ(duration, GST_SECOND / 30);
   gst_structure_free(s);
 }
 

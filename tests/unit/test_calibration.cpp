@@ -20,6 +20,7 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "test_util.h"
 
@@ -298,14 +299,42 @@ TEST(ConeCharacterization, RecoversTableIWithItsMisalignment) {
   EXPECT_NEAR(c.sensor.ty_mm, truth.ty_mm, 0.2);
   EXPECT_LT(c.rms_mm, 0.05);
   ASSERT_EQ(c.rings.size(), 5u);
-  /* the reported uncertainties are of the right size */
-  EXPECT_LT(std::abs(c.sensor.tz_mm - truth.tz_mm), 5 * c.tz_sigma_mm + 0.01);
-  EXPECT_LT(std::abs(c.sensor.phi_deg - truth.phi_deg), 5 * c.phi_sigma_deg + 0.002);
+  /* the reported uncertainties are of the right size: within 0.5-2x the scatter of the
+   * estimates over seeds (a one-sided |err| < 5 sigma would pass an inflated sigma). 12 seeds:
+   * the scatter itself is known to ~20 %. */
+  {
+    const int seeds = 12;
+    double tz2 = 0, phi2 = 0, alpha2 = 0, tz_sigma = 0, phi_sigma = 0, alpha_sigma = 0;
+    for (uint32_t seed = 100; seed < 100 + seeds; ++seed) {
+      Intrinsics ks;
+      const ConeCharacterization e = characterize_cone(synthetic_rings(truth, {150, 200, 250, 300, 350}, 0.05, seed, &ks), ks);
+      tz2 += std::pow(e.sensor.tz_mm - truth.tz_mm, 2);
+      phi2 += std::pow(e.sensor.phi_deg - truth.phi_deg, 2);
+      alpha2 += std::pow(e.sensor.half_angle_deg - truth.half_angle_deg, 2);
+      tz_sigma += e.tz_sigma_mm / seeds;
+      phi_sigma += e.phi_sigma_deg / seeds;
+      alpha_sigma += e.half_angle_sigma_deg / seeds;
+    }
+    const double tz_scatter = std::sqrt(tz2 / seeds), phi_scatter = std::sqrt(phi2 / seeds),
+                 alpha_scatter = std::sqrt(alpha2 / seeds);
+    std::printf("reported / scatter over %d seeds: t_z %.4f / %.4f mm, phi %.5f / %.5f deg, alpha %.5f / %.5f deg\n",
+                seeds, tz_sigma, tz_scatter, phi_sigma, phi_scatter, alpha_sigma, alpha_scatter);
+    for (const auto &[what, sigma, scatter] : {std::tuple{"t_z", tz_sigma, tz_scatter},
+                                               std::tuple{"phi", phi_sigma, phi_scatter},
+                                               std::tuple{"half angle", alpha_sigma, alpha_scatter}}) {
+      EXPECT_GE(sigma, 0.5 * scatter) << what;
+      EXPECT_LE(sigma, 2.0 * scatter) << what;
+    }
+  }
   /* the sensor file it writes loads back (atomically written by ConeSensor::save) */
   test::TempDir dir;
   save_model_file(c.sensor, dir.file("sensor.yaml"));
   const ConeSensor back = load_cone_sensor(dir.file("sensor.yaml"));
   EXPECT_EQ(back.half_angle_deg, c.sensor.half_angle_deg);
+  EXPECT_EQ(back.tz_mm, c.sensor.tz_mm);
+  EXPECT_EQ(back.tx_mm, c.sensor.tx_mm);
+  EXPECT_EQ(back.ty_mm, c.sensor.ty_mm);
+  EXPECT_EQ(back.phi_deg, c.sensor.phi_deg);
   EXPECT_EQ(back.omega_deg, c.sensor.omega_deg);
 }
 

@@ -179,8 +179,11 @@ TEST(CameraFile, RoundTripYamlAndXml) {
       EXPECT_EQ(r.width, m.width);
       EXPECT_EQ(r.height, m.height);
       EXPECT_EQ(r.lens, m.lens);
-      EXPECT_EQ(r.fx, m.fx);
-      EXPECT_EQ(r.cy, m.cy);
+      EXPECT_EQ(r.fx, m.fx) << name;
+      EXPECT_EQ(r.fy, m.fy) << name;
+      EXPECT_EQ(r.cx, m.cx) << name;
+      EXPECT_EQ(r.cy, m.cy) << name;
+      EXPECT_EQ(r.num_coefficients, m.num_coefficients) << name;
       for (int i = 0; i < 8; ++i) EXPECT_EQ(r.dist[size_t(i)], m.dist[size_t(i)]) << name;
     }
   }

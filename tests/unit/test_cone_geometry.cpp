@@ -64,12 +64,15 @@ TEST(ConeModel, GeneratorsStartAtTheApexAndLieOnTheCone) {
 
 TEST(ConeModel, SensorFileRoundTripAndErrors) {
   laser3d::test::TempDir dir;
-  const ConeSensor s = ConeSensor::pirate_prototype();
+  /* every field, each a different value (a swapped key would show) */
+  const ConeSensor s{17.43, 1.41, -0.82, 76.31, 1.07, -0.13};
   laser3d::save_model_file(s, dir.file("sensor.yaml"));
   const ConeSensor r = laser3d::load_cone_sensor(dir.file("sensor.yaml"));
   EXPECT_EQ(r.half_angle_deg, s.half_angle_deg);
   EXPECT_EQ(r.tz_mm, s.tz_mm);
   EXPECT_EQ(r.tx_mm, s.tx_mm);
+  EXPECT_EQ(r.ty_mm, s.ty_mm);
+  EXPECT_EQ(r.phi_deg, s.phi_deg);
   EXPECT_EQ(r.omega_deg, s.omega_deg);
   FILE *f = fopen(dir.file("bad.yaml").c_str(), "w");
   fputs("%YAML:1.0\n---\ncone_half_angle_deg: 17.4\n", f);

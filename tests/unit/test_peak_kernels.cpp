@@ -105,11 +105,32 @@ TEST(PeakAccuracy, TargetsGaussianAndWindowCentroid8Bit) {
 
 TEST(PeakAccuracy, TargetsGaussianAndWindowCentroid16Bit) {
   for (Method method : {Method::Gaussian, Method::WindowCentroid}) {
-    SCOPED_TRACE(to_string(method));
-    const ErrorStats s = measure_accuracy<uint16_t>(method, Axis::Columns, 1.5, 200, 3, 4000, 12);
-    EXPECT_EQ(s.detected, 4000);
-    EXPECT_LE(s.rms, 0.05);
-    EXPECT_LE(std::fabs(s.bias), 0.01);
+    for (Axis axis : {Axis::Rows, Axis::Columns}) {
+      SCOPED_TRACE(to_string(method));
+      const ErrorStats s = measure_accuracy<uint16_t>(method, axis, 1.5, 200, 3, 4000, 12);
+      EXPECT_EQ(s.detected, 4000);
+      EXPECT_LE(s.rms, 0.05);
+      EXPECT_LE(std::fabs(s.bias), 0.01);
+    }
+  }
+}
+
+TEST(PeakAccuracy, WindowCentroidRmsIsTheQuotedFigure) {
+  /* docs/peak-methods.md quotes 0.0254 px RMS for window-centroid at sigma 1.5 px, peak 200 DN,
+   * noise 3 DN (8-bit); the target above is 0.05. The RMS of N independent errors has a relative
+   * standard error of about 1 / sqrt(2 N): 0.6 % for 4 x 4000 lines, so the quoted figure is
+   * held to +-10 % (over 15 standard errors, room for the scene's random centres). */
+  for (Axis axis : {Axis::Rows, Axis::Columns}) {
+    double square = 0;
+    int n = 0;
+    for (uint32_t seed = 21; seed < 25; ++seed) {
+      const ErrorStats s = measure_accuracy<uint8_t>(Method::WindowCentroid, axis, 1.5, 200, 3, 4000, seed);
+      square += s.rms * s.rms * s.detected;
+      n += s.detected;
+    }
+    const double rms = std::sqrt(square / n);
+    std::printf("window-centroid RMS %.4f px over %d lines (%s)\n", rms, n, axis == Axis::Rows ? "rows" : "columns");
+    EXPECT_NEAR(rms, 0.0254, 0.1 * 0.0254);
   }
 }
 

@@ -155,21 +155,28 @@ TEST(PipeFit, OffsetTiltedSensorMeetsTheDiameterTarget) {
   wall.offset_y = -2;
   wall.tilt_x = 2;
   wall.tilt_y = -1.5;
-  double worst = 0;
-  for (uint32_t seed = 1; seed <= 5; ++seed) {
+  double worst = 0, square = 0, reported = 0;
+  const int seeds = 16;
+  for (uint32_t seed = 1; seed <= seeds; ++seed) {
     const Ring ring = make_ring(ConeSensor::pirate_aligned(), wall, Camera{}, 0.05, seed);
     const PipeFit f = fit(ring);
     ASSERT_TRUE(f.valid) << f.reason;
     worst = std::max(worst, std::abs(f.diameter_mm() - 118.0));
+    square += std::pow(f.diameter_mm() - 118.0, 2);
+    reported += 2 * f.radius_error_mm / seeds;
     EXPECT_NEAR(f.diameter_mm(), 118.0, 0.1);
-    EXPECT_LT(std::abs(f.diameter_mm() - 118.0), 5 * 2 * f.radius_error_mm + 0.01)
-        << "the uncertainty is of the right size";
     EXPECT_LE(f.rms_mm, 0.2);
     EXPECT_NEAR(f.axis_x_mm, 3, 0.5);
     EXPECT_NEAR(f.axis_y_mm, -2, 0.5);
     EXPECT_NEAR(f.tilt_x_deg, 2, 1.0) << "weakly observable from one ring";
     EXPECT_NEAR(f.tilt_y_deg, -1.5, 1.0);
   }
+  /* the reported 1-sigma diameter uncertainty is of the right size: within 0.5-2x the scatter
+   * of the diameters over the seeds (one-sided |err| < 5 sigma would pass an inflated sigma) */
+  const double scatter = std::sqrt(square / seeds);
+  std::printf("diameter: reported sigma %.4f mm, scatter over %d seeds %.4f mm\n", reported, seeds, scatter);
+  EXPECT_GE(reported, 0.5 * scatter);
+  EXPECT_LE(reported, 2.0 * scatter);
   RecordProperty("worst_diameter_error_mm", std::to_string(worst));
 }
 

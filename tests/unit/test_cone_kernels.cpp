@@ -4,7 +4,9 @@
  * the branch-free exact loop equals ConeSensor::intersect_camera_ray sample by sample, the
  * aligned loop equals 002 eq. 10 (laser3d::triangulate_aligned), the two agree whenever
  * t_x = t_y = 0 (also tilted) and differ by a known amount otherwise; NaN samples, flags,
- * strengths, rectified grids and distorted input. */
+ * strengths, rectified grids and distorted input; and against points built on the cone by hand
+ * (eq. 3-4 written out, each misalignment alone) and the closed form of a translated cone, which
+ * share nothing with ConeSensor::rotation()/translation(). */
 #include <laser3d/core/numeric.h>
 #include <laser3d/geometry/camera_model.h>
 #include <laser3d/geometry/cone_model.h>
@@ -210,6 +212,87 @@ TEST(ConeKernels, DistortedInputThroughExplicitRays) {
     EXPECT_NEAR(out[size_t(j)].z, truth->z(), 1e-4 * truth->z());
     EXPECT_NEAR(sensor.cone_residual(Eigen::Vector3d(out[size_t(j)].x, out[size_t(j)].y, out[size_t(j)].z)), 0, 1e-4);
   }
+}
+
+/* ---- references computed by hand, independent of ConeSensor::rotation()/apex() and of
+ * ConeIntersector (issue 17: the renderer, the triangulator and characterize_cone share them) */
+
+/* 002 eq. 3 written out: X_p = R_y(omega) R_x(phi) X_c + t with the elementary rotations as
+ * matrices of cosines and sines; its inverse X_c = R^T (X_p - t). */
+Eigen::Matrix3d hand_rotation(double phi_deg, double omega_deg) {
+  const double p = phi_deg * M_PI / 180, o = omega_deg * M_PI / 180;
+  Eigen::Matrix3d rx, ry;
+  rx << 1, 0, 0, 0, std::cos(p), -std::sin(p), 0, std::sin(p), std::cos(p);
+  ry << std::cos(o), 0, std::sin(o), 0, 1, 0, -std::sin(o), 0, std::cos(o);
+  return ry * rx;
+}
+
+/* The point of the cone (eq. 4: X_p = h (tan a cos t, tan a sin t, 1)) at height h and angle t,
+ * in the camera frame. */
+Eigen::Vector3d hand_cone_point(double alpha_deg, double tx, double ty, double tz, double phi_deg,
+                                double omega_deg, double theta, double h) {
+  const double k = std::tan(alpha_deg * M_PI / 180);
+  const Eigen::Vector3d xp(h * k * std::cos(theta), h * k * std::sin(theta), h);
+  return hand_rotation(phi_deg, omega_deg).transpose() * (xp - Eigen::Vector3d(tx, ty, tz));
+}
+
+TEST(ConeKernels, MisalignedPointsBuiltByHandAreRecovered) {
+  /* each misalignment alone, then all together: points built on the cone by eq. 3-4 written out
+   * above, their camera rays triangulated by the exact kernels, the same points expected back */
+  struct Case {
+    double alpha, tx, ty, tz, phi, omega;
+  };
+  const Case cases[] = {{17.4, 1.4, 0, 76.3, 0, 0},   {17.4, 0, 0.8, 76.3, 0, 0},  {17.4, 0, 0, 76.3, 1.0, 0},
+                        {17.4, 0, 0, 76.3, 0, 0.1},   {17.4, 1.4, 0.8, 76.3, 1.0, 0.1},
+                        {20.0, -3.0, 2.0, 60.0, -4.0, 6.0}};
+  for (const Case &c : cases) {
+    SCOPED_TRACE(testing::Message() << "t " << c.tx << "/" << c.ty << " phi " << c.phi << " omega " << c.omega);
+    const ConeSensor sensor{c.alpha, c.tx, c.ty, c.tz, c.phi, c.omega};
+    std::vector<Eigen::Vector3d> points, rays;
+    for (int j = 0; j < 72; ++j) {
+      /* h from 150 to 400 mm past the apex: a pipe wall 50-130 mm from the axis */
+      const Eigen::Vector3d x = hand_cone_point(c.alpha, c.tx, c.ty, c.tz, c.phi, c.omega, j * 5.0 * M_PI / 180,
+                                                150 + 3.5 * j);
+      ASSERT_GT(x.z(), 0);
+      points.push_back(x);
+      rays.push_back(x / x.z()); /* the camera sees it along (x/z, y/z, 1) */
+    }
+    std::vector<ProfileSample> in(points.size(), ProfileSample{0, 1, 1, 0});
+    std::vector<CloudPoint> out(points.size());
+    ASSERT_EQ(triangulate::triangulate_rays(sensor, rays, in.data(), out.data()), int(points.size()));
+    for (size_t j = 0; j < points.size(); ++j) {
+      EXPECT_NEAR(out[j].x, points[j].x(), 1e-5 * points[j].norm()) << j;
+      EXPECT_NEAR(out[j].y, points[j].y(), 1e-5 * points[j].norm()) << j;
+      EXPECT_NEAR(out[j].z, points[j].z(), 1e-5 * points[j].norm()) << j;
+    }
+  }
+}
+
+TEST(ConeKernels, TranslationAloneByTheClosedForm) {
+  /* t = (t_x, 0, t_z), no rotation, a ray d = (u, 0, 1) in the x-z plane: X_p = (s u + t_x, 0,
+   * s + t_z) on the +x generator X_p = Z_p tan(alpha) gives s = (t_z tan a - t_x) / (u - tan a),
+   * on the -x generator -X_p = Z_p tan(alpha): s = (t_z tan a + t_x) / (-u - tan a). Numbers
+   * for 002 Table I (alpha 17.4 deg, t_z 76.3 mm) with t_x 1.4 mm: u = 0.5 gives s = 120.625 mm,
+   * i.e. the point (60.31, 0, 120.63) mm; t_x moves the +x side's point inward and the -x
+   * side's outward, which is what "t_x" means. */
+  const double k = std::tan(17.4 * M_PI / 180);
+  const ConeSensor sensor{17.4, 1.4, 0, 76.3, 0, 0};
+  const double s_plus = (76.3 * k - 1.4) / (0.5 - k), s_minus = (76.3 * k + 1.4) / (0.5 - k);
+  EXPECT_NEAR(s_plus, 120.625, 0.001) << "the hand computation itself";
+  const std::vector<Eigen::Vector3d> rays{{0.5, 0, 1}, {-0.5, 0, 1}, {0, 0.5, 1}};
+  std::vector<ProfileSample> in(3, ProfileSample{0, 1, 1, 0});
+  std::vector<CloudPoint> out(3);
+  ASSERT_EQ(triangulate::triangulate_rays(sensor, rays, in.data(), out.data()), 3);
+  EXPECT_NEAR(out[0].z, s_plus, 1e-3);
+  EXPECT_NEAR(out[0].x, 0.5 * s_plus, 1e-3);
+  EXPECT_NEAR(out[1].z, s_minus, 1e-3);
+  EXPECT_NEAR(out[1].x, -0.5 * s_minus, 1e-3);
+  /* along y: (s u)^2 + t_x^2 = (s + t_z)^2 tan^2 a, the positive root */
+  const double a = 0.25 - k * k, b = -2 * 76.3 * k * k, cc = 1.4 * 1.4 - 76.3 * 76.3 * k * k;
+  const double s_y = (-b + std::sqrt(b * b - 4 * a * cc)) / (2 * a);
+  EXPECT_NEAR(out[2].z, s_y, 1e-3);
+  EXPECT_NEAR(out[2].y, 0.5 * s_y, 1e-3);
+  EXPECT_NEAR(out[2].x, 0, 1e-9);
 }
 
 }  // namespace

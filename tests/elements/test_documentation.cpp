@@ -28,6 +28,63 @@ bool has_second_sentence(const std::string &text) {
   return false;
 }
 
+/* The page's property-table row of `prop`: "| `prop` | type, unit, [range] | default | ... |",
+ * the first cell listing the property's name alone or with others ("| `x-min`, `x-max` |",
+ * backticks optional); a word of the prose, "fit" or "speed", does not count. Every such row,
+ * one a line (a message-field table may name it too); empty when the page has none. */
+std::string property_row(const std::string &page, const std::string &prop) {
+  std::string rows;
+  for (size_t start = 0; start < page.size();) {
+    size_t end = page.find('\n', start);
+    if (end == std::string::npos) end = page.size();
+    const std::string line = page.substr(start, end - start);
+    start = end + 1;
+    if (line.rfind("| ", 0) != 0) continue;
+    const size_t cell_end = line.find(" |", 1);
+    if (cell_end == std::string::npos) continue;
+    const std::string cell = line.substr(2, cell_end - 2);
+    for (size_t a = 0; a <= cell.size();) {
+      size_t b = cell.find(',', a);
+      if (b == std::string::npos) b = cell.size();
+      std::string name = cell.substr(a, b - a);
+      a = b + 1;
+      while (!name.empty() && (name.front() == ' ' || name.front() == '`')) name.erase(0, 1);
+      while (!name.empty() && (name.back() == ' ' || name.back() == '`')) name.pop_back();
+      if (name == prop) {
+        rows += rows.empty() ? line : "\n" + line;
+        break;
+      }
+    }
+  }
+  return rows;
+}
+
+/* "[min, max]", "min .. max" or "min-max" (digits either side) on the row. A page may have
+ * several rows naming it (a message-field table beside the property table): any of them. */
+bool states_a_range(const std::string &row) {
+  if (row.find('[') != std::string::npos || row.find("..") != std::string::npos) return true;
+  for (size_t i = 1; i + 1 < row.size(); ++i)
+    if (row[i] == '-' && std::isdigit(static_cast<unsigned char>(row[i - 1])) &&
+        std::isdigit(static_cast<unsigned char>(row[i + 1])))
+      return true;
+  return false;
+}
+
+TEST(Documentation, PropertyRowIsFoundOnlyInTheTable) {
+  const std::string page = "The fit runs per ring.\n| `fit` | boolean | true | the pipe fit |\n";
+  EXPECT_EQ(property_row(page, "fit"), "| `fit` | boolean | true | the pipe fit |");
+  EXPECT_EQ(property_row(page, "ring"), "") << "a word of the prose is not a row";
+  EXPECT_EQ(property_row("x | `fit` | inline\n", "fit"), "") << "a row starts a line";
+  EXPECT_EQ(property_row("| `a`, `fit` | double, [0, 1] | 0 | x |", "fit"), "| `a`, `fit` | double, [0, 1] | 0 | x |");
+  EXPECT_EQ(property_row("| `a` | see `fit` | 0 | x |", "fit"), "") << "only the first cell names the property";
+  EXPECT_EQ(property_row("| fit, model | enum | x | y |", "model"), "| fit, model | enum | x | y |");
+  EXPECT_EQ(property_row("| fit-window | int, [1, 9] | 1 | y |", "fit"), "") << "a whole name, not a prefix";
+  EXPECT_TRUE(states_a_range("| `a` | int, 0 .. 3 | 0 | x |"));
+  EXPECT_FALSE(states_a_range("| `a` | uint | 0 | also every this many buffers |"));
+  EXPECT_TRUE(states_a_range("| `a` | uint 1-256 | 1 | x |"));
+  EXPECT_FALSE(states_a_range("| `tilt-x` | double | deg | R_y(tilt-y) |"));
+}
+
 TEST(Documentation, EveryElementIsDocumented) {
   const auto factories = laser3d::test::project_factories();
   ASSERT_FALSE(factories.empty()) << "no project plugin found under " << laser3d::test::build_root();
@@ -70,7 +127,8 @@ TEST(Documentation, EveryElementIsDocumented) {
       }
       EXPECT_TRUE(g_param_spec_get_nick(spec) && *g_param_spec_get_nick(spec));
       EXPECT_TRUE(spec->flags & G_PARAM_STATIC_STRINGS) << "G_PARAM_STATIC_STRINGS";
-      EXPECT_NE(page.find(prop), std::string::npos) << "documented in docs/elements/" << name;
+      const std::string row = property_row(page, prop);
+      EXPECT_FALSE(row.empty()) << "a row | `" << prop << "` | in the property table of docs/elements/" << name << ".md";
       if (G_IS_PARAM_SPEC_DOUBLE(spec)) {
         auto *d = G_PARAM_SPEC_DOUBLE(spec);
         EXPECT_LT(d->minimum, d->maximum);
@@ -78,6 +136,27 @@ TEST(Documentation, EveryElementIsDocumented) {
       }
       if (G_IS_PARAM_SPEC_INT(spec)) {
         EXPECT_LT(G_PARAM_SPEC_INT(spec)->minimum, G_PARAM_SPEC_INT(spec)->maximum);
+      }
+      if (G_IS_PARAM_SPEC_INT64(spec)) {
+        EXPECT_LT(G_PARAM_SPEC_INT64(spec)->minimum, G_PARAM_SPEC_INT64(spec)->maximum);
+      }
+      if (G_IS_PARAM_SPEC_UINT(spec)) {
+        auto *u = G_PARAM_SPEC_UINT(spec);
+        EXPECT_LT(u->minimum, u->maximum);
+        EXPECT_LE(u->default_value, u->maximum);
+        EXPECT_GE(u->default_value, u->minimum);
+      }
+      if (G_IS_PARAM_SPEC_UINT64(spec)) {
+        auto *u = G_PARAM_SPEC_UINT64(spec);
+        EXPECT_LT(u->minimum, u->maximum);
+        EXPECT_LE(u->default_value, u->maximum);
+        EXPECT_GE(u->default_value, u->minimum);
+      }
+      /* a writable number states its range on its row: "[min, max]" */
+      if ((spec->flags & G_PARAM_WRITABLE) &&
+          (G_IS_PARAM_SPEC_INT(spec) || G_IS_PARAM_SPEC_UINT(spec) || G_IS_PARAM_SPEC_INT64(spec) ||
+           G_IS_PARAM_SPEC_UINT64(spec) || G_IS_PARAM_SPEC_DOUBLE(spec) || G_IS_PARAM_SPEC_FLOAT(spec))) {
+        EXPECT_TRUE(states_a_range(row)) << "range on the row: " << row;
       }
     }
     g_free(specs);

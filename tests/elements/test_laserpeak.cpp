@@ -186,6 +186,16 @@ TEST(LaserPeak, AcceptCapsAnswersWithoutSideEffects) {
   EXPECT_NE(error.find("GRAY8"), std::string::npos) << error;
   EXPECT_NE(error.find("GRAY16_LE"), std::string::npos) << error;
   EXPECT_NE(error.find("RGB"), std::string::npos) << "says what it got: " << error;
+  /* a refused caps event leaves no caps behind: neither on the sink pad nor on the src pad */
+  GstCaps *current = gst_pad_get_current_caps(sink);
+  EXPECT_EQ(current, nullptr) << "sink kept " << (current ? gst_caps_to_string(current) : g_strdup(""));
+  if (current) gst_caps_unref(current);
+  GstPad *src = gst_element_get_static_pad(h->element, "src");
+  ASSERT_NE(src, nullptr);
+  current = gst_pad_get_current_caps(src);
+  EXPECT_EQ(current, nullptr) << "src set " << (current ? gst_caps_to_string(current) : g_strdup(""));
+  if (current) gst_caps_unref(current);
+  gst_object_unref(src);
   gst_object_unref(sink);
   h.reset();
 }

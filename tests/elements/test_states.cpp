@@ -17,6 +17,8 @@
 
 #include <functional>
 #include <map>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "test_util.h"
@@ -50,14 +52,41 @@ const GstState kSequence[] = {GST_STATE_READY, GST_STATE_PAUSED, GST_STATE_PLAYI
                               GST_STATE_PAUSED, GST_STATE_NULL,  GST_STATE_PLAYING,
                               GST_STATE_NULL};
 
+/* plugin -> elements, from tests/pipelines/test_inspect.sh's `[plugin]="a b"` table (the one list
+ * a new plugin adds its elements to, docs/architecture.md), so this test knows which elements a
+ * loaded plugin must bring without a second copy of the list. */
+std::map<std::string, std::set<std::string>> inspect_table() {
+  std::istringstream in(laser3d::test::read_file(laser3d::test::source_root() + "/tests/pipelines/test_inspect.sh"));
+  std::map<std::string, std::set<std::string>> table;
+  for (std::string line; std::getline(in, line);) {
+    const size_t open = line.find("  ["), close = line.find("]=\"");
+    if (open != 0 || close == std::string::npos) continue;
+    const size_t end = line.find('"', close + 3);
+    std::istringstream names(line.substr(close + 3, end - close - 3));
+    for (std::string e; names >> e;) table[line.substr(3, close - 3)].insert(e);
+  }
+  return table;
+}
+
 TEST(States, EveryElementCyclesThroughEveryStateChange) {
   const auto factories = laser3d::test::project_factories();
   ASSERT_GE(factories.size(), 1u) << "no project plugin found";
+  const auto table = inspect_table();
+  ASSERT_GE(table.size(), 9u) << "tests/pipelines/test_inspect.sh's plugin table";
+  /* every element that needs a set-up is a known element (a renamed one would be cycled with its
+   * defaults while its set-up entry silently applies to nothing) */
+  for (const auto &entry : kSetUp) {
+    bool known = false;
+    for (const auto &plugin : table) known = known || plugin.second.count(entry.first);
+    EXPECT_TRUE(known) << "kSetUp names " << entry.first << ", which no plugin has";
+  }
   TempDir dir;
-  size_t checked = 0;
+  std::map<std::string, std::set<std::string>> cycled; /* plugin -> elements that did every change */
   for (GstElementFactory *factory : factories) {
     const std::string name = GST_OBJECT_NAME(factory);
     SCOPED_TRACE(name);
+    const std::string plugin = gst_plugin_feature_get_plugin_name(GST_PLUGIN_FEATURE(factory));
+    int changes = 0;
     GstElement *element = gst_element_factory_create(factory, nullptr);
     ASSERT_TRUE(element);
     gst_object_ref_sink(element);
@@ -69,6 +98,7 @@ TEST(States, EveryElementCyclesThroughEveryStateChange) {
         const GstStateChangeReturn ret = gst_element_set_state(element, target);
         EXPECT_NE(ret, GST_STATE_CHANGE_FAILURE)
             << "-> " << gst_element_state_get_name(target) << " (round " << round << ")";
+        if (ret != GST_STATE_CHANGE_FAILURE) ++changes;
         /* Sinks finish PAUSED only with a preroll buffer (ASYNC); everything else settles. */
         if (ret == GST_STATE_CHANGE_ASYNC) continue;
         GstState current = GST_STATE_VOID_PENDING;
@@ -98,9 +128,19 @@ TEST(States, EveryElementCyclesThroughEveryStateChange) {
     gst_element_set_bus(element, nullptr);
     gst_object_unref(bus);
     gst_object_unref(element);
-    ++checked;
+    if (changes == 3 * int(G_N_ELEMENTS(kSequence))) cycled[plugin].insert(name);
   }
-  EXPECT_EQ(checked, factories.size());
+  /* each loaded plugin brought exactly its listed elements, and every one of them did every
+   * state change */
+  for (const auto &plugin : cycled) {
+    const auto listed = table.find(plugin.first);
+    ASSERT_NE(listed, table.end()) << "plugin " << plugin.first << " is not in test_inspect.sh's table";
+    EXPECT_EQ(plugin.second, listed->second) << "plugin " << plugin.first;
+  }
+  std::set<std::string> plugins;
+  for (GstElementFactory *factory : factories)
+    plugins.insert(gst_plugin_feature_get_plugin_name(GST_PLUGIN_FEATURE(factory)));
+  EXPECT_EQ(plugins.size(), cycled.size()) << "a plugin none of whose elements cycled";
 }
 
 }  // namespace

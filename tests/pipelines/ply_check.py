@@ -3,7 +3,7 @@
 # Copyright (C) 2026 The gst-laser3d authors
 """Checks a PLY that pointcloudsink recorded, with its own reader (not the writer's code).
 
-  ply_check.py FILE [--radius MM --tolerance MM] [--min-frames N] [--finished]
+  ply_check.py FILE [--radius MM --tolerance MM] [--min-frames N] [--require-frames] [--finished]
 
 Reads the header (format, `comment frames F`, `element vertex N`, the properties) and exactly N
 records (binary little-endian or ASCII). Fails (exit 1, one line saying why) when:
@@ -15,6 +15,8 @@ records (binary little-endian or ASCII). Fails (exit 1, one line saying why) whe
   - --radius: the median of sqrt(x^2 + y^2) (camera frame: the pipe axis along z) is not within
     --tolerance of it, or fewer than 99 % of the points are within 5 x --tolerance of it;
   - --min-frames: F is smaller;
+  - --require-frames: the vertices have no `frame` property (so the frame check above cannot be
+    skipped silently for a recording made with indices=true);
   - --finished: bytes follow the N records (a finished recording has none; a file left by SIGKILL
     may, from the snapshot being written at that instant).
 Prints one line: vertices, frames, median radius, trailing bytes."""
@@ -37,6 +39,7 @@ def main():
     radius = tolerance = None
     min_frames = 0
     finished = False
+    require_frames = False
     i = 1
     while i < len(args):
         if args[i] == "--radius":
@@ -47,6 +50,8 @@ def main():
             min_frames = int(args[i + 1]); i += 2
         elif args[i] == "--finished":
             finished = True; i += 1
+        elif args[i] == "--require-frames":
+            require_frames = True; i += 1
         else:
             print(f"ply_check: unknown option {args[i]}"); sys.exit(2)
     if radius is not None and tolerance is None:
@@ -105,6 +110,8 @@ def main():
     for k, r in enumerate(rows):
         if not (math.isfinite(r[x]) and math.isfinite(r[y]) and math.isfinite(r[z])):
             fail(f"vertex {k} is not finite: {r[x]} {r[y]} {r[z]}")
+    if require_frames and "frame" not in names:
+        fail(f"no `frame` property (properties {names}): the ring check needs indices=true")
     if "frame" in names:
         f = names.index("frame")
         present = sorted(set(int(r[f]) for r in rows))

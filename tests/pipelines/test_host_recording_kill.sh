@@ -55,12 +55,12 @@ for sig in INT TERM KILL; do
   echo ">> SIG$sig after $seen rings on disk: exit $status${line:+, $line}"
   if [ "$sig" = KILL ]; then
     [ $status -eq 137 ] || fail "SIGKILL: exit status $status"
-    python3 "$ROOT/tests/pipelines/ply_check.py" "$ply" --radius "$radius" --tolerance 0.5 \
+    python3 "$ROOT/tests/pipelines/ply_check.py" "$ply" --radius "$radius" --tolerance 0.5 --require-frames \
       --min-frames "$seen" || fail "SIGKILL left no valid recording"
   else
     [ $status -eq 0 ] || { cat "$work/host-$sig.out"; fail "SIG$sig: exit status $status"; }
     [[ "$line" == *"stopped cleanly"* ]] || { cat "$work/host-$sig.out"; fail "SIG$sig: not a clean stop"; }
-    python3 "$ROOT/tests/pipelines/ply_check.py" "$ply" --radius "$radius" --tolerance 0.5 \
+    python3 "$ROOT/tests/pipelines/ply_check.py" "$ply" --radius "$radius" --tolerance 0.5 --require-frames \
       --min-frames "$seen" --finished || fail "SIG$sig left no finished recording"
   fi
   kill -TERM "$robot_pid"

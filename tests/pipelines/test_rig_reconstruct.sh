@@ -92,8 +92,11 @@ if gst-launch-1.0 -q multiviewstereo name=s rig-file=$cap/rig.yaml min-depth=-5 
     filesrc location=$cap/cam0.pgm ! pnmdec ! s.sink_0 filesrc location=$cap/cam1.pgm ! pnmdec ! s.sink_1 > range.log 2>&1; then
   fail "a depth range behind the cameras was accepted"; fi
 grep -q "behind or at the cameras" range.log || { cat range.log; fail "depth range message"; }
-# cameras at 25 and 20 frames/s: only the frames at t = 0 pair within max-skew 1 ms; the others
-# are dropped with a warning each
+# cameras at 25 and 20 frames/s (t = 0, 40, 80 ms and 0, 50, 100 ms): only the frames at t = 0
+# pair within max-skew 1 ms. A head frame is dropped, with a warning, when the other camera's head
+# is newer by more than max-skew: 40 ms (sink_0, behind 50), then 50 ms (sink_1, behind 80), then
+# 80 ms (sink_0, behind 100); 100 ms is left at EOS with no newer frame to be dropped for. Exactly
+# those three, in that order.
 gst-launch-1.0 -m multiviewstereo name=s rig-file=$cap/rig.yaml max-skew=1000000 ! fakesink \
   multifilesrc location=$cap/cam0.pgm loop=true num-buffers=3 caps=image/x-portable-graymap,framerate=25/1 ! pnmdec ! s.sink_0 \
   multifilesrc location=$cap/cam1.pgm loop=true num-buffers=3 caps=image/x-portable-graymap,framerate=20/1 ! pnmdec ! s.sink_1 \
@@ -101,5 +104,8 @@ gst-launch-1.0 -m multiviewstereo name=s rig-file=$cap/rig.yaml max-skew=1000000
 sets=$(grep -c "multiviewstereo-set" skew.log || true)
 drops=$(grep -c "no partner within max-skew" skew.log || true)
 [ "$sets" = 1 ] || { cat skew.log; fail "$sets sets paired (expected 1)"; }
-[ "$drops" -ge 3 ] || { cat skew.log; fail "$drops frames reported dropped (expected 3 or more)"; }
+dropped=$(sed -n 's/.*\(sink_[0-9]\): frame at running time \([0-9:.]*\) dropped (no partner within max-skew.*/\1 \2/p' skew.log | tr '\n' ',')
+[ "$drops" = 3 ] || { cat skew.log; fail "$drops frames reported dropped (expected 3)"; }
+[ "$dropped" = "sink_0 0:00:00.040000000,sink_1 0:00:00.050000000,sink_0 0:00:00.080000000," ] ||
+  { cat skew.log; fail "dropped $dropped (expected sink_0 at 40 ms, sink_1 at 50 ms, sink_0 at 80 ms)"; }
 echo "PASS"

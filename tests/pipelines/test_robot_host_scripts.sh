@@ -42,7 +42,7 @@ grep -q "host-view.sh: stopped cleanly" "$work/host.out" || { cat "$work/host.ou
 
 python3 "$ROOT/tests/pipelines/ply_check.py" "$work/robot.ply" --radius "$radius" --tolerance 0.5 \
   --min-frames "$FRAMES" --finished || fail "the robot's recording"
-python3 "$ROOT/tests/pipelines/ply_check.py" "$work/host.ply" --radius "$radius" --tolerance 0.5 \
+python3 "$ROOT/tests/pipelines/ply_check.py" "$work/host.ply" --radius "$radius" --tolerance 0.5 --require-frames \
   --min-frames $((FRAMES / 2)) --finished || fail "the host's recording"
 frames=$(grep -a -m1 '^comment frames' "$work/host.ply" | awk '{print $3}')
 [ "$frames" -le "$FRAMES" ] || fail "the host recorded $frames rings of $FRAMES sent"

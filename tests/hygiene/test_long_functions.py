@@ -55,6 +55,37 @@ expect('class_init', got.get('gst_thing_class_init'), 300)
 expect('no other definitions', sorted(k for k, _ in found),
        sorted(['S', 'S', 'plain', 'S::member', 'with_lambda', 'gst_thing_class_init']))
 
+# operators, explicit template specialisations and function-try-blocks are functions too
+src2 = ('namespace ns {\nstruct F {\n  bool operator()(int v) const ' + body(151) +
+        '  int &operator[](size_t i) ' + body(6) +
+        '  bool operator==(const F &o) const noexcept ' + body(7) +
+        '  explicit operator bool() const ' + body(8) + '};\n'
+        'template <typename T> T twice(T v) ' + body(9) +
+        'template <> int twice<int>(int v) ' + body(152) +
+        'template <> std::vector<std::pair<int, int>> S<std::map<int, int>>::get<2>(int a) ' + body(10) +
+        'int guarded(int v) try ' + body(153) + 'catch (const std::exception &e) ' + body(5) +
+        'catch (...) ' + body(3) +
+        'F::F(int v) try : a(v) ' + body(11) + 'catch (...) ' + body(4) +
+        'int after(int v) ' + body(12) + '}  // namespace ns\n'
+        'void last() try ' + body(13) + 'catch (...) ' + body(2))
+found2 = definitions(src2)
+got2 = dict(found2)
+expect('operator()', got2.get('operator()'), 151)
+expect('operator[]', got2.get('operator[]'), 6)
+expect('operator==', got2.get('operator=='), 7)
+expect('conversion operator', got2.get('operator bool'), 8)
+expect('function template', got2.get('twice'), 9)
+expect('explicit specialisation', got2.get('twice<int>'), 152)
+expect('specialised member of a specialised class', got2.get('S<std::map<int, int>>::get<2>'), 10)
+# a function-try-block: from the body's brace to the last handler's (153 + 5 + 3 lines)
+expect('function-try-block', got2.get('guarded'), 153 + 5 + 3)
+expect('constructor function-try-block', got2.get('F::F'), 11 + 4)
+expect('the function after a try-block', got2.get('after'), 12)
+expect('try-block at the end of the file', got2.get('last'), 13 + 2)
+expect('no other definitions (handlers are not functions)', sorted(k for k, _ in found2),
+       sorted(['operator()', 'operator[]', 'operator==', 'operator bool', 'twice', 'twice<int>',
+               'S<std::map<int, int>>::get<2>', 'guarded', 'F::F', 'after', 'last']))
+
 # the command: exit 1 naming exactly the function over the limit (class_init exempt)
 with tempfile.TemporaryDirectory() as d:
     path = os.path.join(d, 'sample.cpp')

@@ -3,9 +3,11 @@
 # Copyright (C) 2026 The gst-laser3d authors
 """Lists C/C++ function definitions longer than a limit (default 150 lines, the project's rule:
 docs/architecture.md, "Conventions"). A function's length is the number of lines from its
-signature's opening brace to the matching closing brace; lambdas and local classes count towards
-the function that contains them. GObject class_init functions are exempt (their length is the
-property table). Exit status 1 when any function is too long.
+signature's opening brace to the matching closing brace (a function-try-block's to the last
+handler's); lambdas and local classes count towards the function that contains them. Operators
+(operator(), operator[], ...) and explicit template specialisations (f<int>(...)) are functions
+too. GObject class_init functions are exempt (their length is the property table). Exit status 1
+when any function is too long.
 
   tools/dev/long-functions.py [--limit N] [--all] [PATH ...]     (default: the sources of the
                                                                   library, plugins and tools)
@@ -20,9 +22,18 @@ KEYWORDS = {'if', 'for', 'while', 'switch', 'catch', 'return', 'sizeof', 'declty
             'alignof', 'static_assert', 'defined'}
 EXEMPT = re.compile(r'_class_init$')
 # the ':' that starts a member-initialiser list (not '::'), right after the parameter list
-INIT_LIST = re.compile(r'\)\s*(?:noexcept\s*)?:(?!:)')
+INIT_LIST = re.compile(r'\)\s*(?:noexcept\s*)?(?:try\s*)?:(?!:)')
 # a head that ends inside a member-initialiser list at a brace-initialised member: a{x}
-INIT_BRACE = re.compile(r'\)\s*(?:noexcept\s*)?:(?!:)[^;{}]*[\w>]\s*$')
+INIT_BRACE = re.compile(r'\)\s*(?:noexcept\s*)?(?:try\s*)?:(?!:)[^;{}]*[\w>]\s*$')
+# the name before a parameter list: an operator (operator(), operator[], operator==, operator
+# new[], a conversion operator), or an identifier, qualified or not, with template arguments
+# (an explicit specialisation: template <> int f<int>(...), S<int>::g(...))
+TEMPLATE_ARGS = r'(?:<(?:[^<>]|<(?:[^<>]|<[^<>]*>)*>)*>)?'
+NAME = re.compile(r'(operator\s*(?:\(\s*\)|\[\s*\]|new\s*(?:\[\s*\])?|delete\s*(?:\[\s*\])?|'
+                  r'[^\s\w(]+|[\w:]+[\s*&]*)|(?:[~\w]+' + TEMPLATE_ARGS + r'::)*[~\w]+' + TEMPLATE_ARGS + r')\s*$')
+# a function-try-block: the head ends in `try`, the handlers follow the body
+TRY = re.compile(r'\)\s*(?:(?:const|noexcept|override|final)\s*)*try\b(?:\s*:(?!:)[^;{}]*)?$')
+CATCH = re.compile(r'^\s*catch\s*\(')
 
 
 def strip(text):
@@ -69,6 +80,8 @@ def function_name(head):
     """The name before the parameter list of a function head, or None if `head` (the text
     before an opening brace) is not a function definition."""
     head = head.rstrip()
+    # function-try-block: name(...) [qualifiers] try { ... } catch (...) { ... }
+    head = re.sub(r'\s*\btry$', '', head)
     # constructor with a member-initialiser list: name(...) [noexcept] : a(x), b{y}
     m = INIT_LIST.search(head)
     if m:
@@ -89,50 +102,76 @@ def function_name(head):
         i -= 1
     if i < 0:
         return None
-    m = re.search(r'([~\w:]+|operator\s*[^\s(]+)\s*$', head[:i])
+    m = NAME.search(head[:i])
     if not m:
         return None
-    name = m.group(1)
+    name = re.sub(r'\s+', ' ', m.group(1)).strip()
     last = name.split('::')[-1]
-    if last in KEYWORDS or name.endswith(']'):
+    if last in KEYWORDS or (name.endswith(']') and 'operator' not in name):
         return None
     before = head[:m.start()].rstrip()
     if before.endswith(('=', ',', '(', 'return', '[')):  # a call or initialiser, not a head
         return None
-    if re.search(r'\]\s*$', head[:i]):  # lambda
+    if re.search(r'\]\s*$', head[:i]) and not name.startswith('operator'):  # lambda
         return None
     return name
 
 
 def functions(path):
     text = strip(open(path, encoding='utf-8', errors='replace').read())
-    stack = []  # (is_function, name, start_line)
+    stack = []  # (kind, name, start_line): kind True = function body, False = other, 'init', 'catch'
     line = 1
     last = 0  # start of the current statement head
+    pending = None  # (name, start, end) of a function-try-block whose handlers may follow
+
+    def in_function():
+        return any(k in (True, 'try', 'catch') for k, _, _ in stack)
+
     for i, c in enumerate(text):
         if c == '\n':
             line += 1
         elif c == '{':
             head = text[last:i]
+            if pending and not in_function():
+                if CATCH.match(head):
+                    stack.append(('catch', pending[0], pending[1]))
+                    pending = None
+                    last = i + 1
+                    continue
+                yield pending
+                pending = None
             name = None
-            if not any(f is True for f, _, _ in stack):  # only outermost bodies are counted
+            if not in_function():  # only outermost bodies count
                 if INIT_BRACE.search(head) and function_name(head):
                     # a{x} in a constructor's initialiser list: the head goes on after it
                     stack.append(('init', None, line))
                     continue
                 name = function_name(head)
-            stack.append((name is not None, name, line))
+            if name is not None and TRY.search(head.rstrip()):
+                stack.append(('try', name, line))
+            else:
+                stack.append((name is not None, name, line))
             last = i + 1
         elif c == '}':
+            if pending and not in_function():  # the scope around a function-try-block ends
+                yield pending
+                pending = None
             if stack:
-                is_fn, name, start = stack.pop()
-                if is_fn == 'init':
+                kind, name, start = stack.pop()
+                if kind == 'init':
                     continue
-                if is_fn:
+                if kind in ('try', 'catch'):
+                    pending = (name, start, line)  # a handler may come next
+                elif kind:
                     yield name, start, line
             last = i + 1
         elif c == ';':
+            if pending and not in_function():
+                yield pending
+                pending = None
             last = i + 1
+    if pending:
+        yield pending
 
 
 def main():

@@ -128,9 +128,14 @@ TEST(PlaneSweep, FiveViewsBeatTheBestPairByEq9) {
               best_pair, five.rms_rest_mm, ratio);
   /* eq. 9 for three combined baselines: 1.73; measured 1.65-1.76. The errors of the pairs share
    * a small common part (the reference image, the sub-pixel fit), so the gain is not quite
-   * the noise-limited one. */
+   * the noise-limited one. The upper bound is eq. 9's too: the four pairs' errors at most
+   * independent, with variances s_j^2 >= s_best^2, the best any combination of them can do is
+   * the inverse-variance mean, 1 / sum_j s_j^-2 >= s_best^2 / 4: a gain of at most sqrt(4) = 2
+   * over the best pair (keeping 3 of 4 views per plane, or weighting them equally, only does
+   * worse). A ratio above 2 would mean the pairs were scored on different pixels or the
+   * reference were wrong. */
   EXPECT_GT(ratio, 0.85 * std::sqrt(3.0));
-  EXPECT_LT(ratio, 2.3);
+  EXPECT_LT(ratio, 2.0);
 }
 
 TEST(PlaneSweep, MultiViewConsistencyRemovesWrongDepthsNotGoodOnes) {

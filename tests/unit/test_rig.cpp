@@ -23,6 +23,61 @@ using namespace laser3d;
 
 namespace {
 
+/* score_depth_map on a hand-made 4 x 3 grid: every count and both error statistics worked out
+ * by hand below, so the figures the tests and docs/benchmarks.md quote rest on a scorer that is
+ * itself checked. */
+TEST(DepthScore, EveryFigureOnAHandMadeGrid) {
+  const float nan = NAN;
+  laser3d::RigTruth truth;
+  truth.width = 4;
+  truth.height = 3;
+  using laser3d::kRigBackground;
+  using laser3d::kRigFace;
+  using laser3d::kRigHead;
+  using laser3d::kRigPatch;
+  /* row 0: face x4; row 1: face, face, patch, patch; row 2: wall, wall, head, face */
+  truth.surface = {kRigFace, kRigFace, kRigFace, kRigFace, kRigFace, kRigFace, kRigPatch, kRigPatch,
+                   kRigBackground, kRigBackground, kRigHead, kRigFace};
+  truth.depth_mm = {400, 400, 400, 400, 410, 410, 420, 420, 800, 800, 390, 405};
+  /* seen by 5 cameras except pixel 3 (2 cameras: occluded for min_views 3) and 7 (1 camera) */
+  truth.seen_by = {0x1f, 0x1f, 0x1f, 0x03, 0x1f, 0x1f, 0x1f, 0x01, 0x1f, 0x1f, 0x1f, 0x1f};
+  /* errors: +0.2, -0.7, +2.0, +4.0 (occluded), none, -20 (gross), patch: +1.0, none (occluded);
+   * wall: a depth on pixel 8 (gross: 800 - 300), none on 9; head: +0.3 (not scored); face 11:
+   * -0.4; and a zero depth (no depth) nowhere else */
+  const std::vector<float> depth = {400.2f, 399.3f, 402.0f, 404.0f, nan,   390.0f,
+                                    421.0f, 0.0f,   300.0f, nan,    390.3f, 404.6f};
+  const laser3d::DepthScore s = laser3d::score_depth_map(depth.data(), truth, 3);
+  EXPECT_EQ(s.roi, 9u) << "face and patch pixels";
+  EXPECT_EQ(s.roi_valid, 7u) << "pixels 4 (NaN) and 7 (0) have none";
+  EXPECT_EQ(s.within_05, 2u) << "+0.2, -0.4";
+  EXPECT_EQ(s.within_1, 4u) << "and -0.7, +1.0";
+  EXPECT_EQ(s.within_3, 5u) << "and +2.0";
+  EXPECT_EQ(s.gross, 1u) << "-20";
+  /* the rest: +0.2 -0.7 +2.0 +4.0 +1.0 -0.4 (float rounding of the depths: 1e-4 mm) */
+  const double rest[] = {0.2, -0.7, 2.0, 4.0, 1.0, -0.4};
+  double sum = 0, sum2 = 0;
+  for (double e : rest) {
+    sum += e;
+    sum2 += e * e;
+  }
+  EXPECT_NEAR(s.rms_rest_mm, std::sqrt(sum2 / 6), 1e-4);
+  EXPECT_NEAR(s.mean_rest_mm, sum / 6, 1e-4);
+  EXPECT_EQ(s.valid_total, 9u) << "every pixel with a depth, the head and the wall included";
+  EXPECT_EQ(s.gross_total, 2u) << "-20 on the face, -500 on the wall";
+  EXPECT_EQ(s.patch, 2u);
+  EXPECT_EQ(s.patch_valid, 1u);
+  EXPECT_EQ(s.patch_wrong, 0u) << "+1.0 is within 3 mm";
+  EXPECT_EQ(s.occluded, 2u) << "pixels 3 and 7";
+  EXPECT_EQ(s.occluded_valid, 1u);
+  EXPECT_EQ(s.occluded_wrong, 1u) << "+4.0";
+  EXPECT_EQ(s.background, 2u);
+  EXPECT_EQ(s.background_valid, 1u);
+  EXPECT_DOUBLE_EQ(s.coverage(), 7.0 / 9.0);
+  EXPECT_DOUBLE_EQ(s.share(s.within_1), 4.0 / 7.0);
+  /* min_views 2: pixel 3 (two cameras) is no longer occluded */
+  EXPECT_EQ(laser3d::score_depth_map(depth.data(), truth, 2).occluded, 1u);
+}
+
 /* One small face scene for the whole program (rendering is the slow part). */
 const RigScene &small_scene() {
   static std::unique_ptr<RigScene> scene = [] {

@@ -83,6 +83,81 @@ TEST(SceneParameters, RowsAreWellFormed) {
   EXPECT_EQ(find_scene_parameter("speed_mm_per_s"), nullptr);
 }
 
+/* The key -> member table written out by hand from the key names and the struct definitions
+ * (scene.h, cone_model.h), not taken from scene_parameters.cpp: a row that reaches the wrong
+ * member (pipe-offset-x setting offset_y_mm) or a key renamed in one place fails here. */
+TEST(SceneParameters, EveryKeyReachesTheMemberItNames) {
+  SceneParams p;
+  const std::vector<std::pair<const char *, const void *>> expected = {
+      {"speed", &p.speed_mm_s},
+      {"cone-half-angle", &p.cone.half_angle_deg},
+      {"cone-base-distance", &p.cone.tz_mm},
+      {"cone-tx", &p.cone.tx_mm},
+      {"cone-ty", &p.cone.ty_mm},
+      {"cone-phi", &p.cone.phi_deg},
+      {"cone-omega", &p.cone.omega_deg},
+      {"occluded-start", &p.occlusion.start_deg},
+      {"occluded-width", &p.occlusion.width_deg},
+      {"pipe-radius", &p.pipe.radius_mm},
+      {"pipe-offset-x", &p.pipe.offset_x_mm},
+      {"pipe-offset-y", &p.pipe.offset_y_mm},
+      {"pipe-tilt-x", &p.pipe.tilt_x_deg},
+      {"pipe-tilt-y", &p.pipe.tilt_y_deg},
+      {"pipe-ovality", &p.pipe.ovality},
+      {"pipe-ovality-angle", &p.pipe.ovality_angle_deg},
+      {"pipe-albedo", &p.pipe.albedo},
+      {"dent-depth", &p.pipe.dent.depth_mm},
+      {"dent-angle", &p.pipe.dent.angle_deg},
+      {"dent-width", &p.pipe.dent.width_mm},
+      {"dent-length", &p.pipe.dent.length_mm},
+      {"dent-position", &p.pipe.dent.position_mm},
+      {"laser-origin-x", &p.conveyor.laser.origin_mm.x()},
+      {"laser-origin-y", &p.conveyor.laser.origin_mm.y()},
+      {"laser-height", &p.conveyor.laser.origin_mm.z()},
+      {"laser-tilt", &p.conveyor.laser.tilt_deg},
+      {"laser-fan-angle", &p.conveyor.laser.fan_half_angle_deg},
+      {"belt-albedo", &p.conveyor.belt_albedo},
+      {"plane-distance", &p.plane.poses.front().distance_mm},
+      {"plane-tilt-x", &p.plane.poses.front().tilt_x_deg},
+      {"plane-tilt-y", &p.plane.poses.front().tilt_y_deg},
+      {"plane-offset-x", &p.plane.poses.front().offset_x_mm},
+      {"plane-offset-y", &p.plane.poses.front().offset_y_mm},
+      {"plane-albedo", &p.plane.albedo},
+      {"background-albedo", &p.plane.background_albedo},
+      {"checkerboard-cols", &p.plane.board.cols},
+      {"checkerboard-rows", &p.plane.board.rows},
+      {"checkerboard-square", &p.plane.board.square_mm},
+      {"checkerboard-margin", &p.plane.board.margin_mm},
+      {"checkerboard-white", &p.plane.board.white_albedo},
+      {"checkerboard-black", &p.plane.board.black_albedo},
+      {"stripe-sigma", &p.image.stripe_sigma_px},
+      {"peak-level", &p.image.peak_level},
+      {"saturation", &p.image.saturation},
+      {"ambient", &p.image.ambient},
+      {"ambient-gradient-x", &p.image.ambient_gradient_x},
+      {"ambient-gradient-y", &p.image.ambient_gradient_y},
+      {"blur", &p.image.blur_px},
+      {"speckle", &p.image.speckle},
+      {"noise-sigma", &p.image.noise_sigma},
+      {"spot-level", &p.image.spot_level},
+      {"spot-sigma", &p.image.spot_sigma_px},
+      {"glow-level", &p.image.glow_level},
+      {"glow-radius", &p.image.glow_radius_px},
+      {"seed", &p.image.seed},
+  };
+  std::set<std::string> listed;
+  for (const auto &[key, member] : expected) {
+    SCOPED_TRACE(key);
+    listed.insert(key);
+    const SceneParameter *row = find_scene_parameter(key);
+    ASSERT_NE(row, nullptr) << "no row for " << key;
+    EXPECT_EQ(row->address(p), member) << key << " reaches another member";
+  }
+  for (const SceneParameter &row : scene_parameter_rows())
+    EXPECT_TRUE(listed.count(row.key)) << "row " << row.key << " is not in the hand-written list";
+  EXPECT_EQ(listed.size(), expected.size()) << "a key listed twice";
+}
+
 /* A new scalar in one of these structs without a row fails here: it would be reachable by one
  * path (the one that sets it by hand) and not the others. */
 TEST(SceneParameters, EveryScalarMemberHasARow) {
@@ -141,7 +216,8 @@ TEST(SceneParameters, OutOfRangeIsRefusedEverywhereWithTheSameLimit) {
   for (const SceneParameter &row : scene_parameter_rows()) {
     SCOPED_TRACE(row.key);
     const double margin = std::max(1.0, 0.1 * (row.maximum - row.minimum));
-    for (const double bad : {row.minimum - margin, row.maximum + margin}) {
+    for (double bad : {row.minimum - margin, row.maximum + margin}) {
+      if (row.type != SceneParameterType::Real) bad = std::round(bad); /* an integer out of range */
       const auto why = row.refusal(bad);
       ASSERT_TRUE(why.has_value());
       EXPECT_NE(why->find("[" + number(row.minimum) + ", " + number(row.maximum) + "]"),
@@ -150,6 +226,8 @@ TEST(SceneParameters, OutOfRangeIsRefusedEverywhereWithTheSameLimit) {
           row.type == SceneParameterType::Real ||
           (row.type == SceneParameterType::Int && bad >= INT32_MIN && bad <= INT32_MAX) ||
           (row.type == SceneParameterType::UInt && bad >= 0 && bad <= UINT32_MAX);
+      /* a scene file's integers are cv::FileStorage's, 32-bit signed */
+      const bool in_file = row.type == SceneParameterType::Real || (bad >= INT32_MIN && bad <= INT32_MAX);
       /* scene file */
       SceneParams p = SceneParams::defaults(SceneKind::Pipe);
       try {
@@ -157,7 +235,7 @@ TEST(SceneParameters, OutOfRangeIsRefusedEverywhereWithTheSameLimit) {
         ADD_FAILURE() << "scene file accepted " << bad;
       } catch (const CalibrationError &e) {
         EXPECT_EQ(e.key(), row.key);
-        if (representable) {
+        if (representable && in_file) {
           EXPECT_NE(std::string(e.what()).find(*why), std::string::npos) << e.what();
         }
       }
@@ -176,6 +254,8 @@ TEST(SceneParameters, OutOfRangeIsRefusedEverywhereWithTheSameLimit) {
       scene_params_to_structure(SceneParams::defaults(SceneKind::Pipe), s);
       if (row.type == SceneParameterType::Real)
         gst_structure_set(s, row.key, G_TYPE_DOUBLE, bad, nullptr);
+      else if (row.type == SceneParameterType::UInt)
+        gst_structure_set(s, row.key, G_TYPE_UINT, guint(bad), nullptr);
       else
         gst_structure_set(s, row.key, G_TYPE_INT, int(bad), nullptr);
       try {
@@ -187,8 +267,44 @@ TEST(SceneParameters, OutOfRangeIsRefusedEverywhereWithTheSameLimit) {
       }
       gst_structure_free(s);
     }
-    /* the limits themselves are accepted */
-    for (const double edge : {row.minimum, row.maximum}) EXPECT_FALSE(row.refusal(edge)) << edge;
+    /* the limits themselves are accepted, by every path, and kept exactly (not only by
+     * refusal(): by the scene file, validate() and the structure) */
+    for (const double edge : {row.minimum, row.maximum}) {
+      EXPECT_FALSE(row.refusal(edge)) << edge;
+      const bool representable =
+          row.type == SceneParameterType::Real ||
+          (row.type == SceneParameterType::Int && edge >= INT32_MIN && edge <= INT32_MAX) ||
+          (row.type == SceneParameterType::UInt && edge >= 0 && edge <= UINT32_MAX);
+      if (!representable) continue;
+      SceneParams from_file = SceneParams::defaults(SceneKind::Pipe);
+      EXPECT_NO_THROW(from_file.load_scene_file(write_yaml(dir, std::string(row.key) + ": " + number(edge) + "\n")))
+          << "scene file refused the limit " << edge;
+      EXPECT_EQ(row.get(from_file), edge) << "scene file";
+      SceneParams q = SceneParams::defaults(SceneKind::Pipe);
+      row.set(q, edge);
+      EXPECT_EQ(row.get(q), edge);
+      try {
+        q.validate();
+      } catch (const std::invalid_argument &e) {
+        /* a limit may be inconsistent with the other defaults (the sensor outside a 5 mm pipe):
+         * then the reason names another check, never this row's range */
+        EXPECT_EQ(std::string(e.what()).find(*row.refusal(edge > row.minimum ? row.maximum + 1 : row.minimum - 1)),
+                  std::string::npos)
+            << "validate() refused the limit " << edge << " as out of range: " << e.what();
+      }
+      if (row.type == SceneParameterType::Real) {
+        GstStructure *s = gst_structure_new_empty("laserscene-truth");
+        scene_params_to_structure(SceneParams::defaults(SceneKind::Pipe), s);
+        gst_structure_set(s, row.key, G_TYPE_DOUBLE, edge, nullptr);
+        try {
+          EXPECT_EQ(row.get(scene_params_from_structure(s)), edge) << "structure";
+        } catch (const std::invalid_argument &e) {
+          EXPECT_EQ(std::string(e.what()).find(row.key), std::string::npos)
+              << "structure refused the limit " << edge << ": " << e.what();
+        }
+        gst_structure_free(s);
+      }
+    }
   }
   /* a later plane pose is checked too */
   SceneParams p = SceneParams::defaults(SceneKind::Plane);

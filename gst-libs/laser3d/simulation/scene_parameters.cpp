@@ -163,8 +163,10 @@ const SceneParameter kRows[] = {
      0, 255, 0, false, REAL(image.glow_level)},
     {"glow-radius", "Glow radius", "px", "Half-level radius of the stray-light glow (px).",
      1, 10000, 80, false, REAL(image.glow_radius_px)},
+    /* at most 2^31 - 1: a scene file is read by cv::FileStorage, whose integers are 32-bit
+     * signed (a larger seed in a file would wrap to a negative number) */
     {"seed", "Seed", "", "Seed of the noise and speckle: the same seed gives the same frames.",
-     0, 4294967295.0, 0, false, UINT(image.seed)},
+     0, 2147483647.0, 0, false, UINT(image.seed)},
 };
 
 #undef REAL

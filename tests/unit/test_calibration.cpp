@@ -172,9 +172,9 @@ TEST(CameraCalibration, TooFewViewsIsAClearError) {
 
 TEST(CameraCalibration, OpenCvDocPhotographs) {
   const std::string dir = "/usr/share/doc/opencv-doc/examples/data";
-  if (!test::file_exists(dir + "/left01.jpg") || !test::file_exists(dir + "/left_intrinsics.yml"))
-    GTEST_SKIP() << "Debian's opencv-doc package is not installed (" << dir
-                 << "/left01.jpg): apt-get install opencv-doc to run the real-photograph calibration";
+  /* opencv-doc is one of setup.sh's test packages: its absence is a failure, not a skip */
+  ASSERT_TRUE(test::file_exists(dir + "/left01.jpg") && test::file_exists(dir + "/left_intrinsics.yml"))
+      << "Debian's opencv-doc package is not installed (" << dir << "/left01.jpg): ./setup.sh deps";
   const BoardSpec board{9, 6, 25.0};
   std::vector<CalibrationView> views;
   for (int i = 1; i <= 14; ++i) {

@@ -12,7 +12,9 @@
  *  - a corrupted view is rejected and named;
  *  - real photographs: Debian's opencv-doc stereo series (left01..14.jpg, right01..14.jpg) as a
  *    two-camera rig: low reprojection error and a plausible baseline, the left camera's
- *    intrinsics close to OpenCV's own calibration of them (left_intrinsics.yml).
+ *    intrinsics close to OpenCV's own calibration of them (left_intrinsics.yml, required);
+ *  - the reported 1-sigma figures the tolerances use match the spread of the estimates over
+ *    seeds (projected corners).
  */
 #include <laser3d/calibration/calibration.h>
 #include <laser3d/calibration/rig_calibration.h>
@@ -119,6 +121,74 @@ TEST(RigCalibration, SyntheticRigWithinTheNoise) {
   EXPECT_EQ(report.find("FAIL"), std::string::npos) << report;
 }
 
+/* Corners of the default board poses (every second) projected through `truth`'s cameras, with
+ * Gaussian noise of `noise_px` per coordinate. */
+std::vector<std::vector<CalibrationView>> projected_views(const Rig &truth, double noise_px, uint32_t seed) {
+  const BoardSpec board{8, 6, 20};
+  const std::vector<cv::Point3f> object = board.object_points();
+  const std::vector<RigBoardPose> all = default_board_poses(truth, 640, 480);
+  std::vector<RigBoardPose> poses;
+  for (size_t i = 0; i < all.size(); i += 2) poses.push_back(all[i]);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, noise_px);
+  std::vector<std::vector<CalibrationView>> views(truth.cameras.size());
+  for (size_t c = 0; c < truth.cameras.size(); ++c) {
+    const RigCamera &rc = truth.cameras[c];
+    for (size_t k = 0; k < poses.size(); ++k) {
+      CalibrationView v;
+      v.name = "pose" + std::to_string(k);
+      const Eigen::Isometry3d board_to_camera = rc.reference_to_camera() * poses[k].board_to_reference();
+      for (const cv::Point3f &p : object) {
+        const Eigen::Vector3d q(p.x - 0.5 * (board.cols - 1) * board.square_mm,
+                                p.y - 0.5 * (board.rows - 1) * board.square_mm, 0);
+        const auto px = rc.camera.project(board_to_camera * q);
+        if (!px) continue;
+        v.corners.emplace_back(float(px->x() + noise(rng)), float(px->y() + noise(rng)));
+      }
+      views[c].push_back(v);
+    }
+  }
+  return views;
+}
+
+TEST(RigCalibration, ReportedSigmasMatchTheSpreadOverSeeds) {
+  /* The tolerances of the tests above are multiples of the calibration's own 1-sigma figures;
+   * here those figures are held against the spread of the estimates over independent noise
+   * draws: every error divided by its reported sigma (4 cameras x 3 axes of t, 4 rotation
+   * angles, 5 focal lengths, per seed) must have an RMS within 0.5-2 (1 for an honest sigma; a
+   * one-sided |err| < 4 sigma would pass an inflated one). Projected corners with 0.17 px noise
+   * (what the corner detector gives on the rendered views), the synthetic rig's cameras. */
+  const Rig truth = synthetic_plus_rig();
+  const int seeds = 4;
+  double t2 = 0, f2 = 0, r2 = 0;
+  int nt = 0, nf = 0, nr = 0;
+  for (uint32_t seed = 31; seed < 31 + seeds; ++seed) {
+    const RigCalibration cal =
+        calibrate_rig(projected_views(truth, 0.17, seed), std::vector<cv::Size>(5, cv::Size(640, 480)), synthetic_options());
+    for (int c = 0; c < 5; ++c) {
+      const RigCamera &est = cal.rig.cameras[size_t(c)], &tru = truth.cameras[size_t(c)];
+      const RigCameraReport &r = cal.cameras[size_t(c)];
+      f2 += std::pow((est.camera.fx - tru.camera.fx) / r.focal_sigma_px, 2);
+      ++nf;
+      if (c == 0) continue; /* the reference: its pose is the frame */
+      const Eigen::Vector3d dt = est.translation_mm - tru.translation_mm;
+      for (int a = 0; a < 3; ++a, ++nt) t2 += std::pow(dt(a) / r.translation_sigma_mm(a), 2);
+      /* rotation: the angle of the error against the norm of the per-axis sigmas (the RMS of
+       * |error| is that norm for independent axes) */
+      const Eigen::AngleAxisd dr(est.rotation * tru.rotation.transpose());
+      r2 += std::pow(dr.angle() * 180 / M_PI / r.rotation_sigma_deg.norm(), 2);
+      ++nr;
+    }
+  }
+  const double zt = std::sqrt(t2 / nt), zf = std::sqrt(f2 / nf), zr = std::sqrt(r2 / nr);
+  std::printf("RMS of error / reported sigma over %d seeds: translation %.2f (%d), focal %.2f (%d), rotation %.2f (%d)\n",
+              seeds, zt, nt, zf, nf, zr, nr);
+  for (const auto &[what, z] : {std::pair{"translation", zt}, std::pair{"focal length", zf}, std::pair{"rotation", zr}}) {
+    EXPECT_GE(z, 0.5) << what << ": the reported sigma is more than twice the spread";
+    EXPECT_LE(z, 2.0) << what << ": the reported sigma is less than half the spread";
+  }
+}
+
 TEST(RigCalibration, FisheyeRigFromProjectedCorners) {
   /* the synthetic rig's poses, every camera a fisheye (equidistant, OpenCV's 4 coefficients) */
   Rig truth = synthetic_plus_rig();
@@ -211,9 +281,9 @@ TEST(RigCalibration, TooFewSharedViewsIsAOneLineError) {
 
 TEST(RigCalibration, OpencvDocStereoPairAsATwoCameraRig) {
   const std::string dir = "/usr/share/doc/opencv-doc/examples/data";
-  if (!test::file_exists(dir + "/left01.jpg") || !test::file_exists(dir + "/right01.jpg"))
-    GTEST_SKIP() << "Debian's opencv-doc package is not installed (" << dir
-                 << "/left01.jpg): apt-get install opencv-doc to run the real-photograph rig calibration";
+  /* opencv-doc is one of setup.sh's test packages: its absence is a failure, not a skip */
+  ASSERT_TRUE(test::file_exists(dir + "/left01.jpg") && test::file_exists(dir + "/right01.jpg"))
+      << "Debian's opencv-doc package is not installed (" << dir << "/left01.jpg): ./setup.sh deps";
   const BoardSpec board{9, 6, 25};
   std::vector<std::vector<CalibrationView>> views(2);
   std::vector<cv::Size> sizes(2);
@@ -247,15 +317,15 @@ TEST(RigCalibration, OpencvDocStereoPairAsATwoCameraRig) {
   EXPECT_GT(std::abs(centre.x()), 0.98 * centre.norm()); /* along x */
   EXPECT_TRUE(check_rig(cal.rig, 0)[0].rotation_ok);
   EXPECT_LT(Eigen::AngleAxisd(cal.rig.cameras[1].rotation).angle() * 180 / M_PI, 2.0);
-  /* the left camera against OpenCV's own calibration of the same photographs */
-  if (test::file_exists(dir + "/left_intrinsics.yml")) {
-    cv::FileStorage fs(dir + "/left_intrinsics.yml", cv::FileStorage::READ);
-    cv::Mat k;
-    fs["camera_matrix"] >> k;
-    if (!k.empty()) {
-      EXPECT_NEAR(cal.rig.cameras[0].camera.fx, k.at<double>(0, 0), 0.01 * k.at<double>(0, 0));
-      EXPECT_NEAR(cal.rig.cameras[0].camera.cx, k.at<double>(0, 2), 5);
-      EXPECT_NEAR(cal.rig.cameras[0].camera.cy, k.at<double>(1, 2), 5);
-    }
-  }
+  /* the left camera against OpenCV's own calibration of the same photographs (opencv-doc's
+   * left_intrinsics.yml, the calibration sample's output): required, not skipped when absent */
+  ASSERT_TRUE(test::file_exists(dir + "/left_intrinsics.yml")) << dir << "/left_intrinsics.yml";
+  cv::FileStorage fs(dir + "/left_intrinsics.yml", cv::FileStorage::READ);
+  cv::Mat k;
+  fs["camera_matrix"] >> k;
+  ASSERT_EQ(k.rows, 3) << "left_intrinsics.yml has no 3x3 camera_matrix";
+  ASSERT_EQ(k.cols, 3) << "left_intrinsics.yml has no 3x3 camera_matrix";
+  EXPECT_NEAR(cal.rig.cameras[0].camera.fx, k.at<double>(0, 0), 0.01 * k.at<double>(0, 0));
+  EXPECT_NEAR(cal.rig.cameras[0].camera.cx, k.at<double>(0, 2), 5);
+  EXPECT_NEAR(cal.rig.cameras[0].camera.cy, k.at<double>(1, 2), 5);
 }

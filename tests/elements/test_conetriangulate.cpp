@@ -624,14 +624,23 @@ TEST(ConeTriangulateScene, MisalignedConeNeedsTheExactModel) {
   const SceneRun aligned = run_scene(scene, "model=aligned sensor-file=" + dir.file("sensor.yaml"), 2);
   ASSERT_TRUE(exact.result.eos && aligned.result.eos) << exact.result.error_text << aligned.result.error_text;
   ASSERT_EQ(exact.clouds.size(), 2u);
-  int n = 0;
-  const double rms_exact = rms_point_to_wall(exact.truth[0], exact.truth_time[0], exact.clouds[0], &n);
-  const double rms_aligned = rms_point_to_wall(aligned.truth[0], aligned.truth_time[0], aligned.clouds[0], &n);
-  EXPECT_LE(rms_exact, 0.2);
-  EXPECT_NEAR(exact.fits[0].diameter_mm(), 118.0, 0.1);
-  EXPECT_GT(rms_aligned, 2 * rms_exact) << "eq. 10 alone misplaces the points of a misaligned cone";
-  RecordProperty("rms_exact_mm", std::to_string(rms_exact));
-  RecordProperty("rms_aligned_mm", std::to_string(rms_aligned));
+  ASSERT_EQ(aligned.clouds.size(), 2u);
+  /* every frame, not one (what the misalignment means is checked independently of the shared
+   * ConeSensor code in tests/unit/test_cone_kernels.cpp, MisalignedPointsBuiltByHandAreRecovered) */
+  for (size_t f = 0; f < 2; ++f) {
+    SCOPED_TRACE(f);
+    int n = 0;
+    const double rms_exact = rms_point_to_wall(exact.truth[f], exact.truth_time[f], exact.clouds[f], &n);
+    EXPECT_GT(n, 600) << "points compared";
+    const double rms_aligned = rms_point_to_wall(aligned.truth[f], aligned.truth_time[f], aligned.clouds[f], &n);
+    EXPECT_LE(rms_exact, 0.2);
+    EXPECT_NEAR(exact.fits[f].diameter_mm(), 118.0, 0.1);
+    EXPECT_GT(rms_aligned, 2 * rms_exact) << "eq. 10 alone misplaces the points of a misaligned cone";
+    /* by about the apex offset it ignores: |(t_x, t_y)| = 1.6 mm (measured 2.83 mm with the tilt) */
+    EXPECT_GT(rms_aligned, 1.0);
+    RecordProperty("rms_exact_mm_" + std::to_string(f), std::to_string(rms_exact));
+    RecordProperty("rms_aligned_mm_" + std::to_string(f), std::to_string(rms_aligned));
+  }
 }
 
 TEST(ConeTriangulateScene, OccludedWiringSectorIsReported) {

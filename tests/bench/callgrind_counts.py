@@ -71,7 +71,11 @@ def count_group(build, program, options, variants, frames, function, valgrind):
         cmd = [valgrind, "--tool=callgrind", f"--callgrind-out-file={out}/cg.out", "--instr-atstart=no",
                "--collect-atstart=no", f"--toggle-collect={function}", f"--dump-after={function}", exe,
                variant_option, ",".join(variants), *options[1:], "--frames", str(frames)]
-        run = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        # meson test sets MALLOC_PERTURB_ (a random byte glibc writes into every allocation and
+        # free: thousands of instructions a frame, different in every run) and GST_DEBUG: the
+        # counts are of the programs as docs/benchmarks.md runs them, without either
+        env = {k: v for k, v in os.environ.items() if k not in ("MALLOC_PERTURB_", "GST_DEBUG")}
+        run = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
         if run.returncode != 0:
             sys.exit(f"FAIL: {' '.join(cmd)} exited with {run.returncode}:\n{run.stdout[-3000:]}")
         dumps = sorted((f for f in os.listdir(out) if re.fullmatch(r"cg\.out\.\d+", f)),

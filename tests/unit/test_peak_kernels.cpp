@@ -91,11 +91,13 @@ bool same_bits(const std::vector<ProfileSample> &a, const std::vector<ProfileSam
 
 /* ---- accuracy targets (issue 4) ---------------------------------------------------------- */
 
-TEST(PeakAccuracy, TargetsGaussianAndWindowCentroid8Bit) {
+/* Issue 4's targets on rows and columns: 4000 lines, sigma 1.5 px, peak 200 DN, noise 3 DN. */
+template <class Pixel>
+void expect_targets(uint32_t seed) {
   for (Method method : {Method::Gaussian, Method::WindowCentroid}) {
     for (Axis axis : {Axis::Rows, Axis::Columns}) {
       SCOPED_TRACE(to_string(method));
-      const ErrorStats s = measure_accuracy<uint8_t>(method, axis, 1.5, 200, 3, 4000, 11);
+      const ErrorStats s = measure_accuracy<Pixel>(method, axis, 1.5, 200, 3, 4000, seed);
       EXPECT_EQ(s.detected, 4000);
       EXPECT_LE(s.rms, 0.05);
       EXPECT_LE(std::fabs(s.bias), 0.01);
@@ -103,17 +105,9 @@ TEST(PeakAccuracy, TargetsGaussianAndWindowCentroid8Bit) {
   }
 }
 
-TEST(PeakAccuracy, TargetsGaussianAndWindowCentroid16Bit) {
-  for (Method method : {Method::Gaussian, Method::WindowCentroid}) {
-    for (Axis axis : {Axis::Rows, Axis::Columns}) {
-      SCOPED_TRACE(to_string(method));
-      const ErrorStats s = measure_accuracy<uint16_t>(method, axis, 1.5, 200, 3, 4000, 12);
-      EXPECT_EQ(s.detected, 4000);
-      EXPECT_LE(s.rms, 0.05);
-      EXPECT_LE(std::fabs(s.bias), 0.01);
-    }
-  }
-}
+TEST(PeakAccuracy, TargetsGaussianAndWindowCentroid8Bit) { expect_targets<uint8_t>(11); }
+
+TEST(PeakAccuracy, TargetsGaussianAndWindowCentroid16Bit) { expect_targets<uint16_t>(12); }
 
 TEST(PeakAccuracy, WindowCentroidRmsIsTheQuotedFigure) {
   /* docs/peak-methods.md quotes 0.0254 px RMS for window-centroid at sigma 1.5 px, peak 200 DN,

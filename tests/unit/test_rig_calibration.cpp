@@ -201,36 +201,15 @@ TEST(RigCalibration, FisheyeRigFromProjectedCorners) {
     m.dist[2] = 0.01;
     m.num_coefficients = 4;
   }
-  const BoardSpec board{8, 6, 20};
-  const std::vector<cv::Point3f> object = board.object_points();
-  const std::vector<RigBoardPose> all = default_board_poses(truth, 640, 480);
-  std::vector<RigBoardPose> poses; /* every second, as above */
-  for (size_t i = 0; i < all.size(); i += 2) poses.push_back(all[i]);
-  ASSERT_GE(poses.size(), 12u);
-  std::mt19937 rng(11);
-  std::normal_distribution<double> noise(0, 0.15);
-  std::vector<std::vector<CalibrationView>> views(truth.cameras.size());
-  for (size_t c = 0; c < truth.cameras.size(); ++c) {
-    const RigCamera &rc = truth.cameras[c];
-    for (size_t k = 0; k < poses.size(); ++k) {
-      CalibrationView v;
-      v.name = "pose" + std::to_string(k);
-      const Eigen::Isometry3d board_to_camera = rc.reference_to_camera() * poses[k].board_to_reference();
-      for (const cv::Point3f &p : object) {
-        /* object points start at the first corner; the pose is the board's centre */
-        const Eigen::Vector3d q(p.x - 0.5 * (board.cols - 1) * board.square_mm,
-                                p.y - 0.5 * (board.rows - 1) * board.square_mm, 0);
-        const auto px = rc.camera.project(board_to_camera * q);
-        ASSERT_TRUE(px) << v.name;
-        v.corners.emplace_back(float(px->x() + noise(rng)), float(px->y() + noise(rng)));
-      }
-      views[c].push_back(v);
-    }
-  }
+  const std::vector<std::vector<CalibrationView>> views = projected_views(truth, 0.15, 11);
+  const size_t poses = views[0].size();
+  ASSERT_GE(poses, 12u);
+  for (const auto &camera : views)
+    for (const CalibrationView &v : camera) ASSERT_EQ(v.corners.size(), 48u) << v.name << ": every corner in view";
   RigCalibrationOptions o = synthetic_options();
   o.camera.lens = LensModel::Fisheye;
   const RigCalibration cal = calibrate_rig(views, std::vector<cv::Size>(5, cv::Size(640, 480)), o);
-  EXPECT_EQ(cal.used_views, int(poses.size()));
+  EXPECT_EQ(cal.used_views, int(poses));
   /* the corners' noise: 0.15 px per coordinate is 0.212 px per corner (OpenCV's RMS) */
   EXPECT_GT(cal.rms_px, 0.19);
   EXPECT_LT(cal.rms_px, 0.23) << format_rig_report(cal, 75);

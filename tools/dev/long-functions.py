@@ -29,7 +29,7 @@ INIT_BRACE = re.compile(r'\)\s*(?:noexcept\s*)?(?:try\s*)?:(?!:)[^;{}]*[\w>]\s*$
 # new[], a conversion operator), or an identifier, qualified or not, with template arguments
 # (an explicit specialisation: template <> int f<int>(...), S<int>::g(...))
 TEMPLATE_ARGS = r'(?:<(?:[^<>]|<(?:[^<>]|<[^<>]*>)*>)*>)?'
-NAME = re.compile(r'(operator\s*(?:\(\s*\)|\[\s*\]|new\s*(?:\[\s*\])?|delete\s*(?:\[\s*\])?|'
+NAME = re.compile(r'(?<![\w~])(operator\s*(?:\(\s*\)|\[\s*\]|new\s*(?:\[\s*\])?|delete\s*(?:\[\s*\])?|'
                   r'[^\s\w(]+|[\w:]+[\s*&]*)|(?:[~\w]+' + TEMPLATE_ARGS + r'::)*[~\w]+' + TEMPLATE_ARGS + r')\s*$')
 # a function-try-block: the head ends in `try`, the handlers follow the body
 TRY = re.compile(r'\)\s*(?:(?:const|noexcept|override|final)\s*)*try\b(?:\s*:(?!:)[^;{}]*)?$')
@@ -81,7 +81,8 @@ def function_name(head):
     before an opening brace) is not a function definition."""
     head = head.rstrip()
     # function-try-block: name(...) [qualifiers] try { ... } catch (...) { ... }
-    head = re.sub(r'\s*\btry$', '', head)
+    if head.endswith('try'):  # (a plain test: a regex with a leading \s* is quadratic on the
+        head = re.sub(r'\btry$', '', head).rstrip()  # blanked-out comments)
     # constructor with a member-initialiser list: name(...) [noexcept] : a(x), b{y}
     m = INIT_LIST.search(head)
     if m:
@@ -102,14 +103,16 @@ def function_name(head):
         i -= 1
     if i < 0:
         return None
-    m = NAME.search(head[:i])
+    # the name is at the end of what precedes the parameter list: search its last 200
+    # characters only (the nested template-argument pattern is slow on a long head)
+    m = NAME.search(head[max(0, i - 200):i])
     if not m:
         return None
     name = re.sub(r'\s+', ' ', m.group(1)).strip()
     last = name.split('::')[-1]
     if last in KEYWORDS or (name.endswith(']') and 'operator' not in name):
         return None
-    before = head[:m.start()].rstrip()
+    before = head[:max(0, i - 200) + m.start()].rstrip()
     if before.endswith(('=', ',', '(', 'return', '[')):  # a call or initialiser, not a head
         return None
     if re.search(r'\]\s*$', head[:i]) and not name.startswith('operator'):  # lambda
@@ -147,7 +150,7 @@ def functions(path):
                     stack.append(('init', None, line))
                     continue
                 name = function_name(head)
-            if name is not None and TRY.search(head.rstrip()):
+            if name is not None and 'try' in head and TRY.search(head.rstrip()):
                 stack.append(('try', name, line))
             else:
                 stack.append((name is not None, name, line))

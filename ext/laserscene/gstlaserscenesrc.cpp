@@ -464,13 +464,17 @@ static gboolean gst_laser_scene_src_query(GstBaseSrc *src, GstQuery *query) {
   GstLaserSceneSrc *self = GST_LASER_SCENE_SRC(src);
   if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY) {
     /* a live source delivers a frame one frame duration after its exposure began (like a
-     * camera); a non-live one has no latency */
+     * camera); a non-live one has no latency. The maximum is unbounded: a frame is rendered when
+     * it is due and nothing is ever overwritten while downstream is late (a camera's maximum is
+     * its driver queue), as videotestsrc answers. A maximum of one frame left no room for a
+     * sink's processing deadline (20 ms): "Pipeline construction is invalid, please add queues"
+     * from `laserscenesrc is-live=true ! fakesink sync=true`. */
     GST_OBJECT_LOCK(self);
     const GstClockTime frame = self->frame_duration;
     GST_OBJECT_UNLOCK(self);
     if (!GST_CLOCK_TIME_IS_VALID(frame)) return FALSE;
     const bool live = gst_base_src_is_live(src);
-    gst_query_set_latency(query, live, live ? frame : 0, live ? frame : 0);
+    gst_query_set_latency(query, live, live ? frame : 0, GST_CLOCK_TIME_NONE);
     return TRUE;
   }
   return GST_BASE_SRC_CLASS(parent_class)->query(src, query);

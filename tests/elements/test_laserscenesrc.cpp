@@ -206,7 +206,7 @@ TEST(LaserSceneSrc, CacheReplaysTheRenderedFramesWithFreshTimestamps) {
 TEST(LaserSceneSrc, LiveSourceIsPacedByTheClockAndReportsItsLatency) {
   std::vector<std::pair<GstClockTime, gint64>> arrivals;
   std::mutex lock;
-  GstClockTime latency_min = GST_CLOCK_TIME_NONE;
+  GstClockTime latency_min = GST_CLOCK_TIME_NONE, latency_max = 0;
   gboolean live = FALSE;
   const RunResult r = laser3d::test::run_pipeline(
       "laserscenesrc is-live=true num-buffers=6 ! "
@@ -250,12 +250,32 @@ TEST(LaserSceneSrc, LiveSourceIsPacedByTheClockAndReportsItsLatency) {
   ASSERT_NE(gst_element_get_state(pipe, nullptr, nullptr, 10 * GST_SECOND), GST_STATE_CHANGE_FAILURE);
   GstQuery *q = gst_query_new_latency();
   ASSERT_TRUE(gst_element_query(src, q));
-  gst_query_parse_latency(q, &live, &latency_min, nullptr);
+  gst_query_parse_latency(q, &live, &latency_min, &latency_max);
   gst_query_unref(q);
   gst_element_set_state(pipe, GST_STATE_NULL);
   gst_object_unref(pipe);
   EXPECT_TRUE(live);
   EXPECT_EQ(latency_min, GST_SECOND / 25);
+  EXPECT_EQ(latency_max, GST_CLOCK_TIME_NONE) << "frames are rendered when due, never dropped";
+}
+
+/* Issue 15: `laserscenesrc is-live=true ! fakesink sync=true` warned "Pipeline construction is
+ * invalid, please add queues" (a maximum latency of one frame, below the sink's 20 ms
+ * processing deadline). No warning at all, at the default frame rate and a fast one. */
+TEST(LaserSceneSrc, LiveSourceStraightIntoASyncingSinkGivesNoLatencyWarning) {
+  for (const char *caps : {"", " ! video/x-raw,width=160,height=120,framerate=100/1"}) {
+    const RunResult r = laser3d::test::run_pipeline(
+        std::string("laserscenesrc is-live=true num-buffers=8") + caps + " ! fakesink sync=true", 30);
+    ASSERT_TRUE(r.eos) << r.error_text;
+    std::string texts;
+    for (GstMessage *m : r.warnings) {
+      GError *e = nullptr;
+      gst_message_parse_warning(m, &e, nullptr);
+      texts += std::string(e ? e->message : "?") + "; ";
+      if (e) g_error_free(e);
+    }
+    EXPECT_TRUE(r.warnings.empty()) << caps << ": " << texts;
+  }
 }
 
 /* The truth message names the exact parameters: the frame it describes is reproduced bit for

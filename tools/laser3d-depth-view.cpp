@@ -19,6 +19,7 @@
  * --truth-rig), so a calibrated rig is scored against the true surface, not the true pixels.
  */
 #include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/false_colour.h>
 #include <laser3d/calibration/rig_file.h>
 #include <laser3d/simulation/rig_scene.h>
 
@@ -88,65 +89,26 @@ int main(int argc, char **argv) {
                  input.c_str(), raw.channels(), int(raw.elemSize1()));
     return 1;
   }
-  std::vector<double> depths;
-  for (int y = 0; y < raw.rows; ++y)
-    for (int x = 0; x < raw.cols; ++x)
-      if (const uint16_t v = raw.at<uint16_t>(y, x)) depths.push_back(offset + scale * v);
-  if (depths.empty()) {
+  const FalseColourPicture picture = false_colour_picture(raw, offset, scale, lo, hi, title);
+  if (picture.valid == 0) {
     std::fprintf(stderr, "laser3d-depth-view: %s: no pixel has a depth\n", input.c_str());
     return 1;
   }
-  std::sort(depths.begin(), depths.end());
-  if (!std::isfinite(lo)) lo = depths[depths.size() / 100];
-  if (!std::isfinite(hi)) hi = depths[depths.size() - 1 - depths.size() / 100];
-  if (!(hi > lo)) hi = lo + 1;
-
-  /* the picture: the map, then a bar of 90 px on the right */
-  const int bar = 90;
-  cv::Mat picture(raw.rows, raw.cols + bar, CV_8UC3, cv::Scalar(0, 0, 0));
-  cv::Mat index(raw.rows, raw.cols, CV_8U), valid(raw.rows, raw.cols, CV_8U);
-  for (int y = 0; y < raw.rows; ++y)
-    for (int x = 0; x < raw.cols; ++x) {
-      const uint16_t v = raw.at<uint16_t>(y, x);
-      const double d = offset + scale * v;
-      index.at<uint8_t>(y, x) = uint8_t(std::clamp((d - lo) / (hi - lo) * 255.0, 0.0, 255.0));
-      valid.at<uint8_t>(y, x) = v ? 255 : 0;
-    }
-  cv::Mat colour;
-  cv::applyColorMap(index, colour, cv::COLORMAP_TURBO);
-  colour.copyTo(picture(cv::Rect(0, 0, raw.cols, raw.rows)), valid);
-  const int top = 30, bottom = raw.rows - 20, x0 = raw.cols + 12, w = 18;
-  cv::Mat ramp(bottom - top, 1, CV_8U);
-  for (int i = 0; i < ramp.rows; ++i) ramp.at<uint8_t>(i) = uint8_t(255 - 255 * i / std::max(1, ramp.rows - 1));
-  cv::Mat ramp_colour;
-  cv::applyColorMap(ramp, ramp_colour, cv::COLORMAP_TURBO);
-  cv::resize(ramp_colour, ramp_colour, cv::Size(w, ramp.rows), 0, 0, cv::INTER_NEAREST);
-  ramp_colour.copyTo(picture(cv::Rect(x0, top, w, ramp.rows)));
-  cv::putText(picture, title, cv::Point(raw.cols + 4, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1,
-              cv::LINE_AA);
-  /* ticks at round millimetre steps */
-  const double span = hi - lo;
-  double step = std::pow(10.0, std::floor(std::log10(span / 5)));
-  if (span / step > 10) step *= 2.5;
-  if (span / step > 10) step *= 2;
-  for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9; t += step) {
-    const int y = int(std::lround(bottom - 1 - (t - lo) / span * (ramp.rows - 1)));
-    cv::line(picture, cv::Point(x0 + w, y), cv::Point(x0 + w + 5, y), cv::Scalar(255, 255, 255), 1);
-    char label[32];
-    std::snprintf(label, sizeof label, "%.0f", t);
-    cv::putText(picture, label, cv::Point(x0 + w + 8, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.38,
-                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  }
-  std::vector<uchar> bytes;
-  cv::imencode(".png", picture, bytes);
-  std::string error;
-  if (!write_file_atomically(
-          output, [&](FILE *f) { return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size(); }, &error)) {
-    std::fprintf(stderr, "laser3d-depth-view: %s: %s\n", output.c_str(), error.c_str());
+  try {
+    save_false_colour_png(picture, output);
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "laser3d-depth-view: %s\n", e.what());
     return 1;
   }
-  std::printf("%s: %zu pixels with depth, %.1f .. %.1f mm (colours %.1f .. %.1f mm)\n", output.c_str(), depths.size(),
-              depths.front(), depths.back(), lo, hi);
+  double lowest = INFINITY, highest = -INFINITY;
+  for (int y = 0; y < raw.rows; ++y)
+    for (int x = 0; x < raw.cols; ++x)
+      if (const uint16_t v = raw.at<uint16_t>(y, x)) {
+        lowest = std::min(lowest, offset + scale * v);
+        highest = std::max(highest, offset + scale * v);
+      }
+  std::printf("%s: %zu pixels with depth, %.1f .. %.1f mm (colours %.1f .. %.1f mm)\n", output.c_str(),
+              picture.valid, lowest, highest, picture.lo_mm, picture.hi_mm);
   if (!truth_file.empty()) {
     const cv::Mat truth = cv::imread(truth_file, cv::IMREAD_UNCHANGED);
     const std::string surface_file = truth_file.substr(0, truth_file.rfind('.')) + "-surface.png";

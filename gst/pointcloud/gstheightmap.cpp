@@ -22,6 +22,7 @@
  */
 #include "gstheightmap.h"
 
+#include <laser3d/calibration/false_colour.h>
 #include <laser3d/calibration/model_files.h>
 #include <laser3d/core/numeric.h>
 #include <laser3d/geometry/line_models.h>
@@ -66,6 +67,7 @@ struct Settings {
   int fill_holes = 2;
   std::string location;
   std::string image_location;
+  std::string preview_location;
   bool automatic_x() const { return !(x_min < x_max); }
   bool automatic_y() const { return !(y_min < y_max); }
 };
@@ -321,6 +323,7 @@ struct State {
   bool snapshot_interval_known = false;
   gint64 next_snapshot_us = 0;     /* monotonic: not before, see kSnapshotCostFactor */
   bool unsaved = false;            /* clouds since the map files were last written */
+  bool terminal = false;           /* src unlinked, files set: the element ends its branch */
   GstEvent *segment = nullptr; /* held until our caps are out */
   bool segment_sent = false;
   std::string caps_sent;       /* the last caps pushed, as a string */
@@ -356,6 +359,7 @@ enum {
   PROP_FILL_HOLES,
   PROP_LOCATION,
   PROP_IMAGE_LOCATION,
+  PROP_PREVIEW_LOCATION,
   PROP_SNAPSHOT_INTERVAL,
   PROP_MAPS_EMITTED,
 };
@@ -462,6 +466,14 @@ static bool write_map_files(GstHeightMap *self, const HeightMapGrid &grid,
     current = &s.location;
     if (!s.location.empty())
       save_height_map_grid(grid, s.location, s.image_location.empty() ? "" : base_name(s.image_location));
+    current = &s.preview_location;
+    if (!s.preview_location.empty()) {
+      /* the 16-bit map looks black in a viewer: a colour picture with its scale in mm */
+      const cv::Mat counts(grid.height, grid.width, CV_16UC1, const_cast<uint16_t *>(values.data()));
+      save_false_colour_png(false_colour_picture(counts, grid.z_offset_mm, grid.z_scale_mm, NAN, NAN,
+                                                 "height, mm"),
+                            s.preview_location);
+    }
   } catch (const CalibrationError &e) {
     GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("heightmap: %s", e.what()),
                       ("location '%s'", current->c_str()));
@@ -471,7 +483,9 @@ static bool write_map_files(GstHeightMap *self, const HeightMapGrid &grid,
   return true;
 }
 
-static bool writes_files(const Settings &s) { return !s.location.empty() || !s.image_location.empty(); }
+static bool writes_files(const Settings &s) {
+  return !s.location.empty() || !s.image_location.empty() || !s.preview_location.empty();
+}
 
 static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
   State &st = self->state;
@@ -484,6 +498,13 @@ static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
       GST_ELEMENT_WARNING(self, STREAM, FAILED, ("heightmap: no valid point in the scan"),
                           ("%zu clouds, all empty", st.clouds_seen));
     return built;
+  }
+  if (st.terminal) { /* the end of its branch: the files are the output */
+    if (!write_map_files(self, grid, values)) return GST_FLOW_ERROR;
+    GST_OBJECT_LOCK(self);
+    self->maps_emitted++;
+    GST_OBJECT_UNLOCK(self);
+    return GST_FLOW_OK;
   }
 
   /* caps: negotiate LE or BE with downstream */
@@ -707,6 +728,13 @@ static gboolean gst_height_map_sink_event(GstPad *pad, GstObject *parent, GstEve
       const GstFlowReturn ret = push_map(self, true);
       if (ret != GST_FLOW_OK && ret != GST_FLOW_FLUSHING && ret != GST_FLOW_EOS)
         GST_DEBUG_OBJECT(self, "pushing the map at EOS: %s", gst_flow_get_name(ret));
+      if (st.terminal) { /* a sink: EOS is ours to post, once the files are written */
+        GstMessage *eos = gst_message_new_eos(GST_OBJECT(self));
+        gst_message_set_seqnum(eos, gst_event_get_seqnum(event));
+        gst_event_unref(event);
+        gst_element_post_message(GST_ELEMENT(self), eos);
+        return TRUE;
+      }
       return gst_pad_push_event(self->srcpad, event);
     }
     case GST_EVENT_FLUSH_STOP: {
@@ -730,6 +758,16 @@ static GstStateChangeReturn gst_height_map_change_state(GstElement *element,
     GST_OBJECT_UNLOCK(self);
     if (!(self->state.active.z_scale > 0) || !(self->state.active.pixel_mm > 0))
       return GST_STATE_CHANGE_FAILURE;
+    /* Nothing linked downstream and the map going to files: the element is the sink of its
+     * branch (flagged so: the pipeline's EOS waits for the files). Behind a tee this is the
+     * form that cannot hang: a sink after heightmap (`! pngenc ! filesink`) can only preroll at
+     * EOS, while the tee's other sink prerolls on the first buffer and blocks the tee, so a
+     * non-live pipeline stays in PREROLLING unless that sink has async=false. */
+    self->state.terminal = !gst_pad_is_linked(self->srcpad) && writes_files(self->state.active);
+    if (self->state.terminal)
+      GST_OBJECT_FLAG_SET(self, GST_ELEMENT_FLAG_SINK);
+    else
+      GST_OBJECT_FLAG_UNSET(self, GST_ELEMENT_FLAG_SINK);
   }
   const GstStateChangeReturn ret = GST_ELEMENT_CLASS(parent_class)->change_state(element, transition);
   if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) {
@@ -762,6 +800,7 @@ static void gst_height_map_set_property(GObject *object, guint prop_id, const GV
     case PROP_FILL_HOLES: s.fill_holes = g_value_get_int(value); break;
     case PROP_LOCATION: s.location = string_from_value(value); break;
     case PROP_IMAGE_LOCATION: s.image_location = string_from_value(value); break;
+    case PROP_PREVIEW_LOCATION: s.preview_location = string_from_value(value); break;
     case PROP_SNAPSHOT_INTERVAL: s.snapshot_interval_s = g_value_get_double(value); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
@@ -790,6 +829,9 @@ static void gst_height_map_get_property(GObject *object, guint prop_id, GValue *
       break;
     case PROP_IMAGE_LOCATION:
       g_value_set_string(value, s.image_location.empty() ? nullptr : s.image_location.c_str());
+      break;
+    case PROP_PREVIEW_LOCATION:
+      g_value_set_string(value, s.preview_location.empty() ? nullptr : s.preview_location.c_str());
       break;
     case PROP_SNAPSHOT_INTERVAL: g_value_set_double(value, s.snapshot_interval_s); break;
     case PROP_MAPS_EMITTED: g_value_set_uint(value, self->maps_emitted); break;
@@ -881,6 +923,11 @@ static void gst_height_map_class_init(GstHeightMapClass *klass) {
       gobject_class, PROP_IMAGE_LOCATION,
       g_param_spec_string("image-location", "Image location",
                           "16-bit grey PNG file of every map, written atomically; empty = none",
+                          nullptr, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_PREVIEW_LOCATION,
+      g_param_spec_string("preview-location", "Preview location",
+                          "8-bit colour PNG of every map with a height scale bar in mm, written atomically; empty = none",
                           nullptr, kParamReadWriteReady));
   g_object_class_install_property(
       gobject_class, PROP_SNAPSHOT_INTERVAL,

@@ -254,6 +254,85 @@ TEST(HeightMap, BigEndianThroughPngenc) {
                   0.0051);
 }
 
+/* preview-location (docs/elements/heightmap.md, "Preview"): the 8-bit colour picture has the
+ * map's cells on the left and the documented bar 12 px right of the map (18 px wide, rows 30 to
+ * height - 20, highest at the top) with white tick marks right of it. Every cell's colour is
+ * found in the bar; the bar row it matches must be a straight, decreasing function of the cell's
+ * true height (a monotonic colour map whose bar reads the heights), within 2 rows. */
+void check_preview(const std::string &path, const cv::Mat &counts, const HeightMapGrid &g) {
+  const cv::Mat picture = cv::imread(path, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(picture.type(), CV_8UC3) << path;
+  ASSERT_EQ(picture.cols, counts.cols + 90);
+  ASSERT_EQ(picture.rows, std::max(counts.rows, 120));
+  const int bar_x = counts.cols + 12 + 9, top = 30, bottom = picture.rows - 20;
+  std::vector<cv::Vec3b> bar;
+  for (int y = top; y < bottom; ++y) bar.push_back(picture.at<cv::Vec3b>(y, bar_x));
+  for (size_t i = 1; i < bar.size(); ++i)
+    ASSERT_LE(cv::norm(bar[i], bar[i - 1], cv::NORM_L1), 60.0) << "the bar is one smooth ramp";
+  ASSERT_GT(cv::norm(bar.front(), bar.back(), cv::NORM_L1), 100.0) << "the bar spans the colour map";
+  /* least squares of matched bar row against height */
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::vector<std::pair<double, double>> pairs;
+  for (int r = 0; r < counts.rows; ++r)
+    for (int c = 0; c < counts.cols; ++c) {
+      const cv::Vec3b colour = picture.at<cv::Vec3b>(r, c);
+      size_t best = 0;
+      for (size_t i = 1; i < bar.size(); ++i)
+        if (cv::norm(colour, bar[i], cv::NORM_L2SQR) < cv::norm(colour, bar[best], cv::NORM_L2SQR)) best = i;
+      const double z = g.z_of_value(counts.at<uint16_t>(r, c)), row = double(best);
+      pairs.emplace_back(z, row);
+      n += 1; sx += z; sy += row; sxx += z * z; sxy += z * row;
+    }
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx), offset = (sy - slope * sx) / n;
+  EXPECT_LT(slope, 0) << "higher is nearer the top of the bar";
+  size_t outside = 0;
+  for (const auto &[z, row] : pairs)
+    if (std::abs(offset + slope * z - row) > 2.0) outside++;
+  /* the 1st and 99th percentiles bound the colours: the extreme 2 % saturate */
+  EXPECT_LE(double(outside), 0.025 * n) << "cells whose colour does not read their height";
+  /* tick marks: white, right of the bar, at least three, evenly spaced */
+  std::vector<int> ticks;
+  for (int y = top; y < bottom; ++y)
+    if (picture.at<cv::Vec3b>(y, bar_x + 11) == cv::Vec3b(255, 255, 255)) ticks.push_back(y);
+  ASSERT_GE(ticks.size(), 3u);
+  for (size_t i = 2; i < ticks.size(); ++i)
+    EXPECT_NEAR(ticks[i] - ticks[i - 1], ticks[1] - ticks[0], 1) << "ticks at round, even steps";
+}
+
+/* Issue 15: beside another branch of a tee, `heightmap ! pngenc ! filesink` (async=true, the
+ * default) hangs in PREROLLING: the other sink prerolls on the first buffer and blocks the tee,
+ * so the EOS that makes the map never comes. With its src unlinked and image-location set,
+ * heightmap is the sink of its branch: the scan runs to EOS (300 clouds: more than either queue
+ * holds) and the pipeline's EOS comes after the files are written. */
+TEST(HeightMap, AsTheSinkOfATeeBranchReachesEosWithTheFiles) {
+  TempDir dir;
+  const std::string png = dir.file("map.png"), yaml = dir.file("map.yaml");
+  const std::string preview = dir.file("preview.png");
+  auto r = test::run_pipeline(
+      "appsrc name=src format=time caps=\"application/x-point-cloud,version=1,organized=true,"
+      "points=151,frame=scan\" ! tee name=t t. ! queue ! fakesink sync=false "
+      "t. ! queue ! heightmap name=map pixel-size=0.5 x-min=-20 x-max=20 y-min=-45 y-max=0 "
+      "image-location=" + png + " location=" + yaml + " preview-location=" + preview,
+      30, [&](GstElement *pipeline) {
+        for (int k = 0; k < 300; ++k)
+          test::appsrc_push(pipeline, "src",
+                            profile_cloud(tilted, -0.15 * k, -30, 0.4, 151, k * GST_SECOND / 10));
+        test::appsrc_eos(pipeline, "src");
+      });
+  ASSERT_FALSE(r.timed_out) << "the pipeline hung";
+  ASSERT_TRUE(r.eos) << r.error_text;
+  const cv::Mat image = cv::imread(png, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(image.type(), CV_16UC1);
+  ASSERT_EQ(image.cols, 80);
+  ASSERT_EQ(image.rows, 90);
+  const HeightMapGrid g = load_height_map_grid(yaml);
+  for (int row = 0; row < image.rows; ++row)
+    for (int c = 0; c < image.cols; ++c)
+      ASSERT_NEAR(g.z_of_value(image.at<uint16_t>(row, c)), tilted(g.x_of_column(c), g.y_of_row(row)),
+                  0.0051) << "cell " << c << "," << row;
+  check_preview(preview, image, g);
+}
+
 /* The map's PNG (image-location) decoded cell by cell; empty when missing. */
 cv::Mat read_png(const std::string &path) { return cv::imread(path, cv::IMREAD_UNCHANGED); }
 

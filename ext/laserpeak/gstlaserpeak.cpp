@@ -815,7 +815,7 @@ static void gst_laser_peak_class_init(GstLaserPeakClass *klass) {
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(
-      element_class, "Laser stripe peak detector", "Filter/Analyzer/Video/Laser3D",
+      element_class, "Laser stripe peak detector", "Filter/Analyzer/Video",
       "Sub-pixel laser stripe detection per image column, row or polar angle (weighted "
       "average, window centroid, Gaussian, parabolic, Blais-Rioux) with background "
       "subtraction, gap interpolation, strength and width per sample",

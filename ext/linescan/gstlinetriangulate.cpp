@@ -624,7 +624,7 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(
-      element_class, "Line-laser triangulation", "Filter/Converter/Laser3D",
+      element_class, "Line-laser triangulation", "Filter/Converter",
       "Turns line-laser profiles (rows or columns) into metric point clouds in the scan frame: "
       "the polynomial model of 000 (eq. 1-3) or camera rays on a calibrated laser plane, shifted "
       "by the belt travel (speed x time, encoder meta or buffer offset; 000 eq. 4)",

@@ -914,7 +914,7 @@ static void gst_multiview_stereo_class_init(GstMultiviewStereoClass *klass) {
   gst_element_class_add_static_pad_template_with_gtype(element_class, &src_template, GST_TYPE_AGGREGATOR_PAD);
   gst_element_class_add_static_pad_template(element_class, &cloud_template);
   gst_element_class_set_static_metadata(
-      element_class, "Multi-baseline stereo over N views", "Filter/Video/Laser3D",
+      element_class, "Multi-baseline stereo over N views", "Filter/Converter/Video",
       "Pairs the frames of N calibrated cameras by timestamp and reconstructs depth with a multi-baseline plane "
       "sweep in inverse depth (001 eq. 7-9: SSSD or ZNCC over all baselines, best views per plane, sub-pixel): "
       "a GRAY16_LE depth map of the reference camera and an organized point cloud",

@@ -791,7 +791,7 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(
-      element_class, "Polar unwrap with lens undistortion", "Filter/Effect/Video/Laser3D",
+      element_class, "Polar unwrap with lens undistortion", "Filter/Effect/Video",
       "Unwraps the luma of a camera image around the principal point into angles x radii "
       "through one double-precision, once-quantised LUT that fuses lens undistortion, "
       "rectification and the polar map (002 III.B); reads GRAY8/16, YUY2, UYVY, I420, NV12 in "

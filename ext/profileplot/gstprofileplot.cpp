@@ -510,7 +510,7 @@ static void gst_profile_plot_class_init(GstProfilePlotClass *klass) {
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(
-      element_class, "Laser profile and point cloud plotter", "Converter/Video/Laser3D",
+      element_class, "Laser profile and point cloud plotter", "Filter/Converter/Video",
       "Draws laser profiles and point clouds as video frames: pipe cross-section in mm with the "
       "fitted wall and coloured deviations, polar profile, line profile; one frame per buffer "
       "with the same timestamps",

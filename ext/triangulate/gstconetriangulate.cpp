@@ -641,7 +641,7 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(
-      element_class, "Cone-laser triangulation and pipe fit", "Filter/Converter/Laser3D",
+      element_class, "Cone-laser triangulation and pipe fit", "Filter/Converter/Analyzer",
       "Triangulates polar laser profiles of a cone-laser pipe sensor (002 eq. 1-17, exact or "
       "aligned) into metric camera-frame points and fits the pipe wall per ring: diameter with "
       "uncertainty, axis offset and tilt, Fourier terms, ovality, deviations, outlier sectors",

@@ -455,7 +455,7 @@ static void gst_cloud_merge_class_init(GstCloudMergeClass *klass) {
   gst_element_class_add_static_pad_template_with_gtype(element_class, &src_template,
                                                        GST_TYPE_AGGREGATOR_PAD);
   gst_element_class_set_static_metadata(
-      element_class, "Point cloud merge", "Combiner/Laser3D",
+      element_class, "Point cloud merge", "Filter/Converter",
       "Merges the clouds of several cameras on the same laser line into one cloud per time "
       "step, removing duplicates where the cameras see the same surface (voxel grid, the "
       "stronger sample wins); 000's second camera against occlusion",

@@ -942,7 +942,7 @@ static void gst_height_map_class_init(GstHeightMapClass *klass) {
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(
-      element_class, "Height map", "Filter/Converter/Video/Laser3D",
+      element_class, "Height map", "Filter/Converter/Video",
       "Resamples a scan's point clouds onto a regular grid seen from above: a 16-bit range "
       "image (z = z-offset + value x z-scale mm, 0 = no data) like an industrial profiler's, "
       "pushed at EOS or periodically",

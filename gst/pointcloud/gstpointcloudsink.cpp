@@ -495,7 +495,7 @@ static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_set_static_metadata(
-      element_class, "Point cloud file sink", "Sink/File/Laser3D",
+      element_class, "Point cloud file sink", "Sink/File",
       "Records point clouds as PLY (binary or ASCII), XYZ or CSV, and laser profiles as CSV; "
       "the file on disk is complete up to the last snapshot at every moment",
       "gst-laser3d developers");

@@ -39,6 +39,27 @@ TEST(Documentation, EveryElementIsDocumented) {
       const gchar *value = gst_element_factory_get_metadata(factory, key);
       EXPECT_TRUE(value && *value) << key;
     }
+    /* The klass is GStreamer's keywords only (design/draft-klass.md), so that applications
+     * filtering the registry by them find our elements; no project-specific token. A page that
+     * names the class names this one. */
+    const std::string klass = gst_element_factory_get_metadata(factory, GST_ELEMENT_METADATA_KLASS);
+    static const std::set<std::string> kStandardKlass = {
+        "Source", "Sink", "Filter", "Converter", "Effect", "Analyzer", "Codec", "Encoder",
+        "Decoder", "Payloader", "Depayloader", "Muxer", "Demuxer", "Parser", "Formatter",
+        "Generic", "Bin", "Audio", "Video", "Image", "Text", "Subtitle", "Metadata", "Network",
+        "RTP", "File", "Protocol", "Hardware", "Debug", "Visualization", "Device"};
+    for (size_t start = 0; start <= klass.size();) {
+      const size_t slash = std::min(klass.find('/', start), klass.size());
+      const std::string token = klass.substr(start, slash - start);
+      EXPECT_TRUE(kStandardKlass.count(token)) << "klass token '" << token << "' in " << klass;
+      start = slash + 1;
+    }
+    const std::string named_page =
+        laser3d::test::read_file(laser3d::test::source_root() + "/docs/elements/" + name + ".md");
+    if (const size_t at = named_page.find("class `"); at != std::string::npos) {
+      EXPECT_EQ(named_page.substr(at + 7, named_page.find('`', at + 7) - at - 7), klass)
+          << "docs/elements/" << name << ".md names another class";
+    }
     const std::string description =
         gst_element_factory_get_metadata(factory, GST_ELEMENT_METADATA_DESCRIPTION);
     EXPECT_GE(description.size(), 30u) << "description says what the element does";

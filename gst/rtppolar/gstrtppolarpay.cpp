@@ -63,7 +63,7 @@ struct _GstRtpPolarPay {
   PayState state;
 };
 
-enum { PROP_0, PROP_CONFIG_INTERVAL };
+enum { PROP_0, PROP_CONFIG_INTERVAL, PROP_MTU };
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
@@ -89,6 +89,11 @@ static void gst_rtp_polar_pay_set_property(GObject *object, guint prop_id, const
       self->settings.config_interval_s = g_value_get_int(value);
       GST_OBJECT_UNLOCK(self);
       break;
+    case PROP_MTU: /* the base class's field, which it reads */
+      GST_OBJECT_LOCK(self);
+      GST_RTP_BASE_PAYLOAD_MTU(self) = g_value_get_uint(value);
+      GST_OBJECT_UNLOCK(self);
+      break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
 }
@@ -100,6 +105,11 @@ static void gst_rtp_polar_pay_get_property(GObject *object, guint prop_id, GValu
     case PROP_CONFIG_INTERVAL:
       GST_OBJECT_LOCK(self);
       g_value_set_int(value, self->settings.config_interval_s);
+      GST_OBJECT_UNLOCK(self);
+      break;
+    case PROP_MTU:
+      GST_OBJECT_LOCK(self);
+      g_value_set_uint(value, GST_RTP_BASE_PAYLOAD_MTU(self));
       GST_OBJECT_UNLOCK(self);
       break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
@@ -315,6 +325,21 @@ static void gst_rtp_polar_pay_class_init(GstRtpPolarPayClass *klass) {
       g_param_spec_int("config-interval", "Caps re-send interval",
                        "Seconds of stream time between in-band caps packets; 0 = at start and on change, -1 = every frame",
                        -1, 3600, kDefaultConfigInterval, kParamReadWritePlaying));
+
+  /* GstRTPBasePayload's mtu starts at 28 (an RTP header and 16 bytes), which carries none of our
+   * packets: the same property with our least, the 48 header bytes and one 16-byte profile
+   * sample (a cloud point, 20 bytes, needs 68: refused when the caps say clouds). The base
+   * class's pspec is shared with every payloader, so it is shadowed here, not edited. */
+  {
+    GParamSpec *base = g_object_class_find_property(gobject_class, "mtu");
+    const GParamSpecUInt *base_uint = G_PARAM_SPEC_UINT(base);
+    g_object_class_install_property(
+        gobject_class, PROP_MTU,
+        g_param_spec_uint("mtu", "MTU",
+                          "Largest RTP packet in bytes, header included; 64 = one profile sample per packet, clouds need 68",
+                          min_mtu(uint16_t(sizeof(laser3d::ProfileSample))), base_uint->maximum,
+                          base_uint->default_value, kParamReadWrite));
+  }
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);

@@ -14,6 +14,7 @@
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>
 #include <gst/check/gstharness.h>
+#include <gst/rtp/gstrtpbasepayload.h>
 #include <gst/rtp/gstrtpbuffer.h>
 #include <gtest/gtest.h>
 
@@ -291,7 +292,7 @@ INSTANTIATE_TEST_SUITE_P(
                       RoundTripCase{false, 8192, 9000}, RoundTripCase{true, 1, 200},
                       RoundTripCase{true, 720, 200}, RoundTripCase{true, 8192, 200},
                       RoundTripCase{true, 720, 1400}, RoundTripCase{true, 8192, 9000},
-                      RoundTripCase{true, 5, 68}),
+                      RoundTripCase{true, 5, 68}, RoundTripCase{false, 5, 64}),
     [](const ::testing::TestParamInfo<RoundTripCase> &i) {
       return std::string(i.param.cloud ? "cloud" : "profile") + "_" +
              std::to_string(i.param.records) + "_mtu" + std::to_string(i.param.mtu);
@@ -823,6 +824,30 @@ TEST(RtpPolarErrors, MtuTooSmallForOneRecordIsAnError) {
   gst_element_set_bus(h->element, nullptr);
   gst_object_unref(bus);
   h.reset();
+}
+
+/* Issue 15: the mtu range starts at the least that carries a packet (48 header bytes + one
+ * 16-byte profile sample; the round trip profile_5_mtu64 above works at it), not at
+ * GstRTPBasePayload's 28; other payloaders keep theirs. */
+TEST(RtpPolarErrors, MtuRangeStartsAtTheLeastThatWorks) {
+  GstElement *pay = gst_element_factory_make("rtppolarpay", nullptr);
+  ASSERT_TRUE(pay);
+  GParamSpec *spec = g_object_class_find_property(G_OBJECT_GET_CLASS(pay), "mtu");
+  ASSERT_TRUE(G_IS_PARAM_SPEC_UINT(spec));
+  EXPECT_EQ(G_PARAM_SPEC_UINT(spec)->minimum, 64u);
+  EXPECT_EQ(G_PARAM_SPEC_UINT(spec)->default_value, 1400u);
+  g_object_set(pay, "mtu", 64u, nullptr);
+  guint mtu = 0;
+  g_object_get(pay, "mtu", &mtu, nullptr);
+  EXPECT_EQ(mtu, 64u);
+  EXPECT_EQ(GST_RTP_BASE_PAYLOAD_MTU(pay), 64u) << "the base class's field, which it reads";
+  gst_object_unref(pay);
+  GstElement *other = gst_element_factory_make("rtpgstpay", nullptr);
+  if (other) {
+    GParamSpec *base = g_object_class_find_property(G_OBJECT_GET_CLASS(other), "mtu");
+    EXPECT_EQ(G_PARAM_SPEC_UINT(base)->minimum, 28u) << "GstRTPBasePayload's own range untouched";
+    gst_object_unref(other);
+  }
 }
 
 TEST(RtpPolarErrors, NonLaserCapsAreRefusedAtLinkTime) {

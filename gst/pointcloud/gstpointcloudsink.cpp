@@ -261,26 +261,43 @@ static gboolean gst_point_cloud_sink_stop(GstBaseSink *sink) {
   return ok;
 }
 
-static gboolean gst_point_cloud_sink_set_caps(GstBaseSink *sink, GstCaps *caps) {
-  GstPointCloudSink *self = GST_POINT_CLOUD_SINK(sink);
-  State &st = self->state;
-  const GstStructure *s = gst_caps_get_structure(caps, 0);
-  const bool profile = gst_structure_has_name(s, kProfileMediaType);
+/* Exactly what set_caps() takes, "" when it does; no side effect: it also answers ACCEPT_CAPS.
+ * A refused CAPS event is posted once by watch_caps_refusals() (set_caps() would run, and post,
+ * again for every buffer behind the sticky caps). */
+static std::string sink_caps_refusal(GstElement *element, GstCaps *caps) {
+  GstPointCloudSink *self = GST_POINT_CLOUD_SINK(element);
+  CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
+  if (!gst_caps_is_fixed(caps) || !gst_caps_can_intersect(caps, accepted.get()))
+    return describe_caps_refusal("pointcloudsink: unsupported input", caps, accepted.get());
+  const bool profile = gst_structure_has_name(gst_caps_get_structure(caps, 0), kProfileMediaType);
   std::string why;
   const bool parsed = profile ? bool(ProfileInfo::from_caps(caps, &why))
                               : bool(CloudInfo::from_caps(caps, &why));
-  if (!parsed) {
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("pointcloudsink: %s", why.c_str()), (nullptr));
-    return FALSE;
+  if (!parsed) return "pointcloudsink: " + why;
+  GST_OBJECT_LOCK(self);
+  const OutputFormat format = self->settings.format;
+  GST_OBJECT_UNLOCK(self);
+  if (profile && format != OutputFormat::Csv)
+    return std::string("pointcloudsink: format=") + (format == OutputFormat::Xyz ? "xyz" : "ply") +
+           " accepts application/x-point-cloud only; write profiles with format=csv";
+  return "";
+}
+
+static gboolean gst_point_cloud_sink_query(GstBaseSink *sink, GstQuery *query) {
+  if (GST_QUERY_TYPE(query) == GST_QUERY_ACCEPT_CAPS) {
+    GstCaps *caps = nullptr;
+    gst_query_parse_accept_caps(query, &caps);
+    gst_query_set_accept_caps_result(query, sink_caps_refusal(GST_ELEMENT(sink), caps).empty());
+    return TRUE;
   }
-  if (profile && st.active.format != OutputFormat::Csv) {
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
-                      ("pointcloudsink: format=%s accepts application/x-point-cloud only; "
-                       "write profiles with format=csv",
-                       st.active.format == OutputFormat::Xyz ? "xyz" : "ply"),
-                      (nullptr));
-    return FALSE;
-  }
+  return GST_BASE_SINK_CLASS(parent_class)->query(sink, query);
+}
+
+static gboolean gst_point_cloud_sink_set_caps(GstBaseSink *sink, GstCaps *caps) {
+  GstPointCloudSink *self = GST_POINT_CLOUD_SINK(sink);
+  State &st = self->state;
+  if (!sink_caps_refusal(GST_ELEMENT(sink), caps).empty()) return FALSE; /* posted already */
+  const bool profile = gst_structure_has_name(gst_caps_get_structure(caps, 0), kProfileMediaType);
   if (st.negotiated && profile != st.input_is_profile && st.frames > 0) {
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
                       ("pointcloudsink: input changed between points and profiles mid-stream"),
@@ -440,6 +457,7 @@ static void gst_point_cloud_sink_init(GstPointCloudSink *self) {
   self->files_written = 0;
   /* A file writer: do not wait for the clock (like filesink). */
   gst_base_sink_set_sync(GST_BASE_SINK(self), FALSE);
+  watch_caps_refusals(GST_BASE_SINK_PAD(self), sink_caps_refusal);
 }
 
 static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
@@ -504,6 +522,7 @@ static void gst_point_cloud_sink_class_init(GstPointCloudSinkClass *klass) {
   base_sink_class->start = GST_DEBUG_FUNCPTR(gst_point_cloud_sink_start);
   base_sink_class->stop = GST_DEBUG_FUNCPTR(gst_point_cloud_sink_stop);
   base_sink_class->set_caps = GST_DEBUG_FUNCPTR(gst_point_cloud_sink_set_caps);
+  base_sink_class->query = GST_DEBUG_FUNCPTR(gst_point_cloud_sink_query);
   base_sink_class->render = GST_DEBUG_FUNCPTR(gst_point_cloud_sink_render);
   base_sink_class->event = GST_DEBUG_FUNCPTR(gst_point_cloud_sink_event);
 

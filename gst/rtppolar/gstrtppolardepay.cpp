@@ -292,15 +292,27 @@ static void snapshot_settings(GstRtpPolarDepay *self, Depacketizer::Config *conf
   GST_OBJECT_UNLOCK(self);
 }
 
+/* Caps the sink template refuses, named (watch_caps_refusals: before the pad's own check). */
+static std::string sink_caps_refusal(GstElement *, GstCaps *caps) {
+  CapsPtr accepted(gst_static_pad_template_get_caps(&sink_template));
+  if (gst_caps_can_intersect(caps, accepted.get())) return "";
+  return describe_caps_refusal("rtppolardepay: unsupported input", caps, accepted.get());
+}
+
+/* A refusal found in set_caps: posted once for these caps (they come again with every packet). */
+#define REFUSE_CAPS(...)                                                                        \
+  do {                                                                                          \
+    GCharPtr why_(g_strdup_printf(__VA_ARGS__));                                                \
+    post_caps_refusal(GST_ELEMENT(self), GST_RTP_BASE_DEPAYLOAD_SINKPAD(depay), caps, why_.get()); \
+    return FALSE;                                                                               \
+  } while (0)
+
 static gboolean gst_rtp_polar_depay_set_caps(GstRTPBaseDepayload *depay, GstCaps *caps) {
   GstRtpPolarDepay *self = GST_RTP_POLAR_DEPAY(depay);
   const GstStructure *s = gst_caps_get_structure(caps, 0);
   gint clock_rate = kClockRate;
   if (gst_structure_get_int(s, "clock-rate", &clock_rate) && clock_rate != kClockRate) {
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
-                      ("rtppolardepay: clock-rate %d; X-LASER3D uses 90000", clock_rate),
-                      (nullptr));
-    return FALSE;
+    REFUSE_CAPS("rtppolardepay: clock-rate %d; X-LASER3D uses 90000", clock_rate);
   }
   depay->clock_rate = kClockRate;
   const gchar *encoded = gst_structure_get_string(s, "caps");
@@ -311,10 +323,7 @@ static gboolean gst_rtp_polar_depay_set_caps(GstRTPBaseDepayload *depay, GstCaps
     gchar *end = nullptr;
     const guint64 parsed = g_ascii_strtoull(text, &end, 10);
     if (end == text || *end || parsed > 255) {
-      GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
-                        ("rtppolardepay: capsid '%s' is not a number in [0, 255]", text),
-                        (nullptr));
-      return FALSE;
+      REFUSE_CAPS("rtppolardepay: capsid '%s' is not a number in [0, 255]", text);
     }
     id = guint(parsed);
   } else {
@@ -328,17 +337,14 @@ static gboolean gst_rtp_polar_depay_set_caps(GstRTPBaseDepayload *depay, GstCaps
   auto text = decode_caps_from_sdp(encoded);
   StreamPtr stream = text ? describe_stream_string(*text, config.max_samples, &why) : nullptr;
   if (!stream) {
-    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
-                      ("rtppolardepay: the 'caps' field of the RTP caps (SDP fmtp) is unusable: "
-                       "%s",
-                       why.c_str()),
-                      ("caps %" GST_PTR_FORMAT, caps));
-    return FALSE;
+    REFUSE_CAPS("rtppolardepay: the 'caps' field of the RTP caps (SDP fmtp) is unusable: %s",
+                why.c_str());
   }
   self->state.depacketizer.set_out_of_band_caps(uint8_t(id), stream);
   GST_INFO_OBJECT(self, "caps id %u from the RTP caps: %s", id, stream->caps_string.c_str());
   return TRUE;
 }
+#undef REFUSE_CAPS
 
 static GstBuffer *gst_rtp_polar_depay_process(GstRTPBaseDepayload *depay, GstRTPBuffer *rtp) {
   GstRtpPolarDepay *self = GST_RTP_POLAR_DEPAY(depay);
@@ -438,6 +444,7 @@ static void gst_rtp_polar_depay_init(GstRtpPolarDepay *self) {
   /* We account for reordering and duplicates ourselves: let every packet through the base
    * class (its default drops packets older than the last one silently). */
   g_object_set(self, "max-reorder", 0, nullptr);
+  watch_caps_refusals(GST_RTP_BASE_DEPAYLOAD_SINKPAD(self), sink_caps_refusal);
 }
 
 static void gst_rtp_polar_depay_class_init(GstRtpPolarDepayClass *klass) {

@@ -17,6 +17,7 @@ element_tests = {
   'heightmap' : ['pointcloud'],
   'cloudmerge' : ['pointcloud'],
   'multiviewstereo' : ['polarmap', 'multiviewstereo'],
+  'caps_errors' : ['polarmap', 'laserpeak', 'triangulate', 'linescan', 'pointcloud', 'rtppolar'],
 }
 # Element-private static libraries some element tests link (e.g. laserpeak's stripe renderer).
 element_private_deps = []

@@ -10,6 +10,20 @@ std::string describe_caps_refusal(const char *what, const GstCaps *got, const Gs
   return std::string(what) + ": got " + got_text.get() + "; accepted: " + accepted_text.get();
 }
 
+void post_caps_refusal(GstElement *element, GstPad *sinkpad, GstCaps *caps, const std::string &why) {
+  /* The refused caps stay sticky upstream and come again with every buffer: one error each. */
+  static const GQuark refused_quark = g_quark_from_static_string("laser3d-refused-caps");
+  auto *refused = static_cast<GstCaps *>(g_object_get_qdata(G_OBJECT(sinkpad), refused_quark));
+  if (why.empty()) {
+    g_object_set_qdata(G_OBJECT(sinkpad), refused_quark, nullptr);
+  } else if (!refused || !gst_caps_is_equal(refused, caps)) {
+    g_object_set_qdata_full(G_OBJECT(sinkpad), refused_quark, gst_caps_ref(caps),
+                            reinterpret_cast<GDestroyNotify>(gst_mini_object_unref));
+    GST_ELEMENT_ERROR(element, CORE, NEGOTIATION, ("%s", why.c_str()),
+                      ("caps %" GST_PTR_FORMAT " refused by %s:%s", caps, GST_DEBUG_PAD_NAME(sinkpad)));
+  }
+}
+
 static GstPadProbeReturn caps_refusal_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
   GstEvent *event = GST_PAD_PROBE_INFO_EVENT(info);
   if (!event || GST_EVENT_TYPE(event) != GST_EVENT_CAPS) return GST_PAD_PROBE_OK;
@@ -17,18 +31,7 @@ static GstPadProbeReturn caps_refusal_probe(GstPad *pad, GstPadProbeInfo *info, 
   gst_event_parse_caps(event, &caps);
   ObjectPtr<GstElement> element(gst_pad_get_parent_element(pad));
   if (!element || !caps) return GST_PAD_PROBE_OK;
-  const std::string why = reinterpret_cast<CapsRefusalFn>(data)(element.get(), caps);
-  /* The refused caps stay sticky upstream and come again with every buffer: one error each. */
-  static const GQuark refused_quark = g_quark_from_static_string("laser3d-refused-caps");
-  auto *refused = static_cast<GstCaps *>(g_object_get_qdata(G_OBJECT(pad), refused_quark));
-  if (why.empty()) {
-    g_object_set_qdata(G_OBJECT(pad), refused_quark, nullptr);
-  } else if (!refused || !gst_caps_is_equal(refused, caps)) {
-    g_object_set_qdata_full(G_OBJECT(pad), refused_quark, gst_caps_ref(caps),
-                            reinterpret_cast<GDestroyNotify>(gst_mini_object_unref));
-    GST_ELEMENT_ERROR(element.get(), CORE, NEGOTIATION, ("%s", why.c_str()),
-                      ("caps %" GST_PTR_FORMAT " refused by %s:%s", caps, GST_DEBUG_PAD_NAME(pad)));
-  }
+  post_caps_refusal(element.get(), pad, caps, reinterpret_cast<CapsRefusalFn>(data)(element.get(), caps));
   return GST_PAD_PROBE_OK;  // the pad's own accept-caps check refuses the event
 }
 

@@ -88,6 +88,10 @@ std::string describe_caps_refusal(const char *what, const GstCaps *got, const Gs
  * stream still stops with "not-negotiated", now with the reason on the bus. */
 using CapsRefusalFn = std::string (*)(GstElement *element, GstCaps *caps);
 void watch_caps_refusals(GstPad *sinkpad, CapsRefusalFn refusal);
+/* What the probe does with a refusal, for a refusal found later (in set_caps): `why` as one
+ * CORE/NEGOTIATION error, once for these caps on this pad however often they are sent again;
+ * an empty `why` (accepted) forgets the caps refused last. */
+void post_caps_refusal(GstElement *element, GstPad *sinkpad, GstCaps *caps, const std::string &why);
 
 /* A GstStructure field holding a GstValueArray of doubles (element messages, truth structures:
  * gst_structure_to_string prints it as < 1, 2, 3 >, readable from any language binding). */

@@ -114,7 +114,7 @@ LASER3D_DEFINE_ENUM_TYPE(line_triangulate_model_get_type, "GstLineTriangulateMod
 
 #define GST_TYPE_LINE_TRIANGULATE_POSITION_SOURCE (line_triangulate_position_source_get_type())
 LASER3D_DEFINE_ENUM_TYPE(line_triangulate_position_source_get_type, "GstLineTriangulatePositionSource",
-      {int(PositionSource::Timestamp), "speed x (PTS - start) (000 eq. 4)", "timestamp"},
+      {int(PositionSource::Timestamp), "speed x (PTS - start) (000 section 3.1)", "timestamp"},
       {int(PositionSource::Meta),
        "Encoder: position-mm of the buffer's Laser3dScanPositionMeta minus the first buffer's",
        "meta"},
@@ -578,7 +578,7 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_SPEED,
       g_param_spec_double("speed", "Speed",
-                          "Belt speed along 'direction' in mm/s (000 eq. 4); negative runs backwards",
+                          "Belt speed along 'direction' in mm/s (000 section 3.1); negative runs backwards",
                           -1.0e5, 1.0e5, 0.0, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_MM_PER_OFFSET,
@@ -627,7 +627,7 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
       element_class, "Line-laser triangulation", "Filter/Converter",
       "Turns line-laser profiles (rows or columns) into metric point clouds in the scan frame: "
       "the polynomial model of 000 (eq. 1-3) or camera rays on a calibrated laser plane, shifted "
-      "by the belt travel (speed x time, encoder meta or buffer offset; 000 eq. 4)",
+      "by the belt travel (speed x time, encoder meta or buffer offset; 000 section 3.1)",
       "gst-laser3d developers");
   gst_type_mark_as_plugin_api(GST_TYPE_LINE_TRIANGULATE_MODEL, GstPluginAPIFlags(0));
   gst_type_mark_as_plugin_api(GST_TYPE_LINE_TRIANGULATE_POSITION_SOURCE, GstPluginAPIFlags(0));

@@ -62,6 +62,16 @@ TEST(Documentation, EveryElementIsDocumented) {
     }
     const std::string description =
         gst_element_factory_get_metadata(factory, GST_ELEMENT_METADATA_DESCRIPTION);
+    /* "002 eq. 3": the documents cited by number are those of docs/references.md */
+    static const std::string references =
+        laser3d::test::read_file(laser3d::test::source_root() + "/docs/references.md");
+    for (const char *document : {"000", "001", "002"}) {
+      if (description.find(std::string(document) + " ") != std::string::npos ||
+          description.find(std::string("(") + document + ")") != std::string::npos) {
+        EXPECT_NE(references.find(std::string("## ") + document + "\n"), std::string::npos)
+            << "docs/references.md cites " << document;
+      }
+    }
     EXPECT_GE(description.size(), 30u) << "description says what the element does";
     EXPECT_GT(gst_element_factory_get_num_pad_templates(factory), 0u) << "pad templates";
 

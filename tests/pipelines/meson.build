@@ -36,6 +36,19 @@ if get_option('b_sanitize') != 'none'
   pipeline_env.set('LD_PRELOAD', ' '.join(runtimes))
   pipeline_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1:detect_odr_violation=0')
 endif
+# Every command of README.md and docs/ (tests/pipelines/docs_commands.py): needs every plugin the
+# docs use; about 4 min on the 2-core machine, most of it the line-laser calibrations.
+docs_plugins = ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'linescan', 'pointcloud',
+                'profileplot', 'rtppolar', 'multiviewstereo']
+docs_enabled = true
+foreach p : docs_plugins
+  docs_enabled = docs_enabled and enabled_plugins.contains(p)
+endforeach
+if docs_enabled
+  test('docs_commands', find_program('python3'), args : [files('docs_commands.py')],
+       env : pipeline_env, suite : 'pipelines', timeout : 1200,
+       depends : plugin_targets + [launcher_tool])
+endif
 foreach name, needs : pipeline_tests
   src = 'test_' + name + '.sh'
   enabled = true

@@ -9,12 +9,19 @@
 # (undistorted with the camera file), their difference and its running mean; turn the mirror
 # screws until it says ALIGNED. Ctrl-C to stop.
 #
+# Sensitivity: the ring's ellipticity grows with the square of the tilt; at 200 mm with the
+# PIRATE camera, major - minor is about 0.027 px x tilt^2 (tilt in deg: 0.03 px at 1 deg,
+# 0.24 px at 3 deg, 0.69 px at 5 deg, measured on the synthetic ring), so the default tolerance
+# of laser3d-mirror-align (0.05 px) says ALIGNED below about 1.4 deg; the `tilt` column, from
+# the ellipse's shape and the cone half angle, reads smaller tilts (1.0 deg rendered reads 1.01).
+# The synthetic demo therefore shows a 3 deg misalignment, which the ALIGNED test sees.
+#
 # Usage:   ./pipelines/mirror-alignment.sh                    (inside `meson devenv -C build`)
 # Env:     DEVICE=/dev/videoN   real camera, YUY2 640x480 (default: a synthetic ring)
 #          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml)
 #          DISTANCE=mm          target distance from the camera centre: radii in mm too (200)
 #          FRAMES=n             stop after n frames (real camera: until Ctrl-C)
-#          PHI=deg OMEGA=deg    synthetic only: the mirror's misalignment to show (1.0, 0.1)
+#          PHI=deg OMEGA=deg    synthetic only: the mirror's misalignment to show (3.0, 0.1)
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -26,10 +33,10 @@ if [ -n "${DEVICE:-}" ]; then
   frames=(--frames "${FRAMES:-0}")
 else
   FRAMES=${FRAMES:-15}
-  SOURCE="laserscenesrc scene=plane plane-poses=$DISTANCE,0,0 cone-phi=${PHI:-1.0} cone-omega=${OMEGA:-0.1} \
+  SOURCE="laserscenesrc scene=plane plane-poses=$DISTANCE,0,0 cone-phi=${PHI:-3.0} cone-omega=${OMEGA:-0.1} \
 num-buffers=$FRAMES ! video/x-raw,format=YUY2,width=640,height=480"
   frames=(--frames "$FRAMES")
-  echo ">> synthetic ring on a plane at $DISTANCE mm, mirror misaligned by phi ${PHI:-1.0}, omega ${OMEGA:-0.1} deg"
+  echo ">> synthetic ring on a plane at $DISTANCE mm, mirror misaligned by phi ${PHI:-3.0}, omega ${OMEGA:-0.1} deg (ALIGNED below ~1.4 deg at the default tolerance)"
 fi
 
 exec laser3d-mirror-align --camera-file "$CAMERA" --source "$SOURCE" --plane-distance "$DISTANCE" "${frames[@]}"

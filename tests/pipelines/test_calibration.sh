@@ -52,6 +52,9 @@ tail -n 1 tilted.log | grep -q "turn the mirror screws" || fail "3 deg tilt not 
 tilt=$(tail -n 1 tilted.log | sed -n 's/.* tilt *\([0-9.]*\) deg.*/\1/p')
 near "$tilt" 3.0 0.6 || fail "tilt estimate $tilt, rendered 3.0"
 grep -q "major  *[0-9.]* mm" tilted.log || fail "radii in mm with the plane distance"
+# the demo as shipped (no PHI) shows a misalignment the method sees (issue 15)
+FRAMES=3 "$root/pipelines/mirror-alignment.sh" > demo.log
+tail -n 1 demo.log | grep -q "turn the mirror screws" || fail "the default demo reads ALIGNED"
 
 echo "== cone characterisation"
 FRAMES=2 "$root/pipelines/calibrate-cone.sh" "$work/sensor.yaml" > cone.log

@@ -11,10 +11,12 @@
  * (so the flat bottle top and its rim are not tops); only cells at least --min-height mm high
  * count. Its position and height are refined by a least-squares paraboloid over the cells
  * within --fit-radius mm. The tops are printed highest first (x, y, z in the scan frame, mm),
- * optionally as CSV, and drawn on a picture of the map (false colour, tops circled and
- * numbered). Files are written atomically. Exit status 1 on errors, 3 when no top is found.
+ * optionally as CSV, and drawn on a picture of the map: false colour with a height bar in mm
+ * (heightmap's preview-location layout), x and y axes in mm, the tops circled with their number
+ * outside the circle and listed in a legend below. Files are written atomically. Exit status 1 on errors, 3 when no top is found.
  */
 #include <laser3d/calibration/calib_file.h>
+#include <laser3d/calibration/false_colour.h>
 #include <laser3d/calibration/model_files.h>
 #include <laser3d/geometry/line_models.h>
 
@@ -180,9 +182,18 @@ void write_csv(const std::string &csv, const std::vector<Top> &tops) {
   if (!ok) throw std::runtime_error(error);
 }
 
-/* False colour over the valid height range (no data black), tops circled and numbered. */
-void write_picture(const std::string &picture, const cv::Mat &z, const std::vector<Top> &tops,
-                   int rad) {
+/* Round steps (1, 2, 5 x 10^k) giving about `count` ticks over the span. */
+double axis_step(double span, int count) {
+  const double raw = span / count, p = std::pow(10.0, std::floor(std::log10(raw)));
+  return raw / p < 2 ? p : raw / p < 5 ? 2 * p : 5 * p;
+}
+
+/* The map in false colour with its height bar in mm (false_colour.h, as heightmap's preview),
+ * x and y axes in mm of the scan frame, each top circled and numbered with the number outside
+ * the circle, and a legend below listing every top (no label over the map's markers). */
+void write_picture(const std::string &picture, const cv::Mat &z, const HeightMapGrid &grid,
+                   const std::vector<Top> &tops, int rad) {
+  const int scale = std::max(1, 600 / std::max(z.cols, z.rows));
   double lo = HUGE_VAL, hi = -HUGE_VAL;
   for (int r = 0; r < z.rows; ++r)
     for (int c = 0; c < z.cols; ++c)
@@ -190,27 +201,71 @@ void write_picture(const std::string &picture, const cv::Mat &z, const std::vect
         lo = std::min(lo, z.at<double>(r, c));
         hi = std::max(hi, z.at<double>(r, c));
       }
-  cv::Mat gray(z.size(), CV_8UC1, cv::Scalar(0));
-  for (int r = 0; r < z.rows; ++r)
-    for (int c = 0; c < z.cols; ++c)
-      if (std::isfinite(z.at<double>(r, c)))
-        gray.at<uint8_t>(r, c) = uint8_t(1 + 254 * (z.at<double>(r, c) - lo) / std::max(1e-9, hi - lo));
-  cv::Mat colour;
-  cv::applyColorMap(gray, colour, cv::COLORMAP_JET);
-  colour.setTo(cv::Scalar(0, 0, 0), gray == 0);
-  const int scale = std::max(1, 600 / std::max(z.cols, z.rows));
-  if (scale > 1) cv::resize(colour, colour, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  if (!(hi > lo)) hi = lo + 1;
+  /* heights as counts of 1/60000 of the range (0 = no data), enlarged by `scale` */
+  const double step = (hi - lo) / 60000.0;
+  cv::Mat counts(z.rows * scale, z.cols * scale, CV_16UC1, cv::Scalar(0));
+  for (int r = 0; r < counts.rows; ++r)
+    for (int c = 0; c < counts.cols; ++c) {
+      const double h = z.at<double>(r / scale, c / scale);
+      if (std::isfinite(h)) counts.at<uint16_t>(r, c) = uint16_t(1 + std::lround((h - lo) / step));
+    }
+  const FalseColourPicture map = false_colour_picture(counts, lo - step, step, lo, hi, "height, mm");
+  const int left = 60, top = 10, below = 40, line = 18;
+  const int legend = 24 + line * int(std::max<size_t>(tops.size(), 1));
+  cv::Mat canvas(top + map.bgr.rows + below + legend, left + map.bgr.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+  map.bgr.copyTo(canvas(cv::Rect(left, top, map.bgr.cols, map.bgr.rows)));
+  const cv::Scalar white(255, 255, 255);
+  const auto text = [&](const std::string &t, cv::Point at, double size = 0.4) {
+    cv::putText(canvas, t, at, cv::FONT_HERSHEY_SIMPLEX, size, white, 1, cv::LINE_AA);
+  };
+  /* axes: x along the bottom of the map, y along its left side, ticks at round mm */
+  const int x0 = left, y0 = top, w = counts.cols, h = counts.rows;
+  cv::line(canvas, {x0, y0 + h}, {x0 + w, y0 + h}, white, 1);
+  cv::line(canvas, {x0 - 1, y0}, {x0 - 1, y0 + h}, white, 1);
+  const double x_first = grid.x_of_column(-0.5), x_last = grid.x_of_column(z.cols - 0.5);
+  const double xs = axis_step(x_last - x_first, 6);
+  for (double v = std::ceil(x_first / xs) * xs; v <= x_last; v += xs) {
+    const int px = x0 + int(std::lround((grid.column_of_x(v) + 0.5) * scale));
+    cv::line(canvas, {px, y0 + h}, {px, y0 + h + 5}, white, 1);
+    char label[32];
+    std::snprintf(label, sizeof label, "%g", std::abs(v) < 1e-9 ? 0.0 : v);
+    text(label, {px - 10, y0 + h + 18});
+  }
+  text("x, mm", {x0 + w - 40, y0 + h + 34});
+  const double y_top = grid.y_of_row(-0.5), y_bottom = grid.y_of_row(z.rows - 0.5);
+  const double ys = axis_step(y_top - y_bottom, 6);
+  for (double v = std::ceil(y_bottom / ys) * ys; v <= y_top; v += ys) {
+    const int py = y0 + int(std::lround((grid.row_of_y(v) + 0.5) * scale));
+    cv::line(canvas, {x0 - 6, py}, {x0 - 1, py}, white, 1);
+    char label[32];
+    std::snprintf(label, sizeof label, "%g", std::abs(v) < 1e-9 ? 0.0 : v);
+    text(label, {4, py + 4});
+  }
+  text("y, mm", {4, y0 + h + 34});
+  /* the tops: a white circle of the search radius and its number outside it */
+  const int radius_px = std::max(6, rad * scale);
   for (size_t i = 0; i < tops.size(); ++i) {
-    const cv::Point centre(int(std::lround((tops[i].column + 0.5) * scale)),
-                           int(std::lround((tops[i].row + 0.5) * scale)));
-    cv::circle(colour, centre, std::max(6, rad * scale), cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
-    char label[64];
-    std::snprintf(label, sizeof label, "%zu: %.1f mm", i + 1, tops[i].z);
-    cv::putText(colour, label, centre + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    const cv::Point centre(x0 + int(std::lround((tops[i].column + 0.5) * scale)),
+                           y0 + int(std::lround((tops[i].row + 0.5) * scale)));
+    cv::circle(canvas, centre, radius_px, white, 2, cv::LINE_AA);
+    cv::circle(canvas, centre, 2, white, cv::FILLED);
+    text(std::to_string(i + 1), centre + cv::Point(int(radius_px * 0.75) + 3, -int(radius_px * 0.75) - 3), 0.5);
+  }
+  /* the legend */
+  int ly = top + map.bgr.rows + below + 14;
+  const cv::Point mark(x0 + 8, ly - 4);
+  cv::circle(canvas, mark, 6, white, 2, cv::LINE_AA);
+  text("bud top (search radius), numbered:", {x0 + 20, ly});
+  if (tops.empty()) text("none found", {x0 + 20, ly + line});
+  for (size_t i = 0; i < tops.size(); ++i) {
+    char row[128];
+    std::snprintf(row, sizeof row, "%zu: x %.1f mm, y %.1f mm, height %.1f mm (%.1f above its surroundings)",
+                  i + 1, tops[i].x, tops[i].y, tops[i].z, tops[i].prominence);
+    text(row, {x0 + 20, ly + line * int(i + 1)});
   }
   std::vector<uchar> png;
-  cv::imencode(".png", colour, png);
+  cv::imencode(".png", canvas, png);
   std::string error;
   if (!write_bytes(picture, png, &error)) throw std::runtime_error(error);
 }
@@ -241,7 +296,7 @@ int main(int argc, char **argv) {
                   tops[i].x, tops[i].y, tops[i].z, tops[i].prominence);
     if (!o.csv.empty()) write_csv(o.csv, tops);
     if (!o.picture.empty())
-      write_picture(o.picture, z, tops, std::max(1, int(std::lround(o.radius / grid.pixel_mm))));
+      write_picture(o.picture, z, grid, tops, std::max(1, int(std::lround(o.radius / grid.pixel_mm))));
     if (tops.empty()) return 3;
   } catch (const std::exception &e) {
     std::fprintf(stderr, "laser3d-bud-tops: %s\n", e.what());

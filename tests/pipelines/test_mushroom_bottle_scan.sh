@@ -54,11 +54,62 @@ for t in truth:
     ok &= good
     print("  bud top (%6.1f, %6.1f, %6.1f): found (%7.2f, %7.2f, %7.2f), error %.3f mm %s"
           % (t + (best or (0, 0, 0)) + (err, "ok" if good else "FAIL")))
-png = open("out/bud-tops.png", "rb").read(64)
-ok &= png[:8] == b"\x89PNG\r\n\x1a\n"
-w, h = struct.unpack(">II", png[16:24])
+import zlib
+def read_png(path):  # 8-bit RGB/BGR PNG (OpenCV's imencode), every filter type
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat = 8, b""
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, colour = struct.unpack(">IIBB", body[:10])
+            assert depth == 8 and colour == 2, (depth, colour)
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, stride, rows, prev = zlib.decompress(idat), w * 3, [], bytearray(w * 3)
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - 3] if i >= 3 else 0
+            b, c = prev[i], (prev[i - 3] if i >= 3 else 0)
+            pred = [0, a, b, (a + b) // 2, min((a, b, c), key=lambda v: abs(a + b - c - v))][f]
+            line[i] = (line[i] + pred) & 255
+        rows.append(line)
+        prev = line
+    return w, h, rows
+w, h, rows = read_png("out/bud-tops.png")
+px = lambda x, y: tuple(rows[y][3 * x:3 * x + 3])  # R, G, B
 print("picture %dx%d" % (w, h))
 ok &= w >= 200 and h >= 200
+# the height bar (heightmap's preview layout): 69 px from the right edge, from row 40 down,
+# TURBO from dark red (highest) at the top to dark blue at the bottom, smoothly
+bar = []
+for y in range(40, h):
+    p = px(w - 69, y)
+    if p == (0, 0, 0):
+        break
+    bar.append(p)
+smooth = all(sum(abs(a - b) for a, b in zip(bar[i], bar[i - 1])) <= 60 for i in range(1, len(bar)))
+print("height bar: %d rows, top %s, bottom %s, smooth %s" % (len(bar), bar[:1], bar[-1:], smooth))
+ok &= len(bar) >= 100 and smooth and bar[0][0] > bar[0][2] and bar[-1][2] > bar[-1][0]
+# the bar's ticks: white marks right of it, evenly spaced
+ticks = [40 + i for i in range(len(bar)) if px(w - 69 + 11, 40 + i) == (255, 255, 255)]
+ok &= len(ticks) >= 3 and max(ticks[i] - ticks[i - 1] for i in range(1, len(ticks))) - \
+    min(ticks[i] - ticks[i - 1] for i in range(1, len(ticks))) <= 1
+# the x axis: a white line under the map, with tick marks below it
+axis = [y for y in range(h) if sum(px(x, y) == (255, 255, 255) for x in range(60, w - 100)) > 0.9 * (w - 160)]
+print("x axis rows %s, %d bar ticks" % (axis, len(ticks)))
+ok &= len(axis) >= 1
+# the legend under the axis: one text line per top plus its heading (bands of white pixels)
+bands, inside = 0, False
+for y in range(axis[-1] + 40 if axis else h, h):
+    white = any(px(x, y) == (255, 255, 255) or sum(px(x, y)) > 600 for x in range(60, w))
+    bands += white and not inside
+    inside = white
+print("legend: %d text lines for %d tops" % (bands, len(found)))
+ok &= bands == len(found) + 1
 raise SystemExit(0 if ok else 1)
 PY
 echo "PASS"

@@ -53,11 +53,6 @@ struct Top {
   double column, row;
 };
 
-bool write_bytes(const std::string &path, const std::vector<uchar> &bytes, std::string *error) {
-  return write_file_atomically(
-      path, [&](FILE *f) { return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size(); }, error);
-}
-
 struct Options {
   std::string map_file, grid_file, picture, csv;
   double radius = 5, prominence = 1.5, min_height = 20, fit_radius = 2;
@@ -264,10 +259,7 @@ void write_picture(const std::string &picture, const cv::Mat &z, const HeightMap
                   i + 1, tops[i].x, tops[i].y, tops[i].z, tops[i].prominence);
     text(row, {x0 + 20, ly + line * int(i + 1)});
   }
-  std::vector<uchar> png;
-  cv::imencode(".png", canvas, png);
-  std::string error;
-  if (!write_bytes(picture, png, &error)) throw std::runtime_error(error);
+  save_png_atomically(canvas, picture);
 }
 
 }  // namespace

@@ -93,9 +93,13 @@ FalseColourPicture false_colour_picture(const cv::Mat &values, double offset_mm,
 }
 
 void save_false_colour_png(const FalseColourPicture &picture, const std::string &path) {
+  save_png_atomically(picture.bgr, path);
+}
+
+void save_png_atomically(const cv::Mat &image, const std::string &path) {
   std::vector<uchar> png;
   try {
-    cv::imencode(".png", picture.bgr, png);
+    cv::imencode(".png", image, png);
   } catch (const cv::Exception &e) {
     throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", e.err);
   }

@@ -35,5 +35,8 @@ FalseColourPicture false_colour_picture(const cv::Mat &values, double offset_mm,
 
 /* The picture's PNG, written atomically; throws CalibrationError (WriteFailed). */
 void save_false_colour_png(const FalseColourPicture &picture, const std::string &path);
+/* Any image OpenCV encodes as PNG (8 or 16 bits, 1 or 3 channels), written atomically; throws
+ * CalibrationError (WriteFailed). */
+void save_png_atomically(const cv::Mat &image, const std::string &path);
 
 }  // namespace laser3d

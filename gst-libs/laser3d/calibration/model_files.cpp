@@ -3,6 +3,7 @@
 #include "model_files.h"
 
 #include "calib_file.h"
+#include "false_colour.h"
 
 #include <laser3d/core/atomic_file.h>
 
@@ -296,18 +297,8 @@ void save_height_map_image(const HeightMapGrid &grid, const std::string &path,
                            "the map has " + std::to_string(values.size()) + " values for a " +
                                std::to_string(grid.width) + "x" + std::to_string(grid.height) +
                                " grid");
-  std::vector<uchar> png;
-  try {
-    const cv::Mat map(grid.height, grid.width, CV_16UC1, const_cast<uint16_t *>(values.data()));
-    cv::imencode(".png", map, png);
-  } catch (const cv::Exception &e) {
-    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", e.err);
-  }
-  std::string error;
-  if (!write_file_atomically(
-          path, [&](FILE *f) { return std::fwrite(png.data(), 1, png.size(), f) == png.size(); },
-          &error))
-    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", error);
+  const cv::Mat map(grid.height, grid.width, CV_16UC1, const_cast<uint16_t *>(values.data()));
+  save_png_atomically(map, path);
 }
 
 HeightMapGrid load_height_map_grid(const std::string &path) {

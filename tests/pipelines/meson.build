@@ -37,10 +37,13 @@ if get_option('b_sanitize') != 'none'
   pipeline_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1:detect_odr_violation=0')
 endif
 # Every command of README.md and docs/ (tests/pipelines/docs_commands.py): needs every plugin the
-# docs use; about 4 min on the 2-core machine, most of it the line-laser calibrations.
+# docs use; 4.7-6.6 min on the 2-core machine beside the rest of the suite (most of it the
+# line-laser calibrations and the rig's board views). Not in the sanitizer build: it runs the
+# elements the element and pipeline suites already run there, and would add several times that
+# to CI.
 docs_plugins = ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'linescan', 'pointcloud',
                 'profileplot', 'rtppolar', 'multiviewstereo']
-docs_enabled = true
+docs_enabled = get_option('b_sanitize') == 'none'
 foreach p : docs_plugins
   docs_enabled = docs_enabled and enabled_plugins.contains(p)
 endforeach

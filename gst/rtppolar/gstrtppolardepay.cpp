@@ -50,6 +50,7 @@ constexpr guint kDefaultStatsIntervalMs = 1000;
 struct DepaySettings {
   PartialMode partial = PartialMode::Fill;
   guint max_samples = kDefaultMaxSamples;
+  double min_received = kDefaultMinReceived;
   guint stats_interval_ms = kDefaultStatsIntervalMs;
   TimestampMode timestamps = TimestampMode::Rtp;
 };
@@ -97,6 +98,14 @@ const CounterProperty kCounterProperties[] = {
     {"packets-no-caps", "Packets without caps",
      "Record packets skipped because their caps are not known yet",
      &Counters::packets_no_caps},
+    {"frames-sparse", "Sparse frames",
+     "Incomplete frames dropped in fill mode because fewer than min-received of their records "
+     "arrived",
+     &Counters::frames_sparse},
+    {"packets-other-source", "Packets of another source",
+     "Valid packets of an SSRC other than the sender's, held until it proves a new sender "
+     "(4 in a row)",
+     &Counters::packets_other_source},
 };
 constexpr guint kCounterCount = G_N_ELEMENTS(kCounterProperties);
 
@@ -113,6 +122,7 @@ enum {
   PROP_0,
   PROP_PARTIAL,
   PROP_MAX_SAMPLES,
+  PROP_MIN_RECEIVED,
   PROP_STATS_INTERVAL,
   PROP_TIMESTAMPS,
   PROP_FIRST_COUNTER,
@@ -152,6 +162,7 @@ static void gst_rtp_polar_depay_set_property(GObject *object, guint prop_id,
   switch (prop_id) {
     case PROP_PARTIAL: self->settings.partial = PartialMode(g_value_get_enum(value)); break;
     case PROP_MAX_SAMPLES: self->settings.max_samples = g_value_get_uint(value); break;
+    case PROP_MIN_RECEIVED: self->settings.min_received = g_value_get_double(value); break;
     case PROP_STATS_INTERVAL: self->settings.stats_interval_ms = g_value_get_uint(value); break;
     case PROP_TIMESTAMPS: self->settings.timestamps = TimestampMode(g_value_get_enum(value)); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
@@ -171,6 +182,7 @@ static void gst_rtp_polar_depay_get_property(GObject *object, guint prop_id, GVa
   switch (prop_id) {
     case PROP_PARTIAL: g_value_set_enum(value, int(self->settings.partial)); break;
     case PROP_MAX_SAMPLES: g_value_set_uint(value, self->settings.max_samples); break;
+    case PROP_MIN_RECEIVED: g_value_set_double(value, self->settings.min_received); break;
     case PROP_STATS_INTERVAL: g_value_set_uint(value, self->settings.stats_interval_ms); break;
     case PROP_TIMESTAMPS: g_value_set_enum(value, int(self->settings.timestamps)); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
@@ -288,6 +300,7 @@ static void snapshot_settings(GstRtpPolarDepay *self, Depacketizer::Config *conf
   GST_OBJECT_LOCK(self);
   config->max_samples = self->settings.max_samples;
   config->fill = self->settings.partial == PartialMode::Fill;
+  config->min_received = self->settings.min_received;
   *timestamps = self->settings.timestamps;
   GST_OBJECT_UNLOCK(self);
 }
@@ -460,6 +473,12 @@ static void gst_rtp_polar_depay_class_init(GstRtpPolarDepayClass *klass) {
       g_param_spec_uint("max-samples", "Max samples",
                         "Largest frame accepted, in records; bounds the receiver's memory",
                         1, guint(kMaxRecords), kDefaultMaxSamples, kParamReadWriteReady));
+  g_object_class_install_property(
+      gobject_class, PROP_MIN_RECEIVED,
+      g_param_spec_double("min-received", "Minimum received fraction",
+                          "partial=fill: drop a frame of which fewer than this fraction of the "
+                          "records arrived",
+                          0.0, 1.0, kDefaultMinReceived, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_STATS_INTERVAL,
       g_param_spec_uint("stats-interval", "Stats interval",

@@ -20,6 +20,7 @@
  */
 #include "gstrtppolarpay.h"
 
+#include "caps_text.h"
 #include "polar_rtp_format.h"
 
 #include <laser3d/gst/gst_util.h>
@@ -115,6 +116,17 @@ static gboolean gst_rtp_polar_pay_set_caps(GstRTPBasePayload *payload, GstCaps *
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
                       ("%s", describe_caps_refusal("rtppolarpay", caps, accepted.get()).c_str()),
                       ("%s", why.c_str()));
+    return FALSE;
+  }
+  /* What the receivers would refuse is refused here, with the reason, instead of a stream no
+   * receiver decodes: the 16 KiB limit and the caps grammar (caps_text.h). */
+  if (stream->caps_string.size() > kMaxCapsBytes || !parse_caps_text(stream->caps_string, &why)) {
+    if (stream->caps_string.size() > kMaxCapsBytes)
+      why = "the caps string is " + std::to_string(stream->caps_string.size()) +
+            " bytes; receivers accept at most " + std::to_string(kMaxCapsBytes);
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
+                      ("rtppolarpay: caps rtppolardepay cannot receive: %s", why.c_str()),
+                      ("caps %s", stream->caps_string.c_str()));
     return FALSE;
   }
   PayState &st = self->state;

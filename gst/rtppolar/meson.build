@@ -9,6 +9,7 @@ endif
 # unit test, the fuzz targets and the benchmark run exactly the element's code.
 rtppolar_format_lib = static_library('rtppolar-format',
   'polar_rtp_format.cpp',
+  'caps_text.cpp',
   include_directories : [config_inc],
   dependencies : [laser3d_gst_dep, gstrtp_dep],
   pic : true,

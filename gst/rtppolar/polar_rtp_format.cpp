@@ -2,6 +2,8 @@
 // Copyright (C) 2026 The gst-laser3d authors
 #include "polar_rtp_format.h"
 
+#include "caps_text.h"
+
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -14,8 +16,6 @@ namespace {
 constexpr int32_t kMaxFrameJump = 1024;
 /* In-band caps remembered besides the out-of-band (SDP) ones. */
 constexpr size_t kMaxKnownCaps = 8;
-/* Nesting allowed in a caps string from the network ("(int)" is depth 1). Ours have none. */
-constexpr int kMaxCapsNesting = 3;
 
 void set_why(std::string *why, std::string text) {
   if (why) *why = std::move(text);
@@ -47,64 +47,6 @@ constexpr FlagPair kFlagMap[] = {
     {GST_BUFFER_FLAG_DROPPABLE, kHdrDroppable},   {GST_BUFFER_FLAG_CORRUPTED, kHdrCorrupted},
     {GST_BUFFER_FLAG_NON_DROPPABLE, kHdrNonDroppable},
 };
-
-/* Refuses what no caps string of ours contains, before the GStreamer parser sees it: control
- * and non-ASCII bytes, and nesting (lists/arrays of arrays...) that could recurse deeply. */
-bool caps_text_is_plain(const std::string &text, std::string *why) {
-  /* Exactly one structure named after one of our media types: the caps parser emits
-   * CRITICALs for invalid (e.g. quoted) structure names, so those never reach it. */
-  bool named = false;
-  for (const char *name : {kProfileMediaType, kCloudMediaType}) {
-    const size_t n = std::strlen(name);
-    named = named || (text.compare(0, n, name) == 0 && (text.size() == n || text[n] == ','));
-  }
-  if (!named) {
-    set_why(why, std::string("caps string does not start with ") + kProfileMediaType + " or " +
-                     kCloudMediaType);
-    return false;
-  }
-  int depth = 0;
-  bool quoted = false, escaped = false;
-  for (unsigned char c : text) {
-    if (c < 0x20 || c > 0x7e) {
-      set_why(why, "caps string contains a control or non-ASCII byte");
-      return false;
-    }
-    if (escaped) {
-      escaped = false;
-      continue;
-    }
-    if (quoted) {
-      escaped = c == '\\';
-      quoted = c != '"';
-      continue;
-    }
-    if (c == '"') {
-      quoted = true;
-      continue;
-    }
-    if (c == ';') {
-      set_why(why, "caps string has more than one structure");
-      return false;
-    }
-    if (c == '{' || c == '[' || c == '<') {
-      /* A sender's caps are fixed and our media types have only scalar fields: a list, range
-       * or array is malformed here, and GStreamer 1.22's parser leaks on some malformed lists
-       * (found by tests/fuzz), so they never reach it. */
-      set_why(why, "caps string holds a list, range or array (caps on the wire are fixed)");
-      return false;
-    }
-    if (c == '(') {
-      if (++depth > kMaxCapsNesting) {
-        set_why(why, "caps string is nested too deeply");
-        return false;
-      }
-    } else if (c == ')') {
-      depth = std::max(0, depth - 1);
-    }
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -239,12 +181,9 @@ StreamPtr describe_stream_string(const std::string &text, uint32_t max_samples,
     set_why(why, "caps string is empty or longer than 16384 bytes");
     return nullptr;
   }
-  if (!caps_text_is_plain(text, why)) return nullptr;
-  CapsPtr caps(gst_caps_from_string(text.c_str()));
-  if (!caps) {
-    set_why(why, "caps string does not parse");
-    return nullptr;
-  }
+  /* Our own parser, never gst_caps_from_string: see caps_text.h. */
+  CapsPtr caps = parse_caps_text(text, why);
+  if (!caps) return nullptr;
   StreamPtr stream = describe_stream(caps.get(), why);
   if (!stream) return nullptr;
   if (stream->fixed_count && stream->records > max_samples) {
@@ -404,6 +343,7 @@ StreamPtr Depacketizer::find_caps(uint8_t id) const {
 
 void Depacketizer::reset() {
   open_.clear();
+  candidate_.clear();
   sequence_.reset();
   have_ssrc_ = false;
   have_next_frame_ = false;
@@ -422,17 +362,48 @@ void Depacketizer::restart(std::vector<Frame> *out) {
 PacketError Depacketizer::push(const PacketInfo &info, const uint8_t *payload, size_t size,
                                std::vector<Frame> *out) {
   counters_.packets++;
-  if (have_ssrc_ && info.ssrc != ssrc_) {
-    /* A new sender: its caps ids and frame numbers mean nothing to the old ones. */
-    restart(out);
-    sequence_.reset();
-    known_caps_.erase(std::remove_if(known_caps_.begin(), known_caps_.end(),
-                                     [](const KnownCaps &k) { return !k.out_of_band; }),
-                      known_caps_.end());
-  }
+  if (have_ssrc_ && info.ssrc != ssrc_) return push_other_source(info, payload, size, out);
+  candidate_.clear(); /* the current sender is alive: no switch */
   have_ssrc_ = true;
   ssrc_ = info.ssrc;
+  return push_current(info, payload, size, out);
+}
 
+PacketError Depacketizer::push_other_source(const PacketInfo &info, const uint8_t *payload,
+                                            size_t size, std::vector<Frame> *out) {
+  ParsedPacket packet;
+  const PacketError error = parse_packet(payload, size, &packet);
+  if (error != PacketError::None) {
+    counters_.packets_malformed++;
+    return error;
+  }
+  if (candidate_ssrc_ != info.ssrc) candidate_.clear();
+  candidate_ssrc_ = info.ssrc;
+  counters_.packets_other_source++;
+  HeldPacket held{info, BufferPtr(info.buffer ? gst_buffer_ref(info.buffer) : nullptr),
+                  std::vector<uint8_t>(payload, payload + size)};
+  held.info.buffer = held.buffer.get();
+  candidate_.push_back(std::move(held));
+  if (candidate_.size() < kNewSourcePackets) return PacketError::None;
+
+  /* A new sender: its caps ids and frame numbers mean nothing to the old ones. */
+  restart(out);
+  sequence_.reset();
+  known_caps_.erase(std::remove_if(known_caps_.begin(), known_caps_.end(),
+                                   [](const KnownCaps &k) { return !k.out_of_band; }),
+                    known_caps_.end());
+  ssrc_ = info.ssrc;
+  std::vector<HeldPacket> held_packets = std::move(candidate_);
+  candidate_.clear();
+  counters_.packets_other_source -= held_packets.size();
+  PacketError last = PacketError::None;
+  for (const HeldPacket &p : held_packets)
+    last = push_current(p.info, p.payload.data(), p.payload.size(), out);
+  return last;
+}
+
+PacketError Depacketizer::push_current(const PacketInfo &info, const uint8_t *payload,
+                                       size_t size, std::vector<Frame> *out) {
   uint32_t gap = 0;
   switch (sequence_.observe(info.seq, &gap)) {
     case SequenceTracker::Verdict::First: break;
@@ -485,13 +456,23 @@ PacketError Depacketizer::push_caps(const ParsedPacket &p) {
     counters_.packets_malformed++;
     return PacketError::BadCaps;
   }
-  counters_.caps_received++;
   for (KnownCaps &k : known_caps_) {
-    if (k.id == a.id) {
-      if (k.stream->caps_string != stream->caps_string) k.stream = std::move(stream);
+    if (k.id != a.id) continue;
+    if (k.stream->caps_string == stream->caps_string) {
+      counters_.caps_received++;
       return PacketError::None;
     }
+    if (k.out_of_band) {
+      /* The SDP (set out of band, by the application) is the authority for its caps id: a
+       * packet claiming other caps under that id is refused, never taken. */
+      counters_.packets_malformed++;
+      return PacketError::BadCaps;
+    }
+    counters_.caps_received++;
+    k.stream = std::move(stream);
+    return PacketError::None;
   }
+  counters_.caps_received++;
   known_caps_.push_back({a.id, std::move(stream), false});
   size_t in_band = 0;
   for (const KnownCaps &k : known_caps_) in_band += !k.out_of_band;
@@ -619,7 +600,9 @@ void Depacketizer::finish_oldest(std::vector<Frame> *out) {
   const bool discont = pending_discont_ || skipped > 0;
   if (!f.complete()) {
     counters_.frames_incomplete++;
-    if (!config_.fill) {
+    const bool sparse = double(f.received) < config_.min_received * double(f.total);
+    counters_.frames_sparse += config_.fill && sparse;
+    if (!config_.fill || sparse) {
       pending_discont_ = true;
       return;
     }

@@ -51,6 +51,9 @@ inline constexpr size_t kMaxCapsBytes = 16384;
 inline constexpr uint64_t kNoTime = ~uint64_t(0);
 /* rtppolardepay max-samples default: 256 Ki records = 5 MiB per frame for clouds. */
 inline constexpr uint32_t kDefaultMaxSamples = 262144;
+/* rtppolardepay min-received default: partial=fill emits a frame only when at least half of its
+ * records arrived (below that it is more NaN than data, and a cheap way to flood downstream). */
+inline constexpr double kDefaultMinReceived = 0.5;
 /* Frames the receiver assembles at the same time (reordering across one frame boundary). */
 inline constexpr size_t kOpenFrames = 2;
 /* GstReferenceTimestampMeta reference on depayloaded buffers: the sender's PTS/duration. */
@@ -139,9 +142,9 @@ using StreamPtr = std::shared_ptr<const StreamDescription>;
 
 /* nullptr (and *why) unless the caps are fixed profile/cloud caps accepted by media.h. */
 StreamPtr describe_stream(const GstCaps *caps, std::string *why = nullptr);
-/* The same from a string received from the network: refuses control characters and
- * deeply nested values before handing it to the caps parser, and record counts over
- * max_samples. */
+/* The same from a string received from the network (in-band or SDP), read by the project's
+ * own caps grammar (caps_text.h: one structure of whitelisted scalar types, never
+ * gst_caps_from_string), and refused when it announces more records than max_samples. */
 StreamPtr describe_stream_string(const std::string &text, uint32_t max_samples,
                                  std::string *why = nullptr);
 
@@ -189,6 +192,8 @@ struct Counters {
   uint64_t packets_malformed = 0; /* refused by a PacketError */
   uint64_t packets_no_caps = 0;   /* records whose caps id is not (yet) known */
   uint64_t caps_received = 0;     /* in-band caps strings accepted */
+  uint64_t frames_sparse = 0;     /* incomplete frames dropped below min_received (fill mode) */
+  uint64_t packets_other_source = 0; /* valid packets of an SSRC not (yet) taken as the sender */
 };
 
 /* Per-packet facts from the RTP header. `buffer` is borrowed: the Depacketizer takes a ref of
@@ -226,7 +231,17 @@ class Depacketizer {
   struct Config {
     uint32_t max_samples = kDefaultMaxSamples;
     bool fill = true; /* partial=fill: emit incomplete frames with NaN; else drop them */
+    /* partial=fill: an incomplete frame with fewer than this fraction of its records received is
+     * dropped all the same (one 56-byte packet announcing max-samples records would otherwise
+     * push max-samples NaN records downstream: a ~3700x amplification). */
+    double min_received = kDefaultMinReceived;
   };
+  /* A packet with another SSRC is validated, held, and the sender switched to it only after
+   * kNewSourcePackets valid packets of that SSRC arrive with none of the current one between
+   * (RFC 3550 A.1's probation for sources): a truncated or stray packet, or a second sender
+   * interleaved with the current one, never restarts the stream. The held packets are then
+   * replayed, so a restarted sender loses nothing. */
+  static constexpr size_t kNewSourcePackets = 4;
 
   void configure(const Config &config) { config_ = config; }
   const Config &config() const { return config_; }
@@ -259,6 +274,16 @@ class Depacketizer {
     std::vector<uint64_t> received_bits;
   };
 
+  struct HeldPacket {
+    PacketInfo info;
+    BufferPtr buffer;
+    std::vector<uint8_t> payload;
+  };
+
+  PacketError push_current(const PacketInfo &info, const uint8_t *payload, size_t size,
+                           std::vector<Frame> *out);
+  PacketError push_other_source(const PacketInfo &info, const uint8_t *payload, size_t size,
+                                std::vector<Frame> *out);
   PacketError push_caps(const ParsedPacket &p);
   PacketError push_records(const PacketInfo &info, const ParsedPacket &p,
                            std::vector<Frame> *out);
@@ -274,6 +299,8 @@ class Depacketizer {
   uint32_t ssrc_ = 0;
   std::vector<KnownCaps> known_caps_;
   CapsAssembly caps_assembly_;
+  uint32_t candidate_ssrc_ = 0;
+  std::vector<HeldPacket> candidate_; /* packets of candidate_ssrc_, in arrival order */
   std::deque<Frame> open_; /* sorted by frame number, oldest first */
   bool have_next_frame_ = false;
   uint32_t next_frame_ = 0;     /* every frame before this one is finished */

@@ -702,6 +702,52 @@ TEST(RtpPolarHostile, UnusableSdpCapsFailNegotiationWithAClearMessage) {
   h.reset();
 }
 
+/* Issue 18 item 1: a typed, quoted value reached GStreamer's nested-caps parser, which leaked
+ * ~224 B per 170-byte packet. The caps grammar refuses the type; under LeakSanitizer
+ * (./setup.sh sanitize) any leak of these 2000 packets fails the test at exit. */
+const char kNestedCapsAttack[] =
+    "application/x-point-cloud, version=(int)1, organized=(boolean)false, frame=(string)camera, "
+    "x=(GstCaps)\"foo/bar\\, a\\=\\{(tring)camera\\}\"";
+
+TEST(RtpPolarHostile, TypedNestedCapsInBandAreRefusedWithoutLeaking) {
+  test::HarnessPtr h = gst_harness_new("rtppolardepay");
+  gst_harness_set_src_caps(h, plain_rtp_caps());
+  const std::string text = kNestedCapsAttack;
+  uint16_t seq = 1;
+  constexpr int kPackets = 2000;
+  for (int i = 0; i < kPackets; ++i) {
+    auto p = header(2, 1, 4, 1, 0, uint32_t(text.size()), 0, text.size());
+    std::memcpy(p.data() + kOurHeader, text.data(), text.size());
+    ASSERT_EQ(gst_harness_push(h, rtp_packet(seq++, true, p)), GST_FLOW_OK);
+  }
+  EXPECT_EQ(counter(h->element, "packets-malformed"), guint64(kPackets));
+  EXPECT_EQ(gst_harness_buffers_received(h), 0u);
+  h.reset();
+}
+
+TEST(RtpPolarHostile, TypedNestedCapsInTheSdpFailNegotiationNamingTheType) {
+  test::HarnessPtr h = gst_harness_new("rtppolardepay");
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(h->element, bus);
+  GstCaps *caps = plain_rtp_caps();
+  GCharPtr b64(g_base64_encode(reinterpret_cast<const guchar *>(kNestedCapsAttack),
+                               sizeof kNestedCapsAttack - 1));
+  gst_caps_set_simple(caps, "caps", G_TYPE_STRING, b64.get(), "capsid", G_TYPE_STRING, "1",
+                      nullptr);
+  gst_harness_set_src_caps(h, caps);
+  GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  ASSERT_TRUE(msg);
+  GError *err = nullptr;
+  gst_message_parse_error(msg, &err, nullptr);
+  EXPECT_NE(std::string(err->message).find("type (GstCaps) is not one of int"), std::string::npos)
+      << err->message;
+  g_error_free(err);
+  gst_message_unref(msg);
+  gst_element_set_bus(h->element, nullptr);
+  gst_object_unref(bus);
+  h.reset();
+}
+
 /* ---------------------------------------------------------------- caps signalling */
 
 TEST(RtpPolarCaps, LateJoinerDecodesAfterThePeriodicCaps) {
@@ -808,6 +854,32 @@ TEST(RtpPolarErrors, BufferSizeDisagreeingWithTheCapsIsAnError) {
   gst_element_set_bus(h->element, nullptr);
   gst_object_unref(bus);
   h.reset();
+}
+
+/* Issue 18 item 6: the payloader refuses caps the receivers would refuse (over 16 KiB, or
+ * outside the caps grammar) at negotiation, naming why, instead of sending an undecodable stream. */
+TEST(RtpPolarErrors, CapsNoReceiverAcceptsAreRefusedByThePayloader) {
+  struct Case {
+    std::string extra;
+    const char *reason;
+  };
+  for (const Case &c : {Case{"note=(string)" + std::string(17000, 'a'), "receivers accept at most 16384"},
+                        Case{"mask=(bitmask)0x3", "type (bitmask) is not one of"}}) {
+    test::HarnessPtr h = gst_harness_new("rtppolarpay");
+    GstBus *bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    GstCaps *caps = profile_caps(10);
+    GCharPtr text(gst_caps_to_string(caps));
+    gst_caps_unref(caps);
+    gst_harness_set_src_caps(h, gst_caps_from_string((std::string(text.get()) + ", " + c.extra).c_str()));
+    EXPECT_EQ(gst_harness_push(h, buffer_of(make_records(10, 16, 1), 0)), GST_FLOW_NOT_NEGOTIATED);
+    const std::string error = first_error(h, bus);
+    EXPECT_NE(error.find(c.reason), std::string::npos) << error;
+    EXPECT_NE(error.find("rtppolarpay: caps rtppolardepay cannot receive"), std::string::npos) << error;
+    gst_element_set_bus(h->element, nullptr);
+    gst_object_unref(bus);
+    h.reset();
+  }
 }
 
 TEST(RtpPolarErrors, MtuTooSmallForOneRecordIsAnError) {

@@ -6,11 +6,16 @@
  * Input: one option byte, then chunks [control:1][length:2 big-endian][bytes]. The control byte
  * picks how the chunk becomes an RTP packet: as our payload under a generated RTP header
  * (marker bit, sequence step +1/0/-1/+3, timestamp step, SSRC switch) or as a raw RTP packet.
- * Options: partial=drop|fill, whether the RTP caps carry SDP caps, max-samples, timestamps.
+ * A chunk with control bit 0x40 is read by the caps grammar (caps_grammar.h) instead: the caps
+ * string it yields travels as an in-band caps packet (caps id, media type and a split into two
+ * fragments from the chunk's first byte).
+ * Options: partial=drop|fill, whether the RTP caps carry SDP caps (a valid string, or with
+ * option 0x20 one from the caps grammar over the first chunk), max-samples, timestamps.
  *
  * Invariants checked on every output buffer (abort = finding): its caps parse as laser3d media
  * caps, its size is a whole number of records and equals the caps' record count when fixed,
  * and it is never larger than max-samples records. */
+#include "caps_grammar.h"
 #include "fuzz_common.h"
 
 #include <laser3d/gst/gst_util.h>
@@ -21,29 +26,52 @@
 
 #include <cstdint>
 #include <cstring>
+#include <string>
+#include <vector>
 
 using namespace laser3d;
 
 namespace {
 
-/* A valid 720-sample polar profile caps string, base64, as an SDP would carry it (id 1). */
-GstCaps *rtp_caps(bool with_sdp_caps) {
+/* RTP caps with, when asked, a caps string in base64 as an SDP would carry it (id 1): a valid
+ * 720-sample profile, or `sdp_text` when not empty. */
+GstCaps *rtp_caps(bool with_sdp_caps, const std::string &sdp_text) {
   GstCaps *caps = gst_caps_from_string(
       "application/x-rtp, media=(string)application, clock-rate=(int)90000, "
       "encoding-name=(string)X-LASER3D, payload=(int)96");
   if (with_sdp_caps) {
-    ProfileInfo info;
-    info.samples = 720;
-    info.geometry = ProfileGeometry::Columns;
-    info.image_width = 720;
-    info.image_height = 256;
-    CapsPtr media(info.to_caps());
-    GCharPtr text(gst_caps_to_string(media.get()));
-    GCharPtr b64(g_base64_encode(reinterpret_cast<const guchar *>(text.get()), strlen(text.get())));
+    std::string text = sdp_text;
+    if (text.empty()) {
+      ProfileInfo info;
+      info.samples = 720;
+      info.geometry = ProfileGeometry::Columns;
+      info.image_width = 720;
+      info.image_height = 256;
+      CapsPtr media(info.to_caps());
+      GCharPtr valid(gst_caps_to_string(media.get()));
+      text = valid.get();
+    }
+    GCharPtr b64(g_base64_encode(reinterpret_cast<const guchar *>(text.data()), text.size()));
     gst_caps_set_simple(caps, "caps", G_TYPE_STRING, b64.get(), "capsid", G_TYPE_STRING, "1",
                         nullptr);
   }
   return caps;
+}
+
+/* Our payload header (docs/rtp-payload.md) of a caps fragment, followed by its bytes. */
+std::vector<uint8_t> caps_fragment(bool cloud, uint8_t caps_id, const std::string &text,
+                                   size_t first, size_t count) {
+  std::vector<uint8_t> v(36 + count, 0);
+  v[0] = uint8_t((1 << 5) | ((cloud ? 2 : 1) << 3) | (1 << 2));
+  v[1] = caps_id;
+  v[3] = 1;
+  const uint32_t total = uint32_t(text.size());
+  for (int i = 0; i < 4; ++i) {
+    v[8 + i] = uint8_t(total >> (24 - 8 * i));
+    v[12 + i] = uint8_t(uint32_t(first) >> (24 - 8 * i));
+  }
+  std::memcpy(v.data() + 36, text.data() + first, count);
+  return v;
 }
 
 void check_output(GstHarness *h, guint max_samples) {
@@ -66,6 +94,41 @@ void check_output(GstHarness *h, guint max_samples) {
   }
 }
 
+/* One chunk as an RTP packet: raw (control 0x80) or our payload under a generated header. */
+void push_packet(GstHarness *h, uint8_t control, const std::vector<uint8_t> &payload,
+                 uint16_t *seq, uint32_t *timestamp, uint32_t *ssrc) {
+  const size_t length = payload.size();
+  GstBuffer *packet = nullptr;
+  if (control & 0x80) {
+    /* raw RTP, as received from the network */
+    packet = gst_buffer_new_allocate(nullptr, length, nullptr);
+    if (length) gst_buffer_fill(packet, 0, payload.data(), length);
+    GstRTPBuffer check = GST_RTP_BUFFER_INIT;
+    if (!gst_rtp_buffer_map(packet, GST_MAP_READ, &check)) {
+      gst_buffer_unref(packet);
+      return; /* udpsrc/rtpbin would not pass it on either */
+    }
+    gst_rtp_buffer_unmap(&check);
+  } else {
+    static const int kSeqStep[] = {1, 0, -1, 3};
+    *seq = uint16_t(*seq + kSeqStep[(control >> 1) & 3]);
+    if (control & 8) *timestamp += 3000;
+    if (control & 16) *ssrc ^= 0x5a5a;
+    packet = gst_rtp_buffer_new_allocate(guint(length), 0, 0);
+    GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+    gst_rtp_buffer_map(packet, GST_MAP_WRITE, &rtp);
+    gst_rtp_buffer_set_payload_type(&rtp, 96);
+    gst_rtp_buffer_set_seq(&rtp, *seq);
+    gst_rtp_buffer_set_timestamp(&rtp, *timestamp);
+    gst_rtp_buffer_set_ssrc(&rtp, *ssrc);
+    gst_rtp_buffer_set_marker(&rtp, control & 1);
+    if (length) std::memcpy(gst_rtp_buffer_get_payload(&rtp), payload.data(), length);
+    gst_rtp_buffer_unmap(&rtp);
+  }
+  GST_BUFFER_PTS(packet) = GstClockTime(*timestamp) * 100000 / 9;
+  gst_harness_push(h, packet);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int *, char ***) {
@@ -83,46 +146,44 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   g_object_set(h->element, "max-samples", max_samples, "stats-interval", 0u, nullptr);
   gst_util_set_object_arg(G_OBJECT(h->element), "partial", options & 1 ? "fill" : "drop");
   gst_util_set_object_arg(G_OBJECT(h->element), "timestamps", options & 16 ? "sender" : "rtp");
-  gst_harness_set_src_caps(h, rtp_caps(options & 2));
+  size_t pos = 1, packets = 0;
+  auto next_chunk = [&](uint8_t *control, const uint8_t **bytes, size_t *length) {
+    if (pos + 3 > size) return false;
+    *control = data[pos];
+    *length = std::min<size_t>(size_t(data[pos + 1]) << 8 | data[pos + 2], size - pos - 3);
+    *bytes = data + pos + 3;
+    pos += 3 + *length;
+    return true;
+  };
+  uint8_t control = 0;
+  const uint8_t *bytes = nullptr;
+  size_t length = 0;
+  std::string sdp_text;
+  if ((options & 0x22) == 0x22 && next_chunk(&control, &bytes, &length))
+    sdp_text = laser3d::fuzz::CapsGrammar(bytes, length).caps();
+  gst_harness_set_src_caps(h, rtp_caps(options & 2, sdp_text));
 
   uint16_t seq = 1000;
   uint32_t timestamp = 0, ssrc = 0x11223344;
-  size_t pos = 1, packets = 0;
-  while (pos + 3 <= size && packets++ < 512) {
-    const uint8_t control = data[pos];
-    const size_t length = std::min<size_t>(size_t(data[pos + 1]) << 8 | data[pos + 2], size - pos - 3);
-    const uint8_t *bytes = data + pos + 3;
-    pos += 3 + length;
-    GstBuffer *packet = nullptr;
-    if (control & 0x80) {
-      /* raw RTP, as received from the network */
-      packet = gst_buffer_new_allocate(nullptr, length, nullptr);
-      if (length) gst_buffer_fill(packet, 0, bytes, length);
-      GstRTPBuffer check = GST_RTP_BUFFER_INIT;
-      if (!gst_rtp_buffer_map(packet, GST_MAP_READ, &check)) {
-        gst_buffer_unref(packet);
-        continue; /* udpsrc/rtpbin would not pass it on either */
-      }
-      gst_rtp_buffer_unmap(&check);
+  std::vector<std::vector<uint8_t>> payloads;
+  while (packets++ < 512 && next_chunk(&control, &bytes, &length)) {
+    payloads.clear();
+    if (!(control & 0x80) && (control & 0x40) && length > 0) {
+      /* a caps string from the grammar, in one or two fragments */
+      const std::string text = laser3d::fuzz::CapsGrammar(bytes + 1, length - 1).caps();
+      if (text.empty()) continue;
+      const size_t split = bytes[0] & 0x80 ? text.size() / 2 : text.size();
+      payloads.push_back(caps_fragment(bytes[0] & 1, bytes[0] >> 1 & 7, text, 0, split));
+      if (split < text.size())
+        payloads.push_back(caps_fragment(bytes[0] & 1, bytes[0] >> 1 & 7, text, split,
+                                         text.size() - split));
     } else {
-      static const int kSeqStep[] = {1, 0, -1, 3};
-      seq = uint16_t(seq + kSeqStep[(control >> 1) & 3]);
-      if (control & 8) timestamp += 3000;
-      if (control & 16) ssrc ^= 0x5a5a;
-      packet = gst_rtp_buffer_new_allocate(guint(length), 0, 0);
-      GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
-      gst_rtp_buffer_map(packet, GST_MAP_WRITE, &rtp);
-      gst_rtp_buffer_set_payload_type(&rtp, 96);
-      gst_rtp_buffer_set_seq(&rtp, seq);
-      gst_rtp_buffer_set_timestamp(&rtp, timestamp);
-      gst_rtp_buffer_set_ssrc(&rtp, ssrc);
-      gst_rtp_buffer_set_marker(&rtp, control & 1);
-      if (length) std::memcpy(gst_rtp_buffer_get_payload(&rtp), bytes, length);
-      gst_rtp_buffer_unmap(&rtp);
+      payloads.emplace_back(bytes, bytes + length);
     }
-    GST_BUFFER_PTS(packet) = GstClockTime(timestamp) * 100000 / 9;
-    gst_harness_push(h, packet);
-    check_output(h, max_samples);
+    for (const std::vector<uint8_t> &chunk : payloads) {
+      push_packet(h, control, chunk, &seq, &timestamp, &ssrc);
+      check_output(h, max_samples);
+    }
   }
   gst_harness_push_event(h, gst_event_new_eos());
   check_output(h, max_samples);

@@ -12,6 +12,8 @@
 #include <gst/rtp/gstrtpbuffer.h>
 
 #include <cstdio>
+#include <cstring>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -89,23 +91,28 @@ int main(int argc, char **argv) {
   CloudInfo cloud;
   cloud.points = 100;
 
+  /* fuzz-rtppolardepay and fuzz-depacketizer read the same input format */
+  auto write_depay = [&](const std::string &name, const std::vector<uint8_t> &bytes) {
+    write(dir + "/rtppolardepay/" + name, bytes);
+    write(dir + "/depacketizer/" + name, bytes);
+  };
   auto p = payloads(profile.to_caps(), 720, 16, 3, 1400);
-  write(dir + "/rtppolardepay/profile-inband-3-frames", stream(0x01, p));
+  write_depay("profile-inband-3-frames", stream(0x01, p));
   /* SDP caps option, first caps packet and one record packet missing, one duplicated */
   auto q = p;
   q.erase(q.begin() + 3);
   q.erase(q.begin());
   q.insert(q.begin() + 5, q[4]);
   q[5][0] |= 2; /* sequence step 0: a duplicate */
-  write(dir + "/rtppolardepay/profile-sdp-loss-dup", stream(0x03, q));
+  write_depay("profile-sdp-loss-dup", stream(0x03, q));
   auto c = payloads(cloud.to_caps(), 100, 20, 2, 200);
   std::swap(c[3], c[4]);
   c[3][0] |= 6; /* step +3 then -1: reordered */
   c[4][0] |= 4;
-  write(dir + "/rtppolardepay/cloud-mtu200-reordered", stream(0x00, c));
+  write_depay("cloud-mtu200-reordered", stream(0x00, c));
   CloudInfo loose;
   loose.organized = false;
-  write(dir + "/rtppolardepay/cloud-unorganized-small-max", stream(0x04, payloads(loose.to_caps(), 7, 20, 2, 68)));
+  write_depay("cloud-unorganized-small-max", stream(0x04, payloads(loose.to_caps(), 7, 20, 2, 68)));
   /* roundtrip seeds: [mtu:2][flags][records] */
   auto r = records(720, 16, 3);
   std::vector<uint8_t> rt{0x05, 0x14, 0x00};
@@ -117,5 +124,21 @@ int main(int argc, char **argv) {
   write(dir + "/rtppolar_roundtrip/cloud-33-mtu200", rc_seed);
   std::vector<uint8_t> empty{0x00, 0x00, 0x03};
   write(dir + "/rtppolar_roundtrip/cloud-unorganized-empty", empty);
+  /* caps grammar seeds: option 1 (raw text) with the strings the payloader sends */
+  profile.geometry = ProfileGeometry::Polar;
+  profile.polar = PolarGrid{320.25, 241.125, 12.5, 0.5, -90, 0.5};
+  profile.intrinsics = Intrinsics{612.5, 611.0, 319.5, 239.5};
+  profile.fps_n = 30;
+  cloud.fps_n = 30;
+  const std::pair<const char *, GstCaps *> texts[] = {{"profile-polar", profile.to_caps()},
+                                                      {"cloud-organized", cloud.to_caps()},
+                                                      {"cloud-unorganized", loose.to_caps()}};
+  for (const auto &[name, caps] : texts) {
+    GCharPtr text(gst_caps_to_string(caps));
+    gst_caps_unref(caps);
+    std::vector<uint8_t> seed{0x01};
+    seed.insert(seed.end(), text.get(), text.get() + std::strlen(text.get()));
+    write(dir + "/caps_text/" + name, seed);
+  }
   return 0;
 }

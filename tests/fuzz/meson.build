@@ -5,7 +5,7 @@
 if not enabled_plugins.contains('rtppolar')
   error('-Dfuzzing=true needs the rtppolar plugin (-Drtppolar=enabled)')
 endif
-foreach name : ['rtppolardepay', 'rtppolar_roundtrip']
+foreach name : ['rtppolardepay', 'rtppolar_roundtrip', 'caps_text', 'depacketizer']
   executable('fuzz-' + name, 'fuzz_' + name + '.cpp', rtppolar_element_sources,
     include_directories : [config_inc],
     cpp_args : ['-DHAVE_CONFIG_H'],

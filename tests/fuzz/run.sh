@@ -7,7 +7,8 @@
 #
 #   tests/fuzz/run.sh                      CI: a fixed number of inputs per target from seed 1
 #                                          (100000 depayloader, 25000 round trip: ~20-30 s
-#                                          each here), the same inputs on every run
+#                                          each here; 200000 each for the caps grammar and the
+#                                          bare receiver: a few s), the same inputs on every run
 #   FUZZ_SECONDS=3600 tests/fuzz/run.sh    longer, time-bounded runs with random seeds;
 #                                          FUZZ_JOBS=2 for two workers each
 #   FUZZ_TARGETS=rtppolardepay tests/fuzz/run.sh
@@ -21,9 +22,15 @@ cd "$(dirname "$0")/../.."
 BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
 SECONDS_PER_TARGET=${FUZZ_SECONDS:-}
 # inputs per target in the deterministic (CI) mode; FUZZ_RUNS overrides both
-runs_for() { case $1 in rtppolar_roundtrip) echo "${FUZZ_RUNS:-25000}" ;; *) echo "${FUZZ_RUNS:-100000}" ;; esac; }
+runs_for() {
+  case $1 in
+    rtppolar_roundtrip) echo "${FUZZ_RUNS:-25000}" ;;
+    caps_text | depacketizer) echo "${FUZZ_RUNS:-200000}" ;;
+    *) echo "${FUZZ_RUNS:-100000}" ;;
+  esac
+}
 JOBS=${FUZZ_JOBS:-1}
-TARGETS=${FUZZ_TARGETS:-"rtppolardepay rtppolar_roundtrip"}
+TARGETS=${FUZZ_TARGETS:-"rtppolardepay rtppolar_roundtrip caps_text depacketizer"}
 
 if [ ! -f "$BUILD/build.ninja" ]; then
   CC=clang CXX=clang++ meson setup "$BUILD" \
@@ -33,7 +40,7 @@ if [ ! -f "$BUILD/build.ninja" ]; then
 fi
 targets=()
 for t in $TARGETS; do targets+=("tests/fuzz/fuzz-$t"); done
-ninja -C "$BUILD" "${targets[@]}"
+ninja -C "$BUILD" -j2 "${targets[@]}"
 
 # Fast unwinding: 6x more executions per second than the test suite's full unwinding.
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_odr_violation=0"

@@ -66,6 +66,19 @@ TEST(Media, ProfileCapsRefusalsExplain) {
       "application/x-laser-profile, version=(int)1, samples=(int)10, geometry=(string)rows, "
       "width=(int)10, height=(int)10, fx=(double)300"));
   EXPECT_FALSE(ProfileInfo::from_caps(half_intrinsics.get(), &why));
+  /* issue 18: the analysed image's size is bounded (tables downstream are sized by it) */
+  for (const char *size : {"width=(int)65537, height=(int)10", "width=(int)10, height=(int)2147483647",
+                           "width=(int)0, height=(int)10"}) {
+    CapsPtr huge(gst_caps_from_string((std::string("application/x-laser-profile, version=(int)1, "
+                                                   "samples=(int)10, geometry=(string)rows, ") +
+                                       size).c_str()));
+    EXPECT_FALSE(ProfileInfo::from_caps(huge.get(), &why)) << size;
+    EXPECT_NE(why.find("[1, 65536]"), std::string::npos) << why;
+  }
+  CapsPtr largest(gst_caps_from_string(
+      "application/x-laser-profile, version=(int)1, samples=(int)10, geometry=(string)rows, "
+      "width=(int)65536, height=(int)65536"));
+  EXPECT_TRUE(ProfileInfo::from_caps(largest.get(), &why)) << why;
   /* hand-written caps with integers where doubles are meant are accepted */
   CapsPtr ints(gst_caps_from_string(
       "application/x-laser-profile, version=(int)1, samples=(int)10, geometry=(string)polar, "

@@ -4,6 +4,7 @@
  * docs/rtp-payload.md, every parse refusal, sequence accounting, and the receiver's frame
  * reassembly under loss, reordering, duplication and hostile packets. Packets are built here
  * with write_header and hand-made bytes, independently of the payloader element. */
+#include "caps_text.h"
 #include "polar_rtp_format.h"
 
 #include <laser3d/gst/media.h>
@@ -257,29 +258,22 @@ TEST(RtpFormat, CapsStringsFromTheNetworkAreValidated) {
   std::string why;
   EXPECT_FALSE(describe_stream_string(good, 719, &why));
   EXPECT_NE(why.find("max-samples"), std::string::npos) << why;
-  EXPECT_FALSE(describe_stream_string("application/x-laser-profile, samples=(int){{{{1}}}}",
-                                      kDefaultMaxSamples, &why));
-  EXPECT_NE(why.find("list, range or array"), std::string::npos) << why;
-  /* fixed caps only: GStreamer 1.22's parser leaks on this malformed list (found by the fuzzer) */
-  EXPECT_FALSE(describe_stream_string(
-      "application/x-point-cloud, version=(int)1, organized=(boolean)false, frame={(tring)camera}",
-      kDefaultMaxSamples, &why));
-  EXPECT_FALSE(describe_stream_string("application/x-laser-profile, samples=(int)[1, 8]",
-                                      kDefaultMaxSamples, &why));
-  EXPECT_FALSE(describe_stream_string(std::string("application/x-laser-profile, a=") +
-                                          std::string(64, '(') + "int)1",
-                                      kDefaultMaxSamples, &why));
-  EXPECT_NE(why.find("nested"), std::string::npos) << why;
-  EXPECT_FALSE(describe_stream_string(std::string("video/x-raw\n"), kDefaultMaxSamples, &why));
-  EXPECT_FALSE(describe_stream_string("video/x-raw, format=GRAY8", kDefaultMaxSamples, &why));
-  EXPECT_FALSE(describe_stream_string("not caps at all ((", kDefaultMaxSamples, &why));
+  /* lists, ranges, arrays, nesting, other types: never reach any caps parser */
+  for (const char *hostile : {
+           "application/x-laser-profile, samples=(int){{{{1}}}}",
+           "application/x-point-cloud, version=(int)1, organized=(boolean)false, frame={(tring)camera}",
+           "application/x-laser-profile, samples=(int)[1, 8]",
+           "application/x-laser-profile, samples=(int)<1, 8>",
+           "application/x-laser-profile, a=((((int)1",
+           "video/x-raw\n", "video/x-raw, format=GRAY8", "not caps at all ((",
+           "\"1x\", a=(int)1", "application/x-laser-profilex, a=(int)1",
+       }) {
+    EXPECT_FALSE(describe_stream_string(hostile, kDefaultMaxSamples, &why)) << hostile;
+    EXPECT_NE(why.find("caps string, byte "), std::string::npos) << why;
+  }
   EXPECT_FALSE(describe_stream_string(std::string(kMaxCapsBytes + 1, 'a'), kDefaultMaxSamples));
-  /* names the caps parser would complain about (CRITICAL), or more than one structure */
-  EXPECT_FALSE(describe_stream_string("\"1x\", a=(int)1", kDefaultMaxSamples, &why));
-  EXPECT_NE(why.find("does not start with"), std::string::npos) << why;
   EXPECT_FALSE(describe_stream_string(good + "; \"1x\"", kDefaultMaxSamples, &why));
-  EXPECT_NE(why.find("more than one structure"), std::string::npos) << why;
-  EXPECT_FALSE(describe_stream_string("application/x-laser-profilex, a=(int)1", kDefaultMaxSamples));
+  EXPECT_NE(why.find("no lists, ranges or ';'"), std::string::npos) << why;
   /* a ';' inside a quoted string value is data, not a second structure */
   EXPECT_TRUE(describe_stream_string(good + ", note=(string)\"a\\\"; b\"", kDefaultMaxSamples, &why))
       << why;
@@ -289,6 +283,114 @@ TEST(RtpFormat, CapsStringsFromTheNetworkAreValidated) {
   EXPECT_EQ(*round, good);
   EXPECT_FALSE(decode_caps_from_sdp(""));
   EXPECT_FALSE(decode_caps_from_sdp(nullptr));
+}
+
+/* The caps grammar (caps_text.h) against GStreamer's own serialiser: every caps string our
+ * elements send parses back to equal caps, and everything outside the grammar is refused with the
+ * byte offset of the fault. */
+TEST(RtpFormat, CapsGrammarReadsWhatTheElementsSend) {
+  ProfileInfo polar;
+  polar.samples = 720;
+  polar.geometry = ProfileGeometry::Polar;
+  polar.image_width = 640;
+  polar.image_height = 480;
+  polar.fps_n = 30000;
+  polar.fps_d = 1001;
+  polar.undistorted = true;
+  polar.polar = PolarGrid{320.25, 241.125, 12.5, 0.1, -90, 0.5};
+  polar.intrinsics = Intrinsics{612.5, 611.0, 319.5, 239.5};
+  polar.rectify_phi_deg = 1e-7;
+  polar.rectify_omega_deg = -3.25;
+  CloudInfo cloud;
+  cloud.organized = true;
+  cloud.points = 4194304;
+  cloud.frame = CloudFrame::Scan;
+  cloud.fps_n = 60;
+  CloudInfo loose;
+  for (GstCaps *raw : {polar.to_caps(), cloud.to_caps(), loose.to_caps()}) {
+    CapsPtr caps(raw);
+    GCharPtr text(gst_caps_to_string(caps.get()));
+    std::string why;
+    CapsPtr back = parse_caps_text(text.get(), &why);
+    ASSERT_TRUE(back) << text.get() << ": " << why;
+    EXPECT_TRUE(gst_caps_is_equal(back.get(), caps.get())) << text.get();
+  }
+  /* every whitelisted type, typed and untyped, with its limits */
+  std::string why;
+  CapsPtr all = parse_caps_text(
+      "application/x-point-cloud, a=(int)-2147483648, b=(uint)4294967295, "
+      "c=(gint64)-9223372036854775808, d=(boolean)yes, e=(string)\"q\\\"uote\", f=(double)-1.5e300, "
+      "g=(float)0.25, h=(fraction)-30000/1001, i=7, j=2.5, k=25/2, l=false, m=camera, n=\"x, y\"",
+      &why);
+  ASSERT_TRUE(all) << why;
+  const GstStructure *s = gst_caps_get_structure(all.get(), 0);
+  int i = 0, n = 0, d = 0;
+  guint u = 0;
+  gint64 i64 = 0;
+  gboolean b = FALSE;
+  double r = 0;
+  float fl = 0;
+  EXPECT_TRUE(gst_structure_get_int(s, "a", &i) && i == INT32_MIN);
+  EXPECT_TRUE(gst_structure_get_uint(s, "b", &u) && u == UINT32_MAX);
+  EXPECT_TRUE(gst_structure_get_int64(s, "c", &i64) && i64 == INT64_MIN);
+  EXPECT_TRUE(gst_structure_get_boolean(s, "d", &b) && b);
+  EXPECT_STREQ(gst_structure_get_string(s, "e"), "q\"uote");
+  EXPECT_TRUE(gst_structure_get_double(s, "f", &r) && r == -1.5e300);
+  EXPECT_TRUE(gst_structure_get(s, "g", G_TYPE_FLOAT, &fl, nullptr) && fl == 0.25f);
+  EXPECT_TRUE(gst_structure_get_fraction(s, "h", &n, &d) && n == -30000 && d == 1001);
+  EXPECT_TRUE(gst_structure_get_int(s, "i", &i) && i == 7);
+  EXPECT_TRUE(gst_structure_get_double(s, "j", &r) && r == 2.5);
+  EXPECT_TRUE(gst_structure_get_fraction(s, "k", &n, &d) && n == 25 && d == 2);
+  EXPECT_TRUE(gst_structure_get_boolean(s, "l", &b) && !b);
+  EXPECT_STREQ(gst_structure_get_string(s, "m"), "camera");
+  EXPECT_STREQ(gst_structure_get_string(s, "n"), "x, y");
+  struct Refusal {
+    const char *text;
+    const char *reason;
+  };
+  const std::string p = "application/x-laser-profile, ";
+  for (const Refusal &bad : std::initializer_list<Refusal>{
+           /* issue 18: a quoted value with a type cast reached GStreamer's nested-caps parser */
+           {"application/x-point-cloud, version=(int)1, organized=(boolean)false, "
+            "frame=(string)camera, x=(GstCaps)\"foo/bar\\, a\\=\\{(tring)camera\\}\"",
+            "byte 94: type (GstCaps) is not one of"},
+           {"a=(structure)\"s, b=(int)1;\"", "type (structure)"},
+           {"a=(GstStructure)\"s\"", "type (GstStructure)"},
+           {"a=(bitmask)0x3", "type (bitmask)"},
+           {"a=(int)2147483648", "a out of range"},
+           {"a=(int)-2147483649", "a out of range"},
+           {"a=(uint)-1", "a out of range"},
+           {"a=(gint64)9223372036854775808", "a out of range"},
+           {"a=(int)99999999999999999999", "a out of range"},
+           {"a=(int)0x10", "a out of range"},
+           {"a=(double)inf", "a out of range"},
+           {"a=(double)nan", "a out of range"},
+           {"a=(double)1e999", "a out of range"},
+           {"a=(float)1e39", "a out of range"},
+           {"a=(fraction)1/0", "a out of range"},
+           {"a=(fraction)1/-2", "a out of range"},
+           {"a=(boolean)maybe", "a out of range"},
+           {"a=(int)\"5\"", "quoted value for a non-string"},
+           {"a=(string)\"open", "unterminated"},
+           {"a=(string)\"\\101\"", "unsupported escape"},
+           {"a=(int)1, a=(int)2", "given twice"},
+           {"1a=(int)1", "must start with a letter"},
+           {"a=", "a value is expected"},
+           {"a(int)1", "'=' expected"},
+           {"a=(int", "type (int"},
+           {"a=(int)1 b=(int)2", "',' expected"},
+           {"a=(int)1,", "must start with a letter"},
+       }) {
+    const std::string text = std::strncmp(bad.text, "application/", 12) ? p + bad.text : bad.text;
+    EXPECT_FALSE(parse_caps_text(text, &why)) << text;
+    EXPECT_NE(why.find(bad.reason), std::string::npos) << text << " -> " << why;
+  }
+  std::string many = "application/x-point-cloud";
+  for (size_t k = 0; k <= kMaxCapsFields; ++k) many += ", f" + std::to_string(k) + "=1";
+  EXPECT_FALSE(parse_caps_text(many, &why));
+  EXPECT_NE(why.find("more than 64 fields"), std::string::npos) << why;
+  EXPECT_FALSE(parse_caps_text(p + "a=\"\xc3\xa9\"", &why));
+  EXPECT_NE(why.find("non-ASCII"), std::string::npos) << why;
 }
 
 TEST(RtpFormat, SequenceTrackerCountsGapsReorderDuplicatesAndWraps) {
@@ -584,7 +686,8 @@ TEST_F(Reassembly, HostilePacketsAreCountedAndSkipped) {
 TEST_F(Reassembly, ANewSenderRestartsTheStream) {
   auto frames = make_frames(2);
   std::vector<Packet> all = frames[0];
-  all.insert(all.end(), frames[1].begin(), frames[1].begin() + 4); /* frame 1 cut short */
+  /* frame 1 cut short: 5 of its 9 packets, 420 of 720 records (over min_received) */
+  all.insert(all.end(), frames[1].begin(), frames[1].begin() + 5);
   std::vector<uint8_t> fresh = random_records(720, 16, 999);
   uint16_t other_seq = 17;
   auto restarted = packetize(fresh, MediaType::Profile, 7, 0, 84, &other_seq, 0);
@@ -595,7 +698,101 @@ TEST_F(Reassembly, ANewSenderRestartsTheStream) {
   EXPECT_EQ(out[0].records, records[0]);
   EXPECT_TRUE(out[1].filled); /* the old sender's last frame, finished at the switch */
   EXPECT_EQ(out[2].number, 0u);
-  EXPECT_EQ(out[2].records, fresh);
+  EXPECT_EQ(out[2].records, fresh); /* the packets held while on probation were replayed */
+  EXPECT_EQ(d.counters().packets_other_source, 0u);
+}
+
+/* Issue 18 item 6: only valid packets count towards a new sender, and only when nothing from
+ * the current one comes between them. */
+TEST_F(Reassembly, StrayOrInterleavedSourcesNeverRestartTheStream) {
+  auto frames = make_frames(3);
+  std::vector<Packet> all(frames[0].begin(), frames[0].begin() + 3);
+  for (int k = 0; k < 10; ++k) { /* truncated packets with new SSRCs */
+    Packet t = frames[0][3];
+    t.payload.resize(20);
+    t.info.ssrc = 0x9000 + uint32_t(k % 2);
+    all.push_back(t);
+  }
+  all.insert(all.end(), frames[0].begin() + 3, frames[0].end());
+  /* a second, valid sender interleaved packet by packet with the first */
+  std::vector<uint8_t> other = random_records(720, 16, 4242);
+  uint16_t other_seq = 3;
+  auto intruder = packetize(other, MediaType::Profile, 7, 1, 84, &other_seq, 33333333);
+  for (size_t k = 0; k < frames[1].size(); ++k) {
+    intruder[k].info.ssrc = 0xBAD;
+    all.push_back(intruder[k]);
+    all.push_back(frames[1][k]);
+  }
+  all.insert(all.end(), frames[2].begin(), frames[2].end());
+  auto out = feed(d, all);
+  ASSERT_EQ(out.size(), 3u);
+  for (size_t f = 0; f < 3; ++f) {
+    EXPECT_EQ(out[f].number, f);
+    EXPECT_FALSE(out[f].filled);
+    EXPECT_EQ(out[f].records, records[f]);
+  }
+  EXPECT_EQ(d.counters().packets_malformed, 10u);
+  EXPECT_EQ(d.counters().packets_other_source, frames[1].size());
+}
+
+/* Issue 18 item 6: the SDP's caps for an id are the authority; in-band caps cannot replace
+ * them, and they survive a new sender (in-band ones do not). */
+TEST_F(Reassembly, InBandCapsNeverReplaceTheSdpCaps) {
+  auto frames = make_frames(1);
+  std::vector<Packet> all = caps_packets(profile_caps_string(360), MediaType::Profile, 7, 500, &seq);
+  all.insert(all.end(), frames[0].begin(), frames[0].end());
+  auto out = feed(d, all);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].records, records[0]);
+  EXPECT_EQ(out[0].stream->records, 720u);
+  EXPECT_EQ(d.counters().packets_malformed, 1u);
+  EXPECT_EQ(d.counters().caps_received, 0u);
+  /* a new sender (SSRC 0xBEEF) still decodes under the SDP's caps id 7 */
+  std::vector<uint8_t> fresh = random_records(720, 16, 77);
+  uint16_t other_seq = 500;
+  auto restarted = packetize(fresh, MediaType::Profile, 7, 0, 84, &other_seq, 0);
+  for (auto &p : restarted) p.info.ssrc = 0xBEEF;
+  out = feed(d, restarted);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].records, fresh);
+}
+
+/* Issue 18 item 5: one packet announcing a large frame is not amplified into a frame of NaN. */
+TEST_F(Reassembly, FillDropsFramesBelowMinReceived) {
+  CloudInfo ci;
+  ci.organized = false;
+  CapsPtr caps(ci.to_caps());
+  d.set_out_of_band_caps(3, describe_stream(caps.get()));
+  auto one_packet = [&](uint32_t frame, uint32_t received) {
+    std::vector<uint8_t> r = random_records(received, 20, frame);
+    auto p = packetize(r, MediaType::Cloud, 3, frame, received, &seq, frame * 1000);
+    ParsedPacket parsed;
+    parse_packet(p[0].payload.data(), p[0].payload.size(), &parsed);
+    PayloadHeader h = parsed.header;
+    h.total = kDefaultMaxSamples; /* announces 262144 points, carries `received` */
+    write_header(h, p[0].payload.data());
+    p[0].info.marker = false;
+    return p[0];
+  };
+  std::vector<Packet> all;
+  for (uint32_t f = 0; f < 50; ++f) all.push_back(one_packet(f, 67));
+  auto out = feed(d, all);
+  d.drain(&out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(d.counters().frames_sparse, 50u);
+  EXPECT_EQ(d.counters().frames_incomplete, 50u);
+  /* the threshold is the fraction of records received: exactly half passes */
+  Depacketizer half;
+  half.set_out_of_band_caps(3, describe_stream(caps.get()));
+  Depacketizer::Config config;
+  config.min_received = 67.0 / double(kDefaultMaxSamples);
+  half.configure(config);
+  out = feed(half, {one_packet(100, 67), one_packet(101, 66)});
+  half.drain(&out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].number, 100u);
+  EXPECT_TRUE(out[0].filled);
+  EXPECT_EQ(half.counters().frames_sparse, 1u);
 }
 
 TEST_F(Reassembly, EmptyUnorganizedCloudIsAFrame) {

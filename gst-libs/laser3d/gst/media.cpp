@@ -169,8 +169,10 @@ std::optional<ProfileInfo> ProfileInfo::from_caps(const GstCaps *caps, std::stri
   info.geometry = *geometry;
   if (!gst_structure_get_int(s, "width", &info.image_width) ||
       !gst_structure_get_int(s, "height", &info.image_height) || info.image_width < 1 ||
-      info.image_height < 1) {
-    set_why(why, "profile caps: width and height (of the analysed image) are required");
+      info.image_height < 1 || info.image_width > kMaxImageSide ||
+      info.image_height > kMaxImageSide) {
+    set_why(why, "profile caps: width and height (of the analysed image) must be ints in [1, " +
+                     std::to_string(kMaxImageSide) + "]");
     return std::nullopt;
   }
   read_framerate(s, &info.fps_n, &info.fps_d);

@@ -31,6 +31,9 @@ inline constexpr const char *kCloudMediaType = "application/x-point-cloud";
 inline constexpr int kFormatVersion = 1;
 /* Hard upper bound for samples per profile and points per cloud buffer (allocation guard). */
 inline constexpr int kMaxRecords = 1 << 22;
+/* Upper bound of a profile's analysed-image width and height (caps from upstream or the
+ * network size tables by them: linetriangulate's, profileplot's). */
+inline constexpr int kMaxImageSide = 1 << 16;
 
 /* polarmap's output is plain video/x-raw (GRAY8/GRAY16_LE) with these extra caps fields, so any
  * video element can take it while laserpeak recovers the grid for its profile caps:

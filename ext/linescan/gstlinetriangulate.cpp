@@ -32,6 +32,7 @@
 
 #include <cmath>
 #include <memory>
+#include <new>
 #include <string>
 
 GST_DEBUG_CATEGORY_STATIC(gst_line_triangulate_debug);
@@ -358,14 +359,32 @@ static gboolean gst_line_triangulate_set_caps(GstBaseTransform *trans, GstCaps *
   const int samples = profile->samples;
   const int expected = profile->geometry == ProfileGeometry::Rows ? profile->image_height
                                                                   : profile->image_width;
-  if (samples != expected)
-    GST_WARNING_OBJECT(self, "profile has %d samples for a %dx%d image (expected %d)", samples,
-                       profile->image_width, profile->image_height, expected);
+  if (samples != expected) {
+    /* one sample per image row (rows) or column (columns): anything else is not laserpeak's
+     * output, and would size the lookup table by a number upstream chose (issue 18) */
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
+                      ("linetriangulate: the profile has %d samples for a %dx%d image; "
+                       "geometry=%s needs one per image %s (%d)",
+                       samples, profile->image_width, profile->image_height,
+                       to_string(profile->geometry),
+                       profile->geometry == ProfileGeometry::Rows ? "row" : "column", expected),
+                      (nullptr));
+    return FALSE;
+  }
   const int extent = profile->geometry == ProfileGeometry::Rows ? profile->image_width
                                                                 : profile->image_height;
   const int calibrated_extent = profile->geometry == ProfileGeometry::Rows ? cal_w : cal_h;
   const double step = kLutStepCalibratedPx * double(extent) / calibrated_extent;
-  st.lut.build(samples, extent, step, make_exact_map(st.model, *profile));
+  try {
+    st.lut.build(samples, extent, step, make_exact_map(st.model, *profile));
+  } catch (const std::bad_alloc &) {
+    /* never let an exception cross GStreamer's C code (std::terminate) */
+    GST_ELEMENT_ERROR(self, RESOURCE, FAILED,
+                      ("linetriangulate: out of memory for the lookup table of %d samples",
+                       samples),
+                      (nullptr));
+    return FALSE;
+  }
   GST_INFO_OBJECT(self, "%s model, %d samples, lookup table %zu bytes",
                   model.kind == LineModelKind::Plane ? "plane" : "polynomial", samples,
                   st.lut.table_bytes());

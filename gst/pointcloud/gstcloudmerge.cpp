@@ -98,32 +98,6 @@ size_t remove_duplicates(std::vector<Input> &inputs, double tolerance) {
     }
   }
   if (!(tolerance > 0) || refs.empty()) return 0;
-  const double inv = 1.0 / tolerance;
-  auto cell = [&](float v) { return long(std::floor(double(v) * inv)); };
-  std::unordered_map<int64_t, std::vector<size_t>> by_voxel;
-  by_voxel.reserve(refs.size());
-  for (size_t n = 0; n < refs.size(); ++n)
-    by_voxel[voxel_key(cell(refs[n].x), cell(refs[n].y), cell(refs[n].z))].push_back(n);
-  /* every pair of points of different inputs closer than the tolerance */
-  const float tol2 = float(tolerance * tolerance);
-  std::vector<std::pair<size_t, size_t>> pairs;
-  for (size_t n = 0; n < refs.size(); ++n) {
-    const PointRef &r = refs[n];
-    const long cx = cell(r.x), cy = cell(r.y), cz = cell(r.z);
-    for (long dx = -1; dx <= 1; ++dx)
-      for (long dy = -1; dy <= 1; ++dy)
-        for (long dz = -1; dz <= 1; ++dz) {
-          const auto it = by_voxel.find(voxel_key(cx + dx, cy + dy, cz + dz));
-          if (it == by_voxel.end()) continue;
-          for (size_t m : it->second) {
-            if (m <= n || refs[m].input == r.input) continue;
-            const PointRef &q = refs[m];
-            const float ex = q.x - r.x, ey = q.y - r.y, ez = q.z - r.z;
-            if (ex * ex + ey * ey + ez * ez < tol2) pairs.emplace_back(n, m);
-          }
-        }
-  }
-  if (pairs.empty()) return 0;
   /* the mean strength of every run */
   std::vector<double> strength_sum(size_t(runs), 0.0);
   std::vector<int> strength_count(size_t(runs), 0);
@@ -131,16 +105,60 @@ size_t remove_duplicates(std::vector<Input> &inputs, double tolerance) {
     strength_sum[size_t(run_of[n])] += refs[n].strength;
     strength_count[size_t(run_of[n])]++;
   }
-  auto mean = [&](int run) { return strength_sum[size_t(run)] / std::max(1, strength_count[size_t(run)]); };
-  /* of two overlapping runs the one of the lower pad wins unless the other is kOwnershipMargin
-   * stronger; the winner keeps all its points, the loser loses those that duplicate them */
-  std::vector<uint8_t> dropped(refs.size(), 0);
-  for (const auto &pr : pairs) {
-    const size_t a = refs[pr.first].input < refs[pr.second].input ? pr.first : pr.second;
-    const size_t b = a == pr.first ? pr.second : pr.first;
-    const bool b_wins = mean(run_of[b]) > kOwnershipMargin * mean(run_of[a]);
-    dropped[b_wins ? a : b] = 1;
+  std::vector<double> run_mean(static_cast<size_t>(runs));
+  for (size_t r = 0; r < run_mean.size(); ++r)
+    run_mean[r] = strength_sum[r] / std::max(1, strength_count[r]);
+  auto mean_of = [&](size_t n) { return run_mean[size_t(run_of[n])]; };
+
+  /* Of two points of different inputs closer than the tolerance, the lower pad's wins unless the
+   * other's run is kOwnershipMargin stronger; the winner keeps all its points, the loser loses
+   * those that duplicate them. So point n goes when some such neighbour m of a lower pad has
+   * mean(m) >= mean(n) / margin, or of a higher pad has mean(m) > margin x mean(n). Per voxel
+   * and input the points are sorted by their run's mean, strongest first: the search for such
+   * an m stops at the first one within the tolerance, or at the first one too weak. Memory is linear (no list of pairs: 8000 co-located points made 64 M pairs,
+   * 1 GB) and co-located points cost O(1) each instead of O(n). */
+  const double inv = 1.0 / tolerance;
+  auto cell = [&](float v) { return long(std::floor(double(v) * inv)); };
+  const size_t inputs_count = inputs.size();
+  std::unordered_map<int64_t, std::vector<std::vector<size_t>>> by_voxel;
+  by_voxel.reserve(refs.size());
+  for (size_t n = 0; n < refs.size(); ++n) {
+    auto &lists = by_voxel[voxel_key(cell(refs[n].x), cell(refs[n].y), cell(refs[n].z))];
+    if (lists.empty()) lists.resize(inputs_count);
+    lists[size_t(refs[n].input)].push_back(n);
   }
+  for (auto &[key, lists] : by_voxel)
+    for (auto &members : lists)
+      std::stable_sort(members.begin(), members.end(),
+                       [&](size_t x, size_t y) { return mean_of(x) > mean_of(y); });
+  const float tol2 = float(tolerance * tolerance);
+  auto duplicated = [&](size_t n) {
+    const PointRef &r = refs[n];
+    const double mine = mean_of(n);
+    const double from_lower = mine / kOwnershipMargin, from_higher = kOwnershipMargin * mine;
+    const long cx = cell(r.x), cy = cell(r.y), cz = cell(r.z);
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dz = -1; dz <= 1; ++dz) {
+          const auto it = by_voxel.find(voxel_key(cx + dx, cy + dy, cz + dz));
+          if (it == by_voxel.end()) continue;
+          for (size_t k = 0; k < inputs_count; ++k) {
+            if (int(k) == r.input) continue;
+            const bool lower = int(k) < r.input;
+            for (size_t m : it->second[k]) {
+              const double theirs = mean_of(m);
+              /* sorted strongest first: once one is too weak, all that follow are */
+              if (lower ? theirs < from_lower : !(theirs > from_higher)) break;
+              const PointRef &q = refs[m];
+              const float ex = q.x - r.x, ey = q.y - r.y, ez = q.z - r.z;
+              if (ex * ex + ey * ey + ez * ez < tol2) return true;
+            }
+          }
+        }
+    return false;
+  };
+  std::vector<uint8_t> dropped(refs.size(), 0);
+  for (size_t n = 0; n < refs.size(); ++n) dropped[n] = duplicated(n);
 
   size_t removed = 0;
   for (size_t n = 0; n < refs.size(); ++n) {

@@ -386,7 +386,11 @@ static void axis_extent(bool automatic, double lo, double hi, double data_lo, do
     lo = std::floor(data_lo / pixel) * pixel;
     hi = (std::floor(data_hi / pixel) + 1) * pixel;
   }
-  *cells = std::max(1, int(std::ceil((hi - lo) / pixel - 1e-9)));
+  /* counted in double and clamped before the conversion: an outlier at 1e30 mm made
+   * int(ceil(...)) undefined (a 1-cell map in practice) and slipped past the size check */
+  const double n = std::ceil((hi - lo) / pixel - 1e-9);
+  *cells = n >= 1 ? int(std::min(n, double(kMaxCells) + 1)) : 1;
+  if (!(n == n)) *cells = int(kMaxCells) + 1; /* NaN: refused as too large */
   *first_centre = lo + 0.5 * pixel;
 }
 
@@ -594,8 +598,11 @@ static GstFlowReturn maybe_snapshot(GstHeightMap *self, GstClockTime pts) {
     st.last_snapshot_pts = pts;
     return GST_FLOW_OK;
   }
-  if (pts < st.last_snapshot_pts ||
-      double(pts - st.last_snapshot_pts) < st.snapshot_interval_s * double(GST_SECOND) ||
+  if (pts < st.last_snapshot_pts) { /* PTS went back (a new segment, a sender restart) */
+    st.last_snapshot_pts = pts;
+    return GST_FLOW_OK;
+  }
+  if (double(pts - st.last_snapshot_pts) < st.snapshot_interval_s * double(GST_SECOND) ||
       g_get_monotonic_time() < st.next_snapshot_us)
     return GST_FLOW_OK;
   st.last_snapshot_pts = pts;

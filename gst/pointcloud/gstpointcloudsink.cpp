@@ -356,8 +356,11 @@ static bool snapshot_due(State &st, GstBuffer *buffer) {
       st.last_snapshot_pts = pts;
       return false;
     }
-    if (pts < st.last_snapshot_pts ||
-        double(pts - st.last_snapshot_pts) < s.snapshot_interval_s * double(GST_SECOND))
+    if (pts < st.last_snapshot_pts) { /* PTS went back (a new segment, a sender restart) */
+      st.last_snapshot_pts = pts;
+      return false;
+    }
+    if (double(pts - st.last_snapshot_pts) < s.snapshot_interval_s * double(GST_SECOND))
       return false;
     st.last_snapshot_pts = pts;
     return true;

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <random>
 
+#include <sys/resource.h>
+
 #include "test_util.h"
 
 using namespace laser3d;
@@ -226,4 +228,50 @@ TEST(CloudMerge, CameraFrameIsRefused) {
       });
   EXPECT_TRUE(r.error);
   EXPECT_NE(r.error_text.find("scan frame"), std::string::npos) << r.error_text;
+}
+
+/* Issue 18 item 3: co-located points cost linear time and memory (the pair list made 8000
+ * identical points per input take 5.4 s and 1 GB; 262144 ended in std::terminate). Two inputs
+ * of 131072 identical points each: the stronger-or-lower pad keeps all of its own, the other
+ * loses every one. The bounds are generous (the old code would need ~10^10 pair tests and
+ * 128 GB); they only catch a return of the quadratic. */
+TEST(CloudMerge, ManyIdenticalPointsInBoundedTimeAndMemory) {
+  const int n = 131072;
+  auto identical = [&](float strength) {
+    GstBuffer *b = new_cloud_buffer(n);
+    {
+      CloudView v(b, GST_MAP_WRITE);
+      for (int i = 0; i < n; ++i) v[size_t(i)] = CloudPoint{12.5f, -3.0f, 40.0f, strength, 0};
+    }
+    GST_BUFFER_PTS(b) = 0;
+    GST_BUFFER_DURATION(b) = GST_SECOND / 30;
+    return b;
+  };
+  struct rusage before {};
+  getrusage(RUSAGE_SELF, &before);
+  const gint64 start = g_get_monotonic_time();
+  Collected out;
+  auto r = test::run_pipeline(merge_pipeline("tolerance=0.5", n, n), 120, [&](GstElement *p) {
+    connect_sink(p, &out);
+    gst_element_set_state(p, GST_STATE_PAUSED);
+    test::appsrc_push(p, "a", identical(100));
+    test::appsrc_push(p, "b", identical(110)); /* not 1.25 x stronger: the lower pad wins */
+    test::appsrc_eos(p, "a");
+    test::appsrc_eos(p, "b");
+  });
+  const double seconds = double(g_get_monotonic_time() - start) / 1e6;
+  struct rusage after {};
+  getrusage(RUSAGE_SELF, &after);
+  ASSERT_TRUE(r.eos) << r.error_text;
+  ASSERT_EQ(out.buffers.size(), 1u);
+  CloudView v(out.buffers[0], GST_MAP_READ);
+  ASSERT_EQ(v.size(), size_t(2 * n));
+  size_t kept_a = 0, kept_b = 0;
+  for (size_t i = 0; i < v.size(); ++i)
+    if (!std::isnan(v[i].x)) (i < size_t(n) ? kept_a : kept_b)++;
+  EXPECT_EQ(kept_a, size_t(n));
+  EXPECT_EQ(kept_b, 0u);
+  EXPECT_LT(seconds, 30.0);
+  /* ru_maxrss in KiB: the inputs and output are 3 x 5 MiB; allow 256 MiB more in all */
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 256 * 1024L);
 }

@@ -378,6 +378,26 @@ TEST(HeightMap, Refusals) {
   EXPECT_TRUE(r.error);
   EXPECT_NE(r.error_text.find("too large"), std::string::npos) << r.error_text;
 
+  /* issue 18: one outlier at 1e30 mm in automatic mode is refused as too large, not a silent
+   * 1-cell map (int(ceil(1e33)) was undefined) */
+  r = test::run_pipeline(
+      "appsrc name=src format=time caps=\"application/x-point-cloud,version=1,organized=false,"
+      "frame=scan\" ! heightmap ! fakesink",
+      20, [&](GstElement *pipeline) {
+        gst_element_set_state(pipeline, GST_STATE_PAUSED);
+        GstBuffer *b = new_cloud_buffer(2);
+        {
+          CloudView v(b, GST_MAP_WRITE);
+          v[0] = CloudPoint{0.0f, 0.0f, 5.0f, 100.0f, 0};
+          v[1] = CloudPoint{1e30f, 0.0f, 5.0f, 100.0f, 0};
+        }
+        GST_BUFFER_PTS(b) = 0;
+        test::appsrc_push(pipeline, "src", b);
+        test::appsrc_eos(pipeline, "src");
+      });
+  EXPECT_TRUE(r.error);
+  EXPECT_NE(r.error_text.find("too large"), std::string::npos) << r.error_text;
+
   /* a buffer that is not a whole number of points */
   r = test::run_pipeline(
       "appsrc name=src format=time caps=\"application/x-point-cloud,version=1,organized=false,"

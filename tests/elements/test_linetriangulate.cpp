@@ -400,6 +400,21 @@ TEST(LineTriangulate, Refusals) {
                 profile_caps_string(cropped), new_profile_buffer(cropped.samples));
   EXPECT_NE(e.find("aspect ratio"), std::string::npos) << e;
 
+  /* issue 18 item 4: hostile caps from upstream never size the lookup table: samples must be
+   * one per image column/row (262144 on a 640x480 calibration was a 396 MB table) */
+  for (int hostile : {262144, 641, 1}) {
+    ProfileInfo many = rig.profile_info();
+    many.samples = hostile;
+    e = run_error("linetriangulate calibration-file=" + files.plane + " camera-file=" + files.camera,
+                  profile_caps_string(many), new_profile_buffer(hostile));
+    EXPECT_NE(e.find("the profile has " + std::to_string(hostile) + " samples for a " +
+                     std::to_string(many.image_width) + "x" + std::to_string(many.image_height) +
+                     " image"),
+              std::string::npos)
+        << e;
+    EXPECT_NE(e.find("needs one per image"), std::string::npos) << e;
+  }
+
   /* a buffer that disagrees with the caps */
   e = run_error("linetriangulate calibration-file=" + files.plane + " camera-file=" + files.camera,
                 caps, new_profile_buffer(rig.samples() - 1));

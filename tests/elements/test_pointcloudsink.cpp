@@ -12,6 +12,10 @@
 #include <cstring>
 #include <sstream>
 
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <unistd.h>
+
 #include "test_util.h"
 
 using namespace laser3d;
@@ -346,6 +350,87 @@ TEST(PointCloudSink, UnwritableLocationIsAClearError) {
       });
   EXPECT_TRUE(r.error);
   EXPECT_NE(r.error_text.find("/nonexistent-dir/x.ply"), std::string::npos) << r.error_text;
+}
+
+/* Issue 15 item 2 (with issue 18 item 2): the location is checked at READY->PAUSED, like
+ * filesink; one error, naming the location the user gave; anything but a regular file (or a
+ * new name in an existing folder) is refused and left as it is (core/atomic_file.h). */
+TEST(PointCloudSink, LocationCheckedAtStartNamingItAndRefusingNonRegularFiles) {
+  TempDir dir;
+  ASSERT_EQ(::mkdir(dir.file("folder").c_str(), 0755), 0);
+  ASSERT_EQ(::mkfifo(dir.file("fifo").c_str(), 0644), 0);
+  ASSERT_EQ(::symlink("/dev/full", dir.file("full-link").c_str()), 0);
+  std::vector<std::pair<std::string, std::string>> cases = {
+      {dir.file("no-such-folder/scan.ply"), "cannot create it"},
+      {dir.file("folder"), "is a directory, not a regular file"},
+      {dir.file("fifo"), "is a FIFO, not a regular file"},
+      {dir.file("full-link"), "is a character device (via symlink to /dev/full)"},
+  };
+  /* the kernel's full device as a node of its own, where we may make one (root) */
+  if (::mknod(dir.file("full").c_str(), S_IFCHR | 0600, makedev(1, 7)) == 0)
+    cases.push_back({dir.file("full"), "is a character device, not a regular file"});
+  for (const auto &[location, reason] : cases) {
+    struct stat before {};
+    const bool existed = ::lstat(location.c_str(), &before) == 0;
+    GstElement *sink = gst_element_factory_make("pointcloudsink", nullptr);
+    g_object_set(sink, "location", location.c_str(), nullptr);
+    GstBus *bus = gst_bus_new();
+    gst_element_set_bus(sink, bus);
+    EXPECT_EQ(gst_element_set_state(sink, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE) << location;
+    /* ours first and once; GstBaseSink adds its generic "Failed to start" fallback after it */
+    int ours = 0, first = 1;
+    while (GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+      GError *err = nullptr;
+      gst_message_parse_error(msg, &err, nullptr);
+      const std::string text = err->message;
+      if (text.rfind("pointcloudsink: ", 0) == 0) {
+        ++ours;
+        EXPECT_TRUE(first) << "the first error is the one naming the location";
+        EXPECT_EQ(text.rfind("pointcloudsink: " + location + ": ", 0), 0u)
+            << "names the location as given: " << text;
+        EXPECT_NE(text.find(reason), std::string::npos) << text;
+      } else {
+        EXPECT_TRUE(g_error_matches(err, GST_CORE_ERROR, GST_CORE_ERROR_STATE_CHANGE)) << text;
+      }
+      first = 0;
+      g_error_free(err);
+      gst_message_unref(msg);
+    }
+    EXPECT_EQ(ours, 1) << location << ": one error, not two";
+    gst_element_set_state(sink, GST_STATE_NULL);
+    gst_element_set_bus(sink, nullptr);
+    gst_object_unref(bus);
+    gst_object_unref(sink);
+    struct stat after {};
+    if (existed) {
+      ASSERT_EQ(::lstat(location.c_str(), &after), 0);
+      EXPECT_EQ(after.st_mode, before.st_mode) << location << " left as it was";
+      EXPECT_EQ(after.st_rdev, before.st_rdev);
+    }
+  }
+  struct stat full {};
+  ASSERT_EQ(::stat("/dev/full", &full), 0);
+  EXPECT_TRUE(S_ISCHR(full.st_mode));
+  ::rmdir(dir.file("folder").c_str());
+}
+
+TEST(PointCloudSink, SymlinkLocationIsFollowed) {
+  TempDir dir;
+  std::FILE *old = std::fopen(dir.file("real.ply").c_str(), "w");
+  ASSERT_TRUE(old);
+  std::fputs("old", old);
+  std::fclose(old);
+  ASSERT_EQ(::symlink("real.ply", dir.file("scan.ply").c_str()), 0);
+  {
+    test::HarnessPtr h = make_sink("location=" + dir.file("scan.ply"));
+    ASSERT_EQ(gst_harness_push(h, make_cloud(7, 0, 0)), GST_FLOW_OK);
+    ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+  }
+  struct stat link {};
+  ASSERT_EQ(::lstat(dir.file("scan.ply").c_str(), &link), 0);
+  EXPECT_TRUE(S_ISLNK(link.st_mode)) << "the symlink stays a symlink";
+  const PlyFile ply = parse_ply(test::read_file(dir.file("real.ply")));
+  EXPECT_EQ(ply.declared, 5u); /* 7 points, every third NaN: 5 written */
 }
 
 TEST(PointCloudSink, TruncatedBufferIsAnError) {

@@ -7,8 +7,8 @@
 #
 #   tests/fuzz/run.sh                      CI: a fixed number of inputs per target from seed 1
 #                                          (100000 depayloader, 25000 round trip: ~20-30 s
-#                                          each here; 200000 each for the caps grammar and the
-#                                          bare receiver: a few s), the same inputs on every run
+#                                          each here; 200000 caps grammar ~18 s, 100000 bare
+#                                          receiver ~20-60 s), the same inputs on every run
 #   FUZZ_SECONDS=3600 tests/fuzz/run.sh    longer, time-bounded runs with random seeds;
 #                                          FUZZ_JOBS=2 for two workers each
 #   FUZZ_TARGETS=rtppolardepay tests/fuzz/run.sh
@@ -25,7 +25,7 @@ SECONDS_PER_TARGET=${FUZZ_SECONDS:-}
 runs_for() {
   case $1 in
     rtppolar_roundtrip) echo "${FUZZ_RUNS:-25000}" ;;
-    caps_text | depacketizer) echo "${FUZZ_RUNS:-200000}" ;;
+    caps_text) echo "${FUZZ_RUNS:-200000}" ;;
     *) echo "${FUZZ_RUNS:-100000}" ;;
   esac
 }

@@ -3,11 +3,17 @@
 /* Calibration-file errors name the file and the key; writes are atomic. */
 #include <laser3d/calibration/calib_file.h>
 #include <laser3d/calibration/model_files.h>
+#include <laser3d/core/atomic_file.h>
 #include <laser3d/geometry/camera_model.h>
 
 #include <gtest/gtest.h>
 
 #include <dirent.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/un.h>
+#include <unistd.h>
 
 #include "test_util.h"
 
@@ -130,6 +136,23 @@ TEST(CalibFile, NonFiniteScalar) {
   }
 }
 
+/* issue 18: int(n.real()) was undefined above INT_MAX */
+TEST(CalibFile, IntegerOutOfIntRangeIsAnError) {
+  laser3d::test::TempDir dir;
+  write(dir.file("s.yaml"), "%YAML:1.0\n---\nbig: 3.0e9\nsmall: -3.0e9\nlargest: 2147483647.\n");
+  laser3d::CalibReader r(dir.file("s.yaml"));
+  EXPECT_EQ(r.integer("largest"), 2147483647);
+  for (const char *key : {"big", "small"}) {
+    try {
+      r.integer(key);
+      ADD_FAILURE() << key << " should throw";
+    } catch (const CalibrationError &e) {
+      expect_names(e, dir.file("s.yaml"), key);
+      EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    }
+  }
+}
+
 int count_entries(const std::string &dir) {
   int n = 0;
   DIR *d = opendir(dir.c_str());
@@ -164,6 +187,148 @@ TEST(CalibFile, AtomicGenericWriteKeepsOldFileOnFailure) {
   EXPECT_FALSE(laser3d::write_file_atomically(
       dir.file("no/such/dir/out.txt"), [](FILE *) { return true; }, &error));
   EXPECT_NE(error.find("no/such/dir"), std::string::npos) << error;
+}
+
+/* ---- issue 18 item 2 / issue 15 item 2: the one rule of every atomic writer (atomic_file.h) */
+
+mode_t mode_of(const std::string &path) {
+  struct stat st;
+  EXPECT_EQ(::lstat(path.c_str(), &st), 0) << path;
+  return st.st_mode;
+}
+
+bool put(const std::string &path, const std::string &text, std::string *error) {
+  return laser3d::write_file_atomically(
+      path, [&](FILE *f) { return std::fputs(text.c_str(), f) >= 0; }, error);
+}
+
+TEST(AtomicFile, PlantedSymlinkAndFifoAtTheTemporaryNameAreNeverOpened) {
+  laser3d::test::TempDir dir;
+  write(dir.file("victim"), "secret");
+  write(dir.file("out.txt"), "old");
+  /* the attacker guessed the first two names: a symlink to the victim, then a FIFO (opening a
+   * FIFO for writing would block; writing through the symlink would clobber the victim) */
+  ASSERT_EQ(::symlink(dir.file("victim").c_str(), dir.file(".out.txt.guess1").c_str()), 0);
+  ASSERT_EQ(::mkfifo(dir.file(".out.txt.guess2").c_str(), 0666), 0);
+  int draws = 0;
+  laser3d::TemporaryFile temp(dir.file("out.txt"), [&] { return "guess" + std::to_string(++draws); });
+  std::string error;
+  ASSERT_TRUE(temp.open(&error)) << error;
+  EXPECT_EQ(draws, 3);
+  EXPECT_EQ(temp.temp(), dir.file(".out.txt.guess3"));
+  ASSERT_EQ(::write(temp.fd(), "new", 3), 3);
+  ASSERT_TRUE(temp.commit(&error)) << error;
+  EXPECT_EQ(laser3d::test::read_file(dir.file("out.txt")), "new");
+  EXPECT_EQ(laser3d::test::read_file(dir.file("victim")), "secret");
+  EXPECT_TRUE(S_ISLNK(mode_of(dir.file(".out.txt.guess1"))));
+  EXPECT_TRUE(S_ISFIFO(mode_of(dir.file(".out.txt.guess2"))));
+  /* every name taken: a clear error after a bounded number of draws, nothing written */
+  laser3d::TemporaryFile blocked(dir.file("out.txt"), [] { return std::string("guess1"); });
+  EXPECT_FALSE(blocked.open(&error));
+  EXPECT_NE(error.find("out.txt: cannot create a file in"), std::string::npos) << error;
+  EXPECT_NE(error.find("File exists"), std::string::npos) << error;
+  EXPECT_EQ(laser3d::test::read_file(dir.file("victim")), "secret");
+  /* the default names are random: 12 characters, a new one every time */
+  laser3d::TemporaryFile a(dir.file("out.txt")), b(dir.file("out.txt"));
+  ASSERT_TRUE(a.open(&error) && b.open(&error)) << error;
+  EXPECT_EQ(a.temp().size(), dir.file(".out.txt.").size() + 12);
+  EXPECT_NE(a.temp(), b.temp());
+}
+
+TEST(AtomicFile, SymlinksAtTheTargetAreFollowed) {
+  laser3d::test::TempDir dir;
+  write(dir.file("real.txt"), "old");
+  ASSERT_EQ(::symlink("real.txt", dir.file("link.txt").c_str()), 0); /* relative */
+  ASSERT_EQ(::symlink(dir.file("link.txt").c_str(), dir.file("link2.txt").c_str()), 0);
+  std::string error;
+  ASSERT_TRUE(put(dir.file("link2.txt"), "new", &error)) << error;
+  EXPECT_TRUE(S_ISLNK(mode_of(dir.file("link.txt"))));
+  EXPECT_TRUE(S_ISLNK(mode_of(dir.file("link2.txt"))));
+  EXPECT_EQ(laser3d::test::read_file(dir.file("real.txt")), "new");
+  /* a dangling symlink: the file it names is created */
+  ASSERT_EQ(::symlink("later.txt", dir.file("dangling.txt").c_str()), 0);
+  ASSERT_TRUE(put(dir.file("dangling.txt"), "made", &error)) << error;
+  EXPECT_TRUE(S_ISLNK(mode_of(dir.file("dangling.txt"))));
+  EXPECT_EQ(laser3d::test::read_file(dir.file("later.txt")), "made");
+  /* a loop is an error, not a hang */
+  ASSERT_EQ(::symlink("loop.txt", dir.file("loop.txt").c_str()), 0);
+  EXPECT_FALSE(put(dir.file("loop.txt"), "x", &error));
+  EXPECT_NE(error.find("symbolic links"), std::string::npos) << error;
+}
+
+TEST(AtomicFile, NonRegularTargetsAreRefusedAndLeftAsTheyAre) {
+  laser3d::test::TempDir dir;
+  std::vector<std::pair<std::string, std::string>> targets; /* path, expected words */
+  ASSERT_EQ(::mkfifo(dir.file("fifo").c_str(), 0644), 0);
+  targets.push_back({dir.file("fifo"), "is a FIFO, not a regular file"});
+  ASSERT_EQ(::mkdir(dir.file("folder").c_str(), 0755), 0);
+  targets.push_back({dir.file("folder"), "is a directory, not a regular file"});
+  const int sock = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", dir.file("sock").c_str());
+  ASSERT_EQ(::bind(sock, reinterpret_cast<sockaddr *>(&addr), sizeof addr), 0);
+  targets.push_back({dir.file("sock"), "is a socket"});
+  /* the kernel's full device, as in issue 15 (needs root to make the node; a symlink to
+   * /dev/full otherwise, which must be refused just the same) */
+  if (::mknod(dir.file("full").c_str(), S_IFCHR | 0600, makedev(1, 7)) == 0)
+    targets.push_back({dir.file("full"), "is a character device, not a regular file"});
+  ASSERT_EQ(::symlink("/dev/full", dir.file("to-full").c_str()), 0);
+  targets.push_back({dir.file("to-full"), "is a character device (via symlink to /dev/full)"});
+  for (const auto &[path, words] : targets) {
+    const mode_t before = mode_of(path);
+    std::string error;
+    EXPECT_FALSE(put(path, "data", &error)) << path;
+    EXPECT_EQ(error.rfind(path + ": ", 0), 0u) << error; /* names the path the user gave */
+    EXPECT_NE(error.find(words), std::string::npos) << error;
+    EXPECT_EQ(mode_of(path), before) << path << " left as it was";
+    EXPECT_THROW(laser3d::CalibWriter w(path), laser3d::CalibrationError) << path;
+  }
+  EXPECT_TRUE(S_ISCHR(mode_of("/dev/full")));
+  ::close(sock);
+  ::rmdir(dir.file("folder").c_str());
+  EXPECT_EQ(count_entries(dir.path()), int(targets.size()) - 1) << "no temporary file left";
+}
+
+TEST(AtomicFile, ReplacedFilesKeepTheirPermissionsNewOnesFollowTheUmask) {
+  laser3d::test::TempDir dir;
+  write(dir.file("private.yaml"), "old");
+  ASSERT_EQ(::chmod(dir.file("private.yaml").c_str(), 0600), 0);
+  std::string error;
+  ASSERT_TRUE(put(dir.file("private.yaml"), "new", &error)) << error;
+  EXPECT_EQ(mode_of(dir.file("private.yaml")) & 07777, 0600u);
+  {
+    laser3d::CalibWriter w(dir.file("private.yaml"));
+    w.fs() << "image_width" << 640;
+    w.commit();
+  }
+  EXPECT_EQ(mode_of(dir.file("private.yaml")) & 07777, 0600u);
+  const mode_t mask = ::umask(027);
+  ASSERT_TRUE(put(dir.file("fresh.txt"), "x", &error)) << error;
+  ::umask(mask);
+  EXPECT_EQ(mode_of(dir.file("fresh.txt")) & 07777, 0640u);
+}
+
+TEST(AtomicFile, ErrorsNameTheLocationTheUserGave) {
+  laser3d::test::TempDir dir;
+  std::string error;
+  EXPECT_FALSE(put(dir.file("missing/out.ply"), "x", &error));
+  EXPECT_EQ(error, dir.file("missing/out.ply") + ": cannot create it: " + dir.file("missing") +
+                       ": No such file or directory");
+  write(dir.file("plain"), "x");
+  EXPECT_FALSE(put(dir.file("plain/out.ply"), "x", &error));
+  EXPECT_NE(error.find("Not a directory"), std::string::npos) << error;
+  try {
+    laser3d::CalibWriter w(dir.file("missing/camera.yaml"));
+    ADD_FAILURE() << "no error";
+  } catch (const laser3d::CalibrationError &e) {
+    EXPECT_NE(std::string(e.what()).find(dir.file("missing/camera.yaml")), std::string::npos)
+        << e.what();
+    EXPECT_EQ(std::string(e.what()).find(dir.file("missing/camera.yaml") + ": " +
+                                         dir.file("missing/camera.yaml")),
+              std::string::npos)
+        << "named once: " << e.what();
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -92,8 +93,13 @@ double CalibReader::real_or(const std::string &key, double fallback) const {
 int CalibReader::integer(const std::string &key) const {
   cv::FileNode n = node(key);
   if (n.isInt()) return int(n);
-  if (n.isReal() && std::isfinite(n.real()) && std::floor(n.real()) == n.real())
+  if (n.isReal() && std::isfinite(n.real()) && std::floor(n.real()) == n.real()) {
+    /* range-checked before the conversion, which is undefined outside int */
+    if (n.real() < double(INT_MIN) || n.real() > double(INT_MAX))
+      fail(key, "integer " + std::to_string(n.real()) + " out of range [" +
+                    std::to_string(INT_MIN) + ", " + std::to_string(INT_MAX) + "]");
     return int(n.real());
+  }
   fail(key, std::string("expected an integer, got ") + type_name(n.type()));
 }
 
@@ -178,35 +184,45 @@ std::vector<double> CalibReader::vector(const std::string &key,
   return out;
 }
 
-CalibWriter::CalibWriter(const std::string &path) : path_(path), temp_(temporary_path_beside(path)) {
+/* The atomic writer's errors start with the path, as CalibrationError's message does already. */
+static std::string without_path(const std::string &error, const std::string &path) {
+  const std::string prefix = path + ": ";
+  return error.compare(0, prefix.size(), prefix) == 0 ? error.substr(prefix.size()) : error;
+}
+
+CalibWriter::CalibWriter(const std::string &path) : path_(path) {
+  std::string target, error;
+  if (!resolve_write_target(path, &target, &error))
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", without_path(error, path));
   const int format = ends_with(path, ".xml") ? cv::FileStorage::FORMAT_XML
                                              : cv::FileStorage::FORMAT_YAML;
   try {
-    if (!fs_.open(temp_, cv::FileStorage::WRITE | format))
+    if (!fs_.open(path, cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format))
       throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "",
-                             "cannot create a temporary file in " + directory_of(path));
+                             "cannot start the file in memory");
   } catch (const cv::Exception &e) {
     throw CalibrationError(CalibrationError::Kind::WriteFailed, path, "", e.err);
   }
 }
 
 CalibWriter::~CalibWriter() {
-  if (!committed_) {
-    if (fs_.isOpened()) fs_.release();
-    ::unlink(temp_.c_str());
-  }
+  if (!committed_ && fs_.isOpened()) fs_.release();
 }
 
 void CalibWriter::comment(const std::string &text) { fs_.writeComment(text, false); }
 
 void CalibWriter::commit() {
+  std::string text;
   try {
-    fs_.release();
+    text = fs_.releaseAndGetString();
   } catch (const cv::Exception &e) {
     throw CalibrationError(CalibrationError::Kind::WriteFailed, path_, "", e.err);
   }
-  if (!commit_temporary_file(temp_, path_))
-    throw CalibrationError(CalibrationError::Kind::WriteFailed, path_, "", std::strerror(errno));
+  std::string error;
+  if (!write_file_atomically(
+          path_, [&](FILE *f) { return std::fwrite(text.data(), 1, text.size(), f) == text.size(); },
+          &error))
+    throw CalibrationError(CalibrationError::Kind::WriteFailed, path_, "", without_path(error, path_));
   committed_ = true;
 }
 

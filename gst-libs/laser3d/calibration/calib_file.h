@@ -45,9 +45,10 @@ class CalibReader {
   cv::FileStorage fs_;
 };
 
-/* Writes a FileStorage atomically: content goes to a temporary file in the same directory,
- * which replaces `path` by rename() only when commit() succeeds. Destroying an uncommitted
- * writer removes the temporary file, so `path` is never half-written. */
+/* Writes a FileStorage atomically: the content is built in memory and commit() writes it with
+ * write_file_atomically (core/atomic_file.h: its rule on symlinks, non-regular targets, random
+ * O_EXCL|O_NOFOLLOW temporary names and kept permissions), so OpenCV never opens a file by name
+ * and `path` is never half-written. The target is checked on construction. */
 class CalibWriter {
  public:
   explicit CalibWriter(const std::string &path); /* throws WriteFailed */
@@ -59,7 +60,7 @@ class CalibWriter {
   void commit(); /* throws WriteFailed */
 
  private:
-  std::string path_, temp_;
+  std::string path_;
   cv::FileStorage fs_;
   bool committed_ = false;
 };

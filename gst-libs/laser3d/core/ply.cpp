@@ -116,7 +116,7 @@ void append_profile_csv(uint32_t frame, double timestamp_s, uint32_t index, cons
 
 /* ---- RecordingFile ------------------------------------------------------------------------ */
 
-RecordingFile::RecordingFile(std::string path) : path_(std::move(path)) {}
+RecordingFile::RecordingFile(std::string path) : path_(path), temp_(std::move(path)) {}
 
 RecordingFile::~RecordingFile() {
   if (writer_.joinable()) {
@@ -127,20 +127,12 @@ RecordingFile::~RecordingFile() {
     wake_.notify_one();
     writer_.join();
   }
-  if (fd_ >= 0) ::close(fd_);
-  if (!temp_.empty() && !renamed_) ::unlink(temp_.c_str());
+  /* temp_ closes the file and removes it if it was never renamed into place */
 }
 
 bool RecordingFile::open(std::string *error) {
-  temp_ = temporary_path_beside(path_);
-  fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd_ < 0) {
-    if (error)
-      *error = "cannot create a file in " + directory_of(path_) + " for " + path_ + ": " +
-               std::strerror(errno);
-    temp_.clear();
-    return false;
-  }
+  if (!temp_.open(error)) return false;
+  fd_ = temp_.fd();
   return true;
 }
 
@@ -151,7 +143,7 @@ void RecordingFile::set_header(Header header) {
   /* the temporary file is a valid empty file from here on; nobody sees it before the rename */
   if (!write_all(first, 0)) {
     std::lock_guard<std::mutex> lock(mutex_);
-    error_ = std::string("cannot write ") + temp_ + ": " + std::strerror(errno);
+    error_ = std::string("cannot write ") + path_ + ": " + std::strerror(errno);
   }
   writer_ = std::thread([this] { writer_loop(); });
 }
@@ -208,14 +200,7 @@ bool RecordingFile::publish(const std::string &chunk, uint64_t records, uint64_t
     return false;
   }
   data_bytes_ += chunk.size();
-  if (!renamed_) {
-    if (::fdatasync(fd_) != 0 || ::rename(temp_.c_str(), path_.c_str()) != 0) {
-      *error = "cannot write " + path_ + ": " + std::strerror(errno);
-      return false;
-    }
-    renamed_ = true;
-    fsync_path(directory_of(path_), O_RDONLY | O_DIRECTORY);
-  }
+  if (!temp_.committed() && !temp_.commit(error)) return false; /* the first time: into place */
   return true;
 }
 
@@ -265,7 +250,7 @@ bool RecordingFile::finish(std::string *error) {
   if (failure.empty() && (::ftruncate(fd_, off_t(header_size_ + data_bytes_)) != 0 ||
                           ::fsync(fd_) != 0))
     failure = "cannot write " + path_ + ": " + std::strerror(errno);
-  if (::close(fd_) != 0 && failure.empty())
+  if (temp_.close_fd() != 0 && failure.empty())
     failure = "cannot write " + path_ + ": " + std::strerror(errno);
   fd_ = -1;
   if (!failure.empty()) {

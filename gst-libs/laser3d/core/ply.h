@@ -9,6 +9,7 @@
  */
 #pragma once
 
+#include "atomic_file.h"
 #include "records.h"
 
 #include <condition_variable>
@@ -101,8 +102,8 @@ class RecordingFile {
   bool publish(const std::string &chunk, uint64_t records, uint64_t frames, std::string *error);
 
   const std::string path_;
-  std::string temp_;
-  int fd_ = -1;
+  TemporaryFile temp_;
+  int fd_ = -1; /* temp_.fd() */
   Header header_;
   size_t header_size_ = 0;
   bool finished_ = false;
@@ -120,7 +121,6 @@ class RecordingFile {
   std::string error_;
   uint64_t published_records_ = 0;
   unsigned commits_ = 0;
-  bool renamed_ = false;
   uint64_t data_bytes_ = 0; /* written after the header (writer thread, then finish) */
   std::thread writer_;
 };

@@ -15,9 +15,8 @@
  * max-samples records, the record count of fixed-count caps, every record received unless the
  * frame is filled, fill only in fill mode and with at least min-received of the records; its
  * caps are accepted by media.h. */
-#include "caps_grammar.h"
 #include "fuzz_common.h"
-#include "polar_rtp_format.h"
+#include "fuzz_input.h"
 
 #include <laser3d/gst/media.h>
 
@@ -29,21 +28,6 @@ using namespace laser3d;
 using namespace laser3d::rtp;
 
 namespace {
-
-std::vector<uint8_t> caps_fragment(bool cloud, uint8_t caps_id, const std::string &text,
-                                   size_t first, size_t count) {
-  PayloadHeader h;
-  h.media = cloud ? MediaType::Cloud : MediaType::Profile;
-  h.kind = PacketKind::Caps;
-  h.caps_id = caps_id;
-  h.unit_size = 1;
-  h.total = uint32_t(text.size());
-  h.first = uint32_t(first);
-  std::vector<uint8_t> v(kPayloadHeaderSize + count);
-  write_header(h, v.data());
-  std::memcpy(v.data() + kPayloadHeaderSize, text.data() + first, count);
-  return v;
-}
 
 void check(const std::vector<Frame> &frames, const Depacketizer::Config &config) {
   for (const Frame &f : frames) {
@@ -79,22 +63,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   Depacketizer d;
   d.configure(config);
 
-  size_t pos = 1;
-  auto next_chunk = [&](uint8_t *control, const uint8_t **bytes, size_t *length) {
-    if (pos + 3 > size) return false;
-    *control = data[pos];
-    *length = std::min<size_t>(size_t(data[pos + 1]) << 8 | data[pos + 2], size - pos - 3);
-    *bytes = data + pos + 3;
-    pos += 3 + *length;
-    return true;
-  };
-  uint8_t control = 0;
-  const uint8_t *bytes = nullptr;
-  size_t length = 0;
+  fuzz::ChunkReader chunks(data, size);
+  fuzz::Chunk chunk;
   if (options & 2) {
     std::string text;
     if (options & 0x20) {
-      if (next_chunk(&control, &bytes, &length)) text = fuzz::CapsGrammar(bytes, length).caps();
+      if (chunks.next(&chunk)) text = fuzz::CapsGrammar(chunk.bytes, chunk.length).caps();
     } else {
       ProfileInfo info;
       info.samples = 720;
@@ -113,21 +87,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   info.seq = 1000;
   info.ssrc = 0x11223344;
   std::vector<Frame> out;
-  std::vector<std::vector<uint8_t>> payloads;
-  for (size_t packets = 0; packets < 512 && next_chunk(&control, &bytes, &length); ++packets) {
-    payloads.clear();
-    if ((control & 0x40) && length > 0) {
-      const std::string text = fuzz::CapsGrammar(bytes + 1, length - 1).caps();
-      if (text.empty()) continue;
-      const size_t split = bytes[0] & 0x80 ? text.size() / 2 : text.size();
-      payloads.push_back(caps_fragment(bytes[0] & 1, bytes[0] >> 1 & 7, text, 0, split));
-      if (split < text.size())
-        payloads.push_back(
-            caps_fragment(bytes[0] & 1, bytes[0] >> 1 & 7, text, split, text.size() - split));
-    } else {
-      payloads.emplace_back(bytes, bytes + length);
-    }
-    for (const std::vector<uint8_t> &p : payloads) {
+  for (size_t packets = 0; packets < 512 && chunks.next(&chunk); ++packets) {
+    const uint8_t control = chunk.control;
+    for (const std::vector<uint8_t> &p : fuzz::chunk_payloads(chunk)) {
       static const int kSeqStep[] = {1, 0, -1, 3};
       info.seq = uint16_t(info.seq + kSeqStep[(control >> 1) & 3]);
       if (control & 8) info.rtp_timestamp += 3000;

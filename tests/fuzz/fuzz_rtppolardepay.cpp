@@ -15,8 +15,8 @@
  * Invariants checked on every output buffer (abort = finding): its caps parse as laser3d media
  * caps, its size is a whole number of records and equals the caps' record count when fixed,
  * and it is never larger than max-samples records. */
-#include "caps_grammar.h"
 #include "fuzz_common.h"
+#include "fuzz_input.h"
 
 #include <laser3d/gst/gst_util.h>
 #include <laser3d/gst/media.h>
@@ -56,22 +56,6 @@ GstCaps *rtp_caps(bool with_sdp_caps, const std::string &sdp_text) {
                         nullptr);
   }
   return caps;
-}
-
-/* Our payload header (docs/rtp-payload.md) of a caps fragment, followed by its bytes. */
-std::vector<uint8_t> caps_fragment(bool cloud, uint8_t caps_id, const std::string &text,
-                                   size_t first, size_t count) {
-  std::vector<uint8_t> v(36 + count, 0);
-  v[0] = uint8_t((1 << 5) | ((cloud ? 2 : 1) << 3) | (1 << 2));
-  v[1] = caps_id;
-  v[3] = 1;
-  const uint32_t total = uint32_t(text.size());
-  for (int i = 0; i < 4; ++i) {
-    v[8 + i] = uint8_t(total >> (24 - 8 * i));
-    v[12 + i] = uint8_t(uint32_t(first) >> (24 - 8 * i));
-  }
-  std::memcpy(v.data() + 36, text.data() + first, count);
-  return v;
 }
 
 void check_output(GstHarness *h, guint max_samples) {
@@ -146,42 +130,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   g_object_set(h->element, "max-samples", max_samples, "stats-interval", 0u, nullptr);
   gst_util_set_object_arg(G_OBJECT(h->element), "partial", options & 1 ? "fill" : "drop");
   gst_util_set_object_arg(G_OBJECT(h->element), "timestamps", options & 16 ? "sender" : "rtp");
-  size_t pos = 1, packets = 0;
-  auto next_chunk = [&](uint8_t *control, const uint8_t **bytes, size_t *length) {
-    if (pos + 3 > size) return false;
-    *control = data[pos];
-    *length = std::min<size_t>(size_t(data[pos + 1]) << 8 | data[pos + 2], size - pos - 3);
-    *bytes = data + pos + 3;
-    pos += 3 + *length;
-    return true;
-  };
-  uint8_t control = 0;
-  const uint8_t *bytes = nullptr;
-  size_t length = 0;
+  laser3d::fuzz::ChunkReader chunks(data, size);
+  laser3d::fuzz::Chunk chunk;
   std::string sdp_text;
-  if ((options & 0x22) == 0x22 && next_chunk(&control, &bytes, &length))
-    sdp_text = laser3d::fuzz::CapsGrammar(bytes, length).caps();
+  if ((options & 0x22) == 0x22 && chunks.next(&chunk))
+    sdp_text = laser3d::fuzz::CapsGrammar(chunk.bytes, chunk.length).caps();
   gst_harness_set_src_caps(h, rtp_caps(options & 2, sdp_text));
 
   uint16_t seq = 1000;
   uint32_t timestamp = 0, ssrc = 0x11223344;
-  std::vector<std::vector<uint8_t>> payloads;
-  while (packets++ < 512 && next_chunk(&control, &bytes, &length)) {
-    payloads.clear();
-    if (!(control & 0x80) && (control & 0x40) && length > 0) {
-      /* a caps string from the grammar, in one or two fragments */
-      const std::string text = laser3d::fuzz::CapsGrammar(bytes + 1, length - 1).caps();
-      if (text.empty()) continue;
-      const size_t split = bytes[0] & 0x80 ? text.size() / 2 : text.size();
-      payloads.push_back(caps_fragment(bytes[0] & 1, bytes[0] >> 1 & 7, text, 0, split));
-      if (split < text.size())
-        payloads.push_back(caps_fragment(bytes[0] & 1, bytes[0] >> 1 & 7, text, split,
-                                         text.size() - split));
-    } else {
-      payloads.emplace_back(bytes, bytes + length);
-    }
-    for (const std::vector<uint8_t> &chunk : payloads) {
-      push_packet(h, control, chunk, &seq, &timestamp, &ssrc);
+  for (size_t packets = 0; packets < 512 && chunks.next(&chunk); ++packets) {
+    for (const std::vector<uint8_t> &payload : laser3d::fuzz::chunk_payloads(chunk)) {
+      push_packet(h, chunk.control, payload, &seq, &timestamp, &ssrc);
       check_output(h, max_samples);
     }
   }

@@ -21,6 +21,7 @@ lib_args = ['-DG_LOG_DOMAIN="laser3d"']
 
 laser3d_core_lib = shared_library('laser3d-core',
   'core/atomic_file.cpp',
+  'core/known_keys.cpp',
   'core/ply.cpp',
   'core/profile_geometry.cpp',
   cpp_args : lib_args,

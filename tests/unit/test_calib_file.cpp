@@ -3,11 +3,19 @@
 /* Calibration-file errors name the file and the key; writes are atomic. */
 #include <laser3d/calibration/calib_file.h>
 #include <laser3d/calibration/model_files.h>
+#include <laser3d/calibration/rig_file.h>
+#include <laser3d/core/known_keys.h>
 #include <laser3d/geometry/camera_model.h>
+#include <laser3d/simulation/rig_scene.h>
+#include <laser3d/simulation/scene.h>
 
 #include <gtest/gtest.h>
 
 #include <dirent.h>
+
+#include <fstream>
+#include <functional>
+#include <sstream>
 
 #include "test_util.h"
 
@@ -81,6 +89,124 @@ TEST(CalibFile, SyntaxError) {
   const auto e = load_error(dir.file("bad.yaml"));
   EXPECT_EQ(e.kind(), Kind::Syntax);
   expect_names(e, dir.file("bad.yaml"), "");
+}
+
+TEST(CalibFile, SyntaxErrorNamesTheLineNotOpenCvsParser) {
+  laser3d::test::TempDir dir;
+  write(dir.file("bad.yaml"), "%YAML:1.0\n---\nimage_width: 640\nimage_height 480\n");
+  const std::string what = load_error(dir.file("bad.yaml")).what();
+  /* OpenCV 4.6 reports "parseKey" as its message and the text as the function name */
+  EXPECT_NE(what.find("line 4: Missing ':'"), std::string::npos) << what;
+  EXPECT_EQ(what.find("parse"), std::string::npos) << what;
+}
+
+TEST(CalibFile, MatrixOfTheWrongKindNamesNoOpenCvInternals) {
+  laser3d::test::TempDir dir;
+  write(dir.file("cam.yaml"), replace(kGoodCamera, "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                                                   "   data: [ 375.5, 0., 319.5, 0., 375.5, 239.5, 0., 0., 1. ]",
+                                      "camera_matrix: 375.5"));
+  const auto e = load_error(dir.file("cam.yaml"));
+  expect_names(e, dir.file("cam.yaml"), "camera_matrix");
+  const std::string what = e.what();
+  EXPECT_NE(what.find("expected an opencv-matrix (rows, cols, dt, data), got a number"), std::string::npos) << what;
+  EXPECT_EQ(what.find("isMap"), std::string::npos) << what;
+}
+
+TEST(KnownKeys, NearestByEditDistance) {
+  EXPECT_EQ(laser3d::edit_distance("", ""), 0u);
+  EXPECT_EQ(laser3d::edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(laser3d::edit_distance("axis_tilt_phi", "axis_tilt_phi_deg"), 4u);
+  EXPECT_EQ(laser3d::nearest_known_key("axis_tilt_phi", {"axis_tilt_omega_deg", "axis_tilt_phi_deg"}),
+            "axis_tilt_phi_deg");
+  EXPECT_EQ(laser3d::nearest_known_key("x", {}), "");
+  EXPECT_EQ(laser3d::unknown_key_message("widht", {"height", "width"}),
+            "unknown key (nearest known key: 'width')");
+}
+
+/* Every file kind refuses a misspelt key, naming the file, the key and the nearest known key:
+ * a valid file of the kind (written by the project's own writer) plus one misspelt line. */
+struct FileKind {
+  const char *name;
+  std::function<void(const std::string &)> save;
+  std::function<void(const std::string &)> load;
+  const char *typo, *nearest;
+};
+
+std::string read_text(const std::string &path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+const std::vector<FileKind> &file_kinds() {
+  using namespace laser3d;
+  static const std::vector<FileKind> kinds = {
+      {"camera", [](const std::string &p) { save_model_file(pirate_camera(), p); },
+       [](const std::string &p) { load_camera_model(p); }, "distortion_coefficient", "distortion_coefficients"},
+      {"cone sensor", [](const std::string &p) { save_model_file(ConeSensor::pirate_prototype(), p); },
+       [](const std::string &p) { load_cone_sensor(p); }, "axis_tilt_phi", "axis_tilt_phi_deg"},
+      {"line polynomial", [](const std::string &p) { save_model_file(LinePolynomialModel{}, p); },
+       [](const std::string &p) { load_line_polynomial(p); }, "line_orgin_x_mm", "line_origin_x_mm"},
+      {"line polynomial (via the line model)", [](const std::string &p) { save_model_file(LinePolynomialModel{}, p); },
+       [](const std::string &p) { load_line_model(p, ""); }, "reference_slop", "reference_slope"},
+      {"laser plane", [](const std::string &p) { save_model_file(LaserPlaneModel{}, p); },
+       [](const std::string &p) { load_laser_plane(p); }, "laser_plane_distance", "laser_plane_distance_mm"},
+      {"height map grid",
+       [](const std::string &p) {
+         HeightMapGrid g;
+         g.width = 4;
+         g.height = 3;
+         save_height_map_grid(g, p, "map.png");
+       },
+       [](const std::string &p) { load_height_map_grid(p); }, "pixel_size", "pixel_size_mm"},
+      {"rig", [](const std::string &p) { save_model_file(synthetic_plus_rig(), p); },
+       [](const std::string &p) { load_rig(p); }, "camera_1_translation", "camera_1_translation_mm"},
+      {"scene", [](const std::string &p) { write(p, "%YAML:1.0\n---\nscene: pipe\n"); },
+       [](const std::string &p) {
+         SceneParams s;
+         s.load_scene_file(p);
+       },
+       "pipe-radiuss", "pipe-radius"},
+  };
+  return kinds;
+}
+
+TEST(CalibFile, EveryFileKindRefusesAnUnknownKeyNamingTheNearest) {
+  laser3d::test::TempDir dir;
+  for (const FileKind &kind : file_kinds()) {
+    SCOPED_TRACE(kind.name);
+    const std::string path = dir.file("file.yaml");
+    kind.save(path);
+    write(path, read_text(path) + kind.typo + ": 3.0\n");
+    try {
+      kind.load(path);
+      ADD_FAILURE() << kind.name << ": a file with '" << kind.typo << "' loaded";
+    } catch (const CalibrationError &e) {
+      expect_names(e, path, kind.typo);
+      const std::string nearest = std::string("unknown key (nearest known key: '") + kind.nearest + "')";
+      EXPECT_NE(std::string(e.what()).find(nearest), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(CalibFile, CameraFileAcceptsOpenCvSampleKeysAndPlaneFileAnEmbeddedCamera) {
+  laser3d::test::TempDir dir;
+  /* what OpenCV's calibration sample writes beside the intrinsics is known, not an error */
+  write(dir.file("cam.yaml"), std::string(kGoodCamera) + "calibration_time: \"Thu Dec 17\"\nnr_of_frames: 20\n"
+                              "avg_reprojection_error: 0.21\nboard_width: 9\nboard_height: 6\n");
+  EXPECT_DOUBLE_EQ(laser3d::load_camera_model(dir.file("cam.yaml")).fx, 375.5);
+  /* a plane file may embed the camera: its keys beside the plane's */
+  laser3d::LaserPlaneModel plane;
+  plane.normal = Eigen::Vector3d(0, 0.6, 0.8);
+  plane.distance_mm = 250;
+  laser3d::save_model_file(plane, dir.file("plane.yaml"));
+  const std::string camera_keys = std::string(kGoodCamera).substr(std::string("%YAML:1.0\n---\n").size());
+  write(dir.file("plane.yaml"), read_text(dir.file("plane.yaml")) + camera_keys);
+  const laser3d::LaserPlaneModel loaded = laser3d::load_laser_plane(dir.file("plane.yaml"));
+  ASSERT_TRUE(loaded.camera.has_value());
+  EXPECT_DOUBLE_EQ(loaded.camera->fx, 375.5);
+  EXPECT_DOUBLE_EQ(loaded.distance_mm, 250);
 }
 
 TEST(CalibFile, MissingKey) {

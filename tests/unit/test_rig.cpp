@@ -87,8 +87,8 @@ TEST(RigFile, ErrorsNameTheFileAndTheKey) {
   };
   /* a misspelt key is unknown (not "missing"), an extra camera's key too */
   expect_error(rewrite(text, "camera_2_translation_mm", "camera_2_translation_mn"), "camera_2_translation_mn",
-               "unknown key");
-  expect_error(text + "camera_5_name: extra\n", "camera_5_name", "unknown key (camera_count is 5");
+               "unknown key (nearest known key: 'camera_2_translation_mm')");
+  expect_error(text + "camera_5_name: extra\n", "camera_5_name", "(camera_count is 5");
   /* a missing key */
   expect_error(rewrite(text, "camera_count: 5", "camera_count: 6"), "camera_5_image_width", "missing");
   /* a rotation that is not one */

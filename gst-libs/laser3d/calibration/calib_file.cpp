@@ -2,11 +2,14 @@
 // Copyright (C) 2026 The gst-laser3d authors
 #include "calib_file.h"
 
+#include <laser3d/core/known_keys.h>
+
 #include <opencv2/core.hpp>
 
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -36,6 +39,17 @@ const char *type_name(int type) {
 
 }  // namespace
 
+std::string describe_opencv_error(const cv::Exception &e) {
+  /* The parser's text is "<file>(<line>): <what>", in err or (4.6) in func: keep line and what. */
+  for (const std::string *text : {&e.err, &e.func}) {
+    const size_t open = text->rfind('(', text->find("): "));
+    const size_t close = text->find("): ");
+    if (close != std::string::npos && open != std::string::npos && open < close)
+      return "line " + text->substr(open + 1, close - open - 1) + ": " + text->substr(close + 3);
+  }
+  return e.err;
+}
+
 CalibReader::CalibReader(const std::string &path) : path_(path) {
   if (path.empty())
     throw CalibrationError(CalibrationError::Kind::FileNotFound, path, "", "no file name given");
@@ -51,7 +65,7 @@ CalibReader::CalibReader(const std::string &path) : path_(path) {
                              "not an OpenCV FileStorage YAML/XML file");
   } catch (const cv::Exception &e) {
     throw CalibrationError(CalibrationError::Kind::Syntax, path, "",
-                           "malformed file: " + e.err);
+                           "malformed file: " + describe_opencv_error(e));
   }
   if (fs_.root().empty() || !fs_.root().isMap())
     throw CalibrationError(CalibrationError::Kind::Syntax, path, "",
@@ -75,6 +89,12 @@ bool CalibReader::has(const std::string &key) const {
 }
 
 std::vector<std::string> CalibReader::keys() const { return fs_.root().keys(); }
+
+void CalibReader::only(const std::vector<std::string> &known) const {
+  for (const std::string &k : keys())
+    if (std::find(known.begin(), known.end(), k) == known.end())
+      fail(k, unknown_key_message(k, known));
+}
 
 double CalibReader::real(const std::string &key) const {
   cv::FileNode n = node(key);
@@ -117,7 +137,7 @@ cv::Mat CalibReader::matrix(const std::string &key, int rows, int cols) const {
   try {
     n >> m;
   } catch (const cv::Exception &e) {
-    fail(key, "not a matrix: " + e.err);
+    fail(key, "expected an opencv-matrix (rows, cols, dt, data), got " + std::string(type_name(n.type())));
   }
   if (m.empty()) fail(key, "expected an opencv-matrix (rows, cols, dt, data)");
   if (m.channels() != 1) fail(key, "expected a single-channel matrix");
@@ -154,7 +174,8 @@ std::vector<double> CalibReader::vector(const std::string &key,
     try {
       n >> m;
     } catch (const cv::Exception &e) {
-      fail(key, "not a vector: " + e.err);
+      fail(key, "expected a 1xN or Nx1 opencv-matrix or a sequence of numbers, got " +
+                    std::string(type_name(n.type())));
     }
   }
   if (m.empty() || m.channels() != 1 || (m.rows != 1 && m.cols != 1))

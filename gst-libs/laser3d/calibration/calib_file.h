@@ -12,7 +12,7 @@
 #include <laser3d/core/atomic_file.h>
 #include <laser3d/core/calib_error.h>
 
-#include <opencv2/core/persistence.hpp>
+#include <opencv2/core.hpp>
 
 #include <string>
 #include <vector>
@@ -27,6 +27,8 @@ class CalibReader {
   bool has(const std::string &key) const;
   /* The file's top-level keys, in file order (for formats that refuse unknown keys). */
   std::vector<std::string> keys() const;
+  /* Refuses a top-level key not in `known`, naming the nearest known one (core/known_keys.h). */
+  void only(const std::vector<std::string> &known) const;
   double real(const std::string &key) const;                 /* finite number */
   double real_or(const std::string &key, double fallback) const;
   int integer(const std::string &key) const;
@@ -44,6 +46,10 @@ class CalibReader {
   std::string path_;
   cv::FileStorage fs_;
 };
+
+/* An OpenCV FileStorage exception as one line for a user: "line 4: Missing ':'" for a parse
+ * error (OpenCV 4.6 passes its parser's message as the function name), else its condition. */
+std::string describe_opencv_error(const cv::Exception &e);
 
 /* Writes a FileStorage atomically: content goes to a temporary file in the same directory,
  * which replaces `path` by rename() only when commit() succeeds. Destroying an uncommitted

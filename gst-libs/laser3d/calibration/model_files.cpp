@@ -40,6 +40,35 @@ ProfileGeometry read_geometry(const CalibReader &file) {
   file.fail("profile_geometry", "must be \"rows\" or \"columns\", got \"" + g + "\"");
 }
 
+/* The keys of each file kind: anything else is refused (CalibReader::only), so a misspelt key
+ * never silently keeps its default. */
+const std::vector<std::string> kCameraKeys = {"image_width", "image_height", "camera_matrix",
+                                              "distortion_coefficients", "fisheye_model"};
+/* What OpenCV's calibration samples (samples/cpp/calibration.cpp, the camera_calibration
+ * tutorial) write beside the intrinsics: known, informative, not read. */
+const std::vector<std::string> kOpenCvSampleKeys = {
+    "calibration_time", "nframes", "nr_of_frames", "board_width", "board_height", "square_size",
+    "grid_width", "aspectRatio", "fix_aspect_ratio", "flags", "avg_reprojection_error",
+    "per_view_reprojection_errors", "extrinsic_parameters", "image_points", "grid_points"};
+const std::vector<std::string> kConeSensorKeys = {
+    "cone_half_angle_deg", "base_distance_tz_mm", "apex_offset_tx_mm", "apex_offset_ty_mm",
+    "axis_tilt_phi_deg",   "axis_tilt_omega_deg"};
+const std::vector<std::string> kLinePolynomialKeys = {
+    "model", "image_width", "image_height", "profile_geometry", "undistorted",
+    "reference_across_px", "reference_slope", "reference_along_px", "height_coefficients_mm",
+    "ratio_coefficients_mm_per_px", "line_origin_x_mm", "x_offset_range_px"};
+const std::vector<std::string> kLaserPlaneKeys = {
+    "model", "laser_plane_normal", "laser_plane_distance_mm", "camera_to_world_rotation",
+    "camera_to_world_translation_mm", "laser_plane_rms_mm", "laser_plane_points"};
+const std::vector<std::string> kHeightMapKeys = {
+    "image", "width", "height", "pixel_size_mm", "x_first_mm", "y_first_mm", "z_offset_mm",
+    "z_scale_mm", "no_data_value", "frame"};
+
+std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string> &b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
 void check_model_key(const CalibReader &file, const char *expected) {
   const std::string model = file.text("model");
   if (model != expected)
@@ -50,7 +79,11 @@ void check_model_key(const CalibReader &file, const char *expected) {
 
 /* ---- camera ------------------------------------------------------------------------------ */
 
-CameraModel load_camera_model(const std::string &path) { return read_camera_model(CalibReader(path)); }
+CameraModel load_camera_model(const std::string &path) {
+  const CalibReader file(path);
+  file.only(joined(kCameraKeys, kOpenCvSampleKeys));
+  return read_camera_model(file);
+}
 
 CameraModel read_camera_model(const CalibReader &file, const std::string &prefix) {
   const auto key = [&](const char *name) { return prefix + name; };
@@ -104,6 +137,7 @@ void save_model_file(const CameraModel &m, const std::string &path, const std::s
 
 ConeSensor load_cone_sensor(const std::string &path) {
   CalibReader file(path);
+  file.only(kConeSensorKeys);
   ConeSensor s;
   s.half_angle_deg = file.real("cone_half_angle_deg");
   if (!(s.half_angle_deg > 0 && s.half_angle_deg < 89))
@@ -137,6 +171,7 @@ void save_model_file(const ConeSensor &s, const std::string &path, const std::st
 /* ---- line-laser models (000) ------------------------------------------------------------ */
 
 LinePolynomialModel read_line_polynomial(const CalibReader &file) {
+  file.only(kLinePolynomialKeys);
   check_model_key(file, "polynomial");
   LinePolynomialModel m;
   m.image_width = file.integer("image_width");
@@ -194,6 +229,8 @@ void save_model_file(const LinePolynomialModel &m, const std::string &path, cons
 }
 
 LaserPlaneModel read_laser_plane(const CalibReader &file) {
+  /* the camera may be embedded (its keys beside the plane's) */
+  file.only(joined(kLaserPlaneKeys, kCameraKeys));
   check_model_key(file, "plane");
   LaserPlaneModel m;
   const cv::Mat n = file.matrix("laser_plane_normal", 3, 1);
@@ -215,7 +252,7 @@ LaserPlaneModel read_laser_plane(const CalibReader &file) {
   m.translation_mm = Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2));
   m.rms_mm = file.real_or("laser_plane_rms_mm", 0.0);
   m.fit_points = file.integer_or("laser_plane_points", 0);
-  if (file.has("camera_matrix")) m.camera = load_camera_model(file.path());
+  if (file.has("camera_matrix")) m.camera = read_camera_model(file);
   return m;
 }
 
@@ -312,6 +349,7 @@ void save_height_map_image(const HeightMapGrid &grid, const std::string &path,
 
 HeightMapGrid load_height_map_grid(const std::string &path) {
   CalibReader file(path);
+  file.only(kHeightMapKeys);
   HeightMapGrid g;
   g.width = file.integer("width");
   g.height = file.integer("height");

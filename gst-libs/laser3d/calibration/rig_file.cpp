@@ -4,9 +4,11 @@
 #include "calib_file.h"
 #include "model_files.h"
 
+#include <laser3d/core/known_keys.h>
+
 #include <opencv2/core.hpp>
 
-#include <set>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -37,12 +39,12 @@ Rig load_rig(const std::string &path) {
     file.fail("camera_count", "must be in [2, " + std::to_string(Rig::kMaxCameras) + "], got " +
                                   std::to_string(count));
   /* Unknown keys first: a misspelt key would otherwise be reported as a missing one. */
-  std::set<std::string> allowed(std::begin(kRigKeys), std::end(kRigKeys));
+  std::vector<std::string> allowed(std::begin(kRigKeys), std::end(kRigKeys));
   for (int i = 0; i < count; ++i)
-    for (const char *k : kCameraKeys) allowed.insert(camera_prefix(i) + k);
+    for (const char *k : kCameraKeys) allowed.push_back(camera_prefix(i) + k);
   for (const std::string &k : file.keys())
-    if (!allowed.count(k)) {
-      std::string why = "unknown key";
+    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
+      std::string why = unknown_key_message(k, allowed);
       if (k.rfind("camera_", 0) == 0)
         why += " (camera_count is " + std::to_string(count) + ", cameras are camera_0_ .. camera_" +
                std::to_string(count - 1) + "_)";

@@ -6,6 +6,7 @@
 #include "scene_parameters.h"
 
 #include <laser3d/calibration/calib_file.h>
+#include <laser3d/core/known_keys.h>
 #include <laser3d/core/numeric.h>
 
 #include <opencv2/core.hpp>
@@ -16,7 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <initializer_list>
-#include <set>
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 
@@ -129,9 +130,9 @@ class NodeReader {
     only(std::vector<std::string>(allowed.begin(), allowed.end()));
   }
   void only(const std::vector<std::string> &allowed) const {
-    std::set<std::string> names(allowed.begin(), allowed.end());
     for (const std::string &k : node_.keys())
-      if (!names.count(k)) fail(k, "unknown key");
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+        fail(k, unknown_key_message(k, allowed));
   }
 
  private:
@@ -454,7 +455,7 @@ void SceneParams::load_scene_file(const std::string &path) {
   try {
     fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception &e) {
-    throw CalibrationError(CalibrationError::Kind::Syntax, path, "", "malformed file: " + e.err);
+    throw CalibrationError(CalibrationError::Kind::Syntax, path, "", "malformed file: " + describe_opencv_error(e));
   }
   const NodeReader top(path, fs.root(), "");
   std::vector<std::string> allowed{"scene", "objects", "camera-pose", "plane-poses", "plane-laser"};

@@ -64,8 +64,9 @@ struct Options {
 /* The map as heights in mm (NaN: no data), checked against its grid. */
 cv::Mat read_heights(const std::string &map_file, const std::string &grid_file,
                      const HeightMapGrid &grid) {
-  const cv::Mat raw = cv::imread(map_file, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw std::runtime_error(map_file + ": not an image");
+  std::string error;
+  const cv::Mat raw = read_image_file(map_file, cv::IMREAD_UNCHANGED, &error);
+  if (raw.empty()) throw std::runtime_error(error);
   if (raw.type() != CV_16UC1)
     throw std::runtime_error(map_file + ": expected a 16-bit gray height map (heightmap ! pngenc)");
   if (raw.cols != grid.width || raw.rows != grid.height)

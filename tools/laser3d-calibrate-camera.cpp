@@ -98,8 +98,9 @@ int main(int argc, char **argv) {
       views.push_back(v);
     };
     for (const std::string &path : images) {
-      const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
-      if (gray.empty()) throw std::runtime_error("cannot read image '" + path + "'");
+      std::string error;
+      const cv::Mat gray = read_image_file(path, cv::IMREAD_GRAYSCALE, &error);
+      if (gray.empty()) throw std::runtime_error(error);
       add_view(path, gray);
     }
     if (!source.empty()) {

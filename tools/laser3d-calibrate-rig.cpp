@@ -177,9 +177,10 @@ bool load_views(const std::vector<std::string> &patterns, const BoardSpec &board
     cv::Size size;
     int found = 0;
     for (const std::string &f : files) {
-      const cv::Mat gray = cv::imread(f, cv::IMREAD_GRAYSCALE);
+      std::string error;
+      const cv::Mat gray = read_image_file(f, cv::IMREAD_GRAYSCALE, &error);
       if (gray.empty()) {
-        std::fprintf(stderr, "laser3d-calibrate-rig: %s: cannot read the image\n", f.c_str());
+        std::fprintf(stderr, "laser3d-calibrate-rig: %s\n", error.c_str());
         return false;
       }
       if (size.area() == 0) size = gray.size();

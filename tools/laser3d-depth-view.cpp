@@ -78,9 +78,10 @@ int main(int argc, char **argv) {
   if (const auto status = args.parse(argc, argv)) return *status;
   if (input.empty() || output.empty()) return args.usage_error("--input and --output are required");
 
-  const cv::Mat raw = cv::imread(input, cv::IMREAD_UNCHANGED);
+  std::string error;
+  const cv::Mat raw = laser3d::read_image_file(input, cv::IMREAD_UNCHANGED, &error);
   if (raw.empty()) {
-    std::fprintf(stderr, "laser3d-depth-view: %s: cannot read the image\n", input.c_str());
+    std::fprintf(stderr, "laser3d-depth-view: %s\n", error.c_str());
     return 1;
   }
   if (raw.type() != CV_16UC1) {
@@ -139,7 +140,6 @@ int main(int argc, char **argv) {
   }
   std::vector<uchar> bytes;
   cv::imencode(".png", picture, bytes);
-  std::string error;
   if (!write_file_atomically(
           output, [&](FILE *f) { return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size(); }, &error)) {
     std::fprintf(stderr, "laser3d-depth-view: %s: %s\n", output.c_str(), error.c_str());
@@ -148,9 +148,13 @@ int main(int argc, char **argv) {
   std::printf("%s: %zu pixels with depth, %.1f .. %.1f mm (colours %.1f .. %.1f mm)\n", output.c_str(), depths.size(),
               depths.front(), depths.back(), lo, hi);
   if (!truth_file.empty()) {
-    const cv::Mat truth = cv::imread(truth_file, cv::IMREAD_UNCHANGED);
+    const cv::Mat truth = laser3d::read_image_file(truth_file, cv::IMREAD_UNCHANGED, &error);
     const std::string surface_file = truth_file.substr(0, truth_file.rfind('.')) + "-surface.png";
-    const cv::Mat surface = cv::imread(surface_file, cv::IMREAD_UNCHANGED);
+    const cv::Mat surface = truth.empty() ? cv::Mat() : laser3d::read_image_file(surface_file, cv::IMREAD_UNCHANGED, &error);
+    if (truth.empty() || surface.empty()) {
+      std::fprintf(stderr, "laser3d-depth-view: %s\n", error.c_str());
+      return 1;
+    }
     if (truth.type() != CV_32FC1 || truth.size() != raw.size() || surface.type() != CV_8UC1 ||
         surface.size() != raw.size()) {
       std::fprintf(stderr, "laser3d-depth-view: %s / %s: expected a %dx%d float depth TIFF and 8-bit labels\n",

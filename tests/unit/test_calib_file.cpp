@@ -10,6 +10,7 @@
 #include <laser3d/simulation/scene.h>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <dirent.h>
 
@@ -110,6 +111,22 @@ TEST(CalibFile, MatrixOfTheWrongKindNamesNoOpenCvInternals) {
   const std::string what = e.what();
   EXPECT_NE(what.find("expected an opencv-matrix (rows, cols, dt, data), got a number"), std::string::npos) << what;
   EXPECT_EQ(what.find("isMap"), std::string::npos) << what;
+}
+
+TEST(CalibFile, UnreadableImageIsOneLineWithoutOpenCvsWarning) {
+  laser3d::test::TempDir dir;
+  write(dir.file("text.png"), "not a picture\n");
+  std::string error;
+  testing::internal::CaptureStderr();
+  const cv::Mat missing = laser3d::read_image_file(dir.file("nope.png"), cv::IMREAD_UNCHANGED, &error);
+  const std::string missing_error = error;
+  const cv::Mat text = laser3d::read_image_file(dir.file("text.png"), cv::IMREAD_UNCHANGED, &error);
+  const std::string printed = testing::internal::GetCapturedStderr();
+  EXPECT_TRUE(missing.empty());
+  EXPECT_EQ(missing_error, dir.file("nope.png") + ": cannot open: No such file or directory");
+  EXPECT_TRUE(text.empty());
+  EXPECT_EQ(error, dir.file("text.png") + ": not an image OpenCV can decode (PNG, PGM, TIFF, ...)");
+  EXPECT_EQ(printed, "") << "OpenCV printed: " << printed;
 }
 
 TEST(KnownKeys, NearestByEditDistance) {

@@ -5,6 +5,7 @@
 #include <laser3d/core/known_keys.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -48,6 +49,29 @@ std::string describe_opencv_error(const cv::Exception &e) {
       return "line " + text->substr(open + 1, close - open - 1) + ": " + text->substr(close + 3);
   }
   return e.err;
+}
+
+cv::Mat read_image_file(const std::string &path, int imread_flags, std::string *error) {
+  struct stat st;
+  FILE *probe = nullptr;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    *error = path + ": not a regular file";
+    return cv::Mat();
+  }
+  if (!(probe = std::fopen(path.c_str(), "rb"))) {
+    *error = path + ": cannot open: " + std::strerror(errno);
+    return cv::Mat();
+  }
+  std::fclose(probe);
+  cv::Mat image;
+  try {
+    image = cv::imread(path, imread_flags);
+  } catch (const cv::Exception &e) {
+    *error = path + ": " + describe_opencv_error(e);
+    return cv::Mat();
+  }
+  if (image.empty()) *error = path + ": not an image OpenCV can decode (PNG, PGM, TIFF, ...)";
+  return image;
 }
 
 CalibReader::CalibReader(const std::string &path) : path_(path) {

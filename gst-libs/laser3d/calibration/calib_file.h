@@ -51,6 +51,11 @@ class CalibReader {
  * error (OpenCV 4.6 passes its parser's message as the function name), else its condition. */
 std::string describe_opencv_error(const cv::Exception &e);
 
+/* cv::imread without OpenCV's "[ WARN:0@0.016] ... findDecoder" on stderr: the file is opened
+ * first. Empty on failure, *error = "<path>: cannot open: <reason>" or "<path>: not an image
+ * OpenCV can decode (PNG, PGM, TIFF, ...)". */
+cv::Mat read_image_file(const std::string &path, int imread_flags, std::string *error);
+
 /* Writes a FileStorage atomically: content goes to a temporary file in the same directory,
  * which replaces `path` by rename() only when commit() succeeds. Destroying an uncommitted
  * writer removes the temporary file, so `path` is never half-written. */

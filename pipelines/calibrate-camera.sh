@@ -9,7 +9,7 @@
 # calibrates at the camera's full resolution (1280x960) and runs at 640x480: the elements scale
 # the file to the stream themselves.
 #
-# Usage:   ./pipelines/calibrate-camera.sh [camera.yaml]     (inside `meson devenv -C build`)
+# Usage:   ./pipelines/calibrate-camera.sh [camera.yaml]     (inside `meson devenv -C build -w .`)
 # Env:     DEVICE=/dev/videoN   real camera; hold the board at ~FRAMES different poses, one
 #                               capture every INTERVAL seconds (default: synthetic views)
 #          WIDTH, HEIGHT        capture size (1280x960), FORMAT (YUY2)
@@ -20,12 +20,16 @@
 #          KEEP=dir             keep the captured PNG views in dir
 set -euo pipefail
 
+here=$(cd "$(dirname "$0")" && pwd)
+. "$here/common.sh"
 OUTPUT=${1:-camera.yaml}
 FRAMES=${FRAMES:-20}
 INTERVAL=${INTERVAL:-2}
 BOARD=${BOARD:-9x6}
 EXTRA=()
 [ "${FISHEYE:-0}" = 1 ] && EXTRA+=(--fisheye)
+CAPS="video/x-raw,format=${FORMAT:-YUY2},width=${WIDTH:-1280},height=${HEIGHT:-960}"
+[ -z "${DEVICE:-}" ] || require_camera "$CAPS"
 
 views=${KEEP:-$(mktemp -d)}
 mkdir -p "$views"
@@ -34,7 +38,6 @@ trap cleanup EXIT
 
 if [ -n "${DEVICE:-}" ]; then
   SQUARE=${SQUARE:-25}
-  CAPS="video/x-raw,format=${FORMAT:-YUY2},width=${WIDTH:-1280},height=${HEIGHT:-960}"
   preview=""
   [ "${PREVIEW:-0}" = 1 ] && preview="t. ! queue ! videoconvert ! autovideosink sync=false"
   echo ">> $DEVICE: move the ${BOARD} board (${SQUARE} mm squares) to a new pose every ${INTERVAL} s; $FRAMES views"

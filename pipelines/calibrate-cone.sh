@@ -7,7 +7,7 @@
 # distances (a micrometer stage as in 002 Fig. G.3) give the apex, axis and half angle by least
 # squares; the result is the sensor file conetriangulate reads (written atomically).
 #
-# Usage:   ./pipelines/calibrate-cone.sh [sensor.yaml]        (inside `meson devenv -C build`)
+# Usage:   ./pipelines/calibrate-cone.sh [sensor.yaml]        (inside `meson devenv -C build -w .`)
 # Env:     DEVICE=/dev/videoN   real camera, YUY2 640x480: the script asks you to set each
 #                               distance and press Enter (default: synthetic rings)
 #          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml)
@@ -25,6 +25,9 @@ OUTPUT=${1:-sensor.yaml}
 CAMERA=${CAMERA:-$here/calib/pirate-camera-640x480.yaml}
 DISTANCES=${DISTANCES:-150 200 250 300 350}
 FRAMES=${FRAMES:-5}
+. "$here/common.sh"
+CAPS="video/x-raw,format=YUY2,width=640,height=480"
+[ -z "${DEVICE:-}" ] || require_camera "$CAPS" CAMERA "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml"
 rings=${KEEP:-$(mktemp -d)}
 mkdir -p "$rings"
 cleanup() { [ -n "${KEEP:-}" ] || rm -rf "$rings"; }
@@ -36,7 +39,7 @@ for d in $DISTANCES; do
   if [ -n "${DEVICE:-}" ]; then
     read -r -p ">> set the target at $d mm from the camera centre, then press Enter " _
     gst-launch-1.0 -q v4l2src device="$DEVICE" num-buffers="$FRAMES" ! \
-      video/x-raw,format=YUY2,width=640,height=480 ! videoconvert ! video/x-raw,format=GRAY8 ! \
+      $CAPS ! videoconvert ! video/x-raw,format=GRAY8 ! \
       pngenc ! multifilesink location="$rings/ring-${d}mm-%02d.png"
   else
     gst-launch-1.0 -q laserscenesrc scene=plane plane-poses="$d,0,0" cone-half-angle="$alpha" \

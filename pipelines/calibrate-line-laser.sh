@@ -10,7 +10,7 @@
 #     PnP + RANSAC); laser3d-calibrate-laser-plane.
 # docs/calibration.md ("Line-laser scanner (000)") explains every step and the files.
 #
-# Usage:   ./pipelines/calibrate-line-laser.sh [OUTDIR]       (inside `meson devenv -C build`)
+# Usage:   ./pipelines/calibrate-line-laser.sh [OUTDIR]       (inside `meson devenv -C build -w .`)
 # Writes:  OUTDIR/line-poly-$SIDE.yaml, OUTDIR/line-plane-$SIDE.yaml, OUTDIR/*-$SIDE.txt reports
 # Env:     SIDE=left|right    the camera: left = upstream (looks along the motion), right =
 #                             downstream (default left)
@@ -35,6 +35,8 @@ BOARD=${BOARD:-9x6}
 SQUARE=${SQUARE:-20}
 PEAK=${PEAK:-axis=columns}
 DEGREE=${DEGREE:-2}
+. "$here/common.sh"
+[ -z "${DEVICE:-}" ] || require_camera "video/x-raw,width=640,height=480" CAMERA "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml"
 mkdir -p "$OUT"
 work=${KEEP:-$(mktemp -d)}
 mkdir -p "$work"

@@ -6,7 +6,7 @@
 # and its pose relative to the reference (camera 0) -> the rig file multiviewstereo reads, with
 # a report per camera and per view and 001's sanity checks (laser3d-calibrate-rig).
 #
-# Usage:   ./pipelines/calibrate-rig.sh [rig.yaml]          (inside `meson devenv -C build`)
+# Usage:   ./pipelines/calibrate-rig.sh [rig.yaml]          (inside `meson devenv -C build -w .`)
 # Env:     VIEWS=dir        the captured views, either one folder per capture (VIEWS/<id>/cam0.pgm,
 #                           cam1.pgm, ... as the rig's host collects them) or flat files
 #                           VIEWS/cam<c>-<n>.pgm. Default: the synthetic rig's board views
@@ -20,6 +20,8 @@
 #          FISHEYE=1        OpenCV's fisheye model
 #          KEEP=dir         keep the synthetic views in dir
 set -euo pipefail
+. "$(dirname "$0")/common.sh"
+refuse_device "the rig's views come from VIEWS=dir (one folder per capture, see the header)"
 for tool in laser3d-rig-scene laser3d-calibrate-rig; do
   command -v "$tool" >/dev/null || {
     echo "calibrate-rig.sh: $tool not found (run inside meson devenv -C build -w ., or install)" >&2

@@ -10,7 +10,7 @@
 # laserpeak ! linetriangulate branch, calibrated into the same scan frame, and cloudmerge joins
 # them without duplicates.
 #
-# Usage:   ./pipelines/conveyor-scan.sh [OUTDIR]        (inside `meson devenv -C build`)
+# Usage:   ./pipelines/conveyor-scan.sh [OUTDIR]        (inside `meson devenv -C build -w .`)
 # Writes:  OUTDIR/scan.ply, OUTDIR/scan-map.png (GRAY16, z = z_offset + value x z_scale mm, 0 =
 #          no data) and OUTDIR/scan-map.yaml (its grid)
 # Env:     PRESET=blocks|bottle|mixed|slabs|empty   synthetic scene (default blocks), or
@@ -39,12 +39,18 @@ SPEED=${SPEED:-50}
 FRAMES=${FRAMES:-150}
 PIXEL=${PIXEL:-0.5}
 PEAK=${PEAK:-axis=columns}
-mkdir -p "$OUT" "$CALIB"
+. "$here/common.sh"
 case "$MODEL" in
   plane) model_file=line-plane ;;
   poly) model_file=line-poly ;;
-  *) echo "MODEL must be plane or poly" >&2; exit 2 ;;
+  *) die "MODEL must be plane or poly" ;;
 esac
+CAMERA_CAPS="video/x-raw,width=640,height=480"
+if [ -n "${DEVICE:-}" ]; then
+  [ "$(wc -w <<< "$CAMERAS")" = 1 ] || die "DEVICE=$DEVICE is one camera: set CAMERAS to its side (left or right), not \"$CAMERAS\""
+  require_camera "$CAMERA_CAPS" CAMERA "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml"
+fi
+mkdir -p "$OUT" "$CALIB"
 
 extent=""
 if [ -n "${EXTENT:-}" ]; then
@@ -57,10 +63,15 @@ seed=1
 for side in $CAMERAS; do
   if [ ! -f "$CALIB/$model_file-$side.yaml" ]; then
     echo ">> no $CALIB/$model_file-$side.yaml: calibrating the $side camera first"
-    SIDE=$side CAMERA=$CAMERA PEAK=$PEAK "$here/calibrate-line-laser.sh" "$CALIB" > "$CALIB/calibration-$side.log"
+    if [ -n "${DEVICE:-}" ]; then
+      # the real camera's calibration asks for slabs and boards: its instructions on the terminal
+      SIDE=$side CAMERA=$CAMERA PEAK=$PEAK "$here/calibrate-line-laser.sh" "$CALIB" | tee "$CALIB/calibration-$side.log"
+    else
+      SIDE=$side CAMERA=$CAMERA PEAK=$PEAK "$here/calibrate-line-laser.sh" "$CALIB" > "$CALIB/calibration-$side.log"
+    fi
   fi
   if [ -n "${DEVICE:-}" ]; then
-    src="v4l2src device=$DEVICE num-buffers=$FRAMES ! videoconvert ! video/x-raw,format=GRAY8,width=640,height=480"
+    src="v4l2src device=$DEVICE num-buffers=$FRAMES ! $CAMERA_CAPS ! videoconvert ! video/x-raw,format=GRAY8"
   else
     src="laserscenesrc scene=conveyor conveyor-preset=$PRESET ${SCENE_FILE:+scene-file=$SCENE_FILE} camera=$side speed=$SPEED seed=$seed num-buffers=$FRAMES"
   fi

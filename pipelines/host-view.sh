@@ -38,6 +38,8 @@
 # ..." (exit status 3). A stream the robot does not send does not hold the others or the stop
 # (tools/laser3d-launch.cpp, docs/streaming.md "Stopping").
 set -euo pipefail
+. "$(dirname "$0")/common.sh"
+refuse_device "the host receives the robot's streams over RTP (the camera is robot-pipe-profiler.sh's)"
 
 ROBOT=${1:-${ROBOT:-127.0.0.1}}
 STREAMS=${STREAMS:-"profiles points preview"}

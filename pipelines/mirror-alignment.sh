@@ -9,7 +9,7 @@
 # (undistorted with the camera file), their difference and its running mean; turn the mirror
 # screws until it says ALIGNED. Ctrl-C to stop.
 #
-# Usage:   ./pipelines/mirror-alignment.sh                    (inside `meson devenv -C build`)
+# Usage:   ./pipelines/mirror-alignment.sh                    (inside `meson devenv -C build -w .`)
 # Env:     DEVICE=/dev/videoN   real camera, YUY2 640x480 (default: a synthetic ring)
 #          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml)
 #          DISTANCE=mm          target distance from the camera centre: radii in mm too (200)
@@ -20,8 +20,10 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 CAMERA=${CAMERA:-$here/calib/pirate-camera-640x480.yaml}
 DISTANCE=${DISTANCE:-200}
+. "$here/common.sh"
 
 if [ -n "${DEVICE:-}" ]; then
+  require_camera "video/x-raw,format=YUY2,width=640,height=480" CAMERA "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml"
   SOURCE="v4l2src device=$DEVICE ! video/x-raw,format=YUY2,width=640,height=480"
   frames=(--frames "${FRAMES:-0}")
 else

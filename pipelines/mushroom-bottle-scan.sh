@@ -7,18 +7,21 @@
 # resampled into a height map, and laser3d-bud-tops lists the bud tops (position and height in
 # the scan frame, mm) and marks them on a picture.
 #
-# Usage:   ./pipelines/mushroom-bottle-scan.sh [OUTDIR]     (inside `meson devenv -C build`)
+# Usage:   ./pipelines/mushroom-bottle-scan.sh [OUTDIR]     (inside `meson devenv -C build -w .`)
 # Writes:  OUTDIR/scan.ply, OUTDIR/scan-map.png/.yaml (height map), OUTDIR/bud-tops.csv,
 #          OUTDIR/bud-tops.png (the map with the tops marked)
-# Env:     as conveyor-scan.sh (CAMERAS="left right", MODEL=plane, SPEED=20, FRAMES=160, PIXEL=0.5,
+# Env:     as conveyor-scan.sh (CAMERAS="left right", with DEVICE "left", MODEL=plane, SPEED=20, FRAMES=160, PIXEL=0.5,
 #          CALIB=dir); BUDS="--radius 5 --prominence 1.5" options of laser3d-bud-tops
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 OUT=${1:-.}
-mkdir -p "$OUT"
+. "$here/common.sh"
+# one real camera (DEVICE): one side; conveyor-scan.sh checks the camera before writing anything
+default_cameras="left right"
+[ -z "${DEVICE:-}" ] || default_cameras=left
 # the bottle preset stands at (0, -50) mm with a 40 mm radius: map it with a margin
-PRESET=bottle CAMERAS=${CAMERAS:-left right} SPEED=${SPEED:-20} FRAMES=${FRAMES:-160} \
+PRESET=bottle CAMERAS=${CAMERAS:-$default_cameras} SPEED=${SPEED:-20} FRAMES=${FRAMES:-160} \
   EXTENT=${EXTENT:--60 60 -110 10} PIXEL=${PIXEL:-0.5} "$here/conveyor-scan.sh" "$OUT"
 # shellcheck disable=SC2086
 laser3d-bud-tops --map "$OUT/scan-map.png" --grid "$OUT/scan-map.yaml" ${BUDS:-} \

@@ -17,7 +17,7 @@
 # toward a 2.5 mm dent, with the wiring's occluded sector and the undiffracted spot, seen by the
 # 002 camera (f = 375.5 px at 640x480, YUY2 like the prototype's webcam).
 #
-# Usage:   ./pipelines/pipe-profile-demo.sh            (inside `meson devenv -C build`)
+# Usage:   ./pipelines/pipe-profile-demo.sh            (inside `meson devenv -C build -w .`)
 # Env:     OUT=dir          output directory (default ./out)
 #          FRAMES=n         frames (default 45: 3 s at 15 fps)
 #          DEVICE=/dev/videoN   a real camera (YUY2 640x480) instead of the synthetic pipe
@@ -39,10 +39,13 @@ NOMINAL=${NOMINAL:-118}
 # (117.7 px for Table I) no ray meets the cone, and that is where the undiffracted spot and
 # its glow sit; 256 rows from 120 px reach the ring of a 68 mm pipe (laser3d-cone-design).
 RADIUS_MIN=${RADIUS_MIN:-120}
+CAPS="video/x-raw,format=YUY2,width=640,height=480,framerate=15/1"
+. "$here/common.sh"
+[ -z "${DEVICE:-}" ] || require_camera "$CAPS" CAMERA "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml" \
+  SENSOR "DEVICE=$DEVICE CAMERA=camera.yaml $(pipelines_dir)/calibrate-cone.sh sensor.yaml"
 mkdir -p "$OUT"
 rm -f "$OUT"/pipe-frame-*.png "$OUT"/.plot-*.png "$OUT"/.camera-*.png "$OUT"/pipe-fit.log
 
-CAPS="video/x-raw,format=YUY2,width=640,height=480,framerate=15/1"
 TRUE_DIAMETER=""
 if [ -n "${DEVICE:-}" ]; then
   SOURCE="v4l2src device=$DEVICE num-buffers=$FRAMES"

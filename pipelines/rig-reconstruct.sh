@@ -11,7 +11,7 @@
 #   OUT/depth-colour.png   TURBO colours and a scale bar (laser3d-depth-view)
 #   OUT/face.ply           the points in the reference camera's frame, mm (pointcloudsink)
 #
-# Usage:   ./pipelines/rig-reconstruct.sh [OUT]            (inside `meson devenv -C build`)
+# Usage:   ./pipelines/rig-reconstruct.sh [OUT]            (inside `meson devenv -C build -w .`)
 # Env:     CAPTURE=dir      folder of one capture (cam0.pgm ...); a missing folder or cam0.pgm is
 #                           an error. Default: the synthetic rig, rendered into OUT/capture by
 #                           laser3d-rig-scene with its true rig file and exact depth
@@ -20,6 +20,8 @@
 #          WINDOW=px        matching window (7), DEPTH_SCALE=mm per level (0.02)
 #          THREADS=n        threads of multiviewstereo (1)
 set -euo pipefail
+. "$(dirname "$0")/common.sh"
+refuse_device "the rig's capture comes from CAPTURE=dir (cam0.pgm, cam1.pgm, ...)"
 for tool in laser3d-rig-scene laser3d-depth-view gst-launch-1.0; do
   command -v "$tool" >/dev/null || {
     echo "rig-reconstruct.sh: $tool not found (run inside meson devenv -C build -w ., or install)" >&2

@@ -19,10 +19,14 @@
 #
 # Environment (default):
 #   HOST            host PC address (127.0.0.1, or the first argument)
-#   SOURCE          auto | camera | scene (auto: camera when DEVICE exists, else laserscenesrc)
-#   DEVICE          V4L2 camera, YUY2 640x480 (/dev/video0)
-#   CAMERA_FILE     camera calibration for polarmap (pipelines/calib/pirate-camera-640x480.yaml)
-#   SENSOR_FILE     cone sensor geometry for conetriangulate (pipelines/calib/pirate-sensor.yaml)
+#   SOURCE          camera | scene (default: camera when DEVICE is set, else laserscenesrc; a
+#                   camera is never replaced by the scene: missing, busy or without YUY2
+#                   640x480 at 30 fps it is a one-line error, exit 2)
+#   DEVICE          V4L2 camera, YUY2 640x480 (/dev/video0 with SOURCE=camera)
+#   CAMERA_FILE     camera calibration for polarmap (the scene: pipelines/calib/pirate-camera-640x480.yaml;
+#                   a camera needs its own, from calibrate-camera.sh)
+#   SENSOR_FILE     cone sensor geometry for conetriangulate (the scene: pipelines/calib/pirate-sensor.yaml;
+#                   a camera needs its own, from calibrate-cone.sh)
 #   STREAMS         which streams to send ("profiles points preview")
 #   PROFILE_PORT    RTP port of the profiles (5000); POINTS_PORT (5002); PREVIEW_PORT (5004)
 #   PREVIEW_WIDTH   preview size and rate (320, 240, PREVIEW_FPS=10)
@@ -42,10 +46,14 @@
 # ends the run 1 s after every data sink had its EOS (docs/streaming.md "Stopping").
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/common.sh"
 
 HOST=${1:-${HOST:-127.0.0.1}}
 SOURCE=${SOURCE:-auto}
-DEVICE=${DEVICE:-/dev/video0}
+if [ "$SOURCE" = auto ]; then
+  if [ -n "${DEVICE:-}" ]; then SOURCE=camera; else SOURCE=scene; fi
+fi
+[ "$SOURCE" != camera ] || DEVICE=${DEVICE:-/dev/video0}
 CAMERA_FILE=${CAMERA_FILE:-$here/calib/pirate-camera-640x480.yaml}
 SENSOR_FILE=${SENSOR_FILE:-$here/calib/pirate-sensor.yaml}
 STREAMS=${STREAMS:-"profiles points preview"}
@@ -63,17 +71,20 @@ STOP_TIMEOUT=${STOP_TIMEOUT:-10}
 
 wants() { [[ " $STREAMS " == *" $1 "* ]]; }
 
-if [ "$SOURCE" = auto ]; then
-  if [ -e "$DEVICE" ]; then SOURCE=camera; else SOURCE=scene; fi
-fi
+camera_caps="video/x-raw,format=YUY2,width=640,height=480,framerate=30/1"
 case "$SOURCE" in
   camera) src="v4l2src device=$DEVICE num-buffers=$NUM_BUFFERS" ;;
   scene) src="laserscenesrc scene=pipe is-live=true num-buffers=$NUM_BUFFERS" ;;
-  *) echo "robot-pipe-profiler.sh: SOURCE must be auto, camera or scene" >&2; exit 2 ;;
+  *) die "SOURCE must be camera or scene (or auto: camera when DEVICE is set), not '$SOURCE'" ;;
 esac
 for f in "$CAMERA_FILE" "$SENSOR_FILE"; do
-  [ -f "$f" ] || { echo "robot-pipe-profiler.sh: missing calibration file $f" >&2; exit 2; }
+  [ -f "$f" ] || die "missing calibration file $f"
 done
+# a named camera is checked now: never the synthetic scene or its calibration in its place
+if [ "$SOURCE" = camera ]; then
+  require_camera "$camera_caps" CAMERA_FILE "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml" \
+    SENSOR_FILE "DEVICE=$DEVICE CAMERA=camera.yaml $(pipelines_dir)/calibrate-cone.sh sensor.yaml"
+fi
 
 # One rtpbin session: its RTP and RTCP sockets (RTCP out on port+1, back in on port+11).
 session() { # id port
@@ -83,7 +94,7 @@ session() { # id port
 }
 
 p="rtpbin name=rtpbin rtcp-sync-send-time=false"
-p+=" $src ! video/x-raw,format=YUY2,width=640,height=480,framerate=30/1 ! tee name=cam"
+p+=" $src ! $camera_caps ! tee name=cam"
 p+=" cam. ! queue max-size-buffers=2 ! polarmap camera-file=$CAMERA_FILE ! laserpeak"
 p+=" ! tee name=profiles"
 if wants profiles; then
@@ -116,10 +127,8 @@ if [ "${DRY_RUN:-0}" = 1 ]; then
   echo $launch -- $p
   exit 0
 fi
-command -v laser3d-launch >/dev/null || {
-  echo "robot-pipe-profiler.sh: laser3d-launch not found (run inside meson devenv -C build -w ., or install)" >&2
-  exit 2
-}
+command -v laser3d-launch >/dev/null ||
+  die "laser3d-launch not found (run inside meson devenv -C build -w ., or install: README.md)"
 echo ">> robot: $SOURCE -> $HOST (streams: $STREAMS; RTP ports $PROFILE_PORT $POINTS_PORT $PREVIEW_PORT)" >&2
 # shellcheck disable=SC2086  # the pipeline is a list of words on purpose
 exec $launch -- $p

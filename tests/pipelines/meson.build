@@ -9,6 +9,8 @@ endif
 # name -> plugins the test needs (left out at configure time when one is not built)
 pipeline_tests = {
   'inspect' : [],
+  # every script of pipelines/ with a missing or unusable DEVICE: one line, nothing written
+  'named_device' : [],
   'pipe_profile_demo' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'pointcloud',
                          'profileplot'],
   'robot_host_loopback' : ['rtppolar'],

@@ -57,6 +57,28 @@ plugin_targets = []
 # defined only when it is here.
 enabled_plugins = []
 
+# Installed data (issue 15 item 7): the scripts with their calibration files, SDP and systemd
+# files under $datadir/gst-laser3d/pipelines (the scripts find calib/ beside themselves), the
+# documentation under $datadir/doc/gst-laser3d. Tagged runtime / doc: cross/package.sh installs
+# `--tags runtime` (no headers, no pkg-config file: the library has no stated API).
+pkgdata_dir = get_option('datadir') / 'gst-laser3d'
+install_data(files('pipelines/common.sh'), install_dir : pkgdata_dir / 'pipelines',
+  install_tag : 'runtime')
+install_data(
+  files('pipelines/calibrate-camera.sh', 'pipelines/calibrate-cone.sh',
+        'pipelines/calibrate-line-laser.sh', 'pipelines/calibrate-rig.sh',
+        'pipelines/conveyor-scan.sh', 'pipelines/host-view.sh', 'pipelines/mirror-alignment.sh',
+        'pipelines/mushroom-bottle-scan.sh', 'pipelines/pipe-profile-demo.sh',
+        'pipelines/rig-reconstruct.sh', 'pipelines/robot-pipe-profiler.sh'),
+  install_dir : pkgdata_dir / 'pipelines', install_mode : 'rwxr-xr-x', install_tag : 'runtime')
+foreach d : ['calib', 'sdp', 'systemd']
+  install_subdir('pipelines' / d, install_dir : pkgdata_dir / 'pipelines', install_tag : 'runtime')
+endforeach
+install_subdir('docs', install_dir : get_option('datadir') / 'doc' / 'gst-laser3d',
+  strip_directory : true, install_tag : 'doc')
+install_data('README.md', install_dir : get_option('datadir') / 'doc' / 'gst-laser3d',
+  install_tag : 'doc')
+
 subdir('gst-libs/laser3d')
 subdir('gst')
 subdir('ext')

@@ -11,6 +11,8 @@ pipeline_tests = {
   'inspect' : [],
   # every script of pipelines/ with a missing or unusable DEVICE: one line, nothing written
   'named_device' : [],
+  # meson install into a DESTDIR, then the pipe-profiler demo from the installed files only
+  'install' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'pointcloud', 'profileplot'],
   'pipe_profile_demo' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'pointcloud',
                          'profileplot'],
   'robot_host_loopback' : ['rtppolar'],

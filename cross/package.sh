@@ -53,9 +53,12 @@ prefix=$(meson introspect --buildoptions "$build" | python3 -c 'import json,sys;
 meson install -C "$build" --destdir "$PWD/$root" --no-rebuild --tags runtime >/dev/null
 dev=$(find "$root" \( -path "$root/usr/include" -o -name '*.pc' -o -name 'liblaser3d*.so' \) -print)
 [ -z "$dev" ] || fail "development files in the package: $dev"
+# meson installs the scripts with calib/, sdp/ and systemd/ (tag runtime); the unit file and its
+# settings go where systemd reads them on the board
 share="$root/usr/share/gst-laser3d/pipelines"
-mkdir -p "$share" "$root/lib/systemd/system" "$root/etc/default" "$root/usr/share/doc/gst-laser3d"
-cp -r pipelines/*.sh pipelines/calib pipelines/sdp "$share/"
+[ -x "$share/robot-pipe-profiler.sh" ] && [ -f "$share/calib/pirate-sensor.yaml" ] ||
+  fail "meson install --tags runtime did not install the scripts and calib/ into /usr/share/gst-laser3d/pipelines"
+mkdir -p "$root/lib/systemd/system" "$root/etc/default" "$root/usr/share/doc/gst-laser3d"
 cp pipelines/systemd/gst-laser3d-pipe-profiler.service "$root/lib/systemd/system/"
 cp pipelines/systemd/gst-laser3d-pipe-profiler.default "$root/etc/default/gst-laser3d-pipe-profiler"
 cp docs/deploy-arm.md "$root/usr/share/doc/gst-laser3d/"

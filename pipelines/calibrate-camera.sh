@@ -11,7 +11,8 @@
 #
 # Usage:   ./pipelines/calibrate-camera.sh [camera.yaml]     (inside `meson devenv -C build -w .`)
 # Env:     DEVICE=/dev/videoN   real camera; hold the board at ~FRAMES different poses, one
-#                               capture every INTERVAL seconds (default: synthetic views)
+#                               capture every INTERVAL seconds (default: synthetic views); the
+#                               camera is checked first (missing, busy or without the format: one line, exit 2)
 #          WIDTH, HEIGHT        capture size (1280x960), FORMAT (YUY2)
 #          FRAMES=n             views to capture (20), INTERVAL=s (2)
 #          BOARD=9x6            inner corners, SQUARE=mm (25; synthetic: 20)

@@ -9,8 +9,11 @@
 #
 # Usage:   ./pipelines/calibrate-cone.sh [sensor.yaml]        (inside `meson devenv -C build -w .`)
 # Env:     DEVICE=/dev/videoN   real camera, YUY2 640x480: the script asks you to set each
-#                               distance and press Enter (default: synthetic rings)
-#          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml)
+#                               distance and press Enter (default: synthetic rings); the camera
+#                               is checked first (missing, busy or without the format: one line, exit 2)
+#          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml,
+#                               the synthetic camera's; a real camera needs its own:
+#                               calibrate-camera.sh)
 #          DISTANCES="150 200 250 300 350"   target distances from the camera centre, mm
 #          FRAMES=n             captures per distance (5), all used in the fit
 #          POLARMAP="props"     extra polarmap properties if the rings fall outside its default

@@ -14,9 +14,11 @@
 # Writes:  OUTDIR/line-poly-$SIDE.yaml, OUTDIR/line-plane-$SIDE.yaml, OUTDIR/*-$SIDE.txt reports
 # Env:     SIDE=left|right    the camera: left = upstream (looks along the motion), right =
 #                             downstream (default left)
-#          CAMERA=file        camera intrinsics (default pipelines/calib/conveyor-camera-640x480.yaml)
+#          CAMERA=file        camera intrinsics (default pipelines/calib/conveyor-camera-640x480.yaml,
+#                             the synthetic camera's; with DEVICE your own: calibrate-camera.sh)
 #          DEVICE=/dev/videoN real camera (GRAY8/YUY2 640x480): the script asks you to place the
-#                             slabs and boards and press Enter (default: synthetic, laserscenesrc)
+#                             slabs and boards and press Enter (default: synthetic, laserscenesrc);
+#                             the camera is checked before anything is asked
 #          SLABS=file         scene file of your slabs (default: the `slabs` preset, 300 mm wide
 #                             slabs of 10, 25, 40, 60 mm)
 #          BOARD=9x6 SQUARE=20  checkerboard inner corners and square size (mm)

@@ -15,7 +15,10 @@
 #          no data) and OUTDIR/scan-map.yaml (its grid)
 # Env:     PRESET=blocks|bottle|mixed|slabs|empty   synthetic scene (default blocks), or
 #          SCENE_FILE=file      a laserscenesrc scene file listing the objects, or
-#          DEVICE=/dev/videoN   a real camera (GRAY8/YUY2 640x480; one camera)
+#          DEVICE=/dev/videoN   a real camera (GRAY8/YUY2 640x480; one camera, CAMERAS its side,
+#                               CAMERA its own intrinsics from calibrate-camera.sh), checked first (missing, busy or without the format: one line, exit 2);
+#                               a missing line calibration is made first, its instructions on the
+#                               terminal
 #          CAMERAS="left" or "left right"     (default left)
 #          MODEL=plane|poly     calibration to use (default plane)
 #          CALIB=dir            line-plane-<side>.yaml / line-poly-<side>.yaml (default OUTDIR;

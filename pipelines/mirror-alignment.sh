@@ -10,8 +10,9 @@
 # screws until it says ALIGNED. Ctrl-C to stop.
 #
 # Usage:   ./pipelines/mirror-alignment.sh                    (inside `meson devenv -C build -w .`)
-# Env:     DEVICE=/dev/videoN   real camera, YUY2 640x480 (default: a synthetic ring)
-#          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml)
+# Env:     DEVICE=/dev/videoN   real camera, YUY2 640x480 (default: a synthetic ring), checked first (missing, busy or without the format: one line, exit 2)
+#          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml,
+#                               the synthetic camera's; with DEVICE your own: calibrate-camera.sh)
 #          DISTANCE=mm          target distance from the camera centre: radii in mm too (200)
 #          FRAMES=n             stop after n frames (real camera: until Ctrl-C)
 #          PHI=deg OMEGA=deg    synthetic only: the mirror's misalignment to show (1.0, 0.1)

@@ -20,7 +20,8 @@
 # Usage:   ./pipelines/pipe-profile-demo.sh            (inside `meson devenv -C build -w .`)
 # Env:     OUT=dir          output directory (default ./out)
 #          FRAMES=n         frames (default 45: 3 s at 15 fps)
-#          DEVICE=/dev/videoN   a real camera (YUY2 640x480) instead of the synthetic pipe
+#          DEVICE=/dev/videoN   a real camera (YUY2 640x480) instead of the synthetic pipe, checked first (missing, busy or without the format: one line, exit 2);
+#                               CAMERA and SENSOR must then be its own files
 #          CAMERA=file      camera calibration (default pipelines/calib/pirate-camera-640x480.yaml,
 #                           laserscenesrc's camera; calibrate yours with calibrate-camera.sh)
 #          SENSOR=file      cone sensor file (default pipelines/calib/pirate-sensor.yaml;
@@ -70,10 +71,14 @@ gst-launch-1.0 -m -e $SOURCE ! $CAPS ! tee name=cam \
       pngenc ! multifilesink location="$OUT/.plot-%05d.png" max-files=1 \
   cam. ! queue ! videoconvert ! video/x-raw,format=GRAY8 ! pngenc ! \
     multifilesink location="$OUT/.camera-%05d.png" max-files=1 \
-  | grep 'pipe-fit,' > "$OUT/pipe-fit.log" || true
+  | { grep 'pipe-fit,' || true; } > "$OUT/pipe-fit.log"
+# (a failing pipeline has ended the script here: pipefail, its error printed by gst-launch-1.0)
 
-mv "$(ls "$OUT"/.plot-*.png | tail -n 1)" "$OUT/pipe-profile.png"
-mv "$(ls "$OUT"/.camera-*.png | tail -n 1)" "$OUT/pipe-camera.png"
+for picture in plot:pipe-profile camera:pipe-camera; do
+  last=$(compgen -G "$OUT/.${picture%%:*}-*.png" | sort | tail -n 1 || true)
+  [ -n "$last" ] || die "the pipeline ended without a frame: no $OUT/${picture#*:}.png"
+  mv "$last" "$OUT/${picture#*:}.png"
+done
 
 # summary of the pipe-fit messages: mean diameter, spread, ovality, deepest point
 awk -v truth="$TRUE_DIAMETER" '

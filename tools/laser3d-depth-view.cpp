@@ -55,6 +55,14 @@ void usage(FILE *out) {
                "  -h, --help\n");
 }
 
+/* The image as stored, or empty after one line saying why it cannot be read. */
+cv::Mat read_image(const std::string &path) {
+  std::string error;
+  const cv::Mat image = laser3d::read_image_file(path, cv::IMREAD_UNCHANGED, &error);
+  if (image.empty()) std::fprintf(stderr, "laser3d-depth-view: %s\n", error.c_str());
+  return image;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -78,12 +86,8 @@ int main(int argc, char **argv) {
   if (const auto status = args.parse(argc, argv)) return *status;
   if (input.empty() || output.empty()) return args.usage_error("--input and --output are required");
 
-  std::string error;
-  const cv::Mat raw = laser3d::read_image_file(input, cv::IMREAD_UNCHANGED, &error);
-  if (raw.empty()) {
-    std::fprintf(stderr, "laser3d-depth-view: %s\n", error.c_str());
-    return 1;
-  }
+  const cv::Mat raw = read_image(input);
+  if (raw.empty()) return 1;
   if (raw.type() != CV_16UC1) {
     std::fprintf(stderr, "laser3d-depth-view: %s: expected a 16-bit single-channel PNG, got %d channel(s) of %d bytes\n",
                  input.c_str(), raw.channels(), int(raw.elemSize1()));
@@ -140,6 +144,7 @@ int main(int argc, char **argv) {
   }
   std::vector<uchar> bytes;
   cv::imencode(".png", picture, bytes);
+  std::string error;
   if (!write_file_atomically(
           output, [&](FILE *f) { return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size(); }, &error)) {
     std::fprintf(stderr, "laser3d-depth-view: %s: %s\n", output.c_str(), error.c_str());
@@ -148,13 +153,9 @@ int main(int argc, char **argv) {
   std::printf("%s: %zu pixels with depth, %.1f .. %.1f mm (colours %.1f .. %.1f mm)\n", output.c_str(), depths.size(),
               depths.front(), depths.back(), lo, hi);
   if (!truth_file.empty()) {
-    const cv::Mat truth = laser3d::read_image_file(truth_file, cv::IMREAD_UNCHANGED, &error);
     const std::string surface_file = truth_file.substr(0, truth_file.rfind('.')) + "-surface.png";
-    const cv::Mat surface = truth.empty() ? cv::Mat() : laser3d::read_image_file(surface_file, cv::IMREAD_UNCHANGED, &error);
-    if (truth.empty() || surface.empty()) {
-      std::fprintf(stderr, "laser3d-depth-view: %s\n", error.c_str());
-      return 1;
-    }
+    const cv::Mat truth = read_image(truth_file), surface = truth.empty() ? cv::Mat() : read_image(surface_file);
+    if (surface.empty()) return 1;
     if (truth.type() != CV_32FC1 || truth.size() != raw.size() || surface.type() != CV_8UC1 ||
         surface.size() != raw.size()) {
       std::fprintf(stderr, "laser3d-depth-view: %s / %s: expected a %dx%d float depth TIFF and 8-bit labels\n",

@@ -171,8 +171,8 @@ void save_model_file(const ConeSensor &s, const std::string &path, const std::st
 /* ---- line-laser models (000) ------------------------------------------------------------ */
 
 LinePolynomialModel read_line_polynomial(const CalibReader &file) {
+  check_model_key(file, "polynomial"); /* a plane file is named as one, not by its keys */
   file.only(kLinePolynomialKeys);
-  check_model_key(file, "polynomial");
   LinePolynomialModel m;
   m.image_width = file.integer("image_width");
   m.image_height = file.integer("image_height");
@@ -230,8 +230,8 @@ void save_model_file(const LinePolynomialModel &m, const std::string &path, cons
 
 LaserPlaneModel read_laser_plane(const CalibReader &file) {
   /* the camera may be embedded (its keys beside the plane's) */
-  file.only(joined(kLaserPlaneKeys, kCameraKeys));
   check_model_key(file, "plane");
+  file.only(joined(kLaserPlaneKeys, kCameraKeys));
   LaserPlaneModel m;
   const cv::Mat n = file.matrix("laser_plane_normal", 3, 1);
   m.normal = Eigen::Vector3d(n.at<double>(0), n.at<double>(1), n.at<double>(2));

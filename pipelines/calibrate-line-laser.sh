@@ -10,16 +10,17 @@
 #     PnP + RANSAC); laser3d-calibrate-laser-plane.
 # docs/calibration.md ("Line-laser scanner (000)") explains every step and the files.
 #
-# Usage:   ./pipelines/calibrate-line-laser.sh [OUTDIR]       (inside `meson devenv -C build`)
+# Usage:   ./pipelines/calibrate-line-laser.sh [OUTDIR]       (inside `meson devenv -C build -w .`)
 # Writes:  OUTDIR/line-poly-$SIDE.yaml, OUTDIR/line-plane-$SIDE.yaml, OUTDIR/*-$SIDE.txt reports
 # Env:     SIDE=left|right    the camera: left = upstream (looks along the motion), right =
 #                             downstream (default left)
-#          CAMERA=file        camera intrinsics (default pipelines/calib/conveyor-camera-640x480.yaml;
-#                             yours from calibrate-camera.sh)
+#          CAMERA=file        camera intrinsics (default pipelines/calib/conveyor-camera-640x480.yaml,
+#                             the synthetic camera's; with DEVICE your own: calibrate-camera.sh)
 #          SCENE_CAMERA=file  synthetic only: the camera laserscenesrc renders with (default the
 #                             same file), so CAMERA can be one calibrated from its frames
 #          DEVICE=/dev/videoN real camera (GRAY8/YUY2 640x480): the script asks you to place the
-#                             slabs and boards and press Enter (default: synthetic, laserscenesrc)
+#                             slabs and boards and press Enter (default: synthetic, laserscenesrc);
+#                             the camera is checked before anything is asked
 #          SLABS=file         scene file of your slabs (default: the `slabs` preset, 300 mm wide
 #                             slabs of 10, 25, 40, 60 mm)
 #          BOARD=9x6 SQUARE=20  checkerboard inner corners and square size (mm)
@@ -39,6 +40,8 @@ BOARD=${BOARD:-9x6}
 SQUARE=${SQUARE:-20}
 PEAK=${PEAK:-axis=columns}
 DEGREE=${DEGREE:-2}
+. "$here/common.sh"
+[ -z "${DEVICE:-}" ] || require_camera "video/x-raw,width=640,height=480" CAMERA "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml"
 mkdir -p "$OUT"
 work=${KEEP:-$(mktemp -d)}
 mkdir -p "$work"

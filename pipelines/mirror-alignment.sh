@@ -16,9 +16,10 @@
 # the ellipse's shape and the cone half angle, reads smaller tilts (1.0 deg rendered reads 1.01).
 # The synthetic demo therefore shows a 3 deg misalignment, which the ALIGNED test sees.
 #
-# Usage:   ./pipelines/mirror-alignment.sh                    (inside `meson devenv -C build`)
-# Env:     DEVICE=/dev/videoN   real camera, YUY2 640x480 (default: a synthetic ring)
-#          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml)
+# Usage:   ./pipelines/mirror-alignment.sh                    (inside `meson devenv -C build -w .`)
+# Env:     DEVICE=/dev/videoN   real camera, YUY2 640x480 (default: a synthetic ring), checked first (missing, busy or without the format: one line, exit 2)
+#          CAMERA=file          camera file (default pipelines/calib/pirate-camera-640x480.yaml,
+#                               the synthetic camera's; with DEVICE your own: calibrate-camera.sh)
 #          DISTANCE=mm          target distance from the camera centre: radii in mm too (200)
 #          FRAMES=n             stop after n frames (real camera: until Ctrl-C)
 #          PHI=deg OMEGA=deg    synthetic only: the mirror's misalignment to show (3.0, 0.1)
@@ -27,8 +28,10 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 CAMERA=${CAMERA:-$here/calib/pirate-camera-640x480.yaml}
 DISTANCE=${DISTANCE:-200}
+. "$here/common.sh"
 
 if [ -n "${DEVICE:-}" ]; then
+  require_camera "video/x-raw,format=YUY2,width=640,height=480" CAMERA "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml"
   SOURCE="v4l2src device=$DEVICE ! video/x-raw,format=YUY2,width=640,height=480"
   frames=(--frames "${FRAMES:-0}")
 else

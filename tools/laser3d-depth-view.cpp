@@ -56,6 +56,14 @@ void usage(FILE *out) {
                "  -h, --help\n");
 }
 
+/* The image as stored, or empty after one line saying why it cannot be read. */
+cv::Mat read_image(const std::string &path) {
+  std::string error;
+  const cv::Mat image = laser3d::read_image_file(path, cv::IMREAD_UNCHANGED, &error);
+  if (image.empty()) std::fprintf(stderr, "laser3d-depth-view: %s\n", error.c_str());
+  return image;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -79,11 +87,8 @@ int main(int argc, char **argv) {
   if (const auto status = args.parse(argc, argv)) return *status;
   if (input.empty() || output.empty()) return args.usage_error("--input and --output are required");
 
-  const cv::Mat raw = cv::imread(input, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) {
-    std::fprintf(stderr, "laser3d-depth-view: %s: cannot read the image\n", input.c_str());
-    return 1;
-  }
+  const cv::Mat raw = read_image(input);
+  if (raw.empty()) return 1;
   if (raw.type() != CV_16UC1) {
     std::fprintf(stderr, "laser3d-depth-view: %s: expected a 16-bit single-channel PNG, got %d channel(s) of %d bytes\n",
                  input.c_str(), raw.channels(), int(raw.elemSize1()));
@@ -110,9 +115,9 @@ int main(int argc, char **argv) {
   std::printf("%s: %zu pixels with depth, %.1f .. %.1f mm (colours %.1f .. %.1f mm)\n", output.c_str(),
               picture.valid, lowest, highest, picture.lo_mm, picture.hi_mm);
   if (!truth_file.empty()) {
-    const cv::Mat truth = cv::imread(truth_file, cv::IMREAD_UNCHANGED);
     const std::string surface_file = truth_file.substr(0, truth_file.rfind('.')) + "-surface.png";
-    const cv::Mat surface = cv::imread(surface_file, cv::IMREAD_UNCHANGED);
+    const cv::Mat truth = read_image(truth_file), surface = truth.empty() ? cv::Mat() : read_image(surface_file);
+    if (surface.empty()) return 1;
     if (truth.type() != CV_32FC1 || truth.size() != raw.size() || surface.type() != CV_8UC1 ||
         surface.size() != raw.size()) {
       std::fprintf(stderr, "laser3d-depth-view: %s / %s: expected a %dx%d float depth TIFF and 8-bit labels\n",

@@ -77,8 +77,18 @@ enum class LaserOffRule : int { Auto = 0, Even, Odd };
 
 /* Everything a property sets; guarded by the object lock. The streaming thread copies it once
  * per frame (settings marked MUTABLE_PLAYING take effect on the next frame). */
+/* The element's stripe-end rules (docs/elements/laserpeak.md): on by default, where the raw
+ * detector's DetectorSettings has them off. */
+constexpr double kDefaultMinRelativeStrength = 0.5, kDefaultStrengthFloor = 0.15;
+DetectorSettings element_detector_defaults() {
+  DetectorSettings d;
+  d.min_relative_strength = kDefaultMinRelativeStrength;
+  d.strength_floor = kDefaultStrengthFloor;
+  return d;
+}
+
 struct Settings {
-  DetectorSettings detector;
+  DetectorSettings detector = element_detector_defaults();
   double blur_sigma = 0;
   BackgroundMode background = BackgroundMode::None;
   LaserOffRule laser_off = LaserOffRule::Auto;
@@ -140,6 +150,9 @@ enum {
   PROP_BACKGROUND_FILE,
   PROP_LASER_OFF_FRAMES,
   PROP_LAST_THRESHOLD,
+  PROP_MIN_RELATIVE_STRENGTH,
+  PROP_PLATEAU_WINDOW,
+  PROP_STRENGTH_FLOOR,
 };
 
 enum { SIGNAL_CAPTURE_BACKGROUND, LAST_SIGNAL };
@@ -164,7 +177,9 @@ LASER3D_DEFINE_ENUM_TYPE(laser_peak_policy_get_type, "GstLaserPeakPolicy",
                  {int(PeakPolicy::Strongest), "The stripe with the brightest sample", "strongest"},
                  {int(PeakPolicy::First), "The first stripe along the line (lowest index)",
                   "first"},
-                 {int(PeakPolicy::Last), "The last stripe along the line (highest index)", "last"})
+                 {int(PeakPolicy::Last), "The last stripe along the line (highest index)", "last"},
+                 {int(PeakPolicy::Nearest),
+                  "The stripe that continues the neighbouring samples (follows the line)", "nearest"})
 LASER3D_DEFINE_ENUM_TYPE(laser_peak_background_get_type, "GstLaserPeakBackground",
                  {int(BackgroundMode::None), "No background subtraction", "none"},
                  {int(BackgroundMode::Reference),
@@ -651,6 +666,9 @@ static void gst_laser_peak_set_property(GObject *object, guint prop_id, const GV
     case PROP_MAX_WIDTH: d.max_width = g_value_get_double(value); break;
     case PROP_PEAK: d.policy = PeakPolicy(g_value_get_enum(value)); break;
     case PROP_MAX_GAP: d.max_gap = g_value_get_int(value); break;
+    case PROP_MIN_RELATIVE_STRENGTH: d.min_relative_strength = g_value_get_double(value); break;
+    case PROP_PLATEAU_WINDOW: d.plateau_window = g_value_get_int(value); break;
+    case PROP_STRENGTH_FLOOR: d.strength_floor = g_value_get_double(value); break;
     case PROP_SATURATION: d.saturation = g_value_get_int(value); break;
     case PROP_BACKGROUND: s.background = BackgroundMode(g_value_get_enum(value)); break;
     case PROP_BACKGROUND_FILE: s.background_file = string_from_value(value); break;
@@ -678,6 +696,9 @@ static void gst_laser_peak_get_property(GObject *object, guint prop_id, GValue *
     case PROP_MAX_WIDTH: g_value_set_double(value, d.max_width); break;
     case PROP_PEAK: g_value_set_enum(value, int(d.policy)); break;
     case PROP_MAX_GAP: g_value_set_int(value, d.max_gap); break;
+    case PROP_MIN_RELATIVE_STRENGTH: g_value_set_double(value, d.min_relative_strength); break;
+    case PROP_PLATEAU_WINDOW: g_value_set_int(value, d.plateau_window); break;
+    case PROP_STRENGTH_FLOOR: g_value_set_double(value, d.strength_floor); break;
     case PROP_SATURATION: g_value_set_int(value, d.saturation); break;
     case PROP_BACKGROUND: g_value_set_enum(value, int(s.background)); break;
     case PROP_BACKGROUND_FILE:
@@ -714,7 +735,7 @@ static void gst_laser_peak_class_init(GstLaserPeakClass *klass) {
   gobject_class->get_property = gst_laser_peak_get_property;
   gobject_class->finalize = gst_laser_peak_finalize;
 
-  const DetectorSettings defaults;
+  const DetectorSettings defaults = element_detector_defaults();
   g_object_class_install_property(
       gobject_class, PROP_AXIS,
       g_param_spec_enum("axis", "Search axis",
@@ -772,6 +793,23 @@ static void gst_laser_peak_class_init(GstLaserPeakClass *klass) {
                        "Longest run of missing samples filled by linear interpolation, 0 = "
                        "never.",
                        0, laserpeak::kMaxLineLength, 0, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_MIN_RELATIVE_STRENGTH,
+      g_param_spec_double("min-relative-strength", "Minimum relative strength",
+                          "A lit segment ends where its light falls below this fraction of its "
+                          "plateau, 0 = off.",
+                          0.0, 1.0, defaults.min_relative_strength, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_PLATEAU_WINDOW,
+      g_param_spec_int("plateau-window", "Plateau window",
+                       "Samples nearest a segment's end whose median strength is its plateau.",
+                       1, laserpeak::kMaxLineLength, defaults.plateau_window, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_STRENGTH_FLOOR,
+      g_param_spec_double("strength-floor", "Strength floor",
+                          "Samples below this fraction of the profile's 75th-percentile strength "
+                          "are no stripe, 0 = off.",
+                          0.0, 1.0, defaults.strength_floor, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_SATURATION,
       g_param_spec_int("saturation", "Saturation level",

@@ -6,6 +6,7 @@
 # the element runs.
 laserpeak_kernels = static_library('laserpeak-kernels',
   'peak_detect.cpp',
+  'peak_edges.cpp',
   'peak_frame.cpp',
   'stripe_render.cpp',
   include_directories : [config_inc],

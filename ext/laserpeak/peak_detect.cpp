@@ -24,6 +24,7 @@ const char *to_string(PeakPolicy policy) {
     case PeakPolicy::Strongest: return "strongest";
     case PeakPolicy::First: return "first";
     case PeakPolicy::Last: return "last";
+    case PeakPolicy::Nearest: return "nearest";
   }
   return "strongest";
 }
@@ -716,6 +717,149 @@ void refine_all(const LineGeometry<Pixel> &geometry, const RefineParams &p, cons
   }
 }
 
+/* ---------------------------------------------------------------------------------------------
+ * peak=nearest: the stripe that continues the line. Pass 2 chose the strongest stripe of every
+ * line; a line where several stripes competed (kFlagAmbiguous) has every stripe measured as a
+ * candidate. The line is then followed twice, forward and backward: each pass takes, on an
+ * ambiguous line, the candidate nearest to the position its track predicts (the last measured
+ * sample of the track within kTrackMemory lines) if it continues the track (a step of at most
+ * kContinuityPx + its width), else the strongest (a new track). Where the two passes disagree
+ * (two surfaces overlap along the profile, e.g. the belt seen beside an object's top), the
+ * track of the higher plateau strength (mean of its last kTrackPlateau samples) keeps the line
+ * as long as it lasts and the other is the line's alternative, which the stripe-end rules put
+ * in place of a cut tail: the profile switches surfaces once, never back and forth.
+ * ------------------------------------------------------------------------------------------- */
+constexpr int kTrackMemory = 3, kTrackPlateau = 8, kMaxCandidates = 4;
+
+struct Track {
+  int last_line = -1000000;
+  float last_position = 0;
+  float strengths[kTrackPlateau] = {};
+  int count = 0;
+  void restart() { count = 0; }
+  void add(int line, const ProfileSample &s) {
+    last_line = line;
+    last_position = s.position;
+    strengths[count % kTrackPlateau] = s.strength;
+    ++count;
+  }
+  float plateau() const {
+    const int n = std::min(count, kTrackPlateau);
+    float sum = 0;
+    for (int i = 0; i < n; ++i) sum += strengths[i];
+    return n > 0 ? sum / float(n) : 0.0f;
+  }
+};
+
+/* One pass over the lines in direction `dir`: chosen candidate per line (-1: none) and the
+ * plateau of its track there. */
+void follow_one_way(const std::vector<ProfileSample> &candidates, const std::vector<int32_t> &begin,
+                    int lines, int dir, std::vector<int8_t> *choice, std::vector<float> *plateau) {
+  Track track;
+  for (int step = 0; step < lines; ++step) {
+    const int l = dir > 0 ? step : lines - 1 - step;
+    const int first = begin[size_t(l)], n = begin[size_t(l) + 1] - first;
+    (*choice)[size_t(l)] = -1;
+    if (n == 0) continue;
+    int pick = 0; /* candidates are stored strongest first */
+    const bool predicted = std::abs(l - track.last_line) <= kTrackMemory && track.count > 0;
+    if (predicted && n > 1) {
+      float best = std::numeric_limits<float>::infinity();
+      for (int c = 0; c < n; ++c) {
+        const float d = std::fabs(candidates[size_t(first + c)].position - track.last_position);
+        if (d < best) {
+          best = d;
+          pick = c;
+        }
+      }
+    }
+    const ProfileSample &s = candidates[size_t(first + pick)];
+    if (!predicted || std::fabs(s.position - track.last_position) > kContinuityPx + s.width) track.restart();
+    track.add(l, s);
+    (*choice)[size_t(l)] = int8_t(pick);
+    (*plateau)[size_t(l)] = track.plateau();
+  }
+}
+
+struct NearestScratch { /* PeakDetector's members */
+  std::vector<ProfileSample> &candidates;
+  std::vector<int32_t> &begin;
+  std::vector<int8_t> &forward, &backward;
+  std::vector<float> &forward_plateau, &backward_plateau;
+};
+
+template <Method kMethod, class Pixel>
+void follow_continuity(const LineGeometry<Pixel> &geometry, const RefineParams &p, const LineScan *scan,
+                       ProfileSample *out, ProfileSample *alternatives, int lines, NearestScratch &w) {
+  w.candidates.clear();
+  w.begin.assign(size_t(lines) + 1, 0);
+  for (int l = 0; l < lines; ++l) {
+    w.begin[size_t(l)] = int32_t(w.candidates.size());
+    alternatives[l] = kNoStripe;
+    if (!std::isfinite(out[l].position)) continue;
+    if (!(out[l].flags & laser3d::kFlagAmbiguous)) {
+      w.candidates.push_back(out[l]);
+      continue;
+    }
+    const Line<Pixel> line = geometry.line(l);
+    const size_t first = w.candidates.size();
+    for (const Segment &seg : all_segments(line, p.threshold)) {
+      ProfileSample m = kNoStripe;
+      if (measure<kMethod>(line, seg.peak, p, scan[l], &m)) {
+        m.flags |= laser3d::kFlagAmbiguous;
+        w.candidates.push_back(m);
+      }
+    }
+    auto from = w.candidates.begin() + std::ptrdiff_t(first);
+    std::stable_sort(from, w.candidates.end(),
+                     [](const ProfileSample &a, const ProfileSample &b) { return a.strength > b.strength; });
+    if (w.candidates.size() - first > size_t(kMaxCandidates)) w.candidates.resize(first + kMaxCandidates);
+  }
+  w.begin[size_t(lines)] = int32_t(w.candidates.size());
+  w.forward.resize(size_t(lines));
+  w.backward.resize(size_t(lines));
+  w.forward_plateau.assign(size_t(lines), 0.0f);
+  w.backward_plateau.assign(size_t(lines), 0.0f);
+  follow_one_way(w.candidates, w.begin, lines, +1, &w.forward, &w.forward_plateau);
+  follow_one_way(w.candidates, w.begin, lines, -1, &w.backward, &w.backward_plateau);
+  for (int l = 0; l < lines; ++l) {
+    const int f = w.forward[size_t(l)], b = w.backward[size_t(l)];
+    if (f < 0) continue;
+    const ProfileSample *c = &w.candidates[size_t(w.begin[size_t(l)])];
+    if (f == b) {
+      out[l] = c[f];
+      continue;
+    }
+    const bool forward_wins = w.forward_plateau[size_t(l)] >= w.backward_plateau[size_t(l)];
+    out[l] = c[forward_wins ? f : b];
+    alternatives[l] = c[forward_wins ? b : f];
+  }
+}
+
+template <class Pixel>
+void follow_continuity_for(Method method, const LineGeometry<Pixel> &geometry, const RefineParams &p,
+                           const LineScan *scan, ProfileSample *out, ProfileSample *alternatives,
+                           int lines, NearestScratch &w) {
+  switch (method) {
+    case Method::WeightedAverage:
+      follow_continuity<Method::WeightedAverage>(geometry, p, scan, out, alternatives, lines, w);
+      break;
+    case Method::WindowCentroid:
+      follow_continuity<Method::WindowCentroid>(geometry, p, scan, out, alternatives, lines, w);
+      break;
+    case Method::Gaussian:
+      follow_continuity<Method::Gaussian>(geometry, p, scan, out, alternatives, lines, w);
+      break;
+    case Method::Parabolic:
+      follow_continuity<Method::Parabolic>(geometry, p, scan, out, alternatives, lines, w);
+      break;
+    case Method::BlaisRioux:
+    default:
+      follow_continuity<Method::BlaisRioux>(geometry, p, scan, out, alternatives, lines, w);
+      break;
+  }
+}
+
 template <class Pixel>
 std::vector<Pixel> &threshold_scratch(std::vector<uint8_t> &s8, std::vector<uint16_t> &s16);
 template <>
@@ -750,7 +894,7 @@ uint32_t PeakDetector::detect(const ImageView<Pixel> &image, const DetectorSetti
                                                           threshold_scratch16_))
           : uint32_t(std::clamp(std::floor(settings.threshold), 0.0, double(full_scale<Pixel>())));
   const Pixel level = Pixel(std::min(threshold, full_scale<Pixel>()));
-  const bool first_last = settings.policy != PeakPolicy::Strongest;
+  const bool first_last = settings.policy == PeakPolicy::First || settings.policy == PeakPolicy::Last;
   const bool moments = settings.method == Method::WeightedAverage;
   const bool vectorised = implementation == Implementation::Vectorised;
 
@@ -849,6 +993,13 @@ uint32_t PeakDetector::detect(const ImageView<Pixel> &image, const DetectorSetti
       refine_all<Method::BlaisRioux>(geometry, params, level, scan, out, lines, vectorised);
       break;
   }
+  const bool nearest = settings.policy == PeakPolicy::Nearest;
+  if (nearest) {
+    alternatives_.resize(size_t(lines));
+    NearestScratch w{candidates_, candidate_begin_, forward_, backward_, forward_plateau_, backward_plateau_};
+    follow_continuity_for(settings.method, geometry, params, scan, out, alternatives_.data(), lines, w);
+  }
+  locate_stripe_ends(out, lines, settings, nearest ? alternatives_.data() : nullptr, &edge_scratch_);
   fill_gaps(out, lines, settings.max_gap, settings.wrap);
   return threshold;
 }

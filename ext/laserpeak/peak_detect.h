@@ -55,7 +55,8 @@
 namespace laserpeak {
 
 enum class Method : int { WeightedAverage = 0, WindowCentroid, Gaussian, Parabolic, BlaisRioux };
-enum class PeakPolicy : int { Strongest = 0, First, Last };
+/* Nearest: the stripe that continues the line from the neighbouring samples (peak_edges.h). */
+enum class PeakPolicy : int { Strongest = 0, First, Last, Nearest };
 enum class Axis : int { Rows = 0, Columns };
 /* Vectorised = the full-frame pass-1 scan; Reference = the straightforward per-line scalar scan.
  * Both produce identical profiles. */
@@ -91,7 +92,33 @@ struct DetectorSettings {
   int saturation = 0;         /* DN at which a sample counts as saturated; 0 = full scale */
   int max_gap = 0;            /* fill NaN runs up to this many samples; 0 = never */
   bool wrap = false;          /* the profile is circular (polar, 360 deg): gaps may wrap */
+  /* Stripe ends along the profile (locate_stripe_ends(), run after pass 2 on the profile
+   * itself): a lit segment ends where its strength crosses this fraction of its plateau, the
+   * median strength of the plateau_window samples nearest that end; 0 = off. Off here (the raw
+   * detector); the element's defaults turn them on (docs/elements/laserpeak.md). */
+  double min_relative_strength = 0;
+  int plateau_window = 16;
+  /* Samples whose strength is below this fraction of the profile's stripe level (the 75th
+   * percentile of the strengths) are no stripe; 0 = off. */
+  double strength_floor = 0;
 };
+
+/* The stripe-end rules on a detected profile (peak_edges.cpp; detect() runs them after pass 2):
+ *  1. the floor: samples below strength_floor x the profile's stripe level become NaN;
+ *  2. segments: runs of measured samples whose positions continue each other (a step of at
+ *     most kContinuityPx + half the two widths);
+ *  3. each end of a segment: P = median strength of its plateau_window samples nearest the end,
+ *     c = min_relative_strength; the samples past the last one >= c P are the stripe's blurred
+ *     tail: they become NaN, or take `alternatives[i]` (another stripe of that line, when given
+ *     and finite); the end is where the strength crosses c P, interpolated linearly between the
+ *     last sample >= c P and the next (0 when none was measured), and is written as
+ *     kFlagEdgeLow / kFlagEdgeHigh + the sub-sample offset (records.h). A segment that ends by a
+ *     jump to another surface with no fall (the stripe turns onto a face) ends half-way between
+ *     the two samples. The profile's own ends (the image border) are not edges.
+ * `scratch` is reused between calls. */
+inline constexpr float kContinuityPx = 2.0f;
+void locate_stripe_ends(laser3d::ProfileSample *samples, int count, const DetectorSettings &settings,
+                        const laser3d::ProfileSample *alternatives, std::vector<float> *scratch);
 
 /* Automatic threshold: median + k * sigma of a regular subsample (at most 64 x 64 points) of
  * the search region, sigma = max(1.4826 * MAD, 1 DN). Returns the threshold in DN, clamped to
@@ -130,11 +157,18 @@ class PeakDetector {
   std::vector<uint16_t> range_first_, range_last_;
   std::vector<uint8_t> threshold_scratch8_;
   std::vector<uint16_t> threshold_scratch16_;
+  /* peak=nearest and the stripe-end rules (peak_detect.cpp, peak_edges.cpp) */
+  std::vector<laser3d::ProfileSample> candidates_, alternatives_;
+  std::vector<int32_t> candidate_begin_;
+  std::vector<int8_t> forward_, backward_;
+  std::vector<float> forward_plateau_, backward_plateau_, edge_scratch_;
 };
 
 /* Fills runs of at most max_gap NaN samples lying between two measured samples by linear
  * interpolation of position, strength and width; filled samples get kFlagInterpolated and
- * nothing else. A run touching either end is left alone unless `wrap` (circular profile). */
+ * nothing else. A run touching either end is left alone unless `wrap` (circular profile); the
+ * stripe ends located on both sides of a filled run (kFlagEdgeHigh / kFlagEdgeLow facing it)
+ * are withdrawn. */
 void fill_gaps(laser3d::ProfileSample *samples, int count, int max_gap, bool wrap);
 
 /* out = max(a - b, 0) per pixel; `out` is packed (stride = width). */

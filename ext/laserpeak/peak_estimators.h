@@ -267,6 +267,7 @@ ProfileSample refine_line(const Line<Pixel> &line, const RefineParams &p, const 
       chosen = segment_containing(line, scan.last_above, p.threshold, false);
       break;
     case PeakPolicy::Strongest:
+    case PeakPolicy::Nearest: /* the strongest first; follow_continuity() may choose another */
     default: chosen = segment_containing(line, scan.argmax, p.threshold, true); break;
   }
   const bool ambiguous = scan.above > chosen.above;
@@ -276,7 +277,7 @@ ProfileSample refine_line(const Line<Pixel> &line, const RefineParams &p, const 
     /* The policy's stripe failed the gating: try the others in policy order (rare path). */
     std::vector<Segment> segments = all_segments(line, p.threshold);
     if (p.policy == PeakPolicy::Last) std::reverse(segments.begin(), segments.end());
-    if (p.policy == PeakPolicy::Strongest)
+    if (p.policy == PeakPolicy::Strongest || p.policy == PeakPolicy::Nearest)
       std::stable_sort(segments.begin(), segments.end(), [&](const Segment &a, const Segment &b) {
         return line[a.peak] > line[b.peak];
       });

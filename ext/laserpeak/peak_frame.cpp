@@ -83,6 +83,9 @@ void fill_gaps(ProfileSample *samples, int count, int max_gap, bool wrap) {
   if (max_gap <= 0 || count < 3) return;
   auto measured = [&](int i) { return std::isfinite(samples[i].position); };
   auto fill = [&](int from, int to, int run) { /* from, to measured; `run` samples between */
+    /* a bridged gap is no stripe end: the ends located on both sides are withdrawn */
+    samples[from].flags &= ~(laser3d::kFlagEdgeHigh | (laser3d::kEdgeOffsetMask << laser3d::kEdgeOffsetHighShift));
+    samples[to].flags &= ~(laser3d::kFlagEdgeLow | (laser3d::kEdgeOffsetMask << laser3d::kEdgeOffsetLowShift));
     const ProfileSample &a = samples[from], &b = samples[to];
     for (int k = 1; k <= run; ++k) {
       const float t = float(k) / float(run + 1);

@@ -73,6 +73,30 @@ Eigen::Vector3f SampleLut::evaluate(int index, float position) const {
   return v;
 }
 
+/* A sample at a located stripe end (laserpeak's kFlagEdgeLow / kFlagEdgeHigh): its point is
+ * moved along the profile to the sub-sample end, i + f toward the next sample j = i +- 1: the
+ * linear interpolation between this sample's point and the point of sample j at the position
+ * the stripe would have there (its step from the inner neighbour, 0 without one). A one-sample
+ * segment goes to the middle of its two ends. So the cloud's extent is the located one, not up
+ * to a whole sample short. */
+Eigen::Vector3f SampleLut::edge_point(const ProfileSample *in, int i, int n, const Eigen::Vector3f &p,
+                                      const Eigen::Vector3f &offset) const {
+  const uint32_t f = in[i].flags;
+  const float high = (f & kFlagEdgeHigh) ? edge_offset_high(f) : 0.0f;
+  const float low = (f & kFlagEdgeLow) ? edge_offset_low(f) : 0.0f;
+  const float shift = (f & kFlagEdgeLow) && (f & kFlagEdgeHigh) ? 0.5f * (high - low) : high - low;
+  if (shift == 0.0f) return p;
+  const int dir = shift > 0 ? 1 : -1;
+  const int j = i + dir, inner = i - dir;
+  if (j < 0 || j >= n) return p;
+  const bool has_inner = inner >= 0 && inner < n && std::isfinite(in[inner].position) &&
+                         !(f & kFlagEdgeLow && f & kFlagEdgeHigh);
+  const float slope = has_inner ? in[i].position - in[inner].position : 0.0f;
+  const Eigen::Vector3f q = evaluate(j, in[i].position + slope) + offset;
+  if (!std::isfinite(q.x())) return p;
+  return p + std::fabs(shift) * (q - p);
+}
+
 void SampleLut::map_profile(const ProfileSample *in, CloudPoint *out, int n,
                             const Eigen::Vector3f &offset, uint32_t drop_flags) const {
   for (int i = 0; i < n; ++i) {
@@ -84,7 +108,8 @@ void SampleLut::map_profile(const ProfileSample *in, CloudPoint *out, int n,
       o.strength = 0;
       continue;
     }
-    const Eigen::Vector3f p = evaluate(i, in[i].position) + offset;
+    Eigen::Vector3f p = evaluate(i, in[i].position) + offset;
+    if (in[i].flags & (kFlagEdgeLow | kFlagEdgeHigh)) p = edge_point(in, i, n, p, offset);
     o.x = p.x();
     o.y = p.y();
     o.z = p.z();

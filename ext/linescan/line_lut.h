@@ -45,7 +45,8 @@ class SampleLut {
 
   /* A whole profile: out[i] = world point of in[i] + offset (mm), strength and flags copied;
    * NaN where the sample has no position or no point. n must equal samples(). Samples flagged
-   * with `drop_flags` become NaN too. */
+   * with `drop_flags` become NaN too. A sample at a located stripe end (kFlagEdgeLow /
+   * kFlagEdgeHigh) is placed at the end, its sub-sample offset along the profile. */
   void map_profile(const ProfileSample *in, CloudPoint *out, int n, const Eigen::Vector3f &offset,
                    uint32_t drop_flags) const;
 
@@ -55,6 +56,8 @@ class SampleLut {
     float slope[3]; /* derivative x step (mm per interval) */
   };
   Eigen::Vector3f exact_point(int index, float position) const;
+  Eigen::Vector3f edge_point(const ProfileSample *in, int i, int n, const Eigen::Vector3f &p,
+                             const Eigen::Vector3f &offset) const;
 
   int samples_ = 0;
   int nodes_per_sample_ = 0;

@@ -25,7 +25,31 @@ enum SampleFlags : uint32_t {
   kFlagBorder = 1u << 4,       /* window clamped at the image border */
   kFlagOutlier = 1u << 5,      /* rejected by a robust fit downstream (cloud only) */
   kFlagLost = 1u << 6,         /* lost in transport: filled with NaN by rtppolardepay partial=fill */
+  kFlagEdgeLow = 1u << 7,      /* a lit segment begins at this sample: its end lies on the side of
+                                  the lower sample index, edge_offset_low() samples away */
+  kFlagEdgeHigh = 1u << 8,     /* a lit segment ends at this sample, edge_offset_high() samples
+                                  beyond it toward the higher index */
 };
+
+/* The sub-sample distance of a segment's end from the sample that carries kFlagEdgeLow /
+ * kFlagEdgeHigh, [0, 1) sample in steps of 1/256, in flags bits 16-23 (low end) and 24-31 (high
+ * end); laserpeak writes them (its stripe-end rule, docs/elements/laserpeak.md), linetriangulate
+ * puts an edge point there. */
+inline constexpr uint32_t kEdgeOffsetLowShift = 16, kEdgeOffsetHighShift = 24;
+inline constexpr uint32_t kEdgeOffsetMask = 0xFFu;
+inline constexpr uint32_t kEdgeFieldsMask = kFlagEdgeLow | kFlagEdgeHigh |
+                                            (kEdgeOffsetMask << kEdgeOffsetLowShift) |
+                                            (kEdgeOffsetMask << kEdgeOffsetHighShift);
+inline uint32_t encode_edge_offset(double offset) {
+  const double clamped = offset < 0 ? 0.0 : (offset > 255.0 / 256.0 ? 255.0 / 256.0 : offset);
+  return uint32_t(clamped * 256.0 + 0.5) & kEdgeOffsetMask;
+}
+inline float edge_offset_low(uint32_t flags) {
+  return float((flags >> kEdgeOffsetLowShift) & kEdgeOffsetMask) * (1.0f / 256.0f);
+}
+inline float edge_offset_high(uint32_t flags) {
+  return float((flags >> kEdgeOffsetHighShift) & kEdgeOffsetMask) * (1.0f / 256.0f);
+}
 
 /* One profile sample: 16 bytes. position = NaN means no stripe in this column/row. */
 struct ProfileSample {

@@ -71,7 +71,7 @@ using namespace laser3d;
 
 namespace {
 
-enum class CameraPreset { Left, Right };
+enum class CameraPreset { Left, Right, Oblique };
 
 /* The values of the table's properties (laser3d/simulation/scene_parameters.h): every row at
  * its default, ambient at -1 (the scene's default, resolved in build_params()). */
@@ -155,11 +155,13 @@ LASER3D_DEFINE_ENUM_TYPE(conveyor_preset_type, "GstLaserSceneConveyorPreset",
       {int(ConveyorPreset::Blocks), "Three boxes of 20, 40 and 60 mm", "blocks"},
       {int(ConveyorPreset::Bottle), "One bottle with mushroom buds", "bottle"},
       {int(ConveyorPreset::Slabs), "Calibration slabs of 10, 25, 40, 60 mm across the belt", "slabs"},
-      {int(ConveyorPreset::Empty), "The bare belt", "empty"})
+      {int(ConveyorPreset::Empty), "The bare belt", "empty"},
+      {int(ConveyorPreset::Edges), "Boxes of 10, 25 and 40 mm across the belt (part edges)", "edges"})
 
 LASER3D_DEFINE_ENUM_TYPE(camera_preset_type, "GstLaserSceneCamera",
       {int(CameraPreset::Left), "Upstream of the sheet (y < 0) looking toward +y", "left"},
-      {int(CameraPreset::Right), "Downstream of the sheet (y > 0) looking back", "right"})
+      {int(CameraPreset::Right), "Downstream of the sheet (y > 0) looking back", "right"},
+      {int(CameraPreset::Oblique), "Upstream and 200 mm to the side, looking across the objects", "oblique"})
 
 LASER3D_DEFINE_ENUM_TYPE(plane_laser_type, "GstLaserScenePlaneLaser",
       {int(PlaneLaser::None), "Unlit (camera calibration views)", "none"},
@@ -238,7 +240,9 @@ SceneParams build_params(const Settings &s, const State &st) {
     p.conveyor.camera = *pose;
   } else {
     p.conveyor.camera =
-        s.camera == CameraPreset::Right ? CameraPose::conveyor_right() : CameraPose::conveyor_left();
+        s.camera == CameraPreset::Right     ? CameraPose::conveyor_right()
+        : s.camera == CameraPreset::Oblique ? CameraPose::conveyor_oblique()
+                                            : CameraPose::conveyor_left();
   }
   if (!s.plane_poses.empty()) {
     const auto poses = PlanePose::parse_list(s.plane_poses);

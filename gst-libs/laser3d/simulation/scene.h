@@ -169,6 +169,10 @@ struct CameraPose {
    * downstream (y > 0) looking back, both pitched about x only at the line near z = 40 mm. */
   static CameraPose conveyor_left();
   static CameraPose conveyor_right();
+  /* `oblique`: upstream and 200 mm to the side (x = 200), turned toward the belt's centre line,
+   * so that it looks across the objects' x faces: those facing +x toward it, those facing -x
+   * away (the part edges of issue 14: camera shadows, two stripes in one line). */
+  static CameraPose conveyor_oblique();
   Eigen::Isometry3d camera_to_world() const;
   Eigen::Isometry3d world_to_camera() const { return camera_to_world().inverse(); }
   /* "x,y,z,yaw,pitch,roll" (mm, deg); nullopt if malformed */
@@ -176,7 +180,7 @@ struct CameraPose {
   std::string to_text() const;
 };
 
-enum class ConveyorPreset { Mixed, Blocks, Bottle, Slabs, Empty };
+enum class ConveyorPreset { Mixed, Blocks, Bottle, Slabs, Empty, Edges };
 const char *to_string(ConveyorPreset preset);
 
 struct ConveyorParams {

@@ -183,6 +183,7 @@ const char *to_string(ConveyorPreset preset) {
     case ConveyorPreset::Bottle: return "bottle";
     case ConveyorPreset::Slabs: return "slabs";
     case ConveyorPreset::Empty: return "empty";
+    case ConveyorPreset::Edges: return "edges";
   }
   return "mixed";
 }
@@ -253,6 +254,16 @@ CameraPose CameraPose::conveyor_right() {
   CameraPose p = conveyor_left();
   p.position_mm = {0, 220, 350};
   p.yaw_deg = 180;
+  return p;
+}
+
+CameraPose CameraPose::conveyor_oblique() {
+  CameraPose p;
+  p.position_mm = {200, -220, 330};
+  /* yaw turns the view from +y toward -x: the horizontal direction to (0, 0) */
+  p.yaw_deg = std::atan2(200.0, 220.0) / kDeg;
+  p.pitch_deg = std::atan2(330.0 - 20.0, std::hypot(200.0, 220.0)) / kDeg;
+  p.roll_deg = 0;
   return p;
 }
 
@@ -386,6 +397,9 @@ std::vector<ConveyorObject> ConveyorParams::preset(ConveyorPreset preset) {
       objects = {slab(-30, 10), slab(-90, 25), slab(-150, 40), slab(-210, 60)};
       break;
     case ConveyorPreset::Empty:
+      break;
+    case ConveyorPreset::Edges: /* 10, 25, 40 mm blocks across the belt, each edge at a known x */
+      objects = {box(-100, -40, 40, 36, 10), box(-10, -45, 44, 36, 25), box(85, -50, 50, 40, 40)};
       break;
   }
   return objects;

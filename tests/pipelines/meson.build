@@ -18,6 +18,7 @@ pipeline_tests = {
   'host_recording_kill' : ['rtppolar'],
   'conveyor_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'mushroom_bottle_scan' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
+  'line_edges' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
   'rig_reconstruct' : ['polarmap', 'multiviewstereo', 'pointcloud'],
 }

@@ -77,15 +77,9 @@ for model in ("plane", "poly"):
         check("block %g mm: height" % height, median(top), height, 0.25)
         # width, per profile: at a wall the laser lights (the side facing the laser), the wall's
         # points stand at the edge; at a side in the laser's shadow the stripe on the top fades
-        # out past the edge, which lies where its strength falls to half
-        def fade(run, m):
-            prev_x = run[0][0] - (run[1][0] - run[0][0])  # one sample beyond, no light
-            prev_s = 0.0
-            for x, s in run[:6]:
-                if s >= m / 2:
-                    return prev_x + (m / 2 - prev_s) / (s - prev_s) * (x - prev_x)
-                prev_x, prev_s = x, s
-            return run[0][0]
+        # out past the edge: laserpeak's stripe-end rule (min-relative-strength) cuts the blurred
+        # tail where the stripe's light falls to half its plateau and linetriangulate puts the
+        # end point at that sub-sample end, so the run's outermost point is the edge
         widths, ys = [], []
         for f, samples in frames.items():
             by_index = dict(samples)
@@ -97,7 +91,6 @@ for model in ("plane", "poly"):
             ys.append(run[0][1][1])
             if abs(run[0][1][1] - cy) > length / 2 - 2:
                 continue
-            m = median([p[3] for _, p in run[6:-6]])
             ends = []
             for end, step in ((run[0][0], -1), (run[-1][0], 1)):
                 wall = [by_index[end + step * k][0] for k in range(1, 12)
@@ -105,10 +98,7 @@ for model in ("plane", "poly"):
                 if len(wall) >= 3:
                     ends.append(median(wall))
                 else:
-                    side = run if step < 0 else list(reversed(run))
-                    xs = [(p[0], p[3]) for _, p in side]
-                    flip = -1 if xs[0][0] > xs[-1][0] else 1  # walk in increasing x
-                    ends.append(flip * fade([(flip * x, s) for x, s in xs], m))
+                    ends.append(run[0][1][0] if step < 0 else run[-1][1][0])
             widths.append(abs(ends[1] - ends[0]))
         check("block %g mm: width" % height, median(widths), width, 0.5)
         # length: first and last profile on the top, each edge half a profile step beyond

@@ -1,0 +1,179 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
+# The line scanner at part edges (issue 14) and its defaults in the shadows (issue 15, item 3):
+#  - the default pipelines/conveyor-scan.sh run: no point and no height-map cell below -5 mm
+#    (dim surfaces in the laser's shadow, lit by ambient light only, gave points down to
+#    -160 mm before laserpeak's strength-floor), and laser3d-bud-tops finds no top on a scan
+#    without buds;
+#  - laserscenesrc's `edges` preset (10, 25, 40 mm boxes) seen by the `oblique` camera (200 mm to
+#    the side: it looks across the boxes' x faces, into the camera's and the laser's shadows),
+#    stripe sigma 0.6 and 1.5 px, laserpeak peak=nearest ! linetriangulate with the scene's true
+#    sheet: every block's height within 0.05 mm, its ends along the motion within 0.3 mm, no
+#    frame where the profile alternates between the top and another surface at an edge, and
+#    its ends along the line within the limits below (median over the frames, per edge); the
+#    same scan without the stripe-end rule (min-relative-strength=0) must be worse than 1 mm at
+#    an edge (the check can fail).
+set -euo pipefail
+root=${LASER3D_SOURCE_ROOT:-$(cd "$(dirname "$0")/../.." && pwd)}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+echo "== the default conveyor scan"
+"$root/pipelines/conveyor-scan.sh" "$work/scan" > scan.log 2>&1 || { cat scan.log; fail "conveyor-scan.sh"; }
+status=0
+laser3d-bud-tops --map scan/scan-map.png --grid scan/scan-map.yaml --csv tops.csv > tops.log || status=$?
+cat tops.log
+[ "$status" -eq 3 ] || fail "laser3d-bud-tops: exit status $status, expected 3 (no top found)"
+python3 - <<'PY' || fail "default scan"
+import csv, struct, zlib
+data = open("scan/scan.ply", "rb").read()
+end = data.index(b"end_header\n") + len(b"end_header\n")
+header = data[:end].decode().splitlines()
+count = next(int(l.split()[2]) for l in header if l.startswith("element vertex"))
+props = [l.split()[2] for l in header if l.startswith("property")]
+assert all(l.split()[1] == "float" for l in header if l.startswith("property")), header
+size = 4 * len(props)
+z = [struct.unpack_from("<f", data, end + i * size + 8)[0] for i in range(count)]
+below = sum(1 for v in z if v < -5)
+print("scan.ply: %d points, lowest z %.2f mm, %d below -5 mm" % (count, min(z), below))
+grid = {}
+for line in open("scan/scan-map.yaml"):
+    if ":" in line and not line.startswith(("%", "#")):
+        k, v = line.split(":", 1)
+        grid[k.strip()] = v.strip()
+png = open("scan/scan-map.png", "rb").read()
+i, idat = 8, b""
+while i < len(png):
+    n = struct.unpack(">I", png[i:i + 4])[0]
+    if png[i + 4:i + 8] == b"IHDR":
+        w, h = struct.unpack(">II", png[i + 8:i + 16])
+    if png[i + 4:i + 8] == b"IDAT":
+        idat += png[i + 8:i + 8 + n]
+    i += 12 + n
+raw = zlib.decompress(idat)
+# the PNG filters (OpenCV's writer uses them), 2 bytes per pixel
+bpp, stride = 2, 2 * w
+rows, prev = [], bytearray(stride)
+for r in range(h):
+    ftype, line = raw[r * (stride + 1)], bytearray(raw[r * (stride + 1) + 1:(r + 1) * (stride + 1)])
+    for k in range(stride):
+        a = line[k - bpp] if k >= bpp else 0
+        b, c = prev[k], prev[k - bpp] if k >= bpp else 0
+        if ftype == 1: line[k] = (line[k] + a) & 255
+        elif ftype == 2: line[k] = (line[k] + b) & 255
+        elif ftype == 3: line[k] = (line[k] + (a + b) // 2) & 255
+        elif ftype == 4:
+            p = a + b - c
+            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+            line[k] = (line[k] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+    rows.append(line)
+    prev = line
+zo, zs = float(grid["z_offset_mm"]), float(grid["z_scale_mm"])
+values = [struct.unpack_from(">H", line, 2 * c)[0] for line in rows for c in range(w)]
+cells = [zo + zs * v for v in values if v != 0]
+low_cells = sum(1 for v in cells if v < -5)
+tops = list(csv.DictReader(open("tops.csv")))
+print("scan-map.png: %d cells with data, %d below -5 mm; bud tops found: %d" % (len(cells), low_cells, len(tops)))
+assert count > 80000, "the scan has its points"
+assert below == 0 and low_cells == 0, "points below the belt"
+assert not tops, "bud tops on a scan without buds"
+PY
+
+# the scene's true sheet as a plane-model file (camera pose = CameraPose::conveyor_oblique())
+python3 - <<'PY'
+import math
+yaw, pitch = math.atan2(200, 220), math.atan2(330 - 20, math.hypot(200, 220))
+def rz(a): return [[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]]
+def rx(a): return [[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]]
+def mul(a, b): return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+r = mul(mul(rz(yaw), rx(-pitch)), [[1, 0, 0], [0, 0, 1], [0, -1, 0]])
+t = [200, -220, 330]
+fmt = lambda v: ", ".join("%.17g" % x for x in v)
+matrix = lambda rows, v: "!!opencv-matrix\n   rows: %d\n   cols: %d\n   dt: d\n   data: [ %s ]" % (
+    rows, len(v) // rows, fmt(v))
+open("plane.yaml", "w").write("%%YAML:1.0\n---\nmodel: plane\nlaser_plane_normal: %s\n"
+    "laser_plane_distance_mm: %.17g\ncamera_to_world_rotation: %s\n"
+    "camera_to_world_translation_mm: %s\n" % (matrix(3, r[1]), -t[1], matrix(3, r[0] + r[1] + r[2]),
+                                               matrix(3, t)))
+PY
+
+speed=10
+scan() { # name stripe-sigma laserpeak-properties
+  gst-launch-1.0 -q -e laserscenesrc scene=conveyor conveyor-preset=edges camera=oblique \
+    speed=$speed seed=3 stripe-sigma="$2" num-buffers=260 ! laserpeak axis=columns $3 ! \
+    linetriangulate calibration-file=plane.yaml \
+    camera-file="$root/pipelines/calib/conveyor-camera-640x480.yaml" speed=$speed ! \
+    pointcloudsink format=csv location="$1.csv"
+}
+echo "== the edges scene, oblique camera"
+scan sigma06 0.6 "peak=nearest"
+scan sigma15 1.5 "peak=nearest"
+scan sigma15-off 1.5 "peak=nearest min-relative-strength=0"
+
+python3 - "$speed" <<'PY' || fail "edges"
+import csv, statistics as st, sys
+speed = float(sys.argv[1])
+step = speed / 30.0
+# the `edges` preset: x, y (centre at t = 0), length (y), width (x), height, mm
+blocks = [(-100, -40, 40, 36, 10), (-10, -45, 44, 36, 25), (85, -50, 50, 40, 40)]
+def measure(name):
+    frames = {}
+    for r in csv.DictReader(open(name + ".csv")):
+        if r["x_mm"] != "nan":
+            frames.setdefault(int(r["frame"]), []).append(
+                (int(r["index"]), float(r["x_mm"]), float(r["y_mm"]), float(r["z_mm"])))
+    out = []
+    for cx, cy, l, w, h in blocks:
+        x0, x1, y0, y1 = cx - w / 2, cx + w / 2, cy - l / 2, cy + l / 2
+        on_top = lambda p: abs(p[3] - h) < 2
+        lo, hi, ys, zs, interleaved = [], [], [], [], 0
+        for pts in frames.values():
+            top = [p for p in pts if on_top(p) and x0 - 3 < p[1] < x1 + 3 and y0 - 1 < p[2] < y1 + 1]
+            if len(top) < 5:
+                continue
+            y = st.median(p[2] for p in top)
+            ys.append(y)
+            if not (y0 + 1 < y < y1 - 1):
+                continue
+            lo.append(min(p[1] for p in top) - x0)
+            hi.append(max(p[1] for p in top) - x1)
+            zs += [p[3] for p in top if x0 + 2 < p[1] < x1 - 2]
+            for e in (x0, x1):  # along the profile across the edge: top, then not, once
+                seq = [on_top(p) for p in sorted(pts) if abs(p[1] - e) < 5]
+                interleaved += sum(1 for a, b in zip(seq, seq[1:]) if a != b) > 1
+        out.append(dict(h=h, x_low=st.median(lo), x_high=st.median(hi),
+                        y_low=min(ys) - step / 2 - y0, y_high=max(ys) + step / 2 - y1,
+                        height=st.median(zs) - h, interleaved=interleaved, frames=len(lo)))
+    return out
+ok = True
+def check(label, value, limit):
+    global ok
+    good = abs(value) <= limit
+    ok &= good
+    print("  %-40s %+8.3f mm (limit %.2f) %s" % (label, value, limit, "ok" if good else "FAIL"))
+# along-line limits per block (low x edge, high x edge) and stripe sigma: 0.3 mm where the
+# stripe ends in a shadow (laser or camera); the 10 mm block's high edge faces the camera, and
+# its lit face's stripe merges with the top's and the belt's in the same columns (not resolved
+# yet: the bound is today's figure, see docs/peak-methods.md)
+limits = {"sigma06": [(0.3, 1.8), (0.3, 0.3), (0.3, 0.3)],
+          "sigma15": [(0.45, 3.2), (0.3, 0.45), (0.3, 0.3)]}
+for name, lim in limits.items():
+    print(name, "(peak=nearest):")
+    for b, (l_lo, l_hi) in zip(measure(name), lim):
+        tag = "block %g mm" % b["h"]
+        check(tag + ": end along the line, low x", b["x_low"], l_lo)
+        check(tag + ": end along the line, high x", b["x_high"], l_hi)
+        check(tag + ": end along the motion, low y", b["y_low"], 0.3)
+        check(tag + ": end along the motion, high y", b["y_high"], 0.3)
+        check(tag + ": height", b["height"], 0.05)
+        ok &= b["interleaved"] == 0 and b["frames"] > 80
+        print("  %-40s %d of %d frames" % (tag + ": interleaved at an edge", b["interleaved"], b["frames"]))
+worst = max(max(abs(b["x_low"]), abs(b["x_high"])) for b in measure("sigma15-off")[1:])
+print("without the stripe-end rule: worst end of the 25 and 40 mm blocks %.3f mm" % worst)
+ok &= worst > 1.0
+sys.exit(0 if ok else 1)
+PY
+echo "PASS"

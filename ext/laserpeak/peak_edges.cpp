@@ -37,24 +37,38 @@ bool continues(const ProfileSample &a, const ProfileSample &b) {
   return std::fabs(a.position - b.position) <= kContinuityPx + 0.5f * (a.width + b.width);
 }
 
-/* Median strength of samples [from, to]. */
+/* Median light of samples [from, to] (a stack buffer for the usual short windows). */
 float plateau(const ProfileSample *s, int from, int to, std::vector<float> *scratch) {
-  scratch->clear();
-  for (int i = from; i <= to; ++i) scratch->push_back(light(s[i]));
-  auto mid = scratch->begin() + std::ptrdiff_t(scratch->size() / 2);
-  std::nth_element(scratch->begin(), mid, scratch->end());
-  return *mid;
+  constexpr int kStack = 64;
+  float stack[kStack];
+  const int n = to - from + 1;
+  float *v = stack;
+  if (n > kStack) {
+    scratch->resize(size_t(n));
+    v = scratch->data();
+  }
+  for (int i = 0; i < n; ++i) v[i] = light(s[from + i]);
+  std::nth_element(v, v + n / 2, v + n);
+  return v[n / 2];
 }
 
-/* 1. the floor relative to the profile's stripe level */
+/* 1. the floor relative to the profile's stripe level. The 75th percentile is taken over at most
+ * about 128 of the measured samples, evenly spaced (the floor is a coarse gate: a few percent in
+ * the level do not matter, the selection's cost over a whole profile would). */
 void apply_floor(ProfileSample *s, int count, double fraction, std::vector<float> *scratch) {
-  scratch->clear();
-  for (int i = 0; i < count; ++i)
-    if (measured(s[i])) scratch->push_back(s[i].strength);
-  if (scratch->empty()) return;
-  auto q = scratch->begin() + std::ptrdiff_t((scratch->size() * 3) / 4);
-  std::nth_element(scratch->begin(), q, scratch->end());
-  const float floor = float(fraction * double(*q));
+  scratch->resize(size_t(count));
+  float *v = scratch->data();
+  int valid = 0;
+  for (int i = 0; i < count; ++i) {
+    v[valid] = s[i].strength;
+    valid += measured(s[i]) ? 1 : 0;
+  }
+  if (valid == 0) return;
+  const int stride = std::max(1, valid / 128);
+  int kept = 0;
+  for (int k = 0; k < valid; k += stride) v[kept++] = v[k];
+  std::nth_element(v, v + (kept * 3) / 4, v + kept);
+  const float floor = float(fraction * double(v[(kept * 3) / 4]));
   for (int i = 0; i < count; ++i)
     if (measured(s[i]) && s[i].strength < floor)
       s[i] = ProfileSample{std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f, 0u};
@@ -118,8 +132,8 @@ void locate_stripe_ends(ProfileSample *samples, int count, const DetectorSetting
   if (count <= 0) return;
   if (settings.strength_floor > 0) apply_floor(samples, count, settings.strength_floor, scratch);
   if (!(settings.min_relative_strength > 0)) return;
-  /* 2. the segments, all found before any is trimmed (a replaced tail does not join the next) */
-  std::vector<Span> segments;
+  /* 2. the segments in order, each trimmed before the next is found (a trim touches only its
+   * own samples, so the next segment starts from the detected samples) */
   for (int i = 0; i < count;) {
     if (!measured(samples[i])) {
       ++i;
@@ -129,10 +143,9 @@ void locate_stripe_ends(ProfileSample *samples, int count, const DetectorSetting
     while (seg.end + 1 < count && measured(samples[seg.end + 1]) &&
            continues(samples[seg.end], samples[seg.end + 1]))
       ++seg.end;
-    segments.push_back(seg);
+    trim_segment(samples, count, seg, settings, alternatives, scratch);
     i = seg.end + 1;
   }
-  for (const Span &seg : segments) trim_segment(samples, count, seg, settings, alternatives, scratch);
 }
 
 }  // namespace laserpeak

@@ -250,7 +250,7 @@ struct Variant {
 struct Prepared {
   Setup setup;
   std::vector<BufferPtr> frames, profiles;
-  std::unique_ptr<Chain> plane, poly, peak_only, triangulate_only;
+  std::unique_ptr<Chain> plane, poly, peak_only, triangulate_only, plane_raw, plane_nearest;
   std::vector<cv::Point3f> points;
 };
 
@@ -263,6 +263,10 @@ std::vector<Variant> variants(Prepared &p) {
        [&](int k) { g_sink = g_sink + method_000(s.gray[size_t(k)], false, s.poly, p.points); }},
       {"chain-plane", "laserpeak ! linetriangulate model=plane (the elements, through pads)",
        [&](int k) { p.plane->push(p.frames[size_t(k)].get()); }},
+      {"chain-plane-raw", "the same without the stripe-end rules (min-relative-strength=0 strength-floor=0)",
+       [&](int k) { p.plane_raw->push(p.frames[size_t(k)].get()); }},
+      {"chain-plane-nearest", "chain-plane with peak=nearest",
+       [&](int k) { p.plane_nearest->push(p.frames[size_t(k)].get()); }},
       {"chain-poly", "laserpeak ! linetriangulate model=polynomial",
        [&](int k) { p.poly->push(p.frames[size_t(k)].get()); }},
       {"laserpeak", "laserpeak alone (window-centroid, automatic threshold)",
@@ -284,6 +288,10 @@ void prepare(Prepared &p, Size size) {
   const std::string cal = " camera-file=" + s.camera_file + " speed=50";
   p.plane = std::make_unique<Chain>("laserpeak axis=columns ! linetriangulate calibration-file=" + s.plane_file + cal,
                                     video.get());
+  p.plane_raw = std::make_unique<Chain>("laserpeak axis=columns min-relative-strength=0 strength-floor=0 ! "
+                                        "linetriangulate calibration-file=" + s.plane_file + cal, video.get());
+  p.plane_nearest = std::make_unique<Chain>("laserpeak axis=columns peak=nearest ! linetriangulate "
+                                            "calibration-file=" + s.plane_file + cal, video.get());
   p.poly = std::make_unique<Chain>("laserpeak axis=columns ! linetriangulate calibration-file=" + s.poly_file + cal,
                                    video.get());
   p.peak_only = std::make_unique<Chain>("laserpeak axis=columns ! identity", video.get());

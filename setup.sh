@@ -99,7 +99,7 @@ case "${1:-}" in
     sysdir=$(pkg-config --variable=pluginsdir gstreamer-1.0)
     mkdir -p "$BUILD_DIR/system-plugins"
     for p in coreelements app videoconvertscale videofilter videorate videotestsrc png pnm multifile rtp \
-             rtpmanager udp netsim debugutilsbad playback typefindfunctions; do
+             rtpmanager udp netsim debugutilsbad playback typefindfunctions video4linux2; do
       ln -sf "$sysdir/libgst$p.so" "$BUILD_DIR/system-plugins/"
     done
     export GST_PLUGIN_SYSTEM_PATH_1_0="$PWD/$BUILD_DIR/system-plugins"

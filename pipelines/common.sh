@@ -26,9 +26,12 @@ die() {
 pipelines_dir() { dirname "$0"; }
 
 # The first error gst-launch-1.0 printed, without the element path ("ERROR: from element
-# /GstPipeline:pipeline0/GstV4l2Src:v4l2src0: Device '/dev/video0' is busy" -> the message).
+# /GstPipeline:pipeline0/GstV4l2Src:v4l2src0: Device '/dev/video0' is busy" -> the message),
+# or the parse error of a pipeline that cannot be built ("WARNING: erroneous pipeline: no
+# element "v4l2src"": GStreamer's video4linux2 plugin is not installed).
 first_gst_error() {
-  sed -n -E '/^ERROR: /{s/^ERROR: (from element [^ ]*: )?//;p;q}'
+  sed -n -E -e '/^ERROR: /{s/^ERROR: (from element [^ ]*: )?//;p;q}' \
+    -e '/^WARNING: erroneous pipeline: /{s/^WARNING: erroneous pipeline: /cannot build the pipeline: /;p;q}'
 }
 
 require_camera() {

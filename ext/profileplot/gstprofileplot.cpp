@@ -82,6 +82,7 @@ enum {
   PROP_DEVIATION_RANGE,
   PROP_THEME,
   PROP_SHOW_TEXT,
+  PROP_LEGEND,
 };
 
 #define GST_TYPE_PROFILE_PLOT_VIEW (profile_plot_view_get_type())
@@ -142,6 +143,7 @@ static void gst_profile_plot_set_property(GObject *object, guint prop_id, const 
     case PROP_DEVIATION_RANGE: s.plot.deviation_range_mm = g_value_get_double(value); break;
     case PROP_THEME: s.plot.theme = plot::Theme(g_value_get_enum(value)); break;
     case PROP_SHOW_TEXT: s.plot.show_text = g_value_get_boolean(value); break;
+    case PROP_LEGEND: s.plot.show_legend = g_value_get_boolean(value); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
@@ -164,6 +166,7 @@ static void gst_profile_plot_get_property(GObject *object, guint prop_id, GValue
     case PROP_DEVIATION_RANGE: g_value_set_double(value, s.plot.deviation_range_mm); break;
     case PROP_THEME: g_value_set_enum(value, int(s.plot.theme)); break;
     case PROP_SHOW_TEXT: g_value_set_boolean(value, s.plot.show_text); break;
+    case PROP_LEGEND: g_value_set_boolean(value, s.plot.show_legend); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
@@ -505,6 +508,12 @@ static void gst_profile_plot_class_init(GstProfilePlotClass *klass) {
       gobject_class, PROP_SHOW_TEXT,
       g_param_spec_boolean("show-text", "Show text",
                            "Draw the text block (timestamp, valid samples, diameter, ovality, sigma)",
+                           TRUE, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_LEGEND,
+      g_param_spec_boolean("legend", "Legend",
+                           "Cross-section: a legend of the marks drawn, bottom right (none when "
+                           "the frame has no room)",
                            TRUE, kParamReadWritePlaying));
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);

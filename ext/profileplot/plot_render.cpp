@@ -146,6 +146,11 @@ constexpr double kMaxPx = 1e6; /* coordinates are clamped here before the int co
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kFontScale = 0.4;
 constexpr int kLineHeight = 15;
+/* Cross-section legend: margin to the frame edge, inner padding, swatch width, swatch-text gap, px. */
+constexpr int kLegendMargin = 4;
+constexpr int kLegendPad = 4;
+constexpr int kLegendSwatch = 18;
+constexpr int kLegendGap = 6;
 
 enum class Align { Left, Right, Center };
 
@@ -177,18 +182,18 @@ class Canvas {
   static cv::Point fixed(const cv::Point2d &p) { return fixed(p.x, p.y); }
 
   void text(cv::Mat &target, const std::string &s, double x, double baseline, const Rgb &c,
-            Align align = Align::Left) const {
+            Align align = Align::Left, double font_scale = kFontScale) const {
     int base = 0;
-    const cv::Size size = cv::getTextSize(s, kFont, kFontScale, 1, &base);
+    const cv::Size size = cv::getTextSize(s, kFont, font_scale, 1, &base);
     double left = x;
     if (align == Align::Right) left = x - size.width;
     if (align == Align::Center) left = x - size.width / 2.0;
     cv::putText(target, s, cv::Point(int(std::lround(left)), int(std::lround(baseline))), kFont,
-                kFontScale, color(c), 1, cv::LINE_AA);
+                font_scale, color(c), 1, cv::LINE_AA);
   }
   void text(const std::string &s, double x, double baseline, const Rgb &c,
-            Align align = Align::Left) {
-    text(image_, s, x, baseline, c, align);
+            Align align = Align::Left, double font_scale = kFontScale) {
+    text(image_, s, x, baseline, c, align, font_scale);
   }
 
   /* A data point: an anti-aliased dot, or one pixel when there are very many. */
@@ -610,11 +615,151 @@ void draw_cross_section_text(Canvas &c, const Input &in, double nominal, size_t 
     c.text(lines[i], 8.0, 16.0 + double(i) * kLineHeight, c.palette().text);
 }
 
+/* ---- cross-section legend --------------------------------------------------------------------- */
+
+/* What one cross-section frame draws, so that its legend names exactly that. */
+struct CrossSectionMarks {
+  bool wall = false;          /* fitted wall (green) and its centre (x) */
+  bool nominal = false;       /* dashed nominal circle */
+  bool sectors = false;       /* grey arcs of the sectors the fit rejected */
+  bool points = false;        /* at least one drawable point */
+  bool coloured = false;      /* points coloured by deviation (a fit) */
+  bool rejected_grey = false; /* grey rejected points (no fit) */
+  bool interpolated = false;  /* orange rings of interpolated points */
+};
+
+CrossSectionMarks cross_section_marks(const Settings &s, const Input &in) {
+  CrossSectionMarks m;
+  const PipeFit *fit = in.fit;
+  m.wall = fit != nullptr;
+  m.nominal = s.nominal_diameter_mm > 0;
+  m.sectors = fit && !fit->outlier_sectors.empty();
+  m.coloured = fit != nullptr;
+  const bool tiny = in.count > kMaxDots;
+  for (size_t i = 0; i < in.count; ++i) {
+    const CloudPoint &pt = in.points[i];
+    if (!sane_mm(pt)) continue;
+    m.points = true;
+    m.rejected_grey |= !fit && rejected(pt, i, fit);
+    m.interpolated |= !tiny && (pt.flags & kFlagInterpolated) != 0;
+  }
+  return m;
+}
+
+enum class Swatch { Axis, Wall, Nominal, Sector, Dot, DeviationDots, RejectedDot, Ring };
+
+struct LegendEntry {
+  Swatch swatch;
+  const char *label;
+};
+
+std::vector<LegendEntry> legend_entries(const CrossSectionMarks &m) {
+  std::vector<LegendEntry> e{{Swatch::Axis, "camera axis"}};
+  if (m.wall) e.push_back({Swatch::Wall, "fitted wall"});
+  if (m.nominal) e.push_back({Swatch::Nominal, "nominal pipe"});
+  if (m.sectors) e.push_back({Swatch::Sector, "rejected sector"});
+  if (m.points) {
+    if (m.coloured)
+      e.push_back({Swatch::DeviationDots, "point: in/on/out"});
+    else
+      e.push_back({Swatch::Dot, "point"});
+  }
+  if (m.rejected_grey) e.push_back({Swatch::RejectedDot, "rejected point"});
+  if (m.interpolated) e.push_back({Swatch::Ring, "interpolated"});
+  return e;
+}
+
+void draw_swatch(Canvas &c, Swatch swatch, const cv::Point2d &left_mid) {
+  const Palette &p = c.palette();
+  cv::Mat &img = c.image();
+  const cv::Point2d mid = left_mid + cv::Point2d(kLegendSwatch / 2.0, 0);
+  const cv::Point2d a = left_mid, b = left_mid + cv::Point2d(kLegendSwatch, 0);
+  switch (swatch) {
+    case Swatch::Axis:
+      c.line(img, mid + cv::Point2d(-5, 0), mid + cv::Point2d(5, 0), c.color(p.axis));
+      c.line(img, mid + cv::Point2d(0, -5), mid + cv::Point2d(0, 5), c.color(p.axis));
+      break;
+    case Swatch::Wall: /* the wall and its centre's x, as drawn on the wall */
+      c.line(img, a, b, c.color(p.wall), 2);
+      c.line(img, mid + cv::Point2d(-4, -4), mid + cv::Point2d(4, 4), c.color(p.wall));
+      c.line(img, mid + cv::Point2d(-4, 4), mid + cv::Point2d(4, -4), c.color(p.wall));
+      break;
+    case Swatch::Nominal:
+      c.line(img, a, a + cv::Point2d(5, 0), c.color(p.nominal));
+      c.line(img, mid + cv::Point2d(-2, 0), mid + cv::Point2d(3, 0), c.color(p.nominal));
+      c.line(img, b - cv::Point2d(5, 0), b, c.color(p.nominal));
+      break;
+    case Swatch::Sector:
+      c.line(img, a, b, c.color(p.outlier), 3);
+      break;
+    case Swatch::Dot:
+      c.dot(img, mid, c.color(p.data), false);
+      break;
+    case Swatch::DeviationDots:
+      c.dot(img, a + cv::Point2d(2, 0), c.color(p.negative), false);
+      c.dot(img, mid, c.color(p.neutral), false);
+      c.dot(img, b - cv::Point2d(2, 0), c.color(p.positive), false);
+      break;
+    case Swatch::RejectedDot:
+      c.dot(img, mid, c.color(p.outlier), false);
+      break;
+    case Swatch::Ring:
+      c.dot(img, mid, c.color(p.data), false);
+      c.ring_marker(img, mid, c.color(p.interpolated));
+      break;
+  }
+}
+
+/* The legend's box at the bottom right, or nothing when it does not fit: it must stay right of
+ * the scale bar (at most a quarter of the width from x = 12), below the deviation bar (which
+ * ends at 0.7 H) and the frame's middle, and outside the circle that auto scale keeps every
+ * point, wall and nominal circle in (range >= 1.1 x their reach, so radius
+ * (min(W, H) / 2 - kCrossSectionInset) / 1.1 around the centre). */
+std::optional<cv::Rect> legend_box(int w, int h, int box_w, int box_h, bool deviation_bar) {
+  const int left = w - kLegendMargin - box_w, top = h - kLegendMargin - box_h;
+  if (left < w / 4 + 20 || top < h / 2) return std::nullopt;
+  if (deviation_bar && top < int(h * 0.7) + 10) return std::nullopt;
+  const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
+  const double nx = std::max(double(left), cx), ny = std::max(double(top), cy);
+  const double ring = (std::min(w, h) / 2.0 - kCrossSectionInset) / 1.1;
+  if (std::hypot(nx - cx, ny - cy) < ring + 2) return std::nullopt;
+  return cv::Rect(left, top, box_w, box_h);
+}
+
+/* The legend: one row per kind of mark this frame draws. Drawn first, so that data never hides
+ * under it; at the regular font if it fits, else at a smaller one, else not at all. */
+void draw_cross_section_legend(Canvas &c, const CrossSectionMarks &marks) {
+  const std::vector<LegendEntry> entries = legend_entries(marks);
+  struct Size {
+    double font;
+    int row;
+  };
+  for (const Size size : {Size{kFontScale, 13}, Size{0.3, 10}}) {
+    int text_w = 0, base = 0;
+    for (const LegendEntry &e : entries)
+      text_w = std::max(text_w, cv::getTextSize(e.label, kFont, size.font, 1, &base).width);
+    const int box_w = 2 * kLegendPad + kLegendSwatch + kLegendGap + text_w;
+    const int box_h = 2 * kLegendPad + size.row * int(entries.size());
+    const auto box = legend_box(c.width(), c.height(), box_w, box_h, marks.coloured);
+    if (!box) continue;
+    cv::rectangle(c.image(), *box, c.color(c.palette().grid), 1, cv::LINE_8);
+    for (size_t i = 0; i < entries.size(); ++i) {
+      /* Whole-pixel rows: the 1 px swatch lines keep their colour. */
+      const double mid_y = box->y + kLegendPad + size.row * int(i) + size.row / 2;
+      draw_swatch(c, entries[i].swatch, cv::Point2d(box->x + kLegendPad, mid_y));
+      c.text(entries[i].label, box->x + kLegendPad + kLegendSwatch + kLegendGap,
+             mid_y + size.row * 0.3, c.palette().text, Align::Left, size.font);
+    }
+    return;
+  }
+}
+
 void render_cross_section(Canvas &c, const Settings &s, const Input &in) {
   const int w = c.width(), h = c.height();
   const CrossSectionFrame frame{cv::Point2d((w - 1) / 2.0, (h - 1) / 2.0),
                                 cross_section_scale(s, w, h, in.points, in.count, in.fit)};
   const PipeFit *fit = in.fit;
+  if (s.show_legend) draw_cross_section_legend(c, cross_section_marks(s, in));
   draw_walls(c, frame, fit, s.nominal_diameter_mm);
   if (fit && !fit->outlier_sectors.empty()) draw_outlier_sectors(c, frame, *fit);
   /* Camera axis. */

@@ -61,6 +61,7 @@ struct Settings {
   double deviation_range_mm = 0;  /* colour-map half range; 0 = auto */
   Theme theme = Theme::Light;
   bool show_text = true;
+  bool show_legend = true; /* cross-section: the legend of the marks drawn, bottom right */
 };
 
 /* Byte offsets of red, green and blue within a pixel, the pixel size (3 or 4); any other byte

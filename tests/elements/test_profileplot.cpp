@@ -445,6 +445,132 @@ TEST(ProfilePlot, WithoutAFitNoWallIsDrawn) {
   EXPECT_EQ(green, 0u);
 }
 
+/* ---- the cross-section legend ---------------------------------------------------------------- */
+
+/* Where the documented legend may lie at 640x480: bottom right, below the deviation bar
+ * (0.7 H + 10), right of the frame's middle and outside the circle auto scale keeps the data in
+ * ((min(W, H) / 2 - 8) / 1.1 px around the centre). */
+bool in_legend_corner(const Image &img, int x, int y) {
+  const double ring = (std::min(img.width, img.height) / 2.0 - 8) / 1.1;
+  return x >= img.width / 2 && y >= int(img.height * 0.7) + 10 &&
+         std::hypot(x - (img.width - 1) / 2.0, y - (img.height - 1) / 2.0) >= ring;
+}
+
+/* The legend's frame: the bounding box of the light grid colour in the corner. */
+struct Box {
+  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  bool empty() const { return x1 < x0; }
+};
+Box legend_frame(const Image &img) {
+  Box b;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const Rgb &c = img.at(x, y);
+      if (in_legend_corner(img, x, y) && c.r == 226 && c.g == 226 && c.b == 226) {
+        b.x0 = std::min(b.x0, x), b.y0 = std::min(b.y0, y);
+        b.x1 = std::max(b.x1, x), b.y1 = std::max(b.y1, y);
+      }
+    }
+  return b;
+}
+
+/* Pixels of the swatch column (left 4 .. 22 px inside the frame, left of the labels). */
+template <class Pick>
+size_t swatch_pixels(const Image &img, const Box &b, Pick pick) {
+  size_t n = 0;
+  for (int y = b.y0 + 1; y < b.y1; ++y)
+    for (int x = b.x0 + 3; x <= std::min(b.x1 - 1, b.x0 + 23); ++x) n += pick(img.at(x, y));
+  return n;
+}
+
+bool is_white(const Rgb &c) { return c.r == 255 && c.g == 255 && c.b == 255; }
+
+/* Renders `make()` with and without the legend; asserts that the legend changes nothing
+ * outside its corner and that without it the corner is empty. Returns the frame with it. */
+template <class Make>
+Image render_with_and_without_legend(const std::string &props, Make make) {
+  Plot with(props), without(props + " legend=false");
+  with.set_caps(cloud_caps(720));
+  without.set_caps(cloud_caps(720));
+  const Image a = with.render(make()), b = without.render(make());
+  EXPECT_EQ(a.width, 640);
+  EXPECT_EQ(a.height, 480);
+  size_t outside_changed = 0, corner_changed = 0, corner_ink_without = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const Rgb &p = a.at(x, y), &q = b.at(x, y);
+      const bool same = p.r == q.r && p.g == q.g && p.b == q.b;
+      if (in_legend_corner(a, x, y)) {
+        corner_changed += !same;
+        corner_ink_without += !is_white(q);
+      } else {
+        outside_changed += !same;
+      }
+    }
+  EXPECT_EQ(outside_changed, 0u) << "the legend must not touch the data area";
+  EXPECT_EQ(corner_ink_without, 0u) << "legend=false draws nothing in the corner";
+  EXPECT_GT(corner_changed, 300u) << "the legend is drawn in the corner";
+  return a;
+}
+
+GstBuffer *fit_only() {
+  GstBuffer *b = new_cloud_buffer(720); /* no points: only the overlay */
+  attach_fit(b, round_fit(6.0, -4.0, 40.0, 720));
+  return b;
+}
+
+TEST(ProfilePlot, LegendNamesTheWallAndNominalCircleWhenDrawn) {
+  const Image with_nominal = render_with_and_without_legend(
+      "scale=0.25 show-text=false nominal-diameter=85", [] { return fit_only(); });
+  const Image no_nominal =
+      render_with_and_without_legend("scale=0.25 show-text=false", [] { return fit_only(); });
+  const Box a = legend_frame(with_nominal), b = legend_frame(no_nominal);
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  /* Rows: camera axis, wall, nominal against camera axis, wall: one row more. */
+  EXPECT_GT(a.y1 - a.y0, b.y1 - b.y0 + 8);
+  EXPECT_GT(swatch_pixels(with_nominal, a, is_wall_green), 20u) << "the wall's green swatch";
+  EXPECT_GT(swatch_pixels(no_nominal, b, is_wall_green), 20u);
+  /* The dashed grey swatch (3 dashes of 5-6 px) on top of the axis cross's anti-aliasing. */
+  EXPECT_GE(swatch_pixels(with_nominal, a, is_grey), swatch_pixels(no_nominal, b, is_grey) + 12)
+      << "the nominal circle's grey swatch";
+  /* No points: no point swatch (data blue, deviation blue/red). */
+  EXPECT_EQ(swatch_pixels(with_nominal, a, is_data_blue), 0u);
+}
+
+TEST(ProfilePlot, LegendWithoutAFitHasNoWallEntry) {
+  const Image img = render_with_and_without_legend("scale=0.25 show-text=false", [] {
+    GstBuffer *b = ring_cloud(720, 40.0, 6.0, -4.0);
+    PipeFit invalid;
+    invalid.valid = false;
+    invalid.reason = "too few points";
+    attach_fit(b, invalid);
+    return b;
+  });
+  const Box box = legend_frame(img);
+  ASSERT_FALSE(box.empty());
+  size_t green = 0;
+  for (const Rgb &c : img.pixels) green += is_wall_green(c);
+  EXPECT_EQ(green, 0u) << "no wall, no wall entry";
+  EXPECT_GT(swatch_pixels(img, box, is_data_blue), 4u) << "the point swatch";
+}
+
+TEST(ProfilePlot, LegendLeftOutOfTinyFramesWithoutHarm) {
+  for (const char *size : {"width=64 height=64", "width=64 height=480", "width=200 height=150"}) {
+    Plot with(std::string("show-text=false nominal-diameter=85 ") + size);
+    Plot without(std::string("show-text=false nominal-diameter=85 legend=false ") + size);
+    with.set_caps(cloud_caps(720));
+    without.set_caps(cloud_caps(720));
+    const Image a = with.render(fit_only()), b = without.render(fit_only());
+    ASSERT_EQ(a.pixels.size(), b.pixels.size()) << size;
+    size_t differ = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+      differ += a.pixels[i].r != b.pixels[i].r || a.pixels[i].g != b.pixels[i].g ||
+                a.pixels[i].b != b.pixels[i].b;
+    EXPECT_EQ(differ, 0u) << size << ": no room, no legend";
+  }
+}
+
 TEST(ProfilePlot, DeviationsColouredBySign) {
   /* Ring of radius 50 with +1 mm (outward) for 0..90 deg and -1 mm (inward) for 180..270. */
   const int n = 720;

@@ -52,8 +52,9 @@ gst-launch-1.0 -q -e laserscenesrc scene=conveyor scene-file=blocks.yaml camera=
   p. ! queue ! heightmap pixel-size=0.5 location=map.yaml ! pngenc ! \
     filesink location=map.png async=false
 
-python3 - "$speed" <<'PY' || fail "measurements"
-import csv, math, struct, sys, zlib
+PYTHONPATH="$root/tests/pipelines" python3 - "$speed" <<'PY' || fail "measurements"
+import csv, math, struct, sys
+from pngread import read_map_yaml, read_png, sample16
 speed, fps = float(sys.argv[1]), 30.0
 blocks = [(-75, -40.1, 50, 40, 20), (10, -55.2, 40, 30, 45), (85, -35.15, 30, 34, 58)]
 def load(name):
@@ -126,29 +127,14 @@ print("models: %d common points, median %.3f, 95th percentile %.3f, max %.3f mm"
       % (len(d), d[len(d) // 2], p95, worst))
 ok &= p95 <= 0.2 and worst <= 0.3 and len(d) > 50000
 # the height map: block tops at their heights
-grid = {}
-for line in open("map.yaml"):
-    if ":" in line and not line.startswith(("%", "#")):
-        k, v = line.split(":", 1)
-        grid[k.strip()] = v.strip()
-data = open("map.png", "rb").read()
-i, idat = 8, b""
-while i < len(data):
-    n = struct.unpack(">I", data[i:i + 4])[0]
-    if data[i + 4:i + 8] == b"IHDR":
-        w, h, depth = struct.unpack(">IIB", data[i + 8:i + 17])
-    if data[i + 4:i + 8] == b"IDAT":
-        idat += data[i + 8:i + 8 + n]
-    i += 12 + n
-assert depth == 16, "a 16-bit map"
-raw = zlib.decompress(idat)
-stride = 1 + 2 * w
-assert all(raw[r * stride] == 0 for r in range(h)), "unfiltered rows"
+grid = read_map_yaml("map.yaml")
+w, h, depth, channels, rows = read_png("map.png")
+assert depth == 16 and channels == 1, "a 16-bit map"
 px, x0, y0 = float(grid["pixel_size_mm"]), float(grid["x_first_mm"]), float(grid["y_first_mm"])
 zo, zs = float(grid["z_offset_mm"]), float(grid["z_scale_mm"])
 for (cx, cy, length, width, height) in blocks:
     c, r = round((cx - x0) / px), round((y0 - cy) / px)
-    v = struct.unpack(">H", raw[r * stride + 1 + 2 * c:r * stride + 3 + 2 * c])[0]
+    v = sample16(rows[r], c)
     check("map at block %g mm" % height, zo + v * zs, height, 0.25)
 sys.exit(0 if ok else 1)
 PY

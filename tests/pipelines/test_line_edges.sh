@@ -27,8 +27,9 @@ status=0
 laser3d-bud-tops --map scan/scan-map.png --grid scan/scan-map.yaml --csv tops.csv > tops.log || status=$?
 cat tops.log
 [ "$status" -eq 3 ] || fail "laser3d-bud-tops: exit status $status, expected 3 (no top found)"
-python3 - <<'PY' || fail "default scan"
-import csv, struct, zlib
+PYTHONPATH="$root/tests/pipelines" python3 - <<'PY' || fail "default scan"
+import csv, struct
+from pngread import read_map_yaml, read_png, sample16
 data = open("scan/scan.ply", "rb").read()
 end = data.index(b"end_header\n") + len(b"end_header\n")
 header = data[:end].decode().splitlines()
@@ -39,40 +40,11 @@ size = 4 * len(props)
 z = [struct.unpack_from("<f", data, end + i * size + 8)[0] for i in range(count)]
 below = sum(1 for v in z if v < -5)
 print("scan.ply: %d points, lowest z %.2f mm, %d below -5 mm" % (count, min(z), below))
-grid = {}
-for line in open("scan/scan-map.yaml"):
-    if ":" in line and not line.startswith(("%", "#")):
-        k, v = line.split(":", 1)
-        grid[k.strip()] = v.strip()
-png = open("scan/scan-map.png", "rb").read()
-i, idat = 8, b""
-while i < len(png):
-    n = struct.unpack(">I", png[i:i + 4])[0]
-    if png[i + 4:i + 8] == b"IHDR":
-        w, h = struct.unpack(">II", png[i + 8:i + 16])
-    if png[i + 4:i + 8] == b"IDAT":
-        idat += png[i + 8:i + 8 + n]
-    i += 12 + n
-raw = zlib.decompress(idat)
-# the PNG filters (OpenCV's writer uses them), 2 bytes per pixel
-bpp, stride = 2, 2 * w
-rows, prev = [], bytearray(stride)
-for r in range(h):
-    ftype, line = raw[r * (stride + 1)], bytearray(raw[r * (stride + 1) + 1:(r + 1) * (stride + 1)])
-    for k in range(stride):
-        a = line[k - bpp] if k >= bpp else 0
-        b, c = prev[k], prev[k - bpp] if k >= bpp else 0
-        if ftype == 1: line[k] = (line[k] + a) & 255
-        elif ftype == 2: line[k] = (line[k] + b) & 255
-        elif ftype == 3: line[k] = (line[k] + (a + b) // 2) & 255
-        elif ftype == 4:
-            p = a + b - c
-            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-            line[k] = (line[k] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-    rows.append(line)
-    prev = line
+grid = read_map_yaml("scan/scan-map.yaml")
+w, h, depth, channels, rows = read_png("scan/scan-map.png")
+assert depth == 16 and channels == 1, "a 16-bit height map"
 zo, zs = float(grid["z_offset_mm"]), float(grid["z_scale_mm"])
-values = [struct.unpack_from(">H", line, 2 * c)[0] for line in rows for c in range(w)]
+values = [sample16(line, c) for line in rows for c in range(w)]
 cells = [zo + zs * v for v in values if v != 0]
 low_cells = sum(1 for v in cells if v < -5)
 tops = list(csv.DictReader(open("tops.csv")))

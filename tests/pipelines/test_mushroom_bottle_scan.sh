@@ -39,8 +39,9 @@ SCENE_FILE=$work/bottle.yaml CALIB=$work/calib EXTENT="-45 65 -110 0" \
   "$root/pipelines/mushroom-bottle-scan.sh" "$work/out" | tee scan.log
 [ -s out/scan.ply ] || fail "no PLY"
 
-python3 - <<'PY' || fail "bud tops"
+PYTHONPATH="$root/tests/pipelines" python3 - <<'PY' || fail "bud tops"
 import csv, math, struct
+from pngread import read_png
 bottle = (10.0, -55.0, 105.0)
 buds = [(-14, 8, 22), (12, -6, 17), (16, 19, 12), (-9, -22, 9), (2, 28, 7)]
 truth = [(bottle[0] + dx, bottle[1] + dy, bottle[2] + h) for dx, dy, h in buds]
@@ -54,32 +55,8 @@ for t in truth:
     ok &= good
     print("  bud top (%6.1f, %6.1f, %6.1f): found (%7.2f, %7.2f, %7.2f), error %.3f mm %s"
           % (t + (best or (0, 0, 0)) + (err, "ok" if good else "FAIL")))
-import zlib
-def read_png(path):  # 8-bit RGB/BGR PNG (OpenCV's imencode), every filter type
-    data = open(path, "rb").read()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    pos, idat = 8, b""
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, colour = struct.unpack(">IIBB", body[:10])
-            assert depth == 8 and colour == 2, (depth, colour)
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    raw, stride, rows, prev = zlib.decompress(idat), w * 3, [], bytearray(w * 3)
-    for y in range(h):
-        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - 3] if i >= 3 else 0
-            b, c = prev[i], (prev[i - 3] if i >= 3 else 0)
-            pred = [0, a, b, (a + b) // 2, min((a, b, c), key=lambda v: abs(a + b - c - v))][f]
-            line[i] = (line[i] + pred) & 255
-        rows.append(line)
-        prev = line
-    return w, h, rows
-w, h, rows = read_png("out/bud-tops.png")
+w, h, depth, channels, rows = read_png("out/bud-tops.png")
+assert depth == 8 and channels == 3, (depth, channels)
 px = lambda x, y: tuple(rows[y][3 * x:3 * x + 3])  # R, G, B
 print("picture %dx%d" % (w, h))
 ok &= w >= 200 and h >= 200

@@ -27,8 +27,9 @@ for f in pipe.ply pipe-profile.png pipe-camera.png pipe-fit.log; do
 done
 [ "$(grep -c 'valid=(boolean)true' "$WORK/out/pipe-fit.log")" -eq $FRAMES ] || fail "$FRAMES valid pipe fits expected"
 
-python3 - "$WORK/demo.log" "$WORK/out" "$FRAMES" <<'PY'
-import math, re, struct, sys, zlib
+PYTHONPATH="$ROOT/tests/pipelines" python3 - "$WORK/demo.log" "$WORK/out" "$FRAMES" <<'PY'
+import math, re, struct, sys
+from pngread import read_png
 log, out, frames = open(sys.argv[1]).read(), sys.argv[2], int(sys.argv[3])
 
 m = re.search(r"deepest point (-?[0-9.]+) mm at ([0-9.]+) deg", log)
@@ -68,36 +69,10 @@ assert 90 < depths[len(depths) // 2] < 135, f"median depth {depths[len(depths) /
 print(f"ok: pipe.ply, {count} points, median distance from the axis {median:.2f} mm")
 
 def png_gray(path):
-    """Decodes an 8-bit PNG (gray, RGB or RGBA, no interlace) to rows of gray values."""
-    d = open(path, "rb").read()
-    assert d[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
-    pos, idat, info = 8, b"", None
-    while pos < len(d):
-        n, kind = struct.unpack(">I4s", d[pos:pos + 8])
-        body = d[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            info = struct.unpack(">IIBBBBB", body)
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    w, h, depth, color, _, _, interlace = info
-    assert depth == 8 and interlace == 0, info
-    bpp = {0: 1, 2: 3, 4: 2, 6: 4}[color]
-    raw, stride, rows, prev = zlib.decompress(idat), w * bpp, [], bytearray(w * bpp)
-    for y in range(h):
-        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
-            if f == 1: line[i] = (line[i] + a) & 255
-            elif f == 2: line[i] = (line[i] + b) & 255
-            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c; pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append([line[x * bpp] if bpp < 3 else sum(line[x * bpp:x * bpp + 3]) // 3 for x in range(w)])
-        prev = line
-    return w, h, rows
+    """An 8-bit PNG (gray, RGB or RGBA) as rows of gray values."""
+    w, h, depth, ch, rows = read_png(path)
+    assert depth == 8, f"{path}: {depth}-bit"
+    return w, h, [[line[x * ch] if ch < 3 else sum(line[x * ch:x * ch + 3]) // 3 for x in range(w)] for line in rows]
 
 w, h, plot = png_gray(f"{out}/pipe-profile.png")
 assert (w, h) == (640, 480), (w, h)

@@ -70,14 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     if (options & 0x20) {
       if (chunks.next(&chunk)) text = fuzz::CapsGrammar(chunk.bytes, chunk.length).caps();
     } else {
-      ProfileInfo info;
-      info.samples = 720;
-      info.geometry = ProfileGeometry::Columns;
-      info.image_width = 720;
-      info.image_height = 256;
-      CapsPtr media(info.to_caps());
-      GCharPtr valid(gst_caps_to_string(media.get()));
-      text = valid.get();
+      text = fuzz::valid_profile_caps_text();
     }
     if (StreamPtr stream = describe_stream_string(text, config.max_samples))
       d.set_out_of_band_caps(1, stream);

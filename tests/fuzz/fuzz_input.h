@@ -9,12 +9,28 @@
 #include "caps_grammar.h"
 #include "polar_rtp_format.h"
 
+#include <laser3d/gst/gst_util.h>
+#include <laser3d/gst/media.h>
+
 #include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
 
 namespace laser3d::fuzz {
+
+/* The caps text of a valid 720-sample polar profile: what a well-behaved sender announces when
+ * the input does not supply caps of its own. */
+inline std::string valid_profile_caps_text() {
+  ProfileInfo info;
+  info.samples = 720;
+  info.geometry = ProfileGeometry::Columns;
+  info.image_width = 720;
+  info.image_height = 256;
+  CapsPtr media(info.to_caps());
+  GCharPtr text(gst_caps_to_string(media.get()));
+  return text.get();
+}
 
 struct Chunk {
   uint8_t control = 0;

@@ -42,14 +42,7 @@ GstCaps *rtp_caps(bool with_sdp_caps, const std::string &sdp_text) {
   if (with_sdp_caps) {
     std::string text = sdp_text;
     if (text.empty()) {
-      ProfileInfo info;
-      info.samples = 720;
-      info.geometry = ProfileGeometry::Columns;
-      info.image_width = 720;
-      info.image_height = 256;
-      CapsPtr media(info.to_caps());
-      GCharPtr valid(gst_caps_to_string(media.get()));
-      text = valid.get();
+      text = fuzz::valid_profile_caps_text();
     }
     GCharPtr b64(g_base64_encode(reinterpret_cast<const guchar *>(text.data()), text.size()));
     gst_caps_set_simple(caps, "caps", G_TYPE_STRING, b64.get(), "capsid", G_TYPE_STRING, "1",

@@ -424,7 +424,8 @@ static GstFlowReturn gst_point_cloud_sink_render(GstBaseSink *sink, GstBuffer *b
   if (!file.has_header()) file.set_header(header_for(st));
   file.append(st.bytes, records);
   file.end_frame();
-  if (snapshot_due(st, buffer)) {
+  /* snapshot_due() first: it keeps the interval's clock running */
+  if (snapshot_due(st, buffer) || file.commit_needed()) {
     st.frames_at_last_snapshot = st.frames;
     std::string error;
     if (!file.commit(&error)) {

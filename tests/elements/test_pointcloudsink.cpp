@@ -138,11 +138,11 @@ bool wait_points_written(GstHarness *h, guint64 points) {
   return false;
 }
 
-test::HarnessPtr make_sink(const std::string &props) {
+test::HarnessPtr make_sink(const std::string &props, int points = 7) {
   test::HarnessPtr h = gst_harness_new_parse(("pointcloudsink " + props).c_str());
   CloudInfo info;
   info.organized = true;
-  info.points = 7;
+  info.points = points;
   CapsPtr caps(info.to_caps());
   gst_harness_set_src_caps(h, caps.release());
   return h;
@@ -282,6 +282,42 @@ TEST(PointCloudSink, SnapshotEverySecondByDefault) {
   EXPECT_EQ(parse_ply(data).vertices.size(), 55u);
   EXPECT_NE(data.find("comment frames 11\n"), std::string::npos);
   h.reset();
+}
+
+/* Waits (bounded: 30 s) until the file on disk counts at least `points`; the count reached. */
+guint64 wait_points_at_least(GstHarness *h, guint64 points) {
+  GstElement *sink = laser3d::test::harness_element(h, "pointcloudsink");
+  guint64 written = 0;
+  for (int i = 0; i < 6000; ++i) {
+    g_object_get(sink, "points-written", &written, nullptr);
+    if (written >= points) break;
+    g_usleep(5000);
+  }
+  return written;
+}
+
+/* Issue 18 item 6: with snapshots only at EOS (interval 0), or a sender whose timestamps never
+ * advance, the recording used to stay in memory until EOS (the whole run). It must stay below
+ * RecordingFile's 8 MiB commit size (16-byte records) plus one buffer. */
+TEST(PointCloudSink, MemoryIsBoundedWhateverTheSnapshotRule) {
+  constexpr int kPoints = 65536;                 /* 2/3 of them finite: 43691 records */
+  constexpr uint64_t kRecords = 43691, kFrames = 40; /* 28 MB of binary PLY */
+  constexpr uint64_t kBound = (uint64_t(8) << 20) / 16 + kRecords;
+  for (const char *rule : {"snapshot-interval=0", "snapshot-interval=1"}) {
+    SCOPED_TRACE(rule);
+    TempDir dir;
+    const std::string path = dir.file("long.ply");
+    test::HarnessPtr h = make_sink("location=" + path + " " + rule, kPoints);
+    for (uint64_t f = 0; f < kFrames; ++f) /* one PTS for every buffer under the 1 s rule */
+      ASSERT_EQ(gst_harness_push(h, make_cloud(kPoints, int(f), 0)), GST_FLOW_OK);
+    /* what is not on disk before EOS is what the sink holds in memory */
+    const uint64_t appended = kRecords * kFrames;
+    EXPECT_GE(wait_points_at_least(h, appended - kBound), appended - kBound)
+        << "points kept in memory before EOS";
+    ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+    EXPECT_EQ(parse_ply(laser3d::test::read_file(path)).vertices.size(), kRecords * kFrames);
+    h.reset();
+  }
 }
 
 TEST(PointCloudSink, CsvOfProfiles) {

@@ -154,7 +154,8 @@ void RecordingFile::append(const std::string &bytes, uint64_t records) {
 }
 
 bool RecordingFile::commit(std::string *error) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(mutex_);
+  idle_.wait(lock, [this] { return queued_.size() < kMaxQueuedBytes || !error_.empty(); });
   if (!error_.empty()) {
     if (error) *error = error_;
     return false;

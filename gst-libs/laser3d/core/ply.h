@@ -85,7 +85,14 @@ class RecordingFile {
   void set_header(Header header); /* once, before the first append */
   void append(const std::string &bytes, uint64_t records);
   void end_frame() { ++frames_; }
-  /* Hands over what was appended; false (and *error) when the writer failed before. */
+  /* Memory stays bounded whatever the caller's snapshot rule (an interval of 0, a sender whose
+   * timestamps never advance): the caller commits when this says so, and commit() waits for
+   * the writer while more than kMaxQueuedBytes are still on their way to the disk. */
+  static constexpr size_t kCommitBytes = size_t(8) << 20;
+  static constexpr size_t kMaxQueuedBytes = size_t(64) << 20;
+  bool commit_needed() const { return pending_.size() >= kCommitBytes; }
+  /* Hands over what was appended (waiting while the writer is kMaxQueuedBytes behind: the
+   * disk's pace, never unbounded memory); false (and *error) when the writer failed before. */
   bool commit(std::string *error);
   /* The complete file at `path`: waits for the writer, exact size, fsync, rename if needed. */
   bool finish(std::string *error);

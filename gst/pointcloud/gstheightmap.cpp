@@ -46,10 +46,9 @@ namespace {
 
 enum class Reduce { Mean, Max, Min };
 
-/* The automatic snapshot interval of a live scan, s of stream time. A snapshot rasterises the
- * whole scan so far (with automatic extents it replays every cloud), so it is also spaced to at
- * least kSnapshotCostFactor x its own last duration: snapshots take at most 1/20 of the
- * streaming thread however long the scan grows. */
+/* The automatic snapshot interval of a live scan, s of stream time. A snapshot turns the whole
+ * grid into the map, so it is also spaced to at least kSnapshotCostFactor x its own last
+ * duration: snapshots take at most 1/20 of the streaming thread however large the grid grows. */
 constexpr double kLiveSnapshotInterval = 10.0;
 constexpr double kSnapshotCostFactor = 20.0;
 
@@ -90,6 +89,30 @@ class Accumulator {
     splat_count_.assign(cells, 0);
   }
   const HeightMapGrid &grid() const { return grid_; }
+
+  /* The same accumulation on another grid of the same pixel lattice (a larger one as a scan
+   * with automatic extents grows, or the window of the data's extent): every cell the two grids
+   * share keeps its sums and counts, new cells are empty. */
+  Accumulator regridded(const HeightMapGrid &grid) const {
+    Accumulator out;
+    out.reset(grid, reduce_);
+    /* cell (r, c) of `grid` is cell (r + dr, c + dc) here; whole cells by construction */
+    const long dc = std::lround((grid.x_first_mm - grid_.x_first_mm) / grid_.pixel_mm);
+    const long dr = std::lround((grid_.y_first_mm - grid.y_first_mm) / grid_.pixel_mm);
+    const long c0 = std::max(0L, -dc), c1 = std::min(long(grid.width), long(grid_.width) - dc);
+    const long r0 = std::max(0L, -dr), r1 = std::min(long(grid.height), long(grid_.height) - dr);
+    for (long r = r0; r < r1; ++r) {
+      for (long c = c0; c < c1; ++c) {
+        const size_t to = size_t(r) * size_t(grid.width) + size_t(c);
+        const size_t from = size_t(r + dr) * size_t(grid_.width) + size_t(c + dc);
+        out.surface_[to] = surface_[from];
+        out.surface_count_[to] = surface_count_[from];
+        out.splat_[to] = splat_[from];
+        out.splat_count_[to] = splat_count_[from];
+      }
+    }
+    return out;
+  }
 
   /* A point that belongs to no filled triangle: it fills its cell where no triangle does. */
   void add_point(const Point &p) {
@@ -274,6 +297,13 @@ class Resampler {
     previous_used_.clear();
   }
   const HeightMapGrid &grid() const { return acc_.grid(); }
+  bool ready() const { return acc_.grid().width > 0; }
+  void regrid(const HeightMapGrid &grid) { acc_ = acc_.regridded(grid); }
+  Resampler regridded(const HeightMapGrid &grid) const {
+    Resampler out = *this;
+    out.regrid(grid);
+    return out;
+  }
   void add(const std::vector<Point> &cloud, bool organized) {
     if (!organized) {
       flush_previous();
@@ -311,10 +341,9 @@ class Resampler {
 struct State {
   Settings active;
   bool organized = false;
-  std::vector<std::vector<Point>> clouds; /* automatic extents: the whole scan */
-  std::vector<bool> organized_at;         /* ... and whether each cloud was organized */
-  Resampler fixed;                        /* fixed extents: accumulated so far */
-  bool fixed_ready = false;
+  /* The scan accumulated so far: on the fixed grid, or (automatic extents) on a grid that grows
+   * with the data in steps (growth_cells()), so that memory is the grid's, never the points'. */
+  Resampler accumulated;
   size_t clouds_seen = 0, points_seen = 0;
   GstClockTime first_pts = GST_CLOCK_TIME_NONE, end_time = GST_CLOCK_TIME_NONE;
   GstClockTime last_emit_pts = GST_CLOCK_TIME_NONE;
@@ -398,23 +427,27 @@ static void axis_extent(bool automatic, double lo, double hi, double data_lo, do
   *first_centre = lo + 0.5 * pixel;
 }
 
-static bool make_grid(GstHeightMap *self, HeightMapGrid *grid) {
-  State &st = self->state;
-  const Settings &s = st.active;
-  if (s.automatic_x() || s.automatic_y()) {
-    if (!(st.min_x <= st.max_x)) return false; /* no point yet */
-  }
+struct Extent {
+  double x_lo, x_hi, y_lo, y_hi; /* mm; used on the automatic axes only */
+};
+
+/* The grid of the properties' extents and, on the automatic axes, of `data`; false when it is
+ * too large (an error posted when `report`). */
+static bool grid_of_extent(GstHeightMap *self, const Extent &data, bool report,
+                           HeightMapGrid *grid) {
+  const Settings &s = self->state.active;
   double x_first = 0, y_low_centre = 0;
   int w = 0, h = 0;
-  axis_extent(s.automatic_x(), s.x_min, s.x_max, st.min_x, st.max_x, s.pixel_mm, &x_first, &w);
-  axis_extent(s.automatic_y(), s.y_min, s.y_max, st.min_y, st.max_y, s.pixel_mm, &y_low_centre,
+  axis_extent(s.automatic_x(), s.x_min, s.x_max, data.x_lo, data.x_hi, s.pixel_mm, &x_first, &w);
+  axis_extent(s.automatic_y(), s.y_min, s.y_max, data.y_lo, data.y_hi, s.pixel_mm, &y_low_centre,
               &h);
   if (int64_t(w) * h > kMaxCells || w > 16384 || h > 16384) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
-                      ("heightmap: a %dx%d grid is too large (at most 16384 per side and %lld "
-                       "cells): raise pixel-size or set x-min/x-max/y-min/y-max",
-                       w, h, (long long)kMaxCells),
-                      (nullptr));
+    if (report)
+      GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                        ("heightmap: a %dx%d grid is too large (at most 16384 per side and %lld "
+                         "cells): raise pixel-size or set x-min/x-max/y-min/y-max",
+                         w, h, (long long)kMaxCells),
+                        (nullptr));
     return false;
   }
   grid->width = w;
@@ -427,7 +460,52 @@ static bool make_grid(GstHeightMap *self, HeightMapGrid *grid) {
   return true;
 }
 
-/* ---- output ---------------------------------------------------------------------------- */
+/* The map's grid: the properties' extents, or the data's extent rounded out to whole pixels. */
+static bool make_grid(GstHeightMap *self, HeightMapGrid *grid) {
+  State &st = self->state;
+  const Settings &s = st.active;
+  if (s.automatic_x() || s.automatic_y()) {
+    if (!(st.min_x <= st.max_x)) return false; /* no point yet */
+  }
+  return grid_of_extent(self, {st.min_x, st.max_x, st.min_y, st.max_y}, true, grid);
+}
+
+/* Automatic extents: the accumulated grid grown, when the data outgrow it, to cover them with
+ * room to spare on the side that grew (half its length, at least 64 cells), so that the copies
+ * cost O(1) per cell over a scan; false (error posted) when the data's grid is too large. */
+static bool cover_the_data(GstHeightMap *self) {
+  State &st = self->state;
+  const Settings &s = st.active;
+  if (!(st.min_x <= st.max_x)) return true; /* no valid point yet: nothing to cover */
+  HeightMapGrid needed;
+  if (!make_grid(self, &needed)) return false;
+  /* cell centres of the grid so far (lattice points: no rounding at the cell edges) */
+  Extent grown{st.min_x, st.max_x, st.min_y, st.max_y};
+  if (st.accumulated.ready()) {
+    const HeightMapGrid &g = st.accumulated.grid();
+    const double px = s.pixel_mm;
+    const double x_lo = g.x_first_mm, x_hi = g.x_first_mm + (g.width - 1) * px;
+    const double y_hi = g.y_first_mm, y_lo = g.y_first_mm - (g.height - 1) * px;
+    const double last_x = needed.x_first_mm + (needed.width - 1) * px;
+    const double low_y = needed.y_first_mm - (needed.height - 1) * px;
+    const double eps = 0.25 * px;
+    if (needed.x_first_mm >= x_lo - eps && last_x <= x_hi + eps && needed.y_first_mm <= y_hi + eps &&
+        low_y >= y_lo - eps)
+      return true;
+    const double more_x = std::max(64, g.width / 2) * px, more_y = std::max(64, g.height / 2) * px;
+    grown.x_lo = needed.x_first_mm < x_lo - eps ? st.min_x - more_x : x_lo;
+    grown.x_hi = last_x > x_hi + eps ? st.max_x + more_x : x_hi;
+    grown.y_lo = low_y < y_lo - eps ? st.min_y - more_y : y_lo;
+    grown.y_hi = needed.y_first_mm > y_hi + eps ? st.max_y + more_y : y_hi;
+  }
+  HeightMapGrid grid;
+  if (!grid_of_extent(self, grown, false, &grid)) grid = needed; /* no room to spare */
+  if (st.accumulated.ready())
+    st.accumulated.regrid(grid);
+  else
+    st.accumulated.reset(grid, s);
+  return true;
+}
 
 /* The map of the scan so far into *grid and *values; FALSE with *ret set when there is none
  * (no valid point yet: GST_FLOW_OK) or the grid cannot be made. */
@@ -436,18 +514,17 @@ static bool build_map(GstHeightMap *self, HeightMapGrid *grid, std::vector<uint1
   State &st = self->state;
   const Settings &s = st.active;
   *ret = GST_FLOW_OK;
-  if (st.points_seen == 0) return false;
-  Resampler replay;
-  const Resampler *acc = &st.fixed;
-  if (s.automatic_x() || s.automatic_y()) {
+  if (st.points_seen == 0 || !st.accumulated.ready()) return false;
+  Resampler window;
+  const Resampler *acc = &st.accumulated;
+  if (s.automatic_x() || s.automatic_y()) { /* the data's extent out of the grown grid */
     HeightMapGrid g;
     if (!make_grid(self, &g)) {
       *ret = GST_FLOW_ERROR;
       return false;
     }
-    replay.reset(g, s);
-    for (size_t k = 0; k < st.clouds.size(); ++k) replay.add(st.clouds[k], st.organized_at[k]);
-    acc = &replay;
+    window = st.accumulated.regridded(g);
+    acc = &window;
   }
   *grid = acc->grid();
   *values = acc->values(s.fill_holes, filled);
@@ -458,6 +535,8 @@ static std::string base_name(const std::string &path) {
   const size_t slash = path.rfind('/');
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
+
+/* ---- output ---------------------------------------------------------------------------- */
 
 /* The sidecar YAML (naming the image when there is one) and the PNG, each atomically. */
 static bool write_map_files(GstHeightMap *self, const HeightMapGrid &grid,
@@ -673,17 +752,14 @@ static GstFlowReturn gst_height_map_chain(GstPad *, GstObject *parent, GstBuffer
     st.end_time = pts + (GST_BUFFER_DURATION_IS_VALID(buffer) ? GST_BUFFER_DURATION(buffer) : 0);
 
   if (s.automatic_x() || s.automatic_y()) {
-    st.clouds.push_back(std::move(cloud));
-    st.organized_at.push_back(st.organized);
-  } else {
-    if (!st.fixed_ready) {
-      HeightMapGrid grid;
-      if (!make_grid(self, &grid)) return GST_FLOW_ERROR;
-      st.fixed.reset(grid, s);
-      st.fixed_ready = true;
-    }
-    st.fixed.add(cloud, st.organized);
+    if (!cover_the_data(self)) return GST_FLOW_ERROR;
+  } else if (!st.accumulated.ready()) {
+    HeightMapGrid grid;
+    if (!make_grid(self, &grid)) return GST_FLOW_ERROR;
+    st.accumulated.reset(grid, s);
   }
+  /* not ready: automatic extents and no valid point yet, which leaves nothing to add */
+  if (st.accumulated.ready()) st.accumulated.add(cloud, st.organized);
 
   if (s.emit_interval_s > 0 && GST_CLOCK_TIME_IS_VALID(pts)) {
     if (!GST_CLOCK_TIME_IS_VALID(st.last_emit_pts)) {

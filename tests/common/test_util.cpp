@@ -16,11 +16,32 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <malloc.h>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define LASER3D_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LASER3D_TEST_ASAN 1
+#endif
+#endif
+#ifdef LASER3D_TEST_ASAN
+#include <sanitizer/allocator_interface.h>
+#endif
+
 namespace laser3d::test {
+
+size_t heap_bytes_in_use() {
+#ifdef LASER3D_TEST_ASAN
+  return __sanitizer_get_current_allocated_bytes();
+#else
+  const struct mallinfo2 info = mallinfo2();
+  return info.uordblks + info.hblkhd; /* small blocks in the arenas + mmapped large ones */
+#endif
+}
 
 double scene_parameter_test_value(const SceneParameter &row) {
   const double step = std::max(0.01 * (row.maximum - row.minimum), 1e-3);

@@ -25,6 +25,11 @@ namespace laser3d::test {
  * every row at once. */
 double scene_parameter_test_value(const SceneParameter &row);
 
+/* Bytes the program's allocator holds for live blocks now (glibc's mallinfo2, or the
+ * sanitizer's allocator under AddressSanitizer, where mallinfo2 knows nothing): for tests that
+ * bound an element's memory growth. */
+size_t heap_bytes_in_use();
+
 /* A fresh directory under $TMPDIR, removed with its files when the object dies. */
 class TempDir {
  public:

@@ -142,6 +142,85 @@ TEST(HeightMap, TiltedPlaneEveryCell) {
   h.reset();
 }
 
+/* Issue 18 item 6: automatic extents used to keep every point of the scan (12 bytes each) to
+ * rasterise them once the extent was known; the grid now grows with the data. A scan that
+ * outgrows its grid to every side (profiles further out in x, y first falling then rising past
+ * its start) gives the same map as the same scan on fixed extents equal to the data's, and the
+ * plane at every cell. */
+TEST(HeightMap, AutomaticExtentsGrowWithTheDataLosingNothing) {
+  std::vector<GstBuffer *> clouds;
+  double x_lo = 1e9, x_hi = -1e9, y_lo = 1e9, y_hi = -1e9;
+  for (int k = 0; k < 120; ++k) {
+    /* y: 0 down to -88.5, then up to +57.5 mm; x: 0.4 mm further left per profile, then right */
+    const double y = k < 60 ? -1.5 * k : -90 + 2.5 * (k - 60);
+    const double x0 = k < 60 ? -30 - 0.4 * k : -54 + 0.6 * (k - 60);
+    clouds.push_back(profile_cloud(tilted, y, x0, 0.4, 151, GST_SECOND + k * GST_SECOND / 10));
+    x_lo = std::min(x_lo, x0), x_hi = std::max(x_hi, x0 + 150 * 0.4);
+    y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+  }
+  auto run = [&](const std::string &extents) {
+    test::HarnessPtr h = make_harness("heightmap pixel-size=0.5 " + extents, 151);
+    for (GstBuffer *b : clouds) EXPECT_EQ(gst_harness_push(h, gst_buffer_ref(b)), GST_FLOW_OK);
+    EXPECT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+    Map m = pull_map(h);
+    h.reset();
+    return m;
+  };
+  const Map automatic = run("");
+  const HeightMapGrid &g = automatic.grid;
+  /* the data's extent rounded out to whole pixels (docs/elements/heightmap.md) */
+  const double left = std::floor(x_lo / 0.5) * 0.5, top = (std::floor(y_hi / 0.5) + 1) * 0.5;
+  EXPECT_DOUBLE_EQ(g.x_first_mm, left + 0.25);
+  EXPECT_EQ(g.width, int(std::floor(x_hi / 0.5) + 1 - std::floor(x_lo / 0.5)));
+  EXPECT_DOUBLE_EQ(g.y_first_mm, top - 0.25);
+  EXPECT_EQ(g.height, int(std::floor(y_hi / 0.5) + 1 - std::floor(y_lo / 0.5)));
+  char extents[200];
+  std::snprintf(extents, sizeof extents, "x-min=%.17g x-max=%.17g y-min=%.17g y-max=%.17g", left,
+                left + 0.5 * g.width, top - 0.5 * g.height, top);
+  const Map fixed = run(extents);
+  ASSERT_EQ(fixed.grid.width, g.width);
+  ASSERT_EQ(fixed.grid.height, g.height);
+  EXPECT_DOUBLE_EQ(fixed.grid.x_first_mm, g.x_first_mm);
+  EXPECT_DOUBLE_EQ(fixed.grid.y_first_mm, g.y_first_mm);
+  size_t differ = 0, filled = 0;
+  for (int r = 0; r < g.height; ++r)
+    for (int c = 0; c < g.width; ++c) {
+      if (automatic.at(c, r) != fixed.at(c, r)) ++differ;
+      if (automatic.at(c, r) != 0) ++filled;
+    }
+  EXPECT_EQ(differ, 0u) << "grown and fixed grids give the same map";
+  EXPECT_GT(filled, size_t(g.width) * size_t(g.height) / 3);
+  for (GstBuffer *b : clouds) gst_buffer_unref(b);
+}
+
+/* ... and its memory is the grid's, not the points': 1500 clouds of 2000 points scanned back
+ * and forth over the same 100 x 60 mm (3 million points: 36 MB kept before) add less than 4 MB
+ * once the grid exists. */
+TEST(HeightMap, AutomaticExtentsMemoryIsTheGridsNotThePoints) {
+  test::HarnessPtr h = make_harness("heightmap pixel-size=0.5", 0, false);
+  auto cloud = [](int k) {
+    GstBuffer *b = new_cloud_buffer(2000);
+    {
+      CloudView v(b, GST_MAP_WRITE);
+      const float y = float(30.0 * std::sin(0.05 * k));
+      for (int i = 0; i < 2000; ++i)
+        v[size_t(i)] = CloudPoint{-50.0f + 0.05f * float(i), y, 3.0f, 100.0f, 0};
+    }
+    GST_BUFFER_PTS(b) = GstClockTime(k) * GST_SECOND / 100;
+    return b;
+  };
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(gst_harness_push(h, cloud(k)), GST_FLOW_OK);
+  const size_t before = test::heap_bytes_in_use();
+  for (int k = 100; k < 1500; ++k) ASSERT_EQ(gst_harness_push(h, cloud(k)), GST_FLOW_OK);
+  const size_t after = test::heap_bytes_in_use();
+  EXPECT_LT(after, before + (size_t(4) << 20)) << "grew by " << (after - before) << " bytes";
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+  const Map m = pull_map(h);
+  EXPECT_EQ(m.grid.width, 200); /* x -50 .. 49.95 mm */
+  EXPECT_NEAR(m.z(100, m.grid.height / 2), 3.0, 0.0051);
+  h.reset();
+}
+
 TEST(HeightMap, BlockEdgesAreNotBridged) {
   /* a 20 mm block (x in [-10, 10], y in [-25, -5]) on the belt: no cell between belt and top
    * heights, and its width and length measured on the map within one pixel */

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <cstdint>
+#include <mutex>
 #include <set>
 
 namespace laser3d::rtp {
@@ -95,6 +96,36 @@ bool to_fraction(const std::string &t, int *n, int *d) {
   return true;
 }
 
+/* Field names beyond our media types' (media.h is_caps_field) travel too (docs/rtp-payload.md,
+ * goal 1), but GStreamer makes a GQuark of every field name and GLib never frees one: a sender
+ * inventing names would grow the receiver's memory without bound (a fuzz campaign of 2.3 million
+ * inputs made so many that GLib left its outgrown quark arrays behind, 48 KiB). So a name that
+ * is not a quark yet is admitted only while the process has taken fewer than kMaxNewFieldNames
+ * of them (a deployment's own extension fields are a handful), each at most kMaxFieldNameLength
+ * long; names already known cost nothing and always pass. */
+constexpr size_t kMaxNewFieldNames = 64;
+constexpr size_t kMaxFieldNameLength = 64;
+
+bool admit_field_name(const char *media_type, const std::string &key, std::string *refused) {
+  if (is_caps_field(media_type, key)) return true;
+  if (key.size() > kMaxFieldNameLength) {
+    *refused = "field name " + key.substr(0, kMaxFieldNameLength) + "... longer than " +
+               std::to_string(kMaxFieldNameLength) + " characters";
+    return false;
+  }
+  if (g_quark_try_string(key.c_str()) != 0) return true;
+  static std::mutex mutex;
+  static std::set<std::string> admitted; /* names this process let become quarks */
+  std::lock_guard<std::mutex> lock(mutex);
+  if (admitted.count(key) || admitted.size() < kMaxNewFieldNames) {
+    admitted.insert(key);
+    return true;
+  }
+  *refused = "unknown field " + key + " for " + media_type + ": this process already took " +
+             std::to_string(kMaxNewFieldNames) + " field names its media types do not define";
+  return false;
+}
+
 class Parser {
  public:
   Parser(const std::string &text, std::string *why) : t_(text), why_(why) {}
@@ -119,6 +150,8 @@ class Parser {
       if (pos_ < t_.size() && g_ascii_isalpha(t_[pos_]))
         while (pos_ < t_.size() && is_token_char(t_[pos_])) key += t_[pos_++];
       if (key.empty()) return fail(key_at, "a field name must start with a letter");
+      std::string refused;
+      if (!admit_field_name(name, key, &refused)) return fail(key_at, refused);
       if (!keys.insert(key).second) return fail(key_at, "field " + key + " given twice");
       if (keys.size() > kMaxCapsFields)
         return fail(key_at, "more than " + std::to_string(kMaxCapsFields) + " fields");

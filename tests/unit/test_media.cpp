@@ -111,6 +111,42 @@ TEST(Media, CloudCapsAndSizes) {
   EXPECT_FALSE(loose.accepts_size(13 * 20 + 1, &why));
 }
 
+/* The field lists the RTP receivers hold network caps to (is_caps_field) cover every field
+ * to_caps() writes with every optional part present, and nothing of the other type. */
+TEST(Media, CapsFieldListsCoverWhatToCapsWrites) {
+  ProfileInfo profile;
+  profile.samples = 720;
+  profile.geometry = ProfileGeometry::Polar;
+  profile.image_width = 640;
+  profile.image_height = 480;
+  profile.fps_n = 30;
+  profile.polar = PolarGrid{320, 240, 10, 0.5, 0, 0.5};
+  profile.intrinsics = Intrinsics{600, 600, 320, 240};
+  profile.rectify_phi_deg = 1;
+  profile.rectify_omega_deg = 2;
+  CloudInfo cloud;
+  cloud.organized = true;
+  cloud.points = 720;
+  cloud.fps_n = 30;
+  for (GstCaps *raw : {profile.to_caps(), cloud.to_caps()}) {
+    CapsPtr caps(raw);
+    const GstStructure *s = gst_caps_get_structure(caps.get(), 0);
+    const std::string type = gst_structure_get_name(s);
+    const char *other = type == kProfileMediaType ? kCloudMediaType : kProfileMediaType;
+    int fields = gst_structure_n_fields(s);
+    EXPECT_GE(fields, type == kProfileMediaType ? 19 : 5);
+    for (int i = 0; i < fields; ++i) {
+      const std::string name = gst_structure_nth_field_name(s, guint(i));
+      EXPECT_TRUE(is_caps_field(type.c_str(), name)) << type << " " << name;
+      if (name != "version" && name != "framerate") {
+        EXPECT_FALSE(is_caps_field(other, name)) << other << " " << name;
+      }
+    }
+  }
+  EXPECT_FALSE(is_caps_field(kCloudMediaType, "x"));
+  EXPECT_FALSE(is_caps_field("video/x-raw", "width"));
+}
+
 TEST(Media, NewBuffersAreEmptyRecords) {
   BufferPtr p(new_profile_buffer(5));
   {

@@ -318,9 +318,11 @@ TEST(RtpFormat, CapsGrammarReadsWhatTheElementsSend) {
   /* every whitelisted type, typed and untyped, with its limits */
   std::string why;
   CapsPtr all = parse_caps_text(
-      "application/x-point-cloud, a=(int)-2147483648, b=(uint)4294967295, "
-      "c=(gint64)-9223372036854775808, d=(boolean)yes, e=(string)\"q\\\"uote\", f=(double)-1.5e300, "
-      "g=(float)0.25, h=(fraction)-30000/1001, i=7, j=2.5, k=25/2, l=false, m=camera, n=\"x, y\"",
+      "application/x-laser-profile, version=(int)-2147483648, samples=(uint)4294967295, "
+      "geometry=(gint64)-9223372036854775808, width=(boolean)yes, height=(string)\"q\\\"uote\", "
+      "undistorted=(double)-1.5e300, framerate=(float)0.25, center-x=(fraction)-30000/1001, "
+      "center-y=7, radius-start=2.5, radius-step=25/2, angle-start=false, angle-step=camera, "
+      "fx=\"x, y\"",
       &why);
   ASSERT_TRUE(all) << why;
   const GstStructure *s = gst_caps_get_structure(all.get(), 0);
@@ -330,20 +332,20 @@ TEST(RtpFormat, CapsGrammarReadsWhatTheElementsSend) {
   gboolean b = FALSE;
   double r = 0;
   float fl = 0;
-  EXPECT_TRUE(gst_structure_get_int(s, "a", &i) && i == INT32_MIN);
-  EXPECT_TRUE(gst_structure_get_uint(s, "b", &u) && u == UINT32_MAX);
-  EXPECT_TRUE(gst_structure_get_int64(s, "c", &i64) && i64 == INT64_MIN);
-  EXPECT_TRUE(gst_structure_get_boolean(s, "d", &b) && b);
-  EXPECT_STREQ(gst_structure_get_string(s, "e"), "q\"uote");
-  EXPECT_TRUE(gst_structure_get_double(s, "f", &r) && r == -1.5e300);
-  EXPECT_TRUE(gst_structure_get(s, "g", G_TYPE_FLOAT, &fl, nullptr) && fl == 0.25f);
-  EXPECT_TRUE(gst_structure_get_fraction(s, "h", &n, &d) && n == -30000 && d == 1001);
-  EXPECT_TRUE(gst_structure_get_int(s, "i", &i) && i == 7);
-  EXPECT_TRUE(gst_structure_get_double(s, "j", &r) && r == 2.5);
-  EXPECT_TRUE(gst_structure_get_fraction(s, "k", &n, &d) && n == 25 && d == 2);
-  EXPECT_TRUE(gst_structure_get_boolean(s, "l", &b) && !b);
-  EXPECT_STREQ(gst_structure_get_string(s, "m"), "camera");
-  EXPECT_STREQ(gst_structure_get_string(s, "n"), "x, y");
+  EXPECT_TRUE(gst_structure_get_int(s, "version", &i) && i == INT32_MIN);
+  EXPECT_TRUE(gst_structure_get_uint(s, "samples", &u) && u == UINT32_MAX);
+  EXPECT_TRUE(gst_structure_get_int64(s, "geometry", &i64) && i64 == INT64_MIN);
+  EXPECT_TRUE(gst_structure_get_boolean(s, "width", &b) && b);
+  EXPECT_STREQ(gst_structure_get_string(s, "height"), "q\"uote");
+  EXPECT_TRUE(gst_structure_get_double(s, "undistorted", &r) && r == -1.5e300);
+  EXPECT_TRUE(gst_structure_get(s, "framerate", G_TYPE_FLOAT, &fl, nullptr) && fl == 0.25f);
+  EXPECT_TRUE(gst_structure_get_fraction(s, "center-x", &n, &d) && n == -30000 && d == 1001);
+  EXPECT_TRUE(gst_structure_get_int(s, "center-y", &i) && i == 7);
+  EXPECT_TRUE(gst_structure_get_double(s, "radius-start", &r) && r == 2.5);
+  EXPECT_TRUE(gst_structure_get_fraction(s, "radius-step", &n, &d) && n == 25 && d == 2);
+  EXPECT_TRUE(gst_structure_get_boolean(s, "angle-start", &b) && !b);
+  EXPECT_STREQ(gst_structure_get_string(s, "angle-step"), "camera");
+  EXPECT_STREQ(gst_structure_get_string(s, "fx"), "x, y");
   struct Refusal {
     const char *text;
     const char *reason;
@@ -352,45 +354,75 @@ TEST(RtpFormat, CapsGrammarReadsWhatTheElementsSend) {
   for (const Refusal &bad : std::initializer_list<Refusal>{
            /* issue 18: a quoted value with a type cast reached GStreamer's nested-caps parser */
            {"application/x-point-cloud, version=(int)1, organized=(boolean)false, "
-            "frame=(string)camera, x=(GstCaps)\"foo/bar\\, a\\=\\{(tring)camera\\}\"",
-            "byte 94: type (GstCaps) is not one of"},
-           {"a=(structure)\"s, b=(int)1;\"", "type (structure)"},
-           {"a=(GstStructure)\"s\"", "type (GstStructure)"},
-           {"a=(bitmask)0x3", "type (bitmask)"},
-           {"a=(int)2147483648", "a out of range"},
-           {"a=(int)-2147483649", "a out of range"},
-           {"a=(uint)-1", "a out of range"},
-           {"a=(gint64)9223372036854775808", "a out of range"},
-           {"a=(int)99999999999999999999", "a out of range"},
-           {"a=(int)0x10", "a out of range"},
-           {"a=(double)inf", "a out of range"},
-           {"a=(double)nan", "a out of range"},
-           {"a=(double)1e999", "a out of range"},
-           {"a=(float)1e39", "a out of range"},
-           {"a=(fraction)1/0", "a out of range"},
-           {"a=(fraction)1/-2", "a out of range"},
-           {"a=(boolean)maybe", "a out of range"},
-           {"a=(int)\"5\"", "quoted value for a non-string"},
-           {"a=(string)\"open", "unterminated"},
-           {"a=(string)\"\\101\"", "unsupported escape"},
-           {"a=(int)1, a=(int)2", "given twice"},
+            "frame=(string)camera, framerate=(GstCaps)\"foo/bar\\, a\\=\\{(tring)camera\\}\"",
+            "byte 102: type (GstCaps) is not one of"},
+           {"fx=(structure)\"s, b=(int)1;\"", "type (structure)"},
+           {"fx=(GstStructure)\"s\"", "type (GstStructure)"},
+           {"fx=(bitmask)0x3", "type (bitmask)"},
+           {"fx=(int)2147483648", "fx out of range"},
+           {"fx=(int)-2147483649", "fx out of range"},
+           {"fx=(uint)-1", "fx out of range"},
+           {"fx=(gint64)9223372036854775808", "fx out of range"},
+           {"fx=(int)99999999999999999999", "fx out of range"},
+           {"fx=(int)0x10", "fx out of range"},
+           {"fx=(double)inf", "fx out of range"},
+           {"fx=(double)nan", "fx out of range"},
+           {"fx=(double)1e999", "fx out of range"},
+           {"fx=(float)1e39", "fx out of range"},
+           {"fx=(fraction)1/0", "fx out of range"},
+           {"fx=(fraction)1/-2", "fx out of range"},
+           {"fx=(boolean)maybe", "fx out of range"},
+           {"fx=(int)\"5\"", "quoted value for a non-string"},
+           {"fx=(string)\"open", "unterminated"},
+           {"fx=(string)\"\\101\"", "unsupported escape"},
+           {"fx=(int)1, fx=(int)2", "given twice"},
            {"1a=(int)1", "must start with a letter"},
-           {"a=", "a value is expected"},
-           {"a(int)1", "'=' expected"},
-           {"a=(int", "type (int"},
-           {"a=(int)1 b=(int)2", "',' expected"},
-           {"a=(int)1,", "must start with a letter"},
+           {"fx=", "a value is expected"},
+           {"fx(int)1", "'=' expected"},
+           {"fx=(int", "type (int"},
+           {"fx=(int)1 fy=(int)2", "',' expected"},
+           {"fx=(int)1,", "must start with a letter"},
        }) {
     const std::string text = std::strncmp(bad.text, "application/", 12) ? p + bad.text : bad.text;
     EXPECT_FALSE(parse_caps_text(text, &why)) << text;
     EXPECT_NE(why.find(bad.reason), std::string::npos) << text << " -> " << why;
   }
   std::string many = "application/x-point-cloud";
-  for (size_t k = 0; k <= kMaxCapsFields; ++k) many += ", f" + std::to_string(k) + "=1";
+  for (size_t k = 0; k <= kMaxCapsFields; ++k) {
+    many += ", f" + std::to_string(k) + "=1";
+    g_quark_from_string(("f" + std::to_string(k)).c_str()); /* known names: no budget spent */
+  }
   EXPECT_FALSE(parse_caps_text(many, &why));
   EXPECT_NE(why.find("more than 64 fields"), std::string::npos) << why;
-  EXPECT_FALSE(parse_caps_text(p + "a=\"\xc3\xa9\"", &why));
+  EXPECT_FALSE(parse_caps_text(p + "fx=\"\xc3\xa9\"", &why));
   EXPECT_NE(why.find("non-ASCII"), std::string::npos) << why;
+}
+
+/* Field names our media types do not define travel (docs/rtp-payload.md goal 1), but each new
+ * one becomes a GQuark that GLib never frees: a process takes at most 64 new names, then refuses
+ * them before GStreamer sees them; names it knows, and our own fields, always pass. */
+TEST(RtpFormat, NewFieldNamesFromTheNetworkAreBounded) {
+  const std::string p = std::string(kProfileMediaType) + ", ";
+  std::string why;
+  int accepted = 0;
+  for (int k = 0; k < 100; ++k) {
+    const std::string name = "zz-sender-invented-" + std::to_string(k);
+    if (parse_caps_text(p + name + "=(int)1", &why)) {
+      ++accepted;
+      continue;
+    }
+    EXPECT_NE(why.find("already took 64 field names"), std::string::npos) << why;
+    EXPECT_EQ(g_quark_try_string(name.c_str()), GQuark(0)) << name << " became a quark";
+  }
+  EXPECT_LE(accepted, 64);
+  EXPECT_GE(accepted, 40) << "room for a deployment's own fields (other tests took a few)";
+  /* once the budget is spent: names that are quarks already, our fields, the first names */
+  EXPECT_TRUE(parse_caps_text(p + "zz-sender-invented-0=7, version=(int)1, samples=720", &why))
+      << why;
+  g_quark_from_static_string("zz-known-to-this-process");
+  EXPECT_TRUE(parse_caps_text(p + "zz-known-to-this-process=1/1", &why)) << why;
+  EXPECT_FALSE(parse_caps_text(p + std::string(65, 'q') + "=1", &why));
+  EXPECT_NE(why.find("longer than 64"), std::string::npos) << why;
 }
 
 TEST(RtpFormat, SequenceTrackerCountsGapsReorderDuplicatesAndWraps) {

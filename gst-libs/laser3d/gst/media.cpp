@@ -70,6 +70,25 @@ GstBuffer *new_nan_buffer(size_t count, size_t record_bytes, size_t floats_per_n
 
 const char *to_string(CloudFrame f) { return f == CloudFrame::Scan ? "scan" : "camera"; }
 
+bool is_caps_field(const char *media_type, const std::string &field) {
+  /* every name ProfileInfo::to_caps() / CloudInfo::to_caps() below can set (tests/unit/
+   * test_media.cpp checks the lists against them) */
+  static const char *const kProfileFields[] = {
+      "version", "samples", "geometry", "width", "height", "undistorted", "framerate",
+      "center-x", "center-y", "radius-start", "radius-step", "angle-start", "angle-step",
+      "fx", "fy", "cx", "cy", "rectify-phi", "rectify-omega"};
+  static const char *const kCloudFields[] = {"version", "organized", "frame", "points",
+                                             "framerate"};
+  auto in = [&field](const auto &names) {
+    for (const char *name : names)
+      if (field == name) return true;
+    return false;
+  };
+  if (std::strcmp(media_type, kProfileMediaType) == 0) return in(kProfileFields);
+  if (std::strcmp(media_type, kCloudMediaType) == 0) return in(kCloudFields);
+  return false;
+}
+
 void set_polar_fields(GstStructure *s, const PolarImageInfo &info) {
   const PolarGrid &g = info.grid;
   gst_structure_set(s, "polar-center-x", G_TYPE_DOUBLE, g.center_x, "polar-center-y",

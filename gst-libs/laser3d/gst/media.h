@@ -35,6 +35,13 @@ inline constexpr int kMaxRecords = 1 << 22;
  * network size tables by them: linetriangulate's, profileplot's). */
 inline constexpr int kMaxImageSide = 1 << 16;
 
+/* Whether `field` is one of the caps fields that ProfileInfo::to_caps() (media_type
+ * kProfileMediaType) or CloudInfo::to_caps() (kCloudMediaType) can write. Caps text from the
+ * network is held to these names before anything is built from it: GStreamer turns every field
+ * name into a GQuark, which GLib never frees, so a sender inventing names would grow the
+ * receiver's memory without bound. */
+bool is_caps_field(const char *media_type, const std::string &field);
+
 /* polarmap's output is plain video/x-raw (GRAY8/GRAY16_LE) with these extra caps fields, so any
  * video element can take it while laserpeak recovers the grid for its profile caps:
  *   polar-center-x, polar-center-y, polar-radius-start, polar-radius-step, polar-angle-start,

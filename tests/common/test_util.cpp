@@ -29,7 +29,8 @@
 #endif
 #endif
 #ifdef LASER3D_TEST_ASAN
-#include <sanitizer/allocator_interface.h>
+/* the sanitizer runtime's (GCC does not ship clang's sanitizer/allocator_interface.h) */
+extern "C" size_t __sanitizer_get_current_allocated_bytes(void);
 #endif
 
 namespace laser3d::test {

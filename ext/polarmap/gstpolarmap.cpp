@@ -59,10 +59,11 @@ namespace {
 constexpr int kDefaultTileAngles = 0;
 
 struct Settings {
-  std::string camera_file;
+  std::string camera_file, sensor_file;
+  double pipe_diameter_min = 0, pipe_diameter_max = 0;
   double center_x = -1, center_y = -1;
-  double radius_min = 0, radius_max = -1, radius_step = 0;
-  int radial_samples = 256;
+  double radius_min = -1, radius_max = -1, radius_step = 0;
+  int radial_samples = 0;
   int angles = 720;
   double angle_start = 0;
   Interpolation interpolation = Interpolation::Bilinear;
@@ -103,11 +104,29 @@ struct Worker {
   bool running = false;
 };
 
-/* The camera model loaded from `camera-file` (cached: loaded on start and when it changes). */
-struct CameraCache {
+/* A model loaded from a file property (cached: loaded on start and when the path changes). */
+template <class Model>
+struct FileCache {
   std::mutex mutex;
   std::string path;
-  std::shared_ptr<const CameraModel> model;
+  std::shared_ptr<const Model> model;
+
+  /* The model for `path` (nullptr for none), loading it if it is not the cached one. Throws
+   * CalibrationError. */
+  template <class Load>
+  std::shared_ptr<const Model> get(const std::string &file, Load load) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (file.empty()) return nullptr;
+    if (model && path == file) return model;
+    model = std::make_shared<const Model>(load(file));
+    path = file;
+    return model;
+  }
+  void clear() {
+    std::lock_guard<std::mutex> lock(mutex);
+    model.reset();
+    path.clear();
+  }
 };
 
 /* Streaming-thread state. */
@@ -127,7 +146,8 @@ struct _GstPolarMap {
   InputShape shape;        /* object lock */
   LutPtr published;        /* std::atomic_load / std::atomic_store */
   std::mutex publish_mutex; /* orders publish() decisions */
-  CameraCache camera;
+  FileCache<CameraModel> camera;
+  FileCache<ConeSensor> sensor;
   Worker worker;
   Stream stream;
 };
@@ -135,6 +155,9 @@ struct _GstPolarMap {
 enum {
   PROP_0,
   PROP_CAMERA_FILE,
+  PROP_SENSOR_FILE,
+  PROP_PIPE_DIAMETER_MIN,
+  PROP_PIPE_DIAMETER_MAX,
   PROP_CENTER_X,
   PROP_CENTER_Y,
   PROP_RADIUS_MIN,
@@ -184,10 +207,18 @@ static std::optional<LumaLayout> luma_layout(GstVideoFormat format) {
   }
 }
 
-static polarmap::PolarSettings to_polar_settings(const Settings &s,
-                                                 const std::shared_ptr<const CameraModel> &camera) {
+/* The calibration files a table is built from. */
+struct Models {
+  std::shared_ptr<const CameraModel> camera;
+  std::shared_ptr<const ConeSensor> sensor;
+};
+
+static polarmap::PolarSettings to_polar_settings(const Settings &s, const Models &models) {
   polarmap::PolarSettings p;
-  if (camera) p.camera = *camera;
+  if (models.camera) p.camera = *models.camera;
+  if (models.sensor) p.sensor = *models.sensor;
+  p.pipe_diameter_min_mm = s.pipe_diameter_min;
+  p.pipe_diameter_max_mm = s.pipe_diameter_max;
   p.center_x = s.center_x;
   p.center_y = s.center_y;
   p.radius_min = s.radius_min;
@@ -203,15 +234,13 @@ static polarmap::PolarSettings to_polar_settings(const Settings &s,
   return p;
 }
 
-/* The camera model for `path`, loading it if it is not the cached one. Throws CalibrationError. */
-static std::shared_ptr<const CameraModel> camera_for(GstPolarMap *self, const std::string &path) {
-  std::lock_guard<std::mutex> lock(self->camera.mutex);
-  if (path.empty()) return nullptr;
-  if (self->camera.model && self->camera.path == path) return self->camera.model;
-  auto model = std::make_shared<const CameraModel>(load_camera_model(path));
-  self->camera.model = model;
-  self->camera.path = path;
-  return model;
+/* The camera and sensor files of `s`, loaded if they are not the cached ones. Throws
+ * CalibrationError. */
+static Models models_for(GstPolarMap *self, const Settings &s) {
+  Models m;
+  m.camera = self->camera.get(s.camera_file, load_camera_model);
+  m.sensor = self->sensor.get(s.sensor_file, load_cone_sensor);
+  return m;
 }
 
 static void snapshot(GstPolarMap *self, Settings *settings, uint64_t *generation,
@@ -229,14 +258,14 @@ static LutPtr build_for(GstPolarMap *self, const InputShape &shape, int threads)
   Settings s;
   uint64_t generation = 0;
   snapshot(self, &s, &generation, nullptr);
-  std::shared_ptr<const CameraModel> camera;
+  Models models;
   try {
-    camera = camera_for(self, s.camera_file);
+    models = models_for(self, s);
   } catch (const CalibrationError &e) {
     LASER3D_POST_CALIBRATION_ERROR(self, e);
     return nullptr;
   }
-  const polarmap::PolarSettings ps = to_polar_settings(s, camera);
+  const polarmap::PolarSettings ps = to_polar_settings(s, models);
   std::string why;
   const auto geometry = polarmap::resolve_geometry(ps, shape.width, shape.height, &why);
   if (!geometry) {
@@ -315,6 +344,9 @@ static void gst_polar_map_set_property(GObject *object, guint prop_id, const GVa
   Settings &s = self->settings;
   switch (prop_id) {
     case PROP_CAMERA_FILE: s.camera_file = string_from_value(value); break;
+    case PROP_SENSOR_FILE: s.sensor_file = string_from_value(value); break;
+    case PROP_PIPE_DIAMETER_MIN: s.pipe_diameter_min = g_value_get_double(value); break;
+    case PROP_PIPE_DIAMETER_MAX: s.pipe_diameter_max = g_value_get_double(value); break;
     case PROP_CENTER_X: s.center_x = g_value_get_double(value); break;
     case PROP_CENTER_Y: s.center_y = g_value_get_double(value); break;
     case PROP_RADIUS_MIN: s.radius_min = g_value_get_double(value); break;
@@ -357,6 +389,11 @@ static void gst_polar_map_get_property(GObject *object, guint prop_id, GValue *v
     case PROP_CAMERA_FILE:
       g_value_set_string(value, s.camera_file.empty() ? nullptr : s.camera_file.c_str());
       break;
+    case PROP_SENSOR_FILE:
+      g_value_set_string(value, s.sensor_file.empty() ? nullptr : s.sensor_file.c_str());
+      break;
+    case PROP_PIPE_DIAMETER_MIN: g_value_set_double(value, s.pipe_diameter_min); break;
+    case PROP_PIPE_DIAMETER_MAX: g_value_set_double(value, s.pipe_diameter_max); break;
     case PROP_CENTER_X: g_value_set_double(value, s.center_x); break;
     case PROP_CENTER_Y: g_value_set_double(value, s.center_y); break;
     case PROP_RADIUS_MIN: g_value_set_double(value, s.radius_min); break;
@@ -387,14 +424,14 @@ static std::optional<polarmap::PolarGeometry> geometry_for(GstPolarMap *self, in
   if (lut && lut->generation == generation && lut->lut->geometry.src_width == width &&
       lut->lut->geometry.src_height == height)
     return lut->lut->geometry;
-  std::shared_ptr<const CameraModel> camera;
+  Models models;
   try {
-    camera = camera_for(self, s.camera_file);
+    models = models_for(self, s);
   } catch (const CalibrationError &e) {
     if (why) *why = e.what();
     return std::nullopt;
   }
-  return polarmap::resolve_geometry(to_polar_settings(s, camera), width, height, why);
+  return polarmap::resolve_geometry(to_polar_settings(s, models), width, height, why);
 }
 
 static GstCaps *gst_polar_map_transform_caps(GstBaseTransform *trans, GstPadDirection direction,
@@ -646,12 +683,9 @@ static gboolean gst_polar_map_start(GstBaseTransform *trans) {
   snapshot(self, &s, nullptr, nullptr);
   /* A missing or malformed camera file stops the pipeline here, before any data flows. */
   try {
-    {
-      std::lock_guard<std::mutex> lock(self->camera.mutex);
-      self->camera.model.reset();
-      self->camera.path.clear();
-    }
-    camera_for(self, s.camera_file);
+    self->camera.clear();
+    self->sensor.clear();
+    models_for(self, s);
   } catch (const CalibrationError &e) {
     LASER3D_POST_CALIBRATION_ERROR(self, e);
     return FALSE;
@@ -696,6 +730,7 @@ static void gst_polar_map_finalize(GObject *object) {
   destroy_member(&self->published);
   destroy_member(&self->publish_mutex);
   destroy_member(&self->camera);
+  destroy_member(&self->sensor);
   destroy_member(&self->worker);
   destroy_member(&self->stream);
   G_OBJECT_CLASS(parent_class)->finalize(object);
@@ -708,6 +743,7 @@ static void gst_polar_map_init(GstPolarMap *self) {
   self->generation = 0;
   construct_member(&self->publish_mutex);
   construct_member(&self->camera);
+  construct_member(&self->sensor);
   construct_member(&self->worker);
   construct_member(&self->stream);
   watch_caps_refusals(GST_BASE_TRANSFORM_SINK_PAD(self), sink_caps_refusal);
@@ -734,6 +770,17 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
       g_param_spec_string("camera-file", "Camera file",
                           "OpenCV camera calibration file (YAML/XML), scaled to the stream; unset = no undistortion",
                           nullptr, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_SENSOR_FILE,
+      g_param_spec_string("sensor-file", "Sensor file",
+                          "Cone sensor file (YAML/XML, 002): radii left on auto come from its geometry; needs camera-file",
+                          nullptr, kParamReadWritePlaying));
+  install_double(gobject_class, PROP_PIPE_DIAMETER_MIN, "pipe-diameter-min", "Smallest pipe",
+                 "Smallest inner pipe diameter in mm the band holds (radius-max); 0 = the nearest wall the image shows",
+                 0, 100000, 0);
+  install_double(gobject_class, PROP_PIPE_DIAMETER_MAX, "pipe-diameter-max", "Largest pipe",
+                 "Largest inner pipe diameter in mm the band holds (radius-min); 0 = no limit (the vanishing ring)",
+                 0, 100000, 0);
   install_double(gobject_class, PROP_CENTER_X, "center-x", "Centre x",
                  "Polar centre x in px of the undistorted image; -1 = auto (principal point or image centre)",
                  -1, 100000, -1);
@@ -741,15 +788,16 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
                  "Polar centre y in px of the undistorted image; -1 = auto (principal point or image centre)",
                  -1, 100000, -1);
   install_double(gobject_class, PROP_RADIUS_MIN, "radius-min", "Minimum radius",
-                 "Radius of output row 0, px of the undistorted image", 0, 100000, 0);
+                 "Radius of output row 0, px of the undistorted image; -1 = auto (the band from sensor-file, else 0)",
+                 -1, 100000, -1);
   install_double(gobject_class, PROP_RADIUS_MAX, "radius-max", "Maximum radius",
-                 "Radius of the last output row in px; -1 = auto from radius-min, radial-samples and radius-step",
+                 "Radius of the last output row in px; -1 = auto (the band from sensor-file, else from the other radii)",
                  -1, 100000, -1);
   g_object_class_install_property(
       gobject_class, PROP_RADIAL_SAMPLES,
       g_param_spec_int("radial-samples", "Radial samples",
-                       "Output rows (height); ignored when radius-max and radius-step are both set",
-                       1, 16384, 256, kParamReadWritePlaying));
+                       "Output rows (height); 0 = auto (1 px rows over the sensor's band, else 256); ignored when radius-max and radius-step are set",
+                       0, 16384, 0, kParamReadWritePlaying));
   install_double(gobject_class, PROP_RADIUS_STEP, "radius-step", "Radius step",
                  "Radial distance between output rows in px; 0 = auto",
                  0, 10000, 0);

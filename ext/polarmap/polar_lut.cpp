@@ -88,6 +88,9 @@ bool PolarGeometry::same_output(const PolarGeometry &o) const {
          a.rectify_omega_deg == b.rectify_omega_deg;
 }
 
+static std::optional<PolarGeometry> resolve_radii(PolarGeometry g, const PolarSettings &s,
+                                                  std::string *why);
+
 std::optional<PolarGeometry> resolve_geometry(const PolarSettings &s, int src_width,
                                               int src_height, std::string *why) {
   PolarGeometry g;
@@ -117,8 +120,57 @@ std::optional<PolarGeometry> resolve_geometry(const PolarSettings &s, int src_wi
   grid.center_y = s.center_y >= 0 ? s.center_y : auto_cy;
   g.max_radius = farthest_border_pixel(g, {grid.center_x, grid.center_y});
 
-  const double rmin = s.radius_min;
-  int rows = std::max(1, s.radial_samples);
+  /* The band fills the radii left on auto; explicit radius-min / radius-max / radius-step /
+   * radial-samples always win (docs/elements/polarmap.md, "The band from the sensor"). */
+  PolarSettings r = s;
+  if (s.sensor) {
+    g.band = band_from_sensor(g, s, why);
+    if (!g.band) return std::nullopt;
+    if (r.radius_min < 0) r.radius_min = g.band->radius_min_px;
+    if (r.radius_max < 0) r.radius_max = std::max(g.band->radius_max_px, r.radius_min);
+    if (r.radial_samples <= 0 && r.radius_step <= 0) r.radius_step = 1;
+  }
+  return resolve_radii(g, r, why);
+}
+
+std::optional<Band> band_from_sensor(const PolarGeometry &g, const PolarSettings &s,
+                                     std::string *why) {
+  if (!g.camera) {
+    set_why(why, "sensor-file needs camera-file: the band's radii (f tan(alpha) and the pipes' "
+                 "rings) are in px of the undistorted image");
+    return std::nullopt;
+  }
+  const laser3d::Intrinsics k{g.camera->fx, g.camera->fy, g.camera->cx, g.camera->cy};
+  const Eigen::Vector2d c(g.info.grid.center_x, g.info.grid.center_y);
+  const auto radii = [&](double wall_mm) {
+    return laser3d::ring_image_radii(*s.sensor, k, g.rectify, c, wall_mm);
+  };
+  Band band;
+  band.vanishing_min_px = radii(HUGE_VAL).min_px;
+  const double inner =
+      s.pipe_diameter_max_mm > 0 ? radii(0.5 * s.pipe_diameter_max_mm).min_px : band.vanishing_min_px;
+  band.radius_min_px = std::max(0.0, std::max(inner, band.vanishing_min_px) - kBandMarginPx);
+  band.radius_max_px = g.max_radius;
+  if (s.pipe_diameter_min_mm > 0)
+    band.radius_max_px = std::min(g.max_radius, radii(0.5 * s.pipe_diameter_min_mm).max_px + kBandMarginPx);
+  if (!(band.radius_max_px > band.radius_min_px + 1)) {
+    set_why(why, format("the sensor (sensor-file) sees no ring of pipe-diameter-min %.1f .. "
+                        "pipe-diameter-max %.1f mm in this image: the band would be %.2f .. %.2f px "
+                        "(the vanishing ring f tan(alpha) is at %.2f px, the farthest source pixel "
+                        "at %.2f px)",
+                        s.pipe_diameter_min_mm, s.pipe_diameter_max_mm, band.radius_min_px,
+                        band.radius_max_px, band.vanishing_min_px, g.max_radius));
+    return std::nullopt;
+  }
+  return band;
+}
+
+static std::optional<PolarGeometry> resolve_radii(PolarGeometry g, const PolarSettings &s,
+                                                  std::string *why) {
+  const int src_width = g.src_width, src_height = g.src_height;
+  laser3d::PolarGrid &grid = g.info.grid;
+  const double rmin = std::max(0.0, s.radius_min);
+  int rows = s.radial_samples > 0 ? s.radial_samples : 256;
   double step = 1;
   if (s.radius_max >= 0 && s.radius_max < rmin) {
     set_why(why, format("radius-max %.2f px is smaller than radius-min %.2f px", s.radius_max, rmin));

@@ -26,6 +26,7 @@
 #include <laser3d/core/profile_geometry.h>
 #include <laser3d/core/records.h>
 #include <laser3d/geometry/camera_model.h>
+#include <laser3d/geometry/cone_model.h>
 
 #include <Eigen/Core>
 
@@ -36,13 +37,19 @@
 
 namespace polarmap {
 
-/* What the properties ask for. Negative centre / radius-max and zero step mean "auto". */
+/* What the properties ask for. Negative centre / radius-min / radius-max, zero step and zero
+ * radial samples mean "auto" (the band from the sensor below when there is one). */
 struct PolarSettings {
   std::optional<laser3d::CameraModel> camera; /* as calibrated; scaled to the stream here */
   double center_x = -1, center_y = -1;        /* px of the undistorted image; < 0 = auto */
-  double radius_min = 0;                      /* px */
+  double radius_min = -1;                     /* px; < 0 = auto (the band, else 0) */
   double radius_max = -1;                     /* px; < 0 = auto */
-  int radial_samples = 256;
+  int radial_samples = 0;                     /* <= 0 = auto (the band: 1 px rows, else 256) */
+  /* The cone sensor (sensor-file): the radii left on auto come from its geometry and the
+   * pipes the user names (band_from_sensor()). Needs the camera. */
+  std::optional<laser3d::ConeSensor> sensor;
+  double pipe_diameter_min_mm = 0; /* 0 = the nearest wall the image shows */
+  double pipe_diameter_max_mm = 0; /* 0 = no limit: down to the vanishing ring */
   double radius_step = 0; /* px; 0 = auto */
   int angles = 720;
   double angle_start_deg = 0;
@@ -53,6 +60,14 @@ struct PolarSettings {
   int tile_angles = 0;
 };
 
+/* The band from the sensor (band_from_sensor() below). kBandMarginPx holds a stripe of up to
+ * 2.5 px FWHM whole (laserpeak cuts a stripe within 1.5 FWHM of a band edge). */
+inline constexpr double kBandMarginPx = 6.0;
+struct Band {
+  double radius_min_px = 0, radius_max_px = 0;
+  double vanishing_min_px = 0; /* the vanishing ring's innermost radius */
+};
+
 /* Everything the output caps say, resolved for one source size. */
 struct PolarGeometry {
   int src_width = 0, src_height = 0;
@@ -61,9 +76,26 @@ struct PolarGeometry {
   std::optional<laser3d::CameraModel> camera; /* scaled to the source size */
   Eigen::Matrix3d rectify = Eigen::Matrix3d::Identity(); /* R = R_c^p */
   double max_radius = 0; /* farthest source pixel from the centre, undistorted px */
+  std::optional<Band> band; /* the band from the sensor, when there is one */
 
   bool same_output(const PolarGeometry &o) const;
 };
+
+/* The band of radii where the laser ring of a pipe with an inner diameter in
+ * [pipe_diameter_min_mm, pipe_diameter_max_mm] can image (ConeSensor geometry, 002 eq. 3-6),
+ * in px of the undistorted (rectified) image around the polar centre:
+ *   min = the innermost point of the ring of the largest pipe (of the vanishing ring f tan(alpha)
+ *         when there is no largest) - kBandMarginPx: every ring lies outside the vanishing ring,
+ *         the undiffracted centre spot inside it;
+ *   max = the outermost point of the ring of the smallest pipe + kBandMarginPx, or the farthest
+ *         source pixel (the nearest wall the image shows) when there is no smallest, and never
+ *         beyond it.
+ * The nearest wall point of a pipe that is off the sensor's axis is nearer than half its
+ * diameter: name a smaller pipe-diameter-min for it. */
+/* nullopt with *why when the sensor sees no wall of those pipes in this image. `g` holds the
+ * scaled camera, the rectification, the centre and max_radius. */
+std::optional<Band> band_from_sensor(const PolarGeometry &g, const PolarSettings &settings,
+                                     std::string *why);
 
 /* The radial rule (also in docs/elements/polarmap.md):
  *   radius-max and radius-step given: rows = floor((max - min) / step) + 1;

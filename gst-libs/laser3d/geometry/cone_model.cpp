@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace laser3d {
 
@@ -129,6 +130,37 @@ PolarRays PolarRays::build(const PolarGrid &grid, int columns, const Intrinsics 
 Eigen::Vector2d PolarRays::ideal_pixel(int column, double position) const {
   const double a = grid.angle_deg_at(column) * kDeg, r = radius_px(position);
   return Eigen::Vector2d(grid.center_x + r * std::cos(a), grid.center_y + r * std::sin(a));
+}
+
+RingImageRadii ring_image_radii(const ConeSensor &sensor, const Intrinsics &k,
+                                const Eigen::Matrix3d &rectify, const Eigen::Vector2d &center,
+                                double wall_radius_mm) {
+  const Eigen::Matrix3d to_camera = sensor.rotation().transpose();
+  const Eigen::Vector3d t = sensor.translation();
+  const bool at_infinity = !std::isfinite(wall_radius_mm);
+  const double tan_alpha = sensor.tan_alpha();
+  RingImageRadii r{std::numeric_limits<double>::infinity(), 0};
+  constexpr int kSteps = 720;
+  for (int i = 0; i < kSteps; ++i) {
+    const double a = 2 * M_PI * i / kSteps;
+    /* eq. 3 inverted: X_c = R^T (X_p - t); a direction (the vanishing ring) ignores t */
+    const Eigen::Vector3d d =
+        rectify * (at_infinity
+                       ? Eigen::Vector3d(to_camera * Eigen::Vector3d(tan_alpha * std::cos(a),
+                                                                     tan_alpha * std::sin(a), 1))
+                       : Eigen::Vector3d(to_camera * (Eigen::Vector3d(wall_radius_mm * std::cos(a),
+                                                                      wall_radius_mm * std::sin(a),
+                                                                      wall_radius_mm / tan_alpha) -
+                                                      t)));
+    double radius = std::numeric_limits<double>::infinity();
+    if (d.z() > 0) {
+      const Eigen::Vector2d u(k.fx * d.x() / d.z() + k.cx, k.fy * d.y() / d.z() + k.cy);
+      radius = (u - center).norm();
+    }
+    r.min_px = std::min(r.min_px, radius);
+    r.max_px = std::max(r.max_px, radius);
+  }
+  return r;
 }
 
 std::optional<AlignedPoint> triangulate_aligned(const ConeSensor &sensor, double r_c, double f_c) {

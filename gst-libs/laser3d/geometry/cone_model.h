@@ -118,6 +118,21 @@ struct PolarRays {
   }
 };
 
+/* Where the laser ring of a wall at distance `wall_radius_mm` from the cone axis images, as
+ * the smallest and largest distance from `center` (px) over the projector angle: the lit point
+ * X_p = (R cos t, R sin t, R / tan(alpha)) (eq. 4-5) taken to the camera frame (eq. 3), turned by
+ * `rectify` (polarmap's R, identity for none) and projected with the pinhole K of the
+ * undistorted image. An infinite radius gives the cone's vanishing ring (the generator
+ * directions; for the aligned sensor its radius is f tan(alpha), 002 eq. 6): every ring lies
+ * outside it, and the undiffracted centre spot inside. A wall whose lit point is not in front
+ * of the camera (Z <= 0: too close for this t_z) gives max = +inf. Sampled at 0.5 deg. */
+struct RingImageRadii {
+  double min_px, max_px;
+};
+RingImageRadii ring_image_radii(const ConeSensor &sensor, const Intrinsics &intrinsics,
+                                const Eigen::Matrix3d &rectify, const Eigen::Vector2d &center,
+                                double wall_radius_mm);
+
 /* 002 eq. 9-10, aligned sensor: from the ring radius r_c (px from the principal point in the
  * undistorted image) and the focal length f_c (px): r_p = f_c tan(alpha), d_r = r_c - r_p,
  * Z_c = r_p t_z / d_r, R_c = Z_c r_c / f_c. nullopt when d_r <= 0 (no intersection). */

@@ -121,6 +121,8 @@ struct State {
   std::vector<uint16_t> blur_scratch16;
   std::optional<laserpeak::GaussianKernel> kernel;
   double kernel_sigma = 0;
+  /* band-edge warnings already posted this stream (one each) */
+  bool warned_low = false, warned_high = false, warned_empty = false;
 };
 
 }  // namespace
@@ -556,6 +558,46 @@ static laserpeak::ImageView<Pixel> prepare_image(GstLaserPeak *self,
   return view;
 }
 
+/* polarmap's band (rows 0 .. rows - 1) cuts a stripe that reaches its edge: those samples are
+ * NaN (cut_at_band_edges()); the user is told once per stream which property moves the edge,
+ * and once when a frame holds no stripe at all (the ring lies wholly outside the band). */
+static void check_band_edges(GstLaserPeak *self, ProfileSample *samples, int count, int rows,
+                             const ColumnRange *ranges) {
+  State &st = self->state;
+  const laserpeak::BandEdgeCuts cuts = laserpeak::cut_at_band_edges(samples, count, rows, ranges);
+  const PolarGrid &g = *st.profile.polar;
+  const int enough = std::max(3, count / 200); /* a ring, not a stray sample */
+  if (cuts.high >= enough && !st.warned_high) {
+    st.warned_high = true;
+    GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                        ("laserpeak: the laser ring reaches the outer edge of the polar band "
+                         "(row %d, radius %.1f px) in %d of %d angles: those samples are NaN; "
+                         "widen the band outward with polarmap's pipe-diameter-min (smaller) or "
+                         "radius-max (larger)",
+                         rows - 1, g.radius_at(rows - 1), cuts.high, count),
+                        (nullptr));
+  }
+  if (cuts.low >= enough && !st.warned_low) {
+    st.warned_low = true;
+    GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                        ("laserpeak: the laser ring reaches the inner edge of the polar band "
+                         "(row 0, radius %.1f px) in %d of %d angles: those samples are NaN; "
+                         "widen the band inward with polarmap's pipe-diameter-max (larger) or "
+                         "radius-min (smaller)",
+                         g.radius_at(0), cuts.low, count),
+                        (nullptr));
+  }
+  if (cuts.measured == 0 && !st.warned_empty) {
+    st.warned_empty = true;
+    GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                        ("laserpeak: no laser stripe in the polar band (radius %.1f .. %.1f px): if "
+                         "the pipe is outside polarmap's pipe-diameter-min .. pipe-diameter-max "
+                         "(radius-min .. radius-max), widen them",
+                         g.radius_at(0), g.radius_at(rows - 1)),
+                        (nullptr));
+  }
+}
+
 template <class Pixel>
 static GstFlowReturn process(GstLaserPeak *self, GstVideoFrame *frame, const Settings &settings,
                              bool capture, GstBuffer *inbuf, GstBuffer *outbuf) {
@@ -599,6 +641,7 @@ static GstFlowReturn process(GstLaserPeak *self, GstVideoFrame *frame, const Set
   DetectorSettings detector = settings.detector;
   detector.wrap = st.full_circle;
   const uint32_t threshold = st.detector.detect(view, detector, ranges, out.data());
+  if (st.polar && st.profile.polar) check_band_edges(self, out.data(), int(out.size()), image.height, ranges);
   GST_OBJECT_LOCK(self);
   self->last_threshold = threshold;
   GST_OBJECT_UNLOCK(self);

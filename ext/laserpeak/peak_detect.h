@@ -120,6 +120,21 @@ inline constexpr float kContinuityPx = 2.0f;
 void locate_stripe_ends(laser3d::ProfileSample *samples, int count, const DetectorSettings &settings,
                         const laser3d::ProfileSample *alternatives, std::vector<float> *scratch);
 
+/* The band edges of a polar image (polarmap: row 0 and the last row are the band's ends, not
+ * the image's): a stripe whose centre lies within kBandEdgeFwhm x max(FWHM, 1 px) + 0.5 px of
+ * row 0 or row line_length - 1 is cut by the edge (part of its light is outside the band, so the
+ * centroid is pulled inward and the sample is no point of the wall). Such samples become NaN,
+ * keep their other flags and get kFlagBorder; a line whose valid rows (`ranges`, may be null)
+ * end before the band's edge is left alone there (the source image ends first: kFlagOutside).
+ * 1.5 FWHM = 3.5 sigma of a Gaussian stripe: what lies beyond moves the centroid by < 0.002 px. */
+inline constexpr double kBandEdgeFwhm = 1.5;
+struct BandEdgeCuts {
+  int low = 0, high = 0; /* samples cut at row 0 / at the last row */
+  int measured = 0;      /* finite samples left */
+};
+BandEdgeCuts cut_at_band_edges(laser3d::ProfileSample *samples, int count, int line_length,
+                               const laser3d::ColumnRange *ranges);
+
 /* Automatic threshold: median + k * sigma of a regular subsample (at most 64 x 64 points) of
  * the search region, sigma = max(1.4826 * MAD, 1 DN). Returns the threshold in DN, clamped to
  * the pixel range; `ranges` (may be null; one per column) restricts the sampled rows. */

@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace laserpeak {
 
@@ -146,6 +147,29 @@ void locate_stripe_ends(ProfileSample *samples, int count, const DetectorSetting
     trim_segment(samples, count, seg, settings, alternatives, scratch);
     i = seg.end + 1;
   }
+}
+
+BandEdgeCuts cut_at_band_edges(ProfileSample *samples, int count, int line_length,
+                               const laser3d::ColumnRange *ranges) {
+  BandEdgeCuts cuts;
+  const float last = float(line_length - 1);
+  for (int i = 0; i < count; ++i) {
+    ProfileSample &s = samples[i];
+    if (!measured(s)) continue;
+    const float reach = float(kBandEdgeFwhm) * std::max(s.width, 1.0f) + 0.5f;
+    const bool low_edge = !ranges || ranges[i].first <= 0;
+    const bool high_edge = !ranges || ranges[i].last >= line_length - 1;
+    const bool low = low_edge && s.position < reach, high = high_edge && s.position > last - reach;
+    if (!low && !high) {
+      ++cuts.measured;
+      continue;
+    }
+    cuts.low += low;
+    cuts.high += high && !low;
+    s.position = std::numeric_limits<float>::quiet_NaN();
+    s.flags |= laser3d::kFlagBorder;
+  }
+  return cuts;
 }
 
 }  // namespace laserpeak

@@ -133,6 +133,25 @@ std::optional<PolarGeometry> resolve_geometry(const PolarSettings &s, int src_wi
   return resolve_radii(g, r, why);
 }
 
+/* The radius of the undistorted image beyond which one of its pixels spans less than
+ * 1 / kMaxBandMagnification source pixels radially, in the direction that reaches farthest
+ * (a fisheye's undistorted plane grows as tan(theta): without a bound its corners are thousands
+ * of px out, and rows there resample the same few source pixels). */
+static double magnification_limit(const PolarGeometry &g, const Eigen::Vector2d &c) {
+  double limit = 0;
+  for (int d = 0; d < 16; ++d) {
+    const Eigen::Vector2d e(std::cos(d * M_PI / 8), std::sin(d * M_PI / 8));
+    double r = 1;
+    for (; r < g.max_radius; r += 1) {
+      const auto a = source_of_output_pixel(g, c + (r - 0.5) * e),
+                 b = source_of_output_pixel(g, c + (r + 0.5) * e);
+      if (!a || !b || (*b - *a).norm() * kMaxBandMagnification < 1) break;
+    }
+    limit = std::max(limit, r);
+  }
+  return limit;
+}
+
 std::optional<Band> band_from_sensor(const PolarGeometry &g, const PolarSettings &s,
                                      std::string *why) {
   if (!g.camera) {
@@ -150,7 +169,7 @@ std::optional<Band> band_from_sensor(const PolarGeometry &g, const PolarSettings
   const double inner =
       s.pipe_diameter_max_mm > 0 ? radii(0.5 * s.pipe_diameter_max_mm).min_px : band.vanishing_min_px;
   band.radius_min_px = std::max(0.0, std::max(inner, band.vanishing_min_px) - kBandMarginPx);
-  band.radius_max_px = g.max_radius;
+  band.radius_max_px = std::min(g.max_radius, magnification_limit(g, c));
   if (s.pipe_diameter_min_mm > 0)
     band.radius_max_px = std::min(g.max_radius, radii(0.5 * s.pipe_diameter_min_mm).max_px + kBandMarginPx);
   if (!(band.radius_max_px > band.radius_min_px + 1)) {
@@ -229,7 +248,11 @@ static std::optional<PolarGeometry> resolve_radii(PolarGeometry g, const PolarSe
 std::optional<Eigen::Vector2d> source_position(const PolarGeometry &g, double column, double row) {
   const laser3d::PolarGrid &grid = g.info.grid;
   const double theta = grid.angle_deg_at(column) * kDeg, r = grid.radius_at(row);
-  const Eigen::Vector2d u(grid.center_x + r * std::cos(theta), grid.center_y + r * std::sin(theta));
+  return source_of_output_pixel(
+      g, Eigen::Vector2d(grid.center_x + r * std::cos(theta), grid.center_y + r * std::sin(theta)));
+}
+
+std::optional<Eigen::Vector2d> source_of_output_pixel(const PolarGeometry &g, const Eigen::Vector2d &u) {
   if (!g.camera) return u;
   const laser3d::CameraModel &cam = *g.camera;
   const Eigen::Vector3d ray_rectified((u.x() - cam.cx) / cam.fx, (u.y() - cam.cy) / cam.fy, 1.0);

@@ -63,6 +63,7 @@ struct PolarSettings {
 /* The band from the sensor (band_from_sensor() below). kBandMarginPx holds a stripe of up to
  * 2.5 px FWHM whole (laserpeak cuts a stripe within 1.5 FWHM of a band edge). */
 inline constexpr double kBandMarginPx = 6.0;
+inline constexpr double kMaxBandMagnification = 8.0;
 struct Band {
   double radius_min_px = 0, radius_max_px = 0;
   double vanishing_min_px = 0; /* the vanishing ring's innermost radius */
@@ -87,9 +88,11 @@ struct PolarGeometry {
  *   min = the innermost point of the ring of the largest pipe (of the vanishing ring f tan(alpha)
  *         when there is no largest) - kBandMarginPx: every ring lies outside the vanishing ring,
  *         the undiffracted centre spot inside it;
- *   max = the outermost point of the ring of the smallest pipe + kBandMarginPx, or the farthest
- *         source pixel (the nearest wall the image shows) when there is no smallest, and never
- *         beyond it.
+ *   max = the outermost point of the ring of the smallest pipe + kBandMarginPx, or, when there is
+ *         no smallest, the nearest wall the image shows: the farthest source pixel, but not
+ *         beyond the radius where one undistorted px spans less than 1 / kMaxBandMagnification
+ *         source px radially (a fisheye's undistorted plane grows as tan(theta)); never beyond
+ *         the farthest source pixel.
  * The nearest wall point of a pipe that is off the sensor's axis is nearer than half its
  * diameter: name a smaller pipe-diameter-min for it. */
 /* nullopt with *why when the sensor sees no wall of those pipes in this image. `g` holds the
@@ -111,6 +114,8 @@ std::optional<PolarGeometry> resolve_geometry(const PolarSettings &settings, int
 /* The exact (double precision) source pixel of output sample (column, row), or nullopt when
  * the ray points backwards (rectification of more than 90 deg). */
 std::optional<Eigen::Vector2d> source_position(const PolarGeometry &g, double column, double row);
+/* The same for a pixel u of the undistorted, rectified image. */
+std::optional<Eigen::Vector2d> source_of_output_pixel(const PolarGeometry &g, const Eigen::Vector2d &u);
 
 struct PolarLut {
   PolarGeometry geometry;

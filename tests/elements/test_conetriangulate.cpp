@@ -514,7 +514,7 @@ SceneRun run_scene(const std::string &scene_props, const std::string &triangulat
 
 /* RMS over a frame's points of (distance from the true pipe axis - true wall radius there). */
 double rms_point_to_wall(const SceneParams &params, double time_s, const std::vector<CloudPoint> &cloud,
-                         int *count) {
+                         int *count, double *max_error = nullptr) {
   const Scene scene(params, 640, 480);
   const Eigen::Isometry3d to_pipe = scene.pipe_to_camera(time_s).inverse();
   double sse = 0;
@@ -525,6 +525,7 @@ double rms_point_to_wall(const SceneParams &params, double time_s, const std::ve
     const double phi = std::atan2(q.y(), q.x());
     const double e = std::hypot(q.x(), q.y()) - scene.pipe_wall_radius(phi, q.z());
     sse += e * e;
+    if (max_error) *max_error = std::max(*max_error, std::abs(e));
     ++n;
   }
   *count = n;
@@ -666,6 +667,175 @@ TEST(ConeTriangulateScene, OvalPipe) {
     EXPECT_NEAR(std::remainder(fit.ovality_angle_deg - 30, 180.0), 0, 3.0);
     EXPECT_NEAR(fit.diameter_mm(), 118.0, 0.1);
   }
+}
+
+/* ---- the polar band from the sensor (issue 13 item 1) -------------------------------------------- */
+
+/* laserscenesrc with its own camera and sensor ! polarmap / laserpeak / conetriangulate
+ * configured with the same two files and nothing else (plus `polarmap_props`). The centre spot
+ * is on (as bright as the ring): a band that reaches into the vanishing ring gives laserpeak the
+ * spot instead of the ring. */
+SceneRun run_band_scene(const std::string &camera, double diameter, const std::string &scene_props,
+                        const std::string &polarmap_props = "") {
+  SceneRun run;
+  const std::string sensor = test::source_root() + "/pipelines/calib/pirate-sensor.yaml";
+  char radius[64];
+  std::snprintf(radius, sizeof radius, "pipe-radius=%g ", diameter / 2);
+  const std::string line = "laserscenesrc scene=pipe num-buffers=2 spot-level=250 glow-level=12 " +
+                           std::string(radius) + scene_props + " camera-file=" + camera + " sensor-file=" +
+                           sensor + " ! polarmap camera-file=" + camera + " sensor-file=" + sensor + " " +
+                           polarmap_props + " ! laserpeak ! conetriangulate camera-file=" + camera +
+                           " sensor-file=" + sensor + " ! fakesink name=sink signal-handoffs=true";
+  run.result = test::run_pipeline(line, 120, [&](GstElement *pipeline) {
+    GstElement *sink = gst_bin_get_by_name(GST_BIN(pipeline), "sink");
+    g_signal_connect(sink, "handoff", G_CALLBACK(collect_cloud), &run);
+    gst_object_unref(sink);
+  });
+  for (const GstStructure *s : run.result.structures("pipe-fit"))
+    if (const auto f = pipe_fit_from_structure(s)) run.fits.push_back(*f);
+  for (const GstStructure *s : run.result.structures("laserscene-truth")) {
+    run.truth.push_back(scene_params_from_structure(s));
+    double t = 0;
+    gst_structure_get_double(s, "time", &t);
+    run.truth_time.push_back(t);
+  }
+  return run;
+}
+
+std::vector<std::string> warning_texts(const test::RunResult &r) {
+  std::vector<std::string> texts;
+  for (GstMessage *m : r.warnings) {
+    GError *error = nullptr;
+    gst_message_parse_warning(m, &error, nullptr);
+    texts.push_back(error ? error->message : "");
+    g_clear_error(&error);
+  }
+  return texts;
+}
+
+/* An OpenCV fisheye (equidistant) camera at 640x480: f = 210 px sees the 57 mm pipe's ring at an
+ * undistorted radius near 410 px (62.9 deg off the axis), inside the frame. */
+std::string save_fisheye(const TempDir &dir) {
+  CameraModel fisheye = CameraModel::ideal(640, 480, 210.0, 319.5, 239.5);
+  fisheye.lens = LensModel::Fisheye;
+  fisheye.num_coefficients = 4;
+  fisheye.dist = {0.02, -0.005, 0.001, 0, 0, 0, 0, 0};
+  save_model_file(fisheye, dir.file("fisheye.yaml"));
+  return dir.file("fisheye.yaml");
+}
+
+TEST(PolarBandScene, CameraAndSensorFilesAloneMeasurePipesOf57To150mm) {
+  /* the truth is the scene's pipe (pipe-radius, offset), never the band code: the diameter of
+   * every frame within 0.1 mm of it, the points within 0.2 mm RMS of the true wall and no point
+   * farther than 1 mm from it, and no warning */
+  TempDir dir;
+  const std::string pinhole = test::source_root() + "/pipelines/calib/pirate-camera-640x480.yaml";
+  const std::string fisheye = save_fisheye(dir);
+  struct Case {
+    const std::string *camera;
+    double diameter;
+    const char *scene;
+    int min_points;
+  };
+  /* Table I's lens sees full rings from 93.8 mm (eq. 16) and arcs of the 80 mm pipe; the
+   * fisheye the small pipes */
+  const Case cases[] = {{&pinhole, 150, "pipe-offset-x=2 pipe-tilt-y=1", 680},
+                        {&pinhole, 118, "pipe-offset-x=3 pipe-offset-y=-1.5 pipe-tilt-y=1.5", 680},
+                        {&pinhole, 100, "", 680},
+                        {&pinhole, 80, "pipe-offset-x=1", 400},
+                        {&fisheye, 100, "pipe-offset-y=1", 680},
+                        {&fisheye, 70, "pipe-offset-x=1", 680},
+                        {&fisheye, 57, "", 680},
+                        {&fisheye, 57, "pipe-offset-x=0.5 pipe-tilt-y=0.5", 680}};
+  for (const Case &c : cases) {
+    SCOPED_TRACE(std::string(c.camera == &pinhole ? "pinhole " : "fisheye ") + std::to_string(c.diameter) +
+                 " mm " + c.scene);
+    const SceneRun run = run_band_scene(*c.camera, c.diameter, c.scene);
+    ASSERT_TRUE(run.result.eos) << run.result.error_text;
+    EXPECT_TRUE(run.result.warnings.empty()) << warning_texts(run.result)[0];
+    ASSERT_EQ(run.fits.size(), 2u);
+    ASSERT_EQ(run.truth.size(), 2u);
+    for (size_t f = 0; f < 2; ++f) {
+      const PipeFit &fit = run.fits[f];
+      ASSERT_TRUE(fit.valid) << fit.reason;
+      EXPECT_NEAR(fit.diameter_mm(), c.diameter, 0.1);
+      int n = 0;
+      double worst = 0;
+      const double rms = rms_point_to_wall(run.truth[f], run.truth_time[f], run.clouds[f], &n, &worst);
+      EXPECT_LE(rms, 0.2);
+      EXPECT_LE(worst, 1.0) << "a point off the wall";
+      EXPECT_GE(n, c.min_points);
+      RecordProperty("diameter_" + std::to_string(int(c.diameter)) + "_" + std::to_string(f),
+                     std::to_string(fit.diameter_mm()));
+    }
+  }
+}
+
+TEST(PolarBandScene, RingBeyondTheBandWarnsAndGivesNoPoint) {
+  /* the 80 mm pipe's ring (r ~ 292 px) with a band named for pipes of 100 mm and more: no
+   * point at all, the pipe fit invalid with its reason, and a warning naming the property */
+  const std::string pinhole = test::source_root() + "/pipelines/calib/pirate-camera-640x480.yaml";
+  const SceneRun run = run_band_scene(pinhole, 80, "pipe-offset-x=1", "pipe-diameter-min=100");
+  ASSERT_TRUE(run.result.eos) << run.result.error_text;
+  ASSERT_EQ(run.clouds.size(), 2u);
+  for (const auto &cloud : run.clouds)
+    for (const CloudPoint &p : cloud) EXPECT_TRUE(std::isnan(p.x)) << "a point from outside the band";
+  ASSERT_EQ(run.fits.size(), 2u);
+  for (const PipeFit &fit : run.fits) {
+    EXPECT_FALSE(fit.valid);
+    EXPECT_FALSE(fit.reason.empty());
+  }
+  const auto texts = warning_texts(run.result);
+  ASSERT_EQ(texts.size(), 1u);
+  EXPECT_NE(texts[0].find("no laser stripe in the polar band"), std::string::npos) << texts[0];
+  EXPECT_NE(texts[0].find("pipe-diameter-min"), std::string::npos) << texts[0];
+}
+
+TEST(PolarBandScene, RingCutByTheBandEdgeIsNaNNotAPointOffTheWall) {
+  /* the 118 mm pipe 4 mm off the sensor's axis, the band named for 118 mm pipes: its nearest
+   * wall (55 mm, r ~ 208 px) images beyond the band's outer edge (59 mm, r ~ 198 px + 6 px), so
+   * the ring leaves the band over a sector. There: NaN, never a point off the wall; elsewhere
+   * the wall; one warning naming the property */
+  const std::string pinhole = test::source_root() + "/pipelines/calib/pirate-camera-640x480.yaml";
+  const SceneRun run = run_band_scene(pinhole, 118, "pipe-offset-x=4", "pipe-diameter-min=118");
+  ASSERT_TRUE(run.result.eos) << run.result.error_text;
+  ASSERT_EQ(run.clouds.size(), 2u);
+  ASSERT_EQ(run.truth.size(), 2u);
+  for (size_t f = 0; f < 2; ++f) {
+    int n = 0;
+    double worst = 0;
+    const double rms = rms_point_to_wall(run.truth[f], run.truth_time[f], run.clouds[f], &n, &worst);
+    EXPECT_LE(rms, 0.2);
+    EXPECT_LE(worst, 1.0) << "a point off the wall";
+    int cut = 0;
+    for (const CloudPoint &p : run.clouds[f]) cut += std::isnan(p.x) && (p.flags & kFlagBorder);
+    EXPECT_GE(cut, 10) << "samples cut by the band edge are NaN and flagged";
+    EXPECT_GE(n, 200);
+  }
+  const auto texts = warning_texts(run.result);
+  ASSERT_EQ(texts.size(), 1u);
+  EXPECT_NE(texts[0].find("outer edge of the polar band"), std::string::npos) << texts[0];
+  EXPECT_NE(texts[0].find("pipe-diameter-min"), std::string::npos) << texts[0];
+}
+
+TEST(PolarBandScene, ExplicitRadiiWinOverTheBand) {
+  /* radius-min and radial-samples set by hand with the sensor file: the grid is theirs */
+  const std::string pinhole = test::source_root() + "/pipelines/calib/pirate-camera-640x480.yaml";
+  const std::string sensor = test::source_root() + "/pipelines/calib/pirate-sensor.yaml";
+  auto r = test::run_pipeline("laserscenesrc scene=pipe num-buffers=1 ! polarmap camera-file=" + pinhole +
+                              " sensor-file=" + sensor + " radius-min=50 radial-samples=100 ! fakesink name=sink");
+  ASSERT_TRUE(r.eos) << r.error_text;
+  GstElement *pipeline = nullptr;
+  (void)pipeline;
+  /* the same line through the caps: radius-start 50, 100 rows up to the band's radius-max */
+  auto caps_line = test::run_pipeline(
+      "laserscenesrc scene=pipe num-buffers=1 ! polarmap camera-file=" + pinhole + " sensor-file=" + sensor +
+      " radius-min=50 radial-samples=100 ! video/x-raw,height=100 ! fakesink");
+  EXPECT_TRUE(caps_line.eos) << caps_line.error_text;
+  auto bad = test::run_pipeline("laserscenesrc scene=pipe num-buffers=1 ! polarmap sensor-file=" + sensor +
+                                " ! fakesink");
+  EXPECT_TRUE(bad.error);
+  EXPECT_NE(bad.error_text.find("sensor-file needs camera-file"), std::string::npos) << bad.error_text;
 }
 
 }  // namespace

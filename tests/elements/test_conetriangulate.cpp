@@ -426,6 +426,30 @@ TEST(ConeTriangulate, RejectedPointsCarryTheOutlierFlag) {
   }
 }
 
+TEST(ConeTriangulate, PointsThatAreNoPipeGiveAnInvalidFitWithItsReason) {
+  /* detections scattered over the polar band (what a band without the ring gives: stray light,
+   * the centre spot's glow): many finite points, no wall; the fit must say so, not a diameter */
+  const ProfileInfo info = polar_info();
+  Harness t("", &info);
+  GstBuffer *in = ring_profile(info, 59.0, 0);
+  {
+    ProfileView v(in, GST_MAP_WRITE);
+    uint32_t state = 12345;
+    for (size_t j = 0; j < 720; ++j) {
+      state = state * 1664525u + 1013904223u; /* LCG: positions spread over rows 0-255 */
+      v[j].position = float((state >> 8) % 256);
+    }
+  }
+  GstBuffer *out = gst_harness_push_and_pull(t.h, in);
+  ASSERT_TRUE(out);
+  const auto fit = pipe_fit_from_structure(find_structure_meta(out, kPipeFitMeta));
+  ASSERT_TRUE(fit);
+  EXPECT_FALSE(fit->valid);
+  EXPECT_GT(fit->points, 600);
+  EXPECT_NE(fit->reason.find("do not fit a pipe"), std::string::npos) << fit->reason;
+  gst_buffer_unref(out);
+}
+
 TEST(ConeTriangulate, DistortedInputIsUndistortedWithTheCameraFile) {
   /* polarmap without a camera file unwraps the raw image: the positions are pixels of the
    * distorted image and conetriangulate undistorts them with camera-file */
@@ -819,19 +843,15 @@ TEST(PolarBandScene, RingCutByTheBandEdgeIsNaNNotAPointOffTheWall) {
 }
 
 TEST(PolarBandScene, ExplicitRadiiWinOverTheBand) {
-  /* radius-min and radial-samples set by hand with the sensor file: the grid is theirs */
+  /* radius-min and radial-samples set by hand with the sensor file: the grid is theirs (the
+   * capsfilter's height=100 negotiates only then) */
   const std::string pinhole = test::source_root() + "/pipelines/calib/pirate-camera-640x480.yaml";
   const std::string sensor = test::source_root() + "/pipelines/calib/pirate-sensor.yaml";
-  auto r = test::run_pipeline("laserscenesrc scene=pipe num-buffers=1 ! polarmap camera-file=" + pinhole +
-                              " sensor-file=" + sensor + " radius-min=50 radial-samples=100 ! fakesink name=sink");
-  ASSERT_TRUE(r.eos) << r.error_text;
-  GstElement *pipeline = nullptr;
-  (void)pipeline;
-  /* the same line through the caps: radius-start 50, 100 rows up to the band's radius-max */
-  auto caps_line = test::run_pipeline(
+  auto explicit_rows = test::run_pipeline(
       "laserscenesrc scene=pipe num-buffers=1 ! polarmap camera-file=" + pinhole + " sensor-file=" + sensor +
       " radius-min=50 radial-samples=100 ! video/x-raw,height=100 ! fakesink");
-  EXPECT_TRUE(caps_line.eos) << caps_line.error_text;
+  EXPECT_TRUE(explicit_rows.eos) << explicit_rows.error_text;
+  /* and the sensor file needs the camera file */
   auto bad = test::run_pipeline("laserscenesrc scene=pipe num-buffers=1 ! polarmap sensor-file=" + sensor +
                                 " ! fakesink");
   EXPECT_TRUE(bad.error);

@@ -924,6 +924,16 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
 
   fit.outlier_sectors =
       outlier_sectors(fit.outlier, has_point, sample_angle_deg, full_circle, opt.min_sector_samples);
+  /* Points that do not fit a pipe (light that is not the ring: the centre spot, reflections, a
+   * band that holds no ring) are a frame the chain cannot measure: invalid, never a diameter.
+   * A pipe's ring keeps most of its points on the wall model (dents and deposits are sectors) and
+   * lies on it within a small fraction of the radius. */
+  if (2 * fit.inliers < fit.points || fit.rms_mm > 0.05 * fit.radius_mm) {
+    fit.reason = "the points do not fit a pipe: " + std::to_string(fit.inliers) + " of " +
+                 std::to_string(fit.points) + " on the wall model, RMS " + std::to_string(fit.rms_mm) +
+                 " mm for a radius of " + std::to_string(fit.radius_mm) + " mm";
+    return fit;
+  }
   fit.valid = true;
   return fit;
 }

@@ -27,7 +27,9 @@
 #          SENSOR=file      cone sensor file (default pipelines/calib/pirate-sensor.yaml;
 #                           yours from calibrate-cone.sh)
 #          NOMINAL=mm       nominal pipe diameter drawn in the plot (118)
-#          RADIUS_MIN=px    first polar radius (120: just outside r_p = f_c tan(alpha))
+#          PIPE_DIAMETER_MIN=mm, PIPE_DIAMETER_MAX=mm   the pipes polarmap's band must hold (default:
+#                           any the camera sees; the band itself comes from CAMERA and SENSOR)
+#          RADIUS_MIN=px, RADIUS_MAX=px   a band chosen by hand instead (they win over the sensor's)
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -36,10 +38,16 @@ FRAMES=${FRAMES:-45}
 CAMERA=${CAMERA:-$here/calib/pirate-camera-640x480.yaml}
 SENSOR=${SENSOR:-$here/calib/pirate-sensor.yaml}
 NOMINAL=${NOMINAL:-118}
-# 002 III.B.3: only radii where the laser can be are mapped. Inside r_p = f_c tan(alpha)
-# (117.7 px for Table I) no ray meets the cone, and that is where the undiffracted spot and
-# its glow sit; 256 rows from 120 px reach the ring of a 68 mm pipe (laser3d-cone-design).
-RADIUS_MIN=${RADIUS_MIN:-120}
+# 002 III.B.3: only radii where the laser can be are mapped. polarmap works the band out from the
+# sensor file: from just inside r_p = f_c tan(alpha) (117.7 px for Table I: no ray meets the cone
+# inside it, and that is where the undiffracted spot and its glow sit) to the ring of the
+# smallest pipe named, or the nearest wall the image shows (docs/elements/polarmap.md).
+BAND="sensor-file=$SENSOR"
+for v in PIPE_DIAMETER_MIN:pipe-diameter-min PIPE_DIAMETER_MAX:pipe-diameter-max \
+         RADIUS_MIN:radius-min RADIUS_MAX:radius-max; do
+  name=${v%%:*}
+  [ -z "${!name:-}" ] || BAND+=" ${v#*:}=${!name}"
+done
 CAPS="video/x-raw,format=YUY2,width=640,height=480,framerate=15/1"
 . "$here/common.sh"
 [ -z "${DEVICE:-}" ] || require_camera "$CAPS" CAMERA "DEVICE=$DEVICE $(pipelines_dir)/calibrate-camera.sh camera.yaml" \
@@ -64,7 +72,7 @@ fi
 
 # shellcheck disable=SC2086  # SOURCE is a list of words on purpose
 gst-launch-1.0 -m -e $SOURCE ! $CAPS ! tee name=cam \
-  cam. ! queue ! polarmap camera-file="$CAMERA" radius-min="$RADIUS_MIN" ! laserpeak ! \
+  cam. ! queue ! polarmap camera-file="$CAMERA" $BAND ! laserpeak ! \
     conetriangulate sensor-file="$SENSOR" ! tee name=cloud \
     cloud. ! queue ! pointcloudsink location="$OUT/pipe.ply" \
     cloud. ! queue ! profileplot width=640 height=480 nominal-diameter="$NOMINAL" ! videoconvert ! \

@@ -25,8 +25,10 @@
 #   DEVICE          V4L2 camera, YUY2 640x480 (/dev/video0 with SOURCE=camera)
 #   CAMERA_FILE     camera calibration for polarmap (the scene: pipelines/calib/pirate-camera-640x480.yaml;
 #                   a camera needs its own, from calibrate-camera.sh)
-#   SENSOR_FILE     cone sensor geometry for conetriangulate (the scene: pipelines/calib/pirate-sensor.yaml;
-#                   a camera needs its own, from calibrate-cone.sh)
+#   SENSOR_FILE     cone sensor geometry for polarmap's band and conetriangulate (the scene:
+#                   pipelines/calib/pirate-sensor.yaml; a camera needs its own, from calibrate-cone.sh)
+#   PIPE_DIAMETER_MIN, PIPE_DIAMETER_MAX   inner diameters (mm) polarmap's band must hold (default:
+#                   any pipe the camera sees)
 #   STREAMS         which streams to send ("profiles points preview")
 #   PROFILE_PORT    RTP port of the profiles (5000); POINTS_PORT (5002); PREVIEW_PORT (5004)
 #   PREVIEW_WIDTH   preview size and rate (320, 240, PREVIEW_FPS=10)
@@ -95,7 +97,12 @@ session() { # id port
 
 p="rtpbin name=rtpbin rtcp-sync-send-time=false"
 p+=" $src ! $camera_caps ! tee name=cam"
-p+=" cam. ! queue max-size-buffers=2 ! polarmap camera-file=$CAMERA_FILE ! laserpeak"
+# polarmap works its band out from the camera and sensor files (docs/elements/polarmap.md);
+# PIPE_DIAMETER_MIN / PIPE_DIAMETER_MAX (mm) narrow it to the pipes of the run.
+band="sensor-file=$SENSOR_FILE"
+[ -z "${PIPE_DIAMETER_MIN:-}" ] || band+=" pipe-diameter-min=$PIPE_DIAMETER_MIN"
+[ -z "${PIPE_DIAMETER_MAX:-}" ] || band+=" pipe-diameter-max=$PIPE_DIAMETER_MAX"
+p+=" cam. ! queue max-size-buffers=2 ! polarmap camera-file=$CAMERA_FILE $band ! laserpeak"
 p+=" ! tee name=profiles"
 if wants profiles; then
   p+=" profiles. ! queue ! rtppolarpay pt=96 mtu=$MTU config-interval=$CONFIG_INTERVAL"

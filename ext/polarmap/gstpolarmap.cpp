@@ -16,8 +16,14 @@
  * ## Example launch line
  * |[
  * gst-launch-1.0 v4l2src ! video/x-raw,format=YUY2,width=640,height=480 ! \
- *     polarmap camera-file=pipelines/calib/pirate-camera-640x480.yaml ! laserpeak ! fakesink
+ *     polarmap camera-file=pipelines/calib/pirate-camera-640x480.yaml \
+ *     sensor-file=pipelines/calib/pirate-sensor.yaml ! laserpeak ! fakesink
  * ]|
+ *
+ * With `sensor-file` (the cone of 002) the radial band is worked out from the geometry: from
+ * just inside the cone's vanishing ring f tan(alpha) (which also leaves out the undiffracted
+ * centre spot) to the ring of the smallest pipe (`pipe-diameter-min`, or the nearest wall the
+ * image shows); radius properties set by the user win.
  *
  * Properties, caps, formulas, errors and more examples: docs/elements/polarmap.md (the one
  * documentation source; gst-inspect-1.0 polarmap gives the one-line property summaries).
@@ -796,7 +802,7 @@ static void gst_polar_map_class_init(GstPolarMapClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_RADIAL_SAMPLES,
       g_param_spec_int("radial-samples", "Radial samples",
-                       "Output rows (height); 0 = auto (1 px rows over the sensor's band, else 256); ignored when radius-max and radius-step are set",
+                       "Output rows; 0 = auto (1 px rows over the sensor's band, else 256); ignored with radius-max and radius-step",
                        0, 16384, 0, kParamReadWritePlaying));
   install_double(gobject_class, PROP_RADIUS_STEP, "radius-step", "Radius step",
                  "Radial distance between output rows in px; 0 = auto",

@@ -8,7 +8,11 @@
  *  - laserscenesrc ! polarmap ! laserpeak ! conetriangulate against the scene's ground truth
  *    (its laserscene-truth messages): diameter within 0.1 mm and RMS point-to-wall <= 0.2 mm on
  *    pipes of 57-119 mm with the sensor offset and tilted, a 2 mm dent at its angle and depth
- *    (+-0.3 mm), a misaligned cone (exact vs aligned model), the occluded sector, ovality. */
+ *    (+-0.3 mm), a misaligned cone (exact vs aligned model), the occluded sector, ovality.
+ *  - the polar band from the sensor (polarmap sensor-file): pipes of 57-150 mm through pinhole
+ *    and fisheye cameras with the centre spot on and only camera-file and sensor-file given;
+ *    a ring beyond the band (warning, no point) and one cut by its edge (NaN, never off the
+ *    wall); a frame whose points are no pipe is an invalid fit with its reason. */
 #include <laser3d/calibration/model_files.h>
 #include <laser3d/core/numeric.h>
 #include <laser3d/geometry/cone_model.h>
@@ -737,6 +741,14 @@ std::vector<std::string> warning_texts(const test::RunResult &r) {
   return texts;
 }
 
+/* Exactly one warning, saying `what` and naming the property to change. */
+void expect_one_warning(const test::RunResult &r, const char *what, const char *property) {
+  const auto texts = warning_texts(r);
+  ASSERT_EQ(texts.size(), 1u);
+  EXPECT_NE(texts[0].find(what), std::string::npos) << texts[0];
+  EXPECT_NE(texts[0].find(property), std::string::npos) << texts[0];
+}
+
 /* An OpenCV fisheye (equidistant) camera at 640x480: f = 210 px sees the 57 mm pipe's ring at an
  * undistorted radius near 410 px (62.9 deg off the axis), inside the frame. */
 std::string save_fisheye(const TempDir &dir) {
@@ -809,10 +821,7 @@ TEST(PolarBandScene, RingBeyondTheBandWarnsAndGivesNoPoint) {
     EXPECT_FALSE(fit.valid);
     EXPECT_FALSE(fit.reason.empty());
   }
-  const auto texts = warning_texts(run.result);
-  ASSERT_EQ(texts.size(), 1u);
-  EXPECT_NE(texts[0].find("no laser stripe in the polar band"), std::string::npos) << texts[0];
-  EXPECT_NE(texts[0].find("pipe-diameter-min"), std::string::npos) << texts[0];
+  expect_one_warning(run.result, "no laser stripe in the polar band", "pipe-diameter-min");
 }
 
 TEST(PolarBandScene, RingCutByTheBandEdgeIsNaNNotAPointOffTheWall) {
@@ -836,10 +845,7 @@ TEST(PolarBandScene, RingCutByTheBandEdgeIsNaNNotAPointOffTheWall) {
     EXPECT_GE(cut, 10) << "samples cut by the band edge are NaN and flagged";
     EXPECT_GE(n, 200);
   }
-  const auto texts = warning_texts(run.result);
-  ASSERT_EQ(texts.size(), 1u);
-  EXPECT_NE(texts[0].find("outer edge of the polar band"), std::string::npos) << texts[0];
-  EXPECT_NE(texts[0].find("pipe-diameter-min"), std::string::npos) << texts[0];
+  expect_one_warning(run.result, "outer edge of the polar band", "pipe-diameter-min");
 }
 
 TEST(PolarBandScene, ExplicitRadiiWinOverTheBand) {

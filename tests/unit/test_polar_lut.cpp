@@ -251,6 +251,47 @@ TEST(PolarLut, ErrorsSayWhatAndByHowMuch) {
   EXPECT_NE(why.find("need a camera-file"), std::string::npos) << why;
 }
 
+/* The band from the sensor against 002's closed forms (not the band code): for the aligned
+ * Table I sensor and an ideal camera, the vanishing ring is f tan(alpha) (eq. 6) and the ring of
+ * a pipe of radius R images at r_c = f R / (R / tan(alpha) - t_z) (eq. 9); the band is those
+ * -/+ the 6 px margin, in 1 px rows, and explicit radii win. */
+TEST(PolarLut, BandFromTheSensorFollowsEq6And9) {
+  const laser3d::ConeSensor sensor = laser3d::ConeSensor::pirate_aligned();
+  const double f = 375.5, t = std::tan(17.4 * kDeg);
+  const auto ring = [&](double r_mm) { return f * r_mm / (r_mm / t - 76.3); };
+  PolarSettings s;
+  s.camera = CameraModel::ideal(640, 480, f, 319.5, 239.5);
+  s.sensor = sensor;
+  s.pipe_diameter_min_mm = 118;
+  Geometry g = resolve(s, 640, 480);
+  const laser3d::PolarGrid &grid = g.geometry.info.grid;
+  EXPECT_NEAR(grid.radius_start, f * t - 6, 1e-6);
+  EXPECT_DOUBLE_EQ(grid.radius_step, 1);
+  EXPECT_EQ(g.geometry.out_height, int(std::floor(ring(59) + 6 - (f * t - 6))) + 1);
+  s.pipe_diameter_max_mm = 150;
+  g = resolve(s, 640, 480);
+  EXPECT_NEAR(g.geometry.info.grid.radius_start, ring(75) - 6, 1e-6);
+  /* explicit radius-min and radial-samples win; radius-max stays the band's */
+  s.radius_min = 50;
+  s.radial_samples = 100;
+  g = resolve(s, 640, 480);
+  EXPECT_DOUBLE_EQ(g.geometry.info.grid.radius_start, 50);
+  EXPECT_EQ(g.geometry.out_height, 100);
+  EXPECT_NEAR(g.geometry.info.grid.radius_at(99), ring(59) + 6, 1e-6);
+  /* without a camera, and with pipes the sensor cannot see in this image: refused */
+  std::string why;
+  PolarSettings no_camera;
+  no_camera.sensor = sensor;
+  EXPECT_FALSE(resolve_geometry(no_camera, 640, 480, &why));
+  EXPECT_NE(why.find("sensor-file needs camera-file"), std::string::npos) << why;
+  s = PolarSettings{};
+  s.camera = CameraModel::ideal(640, 480, f, 319.5, 239.5);
+  s.sensor = sensor;
+  s.pipe_diameter_max_mm = 50; /* its ring (r_c ~ 1100 px) is far beyond the image */
+  EXPECT_FALSE(resolve_geometry(s, 640, 480, &why));
+  EXPECT_NE(why.find("sees no ring of pipe-diameter-min"), std::string::npos) << why;
+}
+
 /* The headline accuracy figure: every table entry samples within 1/64 px of the exact chain
  * (the format guarantees sqrt(2)/512 = 0.0028 px); 002's double-nearest composite for contrast. */
 TEST(PolarLut, PositionAccuracyVsDoubleNearest) {

@@ -548,6 +548,15 @@ static void fill_truth(GstStructure *s, const State &st, guint64 frame, guint64 
                     truth.spot_pixel.has_value(), "spot-x", G_TYPE_DOUBLE,
                     truth.spot_pixel ? truth.spot_pixel->x() : 0.0, "spot-y", G_TYPE_DOUBLE,
                     truth.spot_pixel ? truth.spot_pixel->y() : 0.0, nullptr);
+  if (st.scene && st.scene->params().kind == SceneKind::Pipe) {
+    /* the lit ring's truth along a run (docs/elements/laserscenesrc.md) */
+    const RingTruth &r = truth.ring;
+    gst_structure_set(s, "ring-lit", G_TYPE_BOOLEAN, r.lit, "ring-position", G_TYPE_DOUBLE,
+                      r.position_mm, "ring-ovality", G_TYPE_DOUBLE, r.ovality,
+                      "ring-ovality-angle", G_TYPE_DOUBLE, r.ovality_angle_deg,
+                      "ring-deepest-dent", G_TYPE_DOUBLE, r.deepest_dent_mm,
+                      "ring-deepest-dent-angle", G_TYPE_DOUBLE, r.deepest_dent_angle_deg, nullptr);
+  }
 }
 
 static gboolean copy_field(GQuark field, const GValue *value, gpointer target) {

@@ -344,6 +344,74 @@ TEST(ScenePipe, MotionAlongThePipeMovesAnAxialDent) {
     EXPECT_LT((scene.pipe_to_camera(0.4) * sp.scene_point - sp.camera_point).norm(), 1e-9);
 }
 
+/* A run: two dents and an oval stretch at known positions; the wall and the per-ring truth
+ * follow the parameters (checked against the formulas of scene.h written out here). */
+TEST(ScenePipe, RunWithDentsAndAnOvalStretchAtKnownPositions) {
+  test::TempDir dir;
+  const std::string path = dir.file("run.yaml");
+  std::ofstream(path) << "%YAML:1.0\n---\n"
+                         "scene: pipe\nspeed: 100\n"
+                         "dents:\n"
+                         "  - { depth_mm: 2.5, angle_deg: 140, width_mm: 30, length_mm: 20, position_mm: 150 }\n"
+                         "  - { depth_mm: 1.5, angle_deg: 300, width_mm: 24, length_mm: 16, position_mm: 260 }\n"
+                         "oval-stretches:\n"
+                         "  - { ovality: 0.04, angle_deg: 30, start_mm: 320, end_mm: 380 }\n";
+  SceneParams p = SceneParams::defaults(SceneKind::Pipe);
+  p.load_scene_file(path);
+  ASSERT_EQ(p.pipe_run.dents.size(), 2u);
+  ASSERT_EQ(p.pipe_run.oval_stretches.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.pipe_run.dents[1].position_mm, 260);
+  EXPECT_DOUBLE_EQ(p.pipe_run.oval_stretches[0].end_mm, 380);
+  const Scene scene(p, 640, 480);
+  const double R = 59;
+  /* dent centres: full depth; outside everything: round */
+  EXPECT_NEAR(scene.pipe_wall_radius(140 * kDeg, 150), R - 2.5, 1e-9);
+  EXPECT_NEAR(scene.pipe_wall_radius(300 * kDeg, 260), R - 1.5, 1e-9);
+  EXPECT_NEAR(scene.pipe_wall_radius(140 * kDeg, 260), R, 1e-9);
+  EXPECT_NEAR(scene.pipe_wall_radius(0, 100), R, 1e-9);
+  /* the stretch: D_max along 30 deg, D_min across, round again past its end */
+  EXPECT_NEAR(scene.pipe_wall_radius(30 * kDeg, 350), R * 1.02, 1e-9);
+  EXPECT_NEAR(scene.pipe_wall_radius(120 * kDeg, 350), R * 0.98, 1e-9);
+  EXPECT_NEAR(scene.pipe_wall_radius(30 * kDeg, 380), R, 1e-9);
+  /* the ring truth: chainage = mean s of the lit ring, the dent seen at its angle */
+  const double z_ring = R / std::tan(17.4 * kDeg) - 76.3;
+  /* the generator meets the dent centre (radius R - 2.5) closer to the camera than the ring */
+  const double z_dent = (R - 2.5) / std::tan(17.4 * kDeg) - 76.3;
+  const FrameTruth at_dent = scene.truth(0, (150 - z_dent) / 100.0);
+  ASSERT_TRUE(at_dent.ring.lit);
+  /* the mean s: the dented points (nearer) pull it a little below the undisturbed wall's */
+  EXPECT_NEAR(at_dent.ring.position_mm, 150 + z_ring - z_dent, 0.5);
+  EXPECT_LT(at_dent.ring.position_mm, 150 + z_ring - z_dent);
+  EXPECT_NEAR(at_dent.ring.deepest_dent_mm, 2.5, 0.05);
+  EXPECT_NEAR(at_dent.ring.deepest_dent_angle_deg, 140, 1.0);
+  EXPECT_EQ(at_dent.ring.ovality, 0);
+  const FrameTruth in_stretch = scene.truth(0, (350 - z_ring) / 100.0);
+  EXPECT_NEAR(in_stretch.ring.position_mm, 350, 0.5);
+  EXPECT_DOUBLE_EQ(in_stretch.ring.ovality, 0.04);
+  EXPECT_DOUBLE_EQ(in_stretch.ring.ovality_angle_deg, 30);
+  EXPECT_EQ(in_stretch.ring.deepest_dent_mm, 0);
+  /* the structure carries the run */
+  GstStructure *s = gst_structure_new_empty("laserscene-truth");
+  scene_params_to_structure(p, s);
+  const SceneParams back = scene_params_from_structure(s);
+  gst_structure_free(s);
+  ASSERT_EQ(back.pipe_run.dents.size(), 2u);
+  EXPECT_DOUBLE_EQ(back.pipe_run.dents[0].angle_deg, 140);
+  ASSERT_EQ(back.pipe_run.oval_stretches.size(), 1u);
+  EXPECT_DOUBLE_EQ(back.pipe_run.oval_stretches[0].ovality, 0.04);
+  /* malformed lists name the key */
+  std::ofstream(path) << "%YAML:1.0\n---\noval-stretches: [ { ovality: 0.1, start_mm: 5, end_mm: 2 } ]\n";
+  SceneParams q;
+  try {
+    q.load_scene_file(path);
+    ADD_FAILURE() << "a stretch ending before its start was accepted";
+  } catch (const CalibrationError &e) {
+    EXPECT_NE(std::string(e.what()).find("end_mm"), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "%YAML:1.0\n---\ndents: [ { depth_mm: 1, wide: 3 } ]\n";
+  EXPECT_THROW(q.load_scene_file(path), CalibrationError);
+}
+
 TEST(ScenePipe, RenderedRingCentreWithinTwoHundredthsOfAPixel) {
   for (const SceneParams &base : {SceneParams::defaults(SceneKind::Pipe), misaligned_pipe()}) {
     const SceneParams p = noise_free(base);

@@ -122,6 +122,14 @@ void scene_params_to_structure(const SceneParams &params, GstStructure *s) {
     gst_value_array_append_and_take_value(&objects, &v);
   }
   gst_structure_take_value(s, "objects", &objects);
+  /* the run's extra dents (5 values each) and oval stretches (4 values each) */
+  std::vector<double> dents, stretches;
+  for (const PipeDent &d : p.pipe_run.dents)
+    dents.insert(dents.end(), {d.depth_mm, d.angle_deg, d.width_mm, d.length_mm, d.position_mm});
+  for (const OvalStretch &o : p.pipe_run.oval_stretches)
+    stretches.insert(stretches.end(), {o.ovality, o.angle_deg, o.start_mm, o.end_mm});
+  set_double_array(s, "dents", dents.data(), int(dents.size()));
+  set_double_array(s, "oval-stretches", stretches.data(), int(stretches.size()));
 }
 
 SceneParams scene_params_from_structure(const GstStructure *s) {
@@ -155,6 +163,20 @@ SceneParams scene_params_from_structure(const GstStructure *s) {
     if (!GST_VALUE_HOLDS_STRUCTURE(v))
       throw std::invalid_argument("laserscene-truth: 'objects' holds a non-structure");
     p.conveyor.objects.push_back(object_from_structure(gst_value_get_structure(v)));
+  }
+  /* absent in structures written before runs existed: none */
+  if (gst_structure_has_field(s, "dents")) {
+    const std::vector<double> dents = get_double_array(s, "dents");
+    if (dents.size() % 5) throw std::invalid_argument("laserscene-truth: dents: 5 values per dent");
+    for (size_t i = 0; i + 4 < dents.size(); i += 5)
+      p.pipe_run.dents.push_back(PipeDent{dents[i], dents[i + 1], dents[i + 2], dents[i + 3], dents[i + 4]});
+  }
+  if (gst_structure_has_field(s, "oval-stretches")) {
+    const std::vector<double> st = get_double_array(s, "oval-stretches");
+    if (st.size() % 4)
+      throw std::invalid_argument("laserscene-truth: oval-stretches: 4 values per stretch");
+    for (size_t i = 0; i + 3 < st.size(); i += 4)
+      p.pipe_run.oval_stretches.push_back(OvalStretch{st[i], st[i + 1], st[i + 2], st[i + 3]});
   }
   const auto poses = PlanePose::parse_list(get_string(s, "plane-poses"));
   if (!poses) throw std::invalid_argument("laserscene-truth: malformed plane-poses");

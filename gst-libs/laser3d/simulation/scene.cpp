@@ -552,8 +552,12 @@ void Scene::Impl::init() {
   pipe_axis = pipe_rotation.col(2);
   ellipse_a = p.pipe.radius_mm * (1 + p.pipe.ovality / 2);
   ellipse_b = p.pipe.radius_mm * (1 - p.pipe.ovality / 2);
-  wall_min = ellipse_b - std::max(0.0, p.pipe.dent.depth_mm);
-  wall_max = ellipse_a;
+  /* the wall lies between these cylinders whatever the stretch and however the dents overlap */
+  double dents = 0, ovality_max = p.pipe.ovality;
+  for (const PipeDent &d : p.pipe_dents()) dents += std::max(0.0, d.depth_mm);
+  for (const OvalStretch &o : p.pipe_run.oval_stretches) ovality_max = std::max(ovality_max, o.ovality);
+  wall_min = p.pipe.radius_mm * (1 - ovality_max / 2) - dents;
+  wall_max = p.pipe.radius_mm * (1 + ovality_max / 2);
 
   camera_to_world = p.conveyor.camera.camera_to_world();
   world_to_camera = camera_to_world.inverse();
@@ -632,22 +636,15 @@ bool Scene::Impl::fill_projection(StripePoint *sp) const {
 
 double Scene::Impl::wall_radius(double phi, double s) const {
   const PipeParams &pipe = params.pipe;
-  const double rel = phi - pipe.ovality_angle_deg * kDeg;
-  const double c = ellipse_b * std::cos(rel), d = ellipse_a * std::sin(rel);
-  double r = ellipse_a * ellipse_b / std::sqrt(c * c + d * d);
-  const PipeDent &dent = pipe.dent;
-  if (dent.depth_mm > 0) {
-    const double arc = pipe.radius_mm * std::abs(std::remainder(phi - dent.angle_deg * kDeg, kTwoPi));
-    if (arc < dent.width_mm / 2) {
-      double h = 1;
-      if (dent.length_mm > 0) {
-        const double ds = std::abs(s - dent.position_mm);
-        h = ds < dent.length_mm / 2 ? 0.5 * (1 + std::cos(kTwoPi * ds / dent.length_mm)) : 0;
-      }
-      r -= dent.depth_mm * h * 0.5 * (1 + std::cos(kTwoPi * arc / dent.width_mm));
-    }
+  double a = ellipse_a, b = ellipse_b, angle_deg = pipe.ovality_angle_deg;
+  if (!params.pipe_run.oval_stretches.empty()) {
+    const double ovality = params.pipe_ovality_at(s, &angle_deg);
+    a = pipe.radius_mm * (1 + ovality / 2);
+    b = pipe.radius_mm * (1 - ovality / 2);
   }
-  return r;
+  const double rel = phi - angle_deg * kDeg;
+  const double c = b * std::cos(rel), d = a * std::sin(rel);
+  return a * b / std::sqrt(c * c + d * d) - params.pipe_dent_depth_at(phi, s);
 }
 
 /* First crossing of the ray origin + u dir (u > 0) with the wall. The wall lies between the
@@ -950,6 +947,28 @@ struct Scene::Impl::PipeGeometry final : Geometry {
     };
     sample_curves(0.0, kTwoPi, true, eval, &t->curves, &t->hidden);
     scene.spot(t, nullptr, time_s);
+    t->ring = ring_truth(scene.params, t->curves);
+  }
+  /* The ring's chainage (mean s), its ovality and the deepest dent point over the lit points. */
+  static RingTruth ring_truth(const SceneParams &params, const std::vector<StripeCurve> &curves) {
+    RingTruth ring;
+    double sum_s = 0;
+    size_t n = 0;
+    for (const StripeCurve &c : curves)
+      for (const StripePoint &p : c.points) {
+        sum_s += p.scene_point.z();
+        ++n;
+        const double depth = params.pipe_dent_depth_at(p.wall_angle_rad, p.scene_point.z());
+        if (depth > ring.deepest_dent_mm) {
+          ring.deepest_dent_mm = depth;
+          ring.deepest_dent_angle_deg = std::fmod(p.wall_angle_rad / kDeg + 360.0, 360.0);
+        }
+      }
+    if (n == 0) return ring;
+    ring.lit = true;
+    ring.position_mm = sum_s / double(n);
+    ring.ovality = params.pipe_ovality_at(ring.position_mm, &ring.ovality_angle_deg);
+    return ring;
   }
   void albedo(const Impl &scene, const FrameTruth &, float *albedo) const override {
     /* a uniform wall fills the view */
@@ -1476,6 +1495,42 @@ int Scene::width() const { return impl_->width; }
 int Scene::height() const { return impl_->height; }
 
 FrameTruth Scene::truth(uint64_t frame, double time_s) const { return impl_->truth(frame, time_s); }
+
+std::vector<PipeDent> SceneParams::pipe_dents() const {
+  std::vector<PipeDent> out;
+  if (pipe.dent.depth_mm > 0) out.push_back(pipe.dent);
+  out.insert(out.end(), pipe_run.dents.begin(), pipe_run.dents.end());
+  return out;
+}
+
+double SceneParams::pipe_ovality_at(double s_mm, double *angle_deg) const {
+  for (const OvalStretch &o : pipe_run.oval_stretches)
+    if (s_mm >= o.start_mm && s_mm < o.end_mm) {
+      if (angle_deg) *angle_deg = o.angle_deg;
+      return o.ovality;
+    }
+  if (angle_deg) *angle_deg = pipe.ovality_angle_deg;
+  return pipe.ovality;
+}
+
+/* depth * g(arc) * h(s) per dent (scene.h), summed */
+double SceneParams::pipe_dent_depth_at(double phi, double s) const {
+  const double radius_mm = pipe.radius_mm;
+  auto one = [&](const PipeDent &d) {
+    if (!(d.depth_mm > 0)) return 0.0;
+    const double arc = radius_mm * std::abs(std::remainder(phi - d.angle_deg * kDeg, kTwoPi));
+    if (arc >= d.width_mm / 2) return 0.0;
+    double h = 1;
+    if (d.length_mm > 0) {
+      const double ds = std::abs(s - d.position_mm);
+      h = ds < d.length_mm / 2 ? 0.5 * (1 + std::cos(kTwoPi * ds / d.length_mm)) : 0;
+    }
+    return d.depth_mm * h * 0.5 * (1 + std::cos(kTwoPi * arc / d.width_mm));
+  };
+  double depth = one(pipe.dent);
+  for (const PipeDent &d : pipe_run.dents) depth += one(d);
+  return depth;
+}
 
 double Scene::pipe_wall_radius(double phi_rad, double s_mm) const {
   return impl_->wall_radius(phi_rad, s_mm);

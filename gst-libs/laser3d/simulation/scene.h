@@ -116,14 +116,30 @@ struct PipeDent {
   double position_mm = 0; /* axial centre s (only used when length > 0) */
 };
 
+/* A stretch of the pipe [start, end) along s where the ovality and its direction replace the
+ * pipe's own (a deformed length of an otherwise round pipe); the step is abrupt at both ends. */
+struct OvalStretch {
+  double ovality = 0;     /* (D_max - D_min) / D_nominal inside the stretch, [0, 0.5] */
+  double angle_deg = 0;   /* direction phi of D_max inside the stretch */
+  double start_mm = 0;    /* axial start s (inclusive) */
+  double end_mm = 0;      /* axial end s (exclusive), > start */
+};
+
 struct PipeParams {
   double radius_mm = 59;                /* nominal inner radius (002's 118 mm test pipe) */
   double offset_x_mm = 0, offset_y_mm = 0; /* pipe axis through (offset_x, offset_y, 0) */
   double tilt_x_deg = 0, tilt_y_deg = 0;   /* pipe axis = R_y(tilt_y) R_x(tilt_x) e_z */
   double ovality = 0;                   /* (D_max - D_min) / D_nominal, [0, 0.5] */
   double ovality_angle_deg = 0;         /* direction phi of D_max */
-  PipeDent dent;
+  PipeDent dent;                        /* the dent of the element's dent-* properties */
   double albedo = 0.8;                  /* wall reflectance (stripe level and ambient) */
+};
+
+/* A run along the pipe (the scene file's `dents` and `oval-stretches` lists): more dents, each
+ * added to the wall like PipeParams::dent, and stretches of other ovality at known positions. */
+struct PipeRun {
+  std::vector<PipeDent> dents;
+  std::vector<OvalStretch> oval_stretches;
 };
 
 enum class ObjectType { Box, Slab, Bottle };
@@ -236,6 +252,7 @@ struct SceneParams {
   ConeSensor cone = ConeSensor::pirate_aligned();
   ConeOcclusion occlusion;
   PipeParams pipe;
+  PipeRun pipe_run;
   ConveyorParams conveyor;
   PlaneParams plane;
   ImageModel image;
@@ -255,6 +272,14 @@ struct SceneParams {
   /* Checks consistency (apex inside the pipe, positive sizes, ...); throws
    * std::invalid_argument with a one-line reason. */
   void validate() const;
+
+  /* Pipe: pipe.dent (when deeper than 0) followed by pipe_run.dents. */
+  std::vector<PipeDent> pipe_dents() const;
+  /* Pipe: the ovality and its direction (deg) in effect at axial position s: the oval stretch
+   * holding s, else the pipe's own. */
+  double pipe_ovality_at(double s_mm, double *angle_deg = nullptr) const;
+  /* Pipe: total inward dent depth at (phi, s), mm (>= 0): the sum of every dent's raised cosines. */
+  double pipe_dent_depth_at(double phi_rad, double s_mm) const;
 };
 
 /* The default cameras, equal to pipelines/calib/pirate-camera-640x480.yaml and
@@ -293,6 +318,16 @@ struct CheckerCorner {
   Eigen::Vector2d pixel;        /* distorted, px */
 };
 
+/* Pipe: the truth of the lit ring of a frame (the `ring-*` fields of laserscenesrc's truth). */
+struct RingTruth {
+  bool lit = false;              /* the frame has a visible ring */
+  double position_mm = 0;        /* mean axial coordinate s of the lit wall points (chainage) */
+  double ovality = 0;            /* PipeParams::ovality_at(position) */
+  double ovality_angle_deg = 0;
+  double deepest_dent_mm = 0;    /* largest dent depth over the lit points (>= 0) */
+  double deepest_dent_angle_deg = 0; /* pipe angle phi of that point, deg in [0, 360) */
+};
+
 struct FrameTruth {
   uint64_t frame = 0;
   double time_s = 0;
@@ -303,6 +338,7 @@ struct FrameTruth {
   std::optional<Eigen::Vector3d> spot_point; /* cone: where it hits (camera frame); none: far */
   std::vector<ConveyorObject> objects;       /* conveyor: objects at time_s (y moved) */
   std::vector<CheckerCorner> corners;        /* plane with a checkerboard */
+  RingTruth ring;                            /* pipe */
   Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity(); /* conveyor rig */
   Eigen::Isometry3d board_to_camera = Eigen::Isometry3d::Identity(); /* plane */
   size_t point_count() const;

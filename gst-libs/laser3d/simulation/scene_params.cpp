@@ -472,7 +472,8 @@ void SceneParams::load_scene_file(const std::string &path) {
     throw CalibrationError(CalibrationError::Kind::Syntax, path, "", "malformed file: " + describe_opencv_error(e));
   }
   const NodeReader top(path, fs.root(), "");
-  std::vector<std::string> allowed{"scene", "objects", "camera-pose", "plane-poses", "plane-laser"};
+  std::vector<std::string> allowed{"scene",      "objects",     "camera-pose", "plane-poses",
+                                   "plane-laser", "dents",      "oval-stretches"};
   for (const SceneParameter &row : scene_parameter_rows()) allowed.emplace_back(row.key);
   top.only(allowed);
   if (top.has("scene")) {
@@ -525,6 +526,32 @@ void SceneParams::load_scene_file(const std::string &path) {
       conveyor.objects.push_back(o);
     }
   }
+  if (top.has("dents")) {
+    pipe_run.dents.clear();
+    for (const NodeReader &n : top.list("dents")) {
+      n.only({"depth_mm", "angle_deg", "width_mm", "length_mm", "position_mm"});
+      PipeDent d;
+      n.real_into("depth_mm", &d.depth_mm, 0, 1000);
+      n.real_into("angle_deg", &d.angle_deg, -360, 360);
+      n.real_into("width_mm", &d.width_mm, 0.1, 10000);
+      n.real_into("length_mm", &d.length_mm, 0, 100000);
+      n.real_into("position_mm", &d.position_mm, -1e6, 1e6);
+      pipe_run.dents.push_back(d);
+    }
+  }
+  if (top.has("oval-stretches")) {
+    pipe_run.oval_stretches.clear();
+    for (const NodeReader &n : top.list("oval-stretches")) {
+      n.only({"ovality", "angle_deg", "start_mm", "end_mm"});
+      OvalStretch o;
+      n.real_into("ovality", &o.ovality, 0, 0.5);
+      n.real_into("angle_deg", &o.angle_deg, -360, 360);
+      n.real_into("start_mm", &o.start_mm, -1e6, 1e6);
+      n.real_into("end_mm", &o.end_mm, -1e6, 1e6);
+      if (!(o.end_mm > o.start_mm)) n.fail("end_mm", "must be greater than start_mm");
+      pipe_run.oval_stretches.push_back(o);
+    }
+  }
   if (top.has("camera-pose")) {
     const auto pose = CameraPose::parse(top.text("camera-pose"));
     if (!pose) top.fail("camera-pose", "expected \"x,y,z,yaw,pitch,roll\" (mm, deg)");
@@ -571,7 +598,19 @@ void SceneParams::validate() const {
     }
   }
   if (kind == SceneKind::Pipe) {
-    const double inner = pipe.radius_mm * (1 - pipe.ovality / 2) - pipe.dent.depth_mm;
+    double ovality_max = pipe.ovality, dents = 0;
+    for (const OvalStretch &o : pipe_run.oval_stretches) {
+      if (!(o.ovality >= 0 && o.ovality <= 0.5)) fail("an oval stretch's ovality must be in [0, 0.5]");
+      if (!(o.end_mm > o.start_mm)) fail("an oval stretch must end after its start");
+      ovality_max = std::max(ovality_max, o.ovality);
+    }
+    for (const PipeDent &d : pipe_dents()) {
+      if (!(d.depth_mm >= 0 && d.width_mm > 0 && d.length_mm >= 0))
+        fail("a dent needs depth >= 0, width > 0 and length >= 0");
+      dents += d.depth_mm;
+    }
+    /* the sum bounds overlapping dents */
+    const double inner = pipe.radius_mm * (1 - ovality_max / 2) - dents;
     if (!(inner > 0)) fail("the dent is deeper than the pipe radius");
     /* the camera centre and the cone apex must be inside the (smallest) wall */
     const Eigen::Matrix3d r = (Eigen::AngleAxisd(pipe.tilt_y_deg * kDeg, Eigen::Vector3d::UnitY()) *

@@ -29,6 +29,7 @@
 #include <laser3d/gst/line_scan.h>
 #include <laser3d/gst/media.h>
 #include <laser3d/gst/meta.h>
+#include <laser3d/gst/scan_travel.h>
 
 #include <cmath>
 #include <memory>
@@ -43,7 +44,6 @@ using namespace laser3d;
 namespace {
 
 enum class ModelChoice { Auto, Polynomial, Plane };
-enum class PositionSource { Timestamp, Meta, Offset };
 
 /* LUT node spacing along the search axis, px of the calibrated image; see line_lut.h for the
  * error bound (< 1e-4 mm). */
@@ -53,10 +53,7 @@ struct Settings {
   ModelChoice model = ModelChoice::Auto;
   std::string calibration_file;
   std::string camera_file;
-  PositionSource position_source = PositionSource::Timestamp;
-  double speed_mm_s = 0;
-  double mm_per_offset = 1.0;
-  guint64 start_time = GST_CLOCK_TIME_NONE;
+  TravelSettings travel; /* position-source, speed, mm-per-offset, start-time */
   Eigen::Vector3d direction{0, 1, 0};
   Eigen::Vector3d origin{0, 0, 0};
   bool drop_interpolated = false;
@@ -69,14 +66,7 @@ struct State {
   ProfileInfo profile;
   CloudInfo cloud;
   linescan::SampleLut lut;
-  bool have_start = false;           /* the travel anchor is set */
-  GstClockTime anchor_pts = GST_CLOCK_TIME_NONE;
-  double anchor_travel = 0;          /* travel at anchor_pts */
-  double anchor_speed = 0;           /* speed in effect since anchor_pts */
-  guint64 first_offset = 0;
-  double first_position = 0;         /* encoder reading of the first buffer */
-  double last_travel = 0;
-  GstClockTime last_pts = GST_CLOCK_TIME_NONE;
+  ScanTravel travel;                 /* the belt travel of successive profiles */
 };
 
 }  // namespace
@@ -113,13 +103,6 @@ LASER3D_DEFINE_ENUM_TYPE(line_triangulate_model_get_type, "GstLineTriangulateMod
       {int(ModelChoice::Plane), "Camera rays intersected with the calibrated laser plane",
        "plane"})
 
-#define GST_TYPE_LINE_TRIANGULATE_POSITION_SOURCE (line_triangulate_position_source_get_type())
-LASER3D_DEFINE_ENUM_TYPE(line_triangulate_position_source_get_type, "GstLineTriangulatePositionSource",
-      {int(PositionSource::Timestamp), "speed x (PTS - start) (000 section 3.1)", "timestamp"},
-      {int(PositionSource::Meta),
-       "Encoder: position-mm of the buffer's Laser3dScanPositionMeta minus the first buffer's",
-       "meta"},
-      {int(PositionSource::Offset), "(buffer offset - first offset) x mm-per-offset", "offset"})
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASER3D_PROFILE_CAPS));
@@ -172,10 +155,13 @@ static void gst_line_triangulate_set_property(GObject *object, guint prop_id, co
     case PROP_MODEL: s.model = ModelChoice(g_value_get_enum(value)); break;
     case PROP_CALIBRATION_FILE: s.calibration_file = string_from_value(value); break;
     case PROP_CAMERA_FILE: s.camera_file = string_from_value(value); break;
-    case PROP_POSITION_SOURCE: s.position_source = PositionSource(g_value_get_enum(value)); break;
-    case PROP_SPEED: s.speed_mm_s = g_value_get_double(value); break;
-    case PROP_MM_PER_OFFSET: s.mm_per_offset = g_value_get_double(value); break;
-    case PROP_START_TIME: s.start_time = g_value_get_uint64(value); break;
+    case PROP_POSITION_SOURCE:
+    case PROP_SPEED:
+    case PROP_MM_PER_OFFSET:
+    case PROP_START_TIME:
+      travel_set_property(&s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
+                          PROP_MM_PER_OFFSET, PROP_START_TIME);
+      break;
     case PROP_DIRECTION: {
       Eigen::Vector3d v;
       if (!vector_from_value(value, &v) || v.norm() < 1e-9) {
@@ -217,10 +203,13 @@ static void gst_line_triangulate_get_property(GObject *object, guint prop_id, GV
     case PROP_CAMERA_FILE:
       g_value_set_string(value, s.camera_file.empty() ? nullptr : s.camera_file.c_str());
       break;
-    case PROP_POSITION_SOURCE: g_value_set_enum(value, int(s.position_source)); break;
-    case PROP_SPEED: g_value_set_double(value, s.speed_mm_s); break;
-    case PROP_MM_PER_OFFSET: g_value_set_double(value, s.mm_per_offset); break;
-    case PROP_START_TIME: g_value_set_uint64(value, s.start_time); break;
+    case PROP_POSITION_SOURCE:
+    case PROP_SPEED:
+    case PROP_MM_PER_OFFSET:
+    case PROP_START_TIME:
+      travel_get_property(s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
+                          PROP_MM_PER_OFFSET, PROP_START_TIME);
+      break;
     case PROP_DIRECTION: vector_to_value(s.direction, value); break;
     case PROP_ORIGIN: vector_to_value(s.origin, value); break;
     case PROP_DROP_INTERPOLATED: g_value_set_boolean(value, s.drop_interpolated); break;
@@ -436,73 +425,6 @@ static gboolean gst_line_triangulate_stop(GstBaseTransform *trans) {
   return TRUE;
 }
 
-/* Belt travel (mm) for this buffer; false (error posted) when the position source has nothing. */
-static bool buffer_travel(GstLineTriangulate *self, GstBuffer *buffer, double speed,
-                          double *travel) {
-  State &st = self->state;
-  const Settings &s = st.active;
-  switch (s.position_source) {
-    case PositionSource::Timestamp: {
-      const GstClockTime pts = GST_BUFFER_PTS(buffer);
-      if (!GST_CLOCK_TIME_IS_VALID(pts)) {
-        GST_ELEMENT_ERROR(self, STREAM, FORMAT,
-                          ("linetriangulate: buffer without a timestamp; position-source="
-                           "timestamp needs PTS (or use position-source=offset or meta)"),
-                          (nullptr));
-        return false;
-      }
-      if (!st.have_start) {
-        st.have_start = true;
-        st.anchor_pts = GST_CLOCK_TIME_IS_VALID(s.start_time) ? s.start_time : pts;
-        st.anchor_travel = 0;
-        st.anchor_speed = speed;
-      } else if (speed != st.anchor_speed && GST_CLOCK_TIME_IS_VALID(st.last_pts)) {
-        /* speed changed while playing: the new speed applies from the previous profile on,
-         * so the travel stays continuous */
-        st.anchor_travel = st.last_travel;
-        st.anchor_pts = st.last_pts;
-        st.anchor_speed = speed;
-      }
-      *travel = st.anchor_travel + travel_from_time(st.anchor_speed, pts, st.anchor_pts);
-      st.last_pts = pts;
-      return true;
-    }
-    case PositionSource::Meta: {
-      const auto position = find_scan_position(buffer);
-      if (!position) {
-        GST_ELEMENT_ERROR(self, STREAM, FORMAT,
-                          ("linetriangulate: position-source=meta but the buffer carries no %s "
-                           "with a double position-mm",
-                           kScanPositionMeta),
-                          (nullptr));
-        return false;
-      }
-      if (!st.have_start) {
-        st.have_start = true;
-        st.first_position = *position;
-      }
-      *travel = *position - st.first_position;
-      return true;
-    }
-    case PositionSource::Offset: {
-      const guint64 offset = GST_BUFFER_OFFSET(buffer);
-      if (offset == GST_BUFFER_OFFSET_NONE) {
-        GST_ELEMENT_ERROR(self, STREAM, FORMAT,
-                          ("linetriangulate: position-source=offset but the buffer has no offset"),
-                          (nullptr));
-        return false;
-      }
-      if (!st.have_start) {
-        st.have_start = true;
-        st.first_offset = offset;
-      }
-      *travel = (double(offset) - double(st.first_offset)) * s.mm_per_offset;
-      return true;
-    }
-  }
-  return false;
-}
-
 static GstFlowReturn gst_line_triangulate_transform(GstBaseTransform *trans, GstBuffer *inbuf,
                                                     GstBuffer *outbuf) {
   GstLineTriangulate *self = GST_LINE_TRIANGULATE(trans);
@@ -512,7 +434,7 @@ static GstFlowReturn gst_line_triangulate_transform(GstBaseTransform *trans, Gst
     return GST_FLOW_NOT_NEGOTIATED;
   }
   GST_OBJECT_LOCK(self);
-  const double speed = self->settings.speed_mm_s; /* the one setting mutable while playing */
+  const double speed = self->settings.travel.speed_mm_s; /* the one setting mutable while playing */
   GST_OBJECT_UNLOCK(self);
 
   ProfileView in(inbuf, GST_MAP_READ);
@@ -524,9 +446,13 @@ static GstFlowReturn gst_line_triangulate_transform(GstBaseTransform *trans, Gst
                       (nullptr));
     return GST_FLOW_ERROR;
   }
-  double travel = 0;
-  if (!buffer_travel(self, inbuf, speed, &travel)) return GST_FLOW_ERROR;
-  st.last_travel = travel;
+  std::string why;
+  const std::optional<double> travelled = st.travel.travel(inbuf, st.active.travel, speed, &why);
+  if (!travelled) {
+    GST_ELEMENT_ERROR(self, STREAM, FORMAT, ("linetriangulate: %s", why.c_str()), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  const double travel = *travelled;
   CloudView out(outbuf, GST_MAP_WRITE);
   if (!out.valid() || out.size() != in.size()) {
     GST_ELEMENT_ERROR(self, CORE, FAILED, ("linetriangulate: output buffer of wrong size"),
@@ -588,27 +514,8 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
       g_param_spec_string("camera-file", "Camera file",
                           "Camera calibration file (OpenCV YAML/XML), scaled to the stream; needed by the plane model",
                           nullptr, kParamReadWriteReady));
-  g_object_class_install_property(
-      gobject_class, PROP_POSITION_SOURCE,
-      g_param_spec_enum("position-source", "Position source",
-                        "Where the belt travel of each profile comes from",
-                        GST_TYPE_LINE_TRIANGULATE_POSITION_SOURCE, int(PositionSource::Timestamp),
-                        kParamReadWriteReady));
-  g_object_class_install_property(
-      gobject_class, PROP_SPEED,
-      g_param_spec_double("speed", "Speed",
-                          "Belt speed along 'direction' in mm/s (000 section 3.1); negative runs backwards",
-                          -1.0e5, 1.0e5, 0.0, kParamReadWritePlaying));
-  g_object_class_install_property(
-      gobject_class, PROP_MM_PER_OFFSET,
-      g_param_spec_double("mm-per-offset", "mm per offset",
-                          "Belt travel in mm per unit of buffer offset, for position-source=offset",
-                          -1.0e6, 1.0e6, 1.0, kParamReadWriteReady));
-  g_object_class_install_property(
-      gobject_class, PROP_START_TIME,
-      g_param_spec_uint64("start-time", "Start time",
-                          "PTS in ns at which the travel is 0, for position-source=timestamp; none = the first buffer's",
-                          0, G_MAXUINT64, GST_CLOCK_TIME_NONE, kParamReadWriteReady));
+  install_travel_properties(gobject_class, PROP_POSITION_SOURCE, PROP_SPEED, PROP_MM_PER_OFFSET,
+                            PROP_START_TIME, "Belt", "along 'direction'");
   g_object_class_install_property(
       gobject_class, PROP_DIRECTION,
       gst_param_spec_array("direction", "Direction",
@@ -649,7 +556,6 @@ static void gst_line_triangulate_class_init(GstLineTriangulateClass *klass) {
       "by the belt travel (speed x time, encoder meta or buffer offset; 000 section 3.1)",
       "gst-laser3d developers");
   gst_type_mark_as_plugin_api(GST_TYPE_LINE_TRIANGULATE_MODEL, GstPluginAPIFlags(0));
-  gst_type_mark_as_plugin_api(GST_TYPE_LINE_TRIANGULATE_POSITION_SOURCE, GstPluginAPIFlags(0));
 
   trans_class->passthrough_on_same_caps = FALSE;
   trans_class->transform_caps = GST_DEBUG_FUNCPTR(gst_line_triangulate_transform_caps);

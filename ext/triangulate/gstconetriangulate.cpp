@@ -29,6 +29,7 @@
 #include <laser3d/gst/media.h>
 #include <laser3d/gst/meta.h>
 #include <laser3d/gst/pipe_fit_structure.h>
+#include <laser3d/gst/scan_travel.h>
 
 #include "cone_kernels.h"
 
@@ -54,7 +55,7 @@ struct Settings {
   ModelChoice model = ModelChoice::Auto;
   bool fit = true;
   guint fit_window = 1;
-  double speed_mm_s = 0;
+  TravelSettings travel; /* position-source, speed, mm-per-offset, start-time */
   PipeFitOptions fit_options;
   bool post_messages = true;
   bool mark_outliers = true;
@@ -81,6 +82,7 @@ struct State {
   std::deque<StoredRing> history; /* older rings for fit-window, newest last */
   std::vector<RingPoint> ring_points;
   std::optional<PipeFit> last_fit; /* warm start of the next ring's fit */
+  ScanTravel travel;               /* the sensor's travel along the pipe */
 };
 
 }  // namespace
@@ -110,6 +112,9 @@ enum {
   PROP_MIN_POINTS,
   PROP_POST_MESSAGES,
   PROP_MARK_OUTLIERS,
+  PROP_POSITION_SOURCE,
+  PROP_MM_PER_OFFSET,
+  PROP_START_TIME,
 };
 
 #define GST_TYPE_CONE_TRIANGULATE_MODEL (cone_triangulate_model_get_type())
@@ -159,7 +164,13 @@ static void gst_cone_triangulate_set_property(GObject *object, guint prop_id, co
     case PROP_MODEL: s.model = ModelChoice(g_value_get_enum(value)); break;
     case PROP_FIT: s.fit = g_value_get_boolean(value); break;
     case PROP_FIT_WINDOW: s.fit_window = g_value_get_uint(value); break;
-    case PROP_SPEED: s.speed_mm_s = g_value_get_double(value); break;
+    case PROP_SPEED:
+    case PROP_POSITION_SOURCE:
+    case PROP_MM_PER_OFFSET:
+    case PROP_START_TIME:
+      travel_set_property(&s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
+                          PROP_MM_PER_OFFSET, PROP_START_TIME);
+      break;
     case PROP_PIPE_SHAPE: s.fit_options.shape = PipeShape(g_value_get_enum(value)); break;
     case PROP_TILT_X: s.fit_options.tilt_x_deg = g_value_get_double(value); break;
     case PROP_TILT_Y: s.fit_options.tilt_y_deg = g_value_get_double(value); break;
@@ -188,7 +199,13 @@ static void gst_cone_triangulate_get_property(GObject *object, guint prop_id, GV
     case PROP_MODEL: g_value_set_enum(value, int(s.model)); break;
     case PROP_FIT: g_value_set_boolean(value, s.fit); break;
     case PROP_FIT_WINDOW: g_value_set_uint(value, s.fit_window); break;
-    case PROP_SPEED: g_value_set_double(value, s.speed_mm_s); break;
+    case PROP_SPEED:
+    case PROP_POSITION_SOURCE:
+    case PROP_MM_PER_OFFSET:
+    case PROP_START_TIME:
+      travel_get_property(s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
+                          PROP_MM_PER_OFFSET, PROP_START_TIME);
+      break;
     case PROP_PIPE_SHAPE: g_value_set_enum(value, int(s.fit_options.shape)); break;
     case PROP_TILT_X: g_value_set_double(value, s.fit_options.tilt_x_deg); break;
     case PROP_TILT_Y: g_value_set_double(value, s.fit_options.tilt_y_deg); break;
@@ -382,7 +399,7 @@ static ModelChoice resolve_model(ModelChoice choice, const ConeSensor &sensor) {
 }
 
 static void run_fit(GstConeTriangulate *self, const Settings &s, GstBuffer *outbuf,
-                    const ProfileSample *in, CloudPoint *points) {
+                    const ProfileSample *in, CloudPoint *points, double travel_mm) {
   State &st = self->state;
   const int n = st.profile->samples;
   const GstClockTime pts = GST_BUFFER_PTS(outbuf);
@@ -411,8 +428,8 @@ static void run_fit(GstConeTriangulate *self, const Settings &s, GstBuffer *outb
   /* older rings, moved into the current camera frame: the sensor travelled speed * dt along +z */
   for (const StoredRing &ring : st.history) {
     double shift = 0;
-    if (s.speed_mm_s != 0 && GST_CLOCK_TIME_IS_VALID(pts) && GST_CLOCK_TIME_IS_VALID(ring.pts))
-      shift = s.speed_mm_s * (double(GST_CLOCK_DIFF(ring.pts, pts)) / GST_SECOND);
+    if (s.travel.speed_mm_s != 0 && GST_CLOCK_TIME_IS_VALID(pts) && GST_CLOCK_TIME_IS_VALID(ring.pts))
+      shift = s.travel.speed_mm_s * (double(GST_CLOCK_DIFF(ring.pts, pts)) / GST_SECOND);
     for (const Eigen::Vector3d &p : ring.points) {
       RingPoint rp;
       rp.position = p - Eigen::Vector3d(0, 0, shift);
@@ -447,6 +464,7 @@ static void run_fit(GstConeTriangulate *self, const Settings &s, GstBuffer *outb
   if (meta) {
     pipe_fit_to_structure(fit, meta);
     pipe_fit_set_times(meta, pts, stream_time, running_time, GST_BUFFER_DURATION(outbuf));
+    pipe_fit_set_position(meta, travel_mm);
   }
   if (s.post_messages) {
     GstStructure *message;
@@ -457,6 +475,7 @@ static void run_fit(GstConeTriangulate *self, const Settings &s, GstBuffer *outb
       message = gst_structure_new_empty(pipe_fit_field::kMessageName);
       pipe_fit_to_structure(fit, message);
       pipe_fit_set_times(message, pts, stream_time, running_time, GST_BUFFER_DURATION(outbuf));
+      pipe_fit_set_position(message, travel_mm);
     }
     gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), message));
   }
@@ -519,7 +538,17 @@ static GstFlowReturn gst_cone_triangulate_transform(GstBaseTransform *trans, Gst
                                      in.data(), out.data(), st.scratch);
   }
 
-  if (s.fit) run_fit(self, s, outbuf, in.data(), out.data());
+  /* the travel along the pipe: an explicit encoder/offset source must deliver; without a PTS
+   * the timestamp source has none (NaN), since the points do not depend on it */
+  std::string why;
+  const std::optional<double> travel = st.travel.travel(inbuf, s.travel, s.travel.speed_mm_s, &why);
+  if (!travel && s.travel.source != PositionSource::Timestamp) {
+    GST_ELEMENT_ERROR(self, STREAM, FORMAT, ("conetriangulate: %s", why.c_str()), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  const double travel_mm = travel ? *travel : std::nan("");
+  if (travel) attach_scan_position(outbuf, travel_mm); /* the cloud's own position */
+  if (s.fit) run_fit(self, s, outbuf, in.data(), out.data(), travel_mm);
   return GST_FLOW_OK;
 }
 
@@ -585,11 +614,9 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
       g_param_spec_uint("fit-window", "Fit window",
                         "Rings fitted together (the current and previous ones); 1 = each ring alone",
                         1, kMaxFitWindow, defaults.fit_window, kParamReadWritePlaying));
-  g_object_class_install_property(
-      gobject_class, PROP_SPEED,
-      g_param_spec_double("speed", "Speed",
-                          "Sensor speed along its optical axis in mm/s (positive = forward), for the fit window",
-                          -10000.0, 10000.0, defaults.speed_mm_s, kParamReadWritePlaying));
+  /* the fit window shifts older rings by speed x dt; the chainage of every ring */
+  install_travel_properties(gobject_class, PROP_POSITION_SOURCE, PROP_SPEED, PROP_MM_PER_OFFSET,
+                            PROP_START_TIME, "Sensor", "along the pipe (its optical axis)");
   g_object_class_install_property(
       gobject_class, PROP_PIPE_SHAPE,
       g_param_spec_enum("pipe-shape", "Pipe shape",

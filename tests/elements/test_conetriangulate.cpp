@@ -531,6 +531,40 @@ double rms_point_to_wall(const SceneParams &params, double time_s, const std::ve
   return n ? std::sqrt(sse / n) : HUGE_VAL;
 }
 
+/* The chainage of every ring (travel + ring-depth) against laserscenesrc's ring-position truth,
+ * with the travel from speed x time and from the buffer offset (the position code shared with
+ * linetriangulate, scan_travel.h). */
+TEST(ConeTriangulateScene, ChainageOfEveryRingFromTimeOrOffsetIsTheRingsPosition) {
+  for (const std::string source : {"speed=150", "position-source=offset mm-per-offset=5"}) {
+    SCOPED_TRACE(source);
+    /* 30 fps: 150 mm/s is 5 mm per frame, like mm-per-offset=5 */
+    const SceneRun run = run_scene("speed=150 dent-depth=2 dent-angle=60 dent-length=20 dent-position=130",
+                                   source, 6);
+    ASSERT_TRUE(run.result.eos) << run.result.error_text;
+    const auto fits = run.result.structures("pipe-fit");
+    const auto truths = run.result.structures("laserscene-truth");
+    ASSERT_EQ(fits.size(), 6u);
+    ASSERT_EQ(truths.size(), 6u);
+    for (size_t f = 0; f < fits.size(); ++f) {
+      double travel = NAN, chainage = NAN, depth = NAN, position = NAN;
+      ASSERT_TRUE(gst_structure_get_double(fits[f], pipe_fit_field::kTravel, &travel));
+      ASSERT_TRUE(gst_structure_get_double(fits[f], pipe_fit_field::kChainage, &chainage));
+      ASSERT_TRUE(gst_structure_get_double(fits[f], pipe_fit_field::kRingDepth, &depth));
+      ASSERT_TRUE(gst_structure_get_double(truths[f], "ring-position", &position));
+      EXPECT_NEAR(travel, 5.0 * double(f), 1e-6) << f;
+      EXPECT_DOUBLE_EQ(chainage, travel + depth);
+      /* the median depth of a ring with a dent stays within a few hundredths of the mean s */
+      EXPECT_NEAR(chainage, position, 0.3) << f;
+    }
+    /* the cloud carries its travel */
+    ASSERT_EQ(run.clouds.size(), 6u);
+  }
+  /* the encoder source without the meta is an error naming it */
+  const SceneRun bad = run_scene("", "position-source=meta", 2);
+  EXPECT_FALSE(bad.result.eos);
+  EXPECT_NE(bad.result.error_text.find("Laser3dScanPositionMeta"), std::string::npos) << bad.result.error_text;
+}
+
 TEST(ConeTriangulateScene, DiameterAndWallErrorAcrossPipeSizes) {
   struct Case {
     double diameter, offset_x, offset_y, tilt_x, tilt_y;

@@ -5,6 +5,7 @@
 #include "gst_util.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -157,6 +158,16 @@ std::optional<PipeFit> pipe_fit_from_structure(const GstStructure *s) {
     for (size_t i = 0; i + 1 < flat.size(); i += 2) field.second->push_back({flat[i], flat[i + 1], 0});
   }
   return f;
+}
+
+void pipe_fit_set_position(GstStructure *s, double travel_mm) {
+  namespace k = pipe_fit_field;
+  gboolean valid = FALSE;
+  double depth = 0;
+  const bool known = gst_structure_get_boolean(s, k::kValid, &valid) && valid &&
+                     gst_structure_get_double(s, k::kRingDepth, &depth) && std::isfinite(depth);
+  gst_structure_set(s, k::kTravel, G_TYPE_DOUBLE, travel_mm, k::kChainage, G_TYPE_DOUBLE,
+                    known ? travel_mm + depth : std::nan(""), nullptr);
 }
 
 }  // namespace laser3d

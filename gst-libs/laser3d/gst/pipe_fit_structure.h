@@ -90,7 +90,18 @@ inline constexpr const char *kDeviations = "deviations";
  * without a point; a run goes from start to end with increasing angle and may wrap past 360. */
 inline constexpr const char *kOutlierSectors = "outlier-sectors";
 inline constexpr const char *kGapSectors = "gap-sectors";
+/* Position along the pipe (conetriangulate's position-source, speed, mm-per-offset, start-time;
+ * scan_travel.h): double mm, `travel` = how far the sensor has moved since the start (NaN when
+ * the source has nothing for the buffer: timestamp source and no PTS); `chainage` = travel +
+ * ring-depth, the axial position of the lit ring itself (NaN when either is unknown, e.g. no
+ * valid fit). */
+inline constexpr const char *kTravel = "travel";
+inline constexpr const char *kChainage = "chainage";
 }  // namespace pipe_fit_field
+
+/* Sets `travel` and `chainage` (= travel + ring-depth when the structure holds a valid fit with a
+ * ring depth, else NaN). */
+void pipe_fit_set_position(GstStructure *s, double travel_mm);
 
 /* Writes every field listed in pipe_fit_field (except the timestamps) into `s`. */
 void pipe_fit_to_structure(const PipeFit &fit, GstStructure *s);

@@ -38,6 +38,10 @@ const std::map<std::string, std::function<void(GstElement *, const TempDir &)>> 
        laser3d::save_model_file(laser3d::LinePolynomialModel{}, dir.file("poly.yaml"));
        g_object_set(e, "calibration-file", dir.file("poly.yaml").c_str(), nullptr);
      }},
+    {"pipereport",
+     [](GstElement *e, const TempDir &dir) {
+       g_object_set(e, "location", dir.file("states.html").c_str(), nullptr);
+     }},
     {"multiviewstereo",
      [](GstElement *e, const TempDir &dir) {
        laser3d::save_model_file(laser3d::synthetic_plus_rig(), dir.file("rig.yaml"));

@@ -18,6 +18,7 @@ declare -A elements=(
   [triangulate]="conetriangulate"
   [linescan]="linetriangulate"
   [profileplot]="profileplot"
+  [pipereport]="pipereport"
   [multiviewstereo]="multiviewstereo"
 )
 version=$(sed -n "s/^ *version : '\(.*\)',$/\1/p" "$root/meson.build" | head -n 1)

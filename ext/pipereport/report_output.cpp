@@ -126,7 +126,7 @@ cv::Mat deviation_map_picture(const Report &rep, const Settings &settings) {
   cv::Mat big;
   cv::resize(values, big, cv::Size(bins * col_px, nr * row_px), 0, 0, cv::INTER_NEAREST);
   const FalseColourPicture pic =
-      false_colour_picture(big, offset, scale, -range, range, "deviation from the fitted wall, mm");
+      false_colour_picture(big, offset, scale, -range, range, "dev. mm");
   const int left = 84, top = 40, bottom = 34;
   cv::Mat canvas(pic.bgr.rows + top + bottom, pic.bgr.cols + left + 10, CV_8UC3, cv::Scalar(255, 255, 255));
   pic.bgr.copyTo(canvas(cv::Rect(left, top, pic.bgr.cols, pic.bgr.rows)));

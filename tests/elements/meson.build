@@ -14,6 +14,7 @@ element_tests = {
   'conetriangulate' : ['triangulate', 'laserscene', 'polarmap', 'laserpeak'],
   'linetriangulate' : ['linescan', 'laserscene', 'laserpeak'],
   'profileplot' : ['profileplot'],
+  'pipereport' : ['pipereport', 'triangulate', 'laserscene', 'polarmap', 'laserpeak'],
   'heightmap' : ['pointcloud'],
   'cloudmerge' : ['pointcloud'],
   'multiviewstereo' : ['polarmap', 'multiviewstereo'],

@@ -68,10 +68,10 @@ install_data(
   files('pipelines/calibrate-camera.sh', 'pipelines/calibrate-cone.sh',
         'pipelines/calibrate-line-laser.sh', 'pipelines/calibrate-rig.sh',
         'pipelines/conveyor-scan.sh', 'pipelines/host-view.sh', 'pipelines/mirror-alignment.sh',
-        'pipelines/mushroom-bottle-scan.sh', 'pipelines/pipe-profile-demo.sh',
+        'pipelines/mushroom-bottle-scan.sh', 'pipelines/pipe-inspection.sh', 'pipelines/pipe-profile-demo.sh',
         'pipelines/rig-reconstruct.sh', 'pipelines/robot-pipe-profiler.sh'),
   install_dir : pkgdata_dir / 'pipelines', install_mode : 'rwxr-xr-x', install_tag : 'runtime')
-foreach d : ['calib', 'sdp', 'systemd']
+foreach d : ['calib', 'scenes', 'sdp', 'systemd']
   install_subdir('pipelines' / d, install_dir : pkgdata_dir / 'pipelines', install_tag : 'runtime')
 endforeach
 install_subdir('docs', install_dir : get_option('datadir') / 'doc' / 'gst-laser3d',

@@ -15,6 +15,7 @@ pipeline_tests = {
   'install' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'pointcloud', 'profileplot'],
   'pipe_profile_demo' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'pointcloud',
                          'profileplot'],
+  'pipe_inspection' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate', 'pipereport'],
   'robot_host_loopback' : ['rtppolar'],
   # the streaming scripts: skipped (77) by the test itself when a profiler plugin is not
   # configured (LASER3D_PLUGINS below)

@@ -22,6 +22,7 @@ declare -A expect=(
   [mirror-alignment.sh]=own-calibration
   [mushroom-bottle-scan.sh]=own-calibration
   [pipe-profile-demo.sh]=own-calibration
+  [pipe-inspection.sh]=own-calibration
   [rig-reconstruct.sh]=reads-none
   [robot-pipe-profiler.sh]=own-calibration
 )

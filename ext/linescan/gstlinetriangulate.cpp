@@ -155,13 +155,6 @@ static void gst_line_triangulate_set_property(GObject *object, guint prop_id, co
     case PROP_MODEL: s.model = ModelChoice(g_value_get_enum(value)); break;
     case PROP_CALIBRATION_FILE: s.calibration_file = string_from_value(value); break;
     case PROP_CAMERA_FILE: s.camera_file = string_from_value(value); break;
-    case PROP_POSITION_SOURCE:
-    case PROP_SPEED:
-    case PROP_MM_PER_OFFSET:
-    case PROP_START_TIME:
-      travel_set_property(&s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
-                          PROP_MM_PER_OFFSET, PROP_START_TIME);
-      break;
     case PROP_DIRECTION: {
       Eigen::Vector3d v;
       if (!vector_from_value(value, &v) || v.norm() < 1e-9) {
@@ -185,7 +178,11 @@ static void gst_line_triangulate_set_property(GObject *object, guint prop_id, co
       break;
     }
     case PROP_DROP_INTERPOLATED: s.drop_interpolated = g_value_get_boolean(value); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    default: /* position-source, speed, mm-per-offset, start-time (scan_travel.h) */
+      if (!travel_set_property(&s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
+                               PROP_MM_PER_OFFSET, PROP_START_TIME))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK(self);
 }
@@ -203,19 +200,16 @@ static void gst_line_triangulate_get_property(GObject *object, guint prop_id, GV
     case PROP_CAMERA_FILE:
       g_value_set_string(value, s.camera_file.empty() ? nullptr : s.camera_file.c_str());
       break;
-    case PROP_POSITION_SOURCE:
-    case PROP_SPEED:
-    case PROP_MM_PER_OFFSET:
-    case PROP_START_TIME:
-      travel_get_property(s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
-                          PROP_MM_PER_OFFSET, PROP_START_TIME);
-      break;
     case PROP_DIRECTION: vector_to_value(s.direction, value); break;
     case PROP_ORIGIN: vector_to_value(s.origin, value); break;
     case PROP_DROP_INTERPOLATED: g_value_set_boolean(value, s.drop_interpolated); break;
     case PROP_PROFILES: g_value_set_uint64(value, self->profiles); break;
     case PROP_TRAVEL: g_value_set_double(value, self->travel_mm); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    default:
+      if (!travel_get_property(s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
+                               PROP_MM_PER_OFFSET, PROP_START_TIME))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK(self);
 }

@@ -164,13 +164,6 @@ static void gst_cone_triangulate_set_property(GObject *object, guint prop_id, co
     case PROP_MODEL: s.model = ModelChoice(g_value_get_enum(value)); break;
     case PROP_FIT: s.fit = g_value_get_boolean(value); break;
     case PROP_FIT_WINDOW: s.fit_window = g_value_get_uint(value); break;
-    case PROP_SPEED:
-    case PROP_POSITION_SOURCE:
-    case PROP_MM_PER_OFFSET:
-    case PROP_START_TIME:
-      travel_set_property(&s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
-                          PROP_MM_PER_OFFSET, PROP_START_TIME);
-      break;
     case PROP_PIPE_SHAPE: s.fit_options.shape = PipeShape(g_value_get_enum(value)); break;
     case PROP_TILT_X: s.fit_options.tilt_x_deg = g_value_get_double(value); break;
     case PROP_TILT_Y: s.fit_options.tilt_y_deg = g_value_get_double(value); break;
@@ -180,7 +173,11 @@ static void gst_cone_triangulate_set_property(GObject *object, guint prop_id, co
     case PROP_MIN_POINTS: s.fit_options.min_points = int(g_value_get_uint(value)); break;
     case PROP_POST_MESSAGES: s.post_messages = g_value_get_boolean(value); break;
     case PROP_MARK_OUTLIERS: s.mark_outliers = g_value_get_boolean(value); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    default: /* position-source, speed, mm-per-offset, start-time (scan_travel.h) */
+      if (!travel_set_property(&s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
+                               PROP_MM_PER_OFFSET, PROP_START_TIME))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK(self);
 }
@@ -199,13 +196,6 @@ static void gst_cone_triangulate_get_property(GObject *object, guint prop_id, GV
     case PROP_MODEL: g_value_set_enum(value, int(s.model)); break;
     case PROP_FIT: g_value_set_boolean(value, s.fit); break;
     case PROP_FIT_WINDOW: g_value_set_uint(value, s.fit_window); break;
-    case PROP_SPEED:
-    case PROP_POSITION_SOURCE:
-    case PROP_MM_PER_OFFSET:
-    case PROP_START_TIME:
-      travel_get_property(s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
-                          PROP_MM_PER_OFFSET, PROP_START_TIME);
-      break;
     case PROP_PIPE_SHAPE: g_value_set_enum(value, int(s.fit_options.shape)); break;
     case PROP_TILT_X: g_value_set_double(value, s.fit_options.tilt_x_deg); break;
     case PROP_TILT_Y: g_value_set_double(value, s.fit_options.tilt_y_deg); break;
@@ -215,7 +205,11 @@ static void gst_cone_triangulate_get_property(GObject *object, guint prop_id, GV
     case PROP_MIN_POINTS: g_value_set_uint(value, guint(s.fit_options.min_points)); break;
     case PROP_POST_MESSAGES: g_value_set_boolean(value, s.post_messages); break;
     case PROP_MARK_OUTLIERS: g_value_set_boolean(value, s.mark_outliers); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    default:
+      if (!travel_get_property(s.travel, prop_id, value, PROP_POSITION_SOURCE, PROP_SPEED,
+                               PROP_MM_PER_OFFSET, PROP_START_TIME))
+        G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK(self);
 }

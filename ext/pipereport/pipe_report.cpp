@@ -86,6 +86,7 @@ RingRecord ring_from_cloud(const PipeFit &fit, double travel_mm, double chainage
     if (!std::isfinite(p.x) || !std::isfinite(e)) continue;
     const double dx = p.x - fit.center_x_mm, dy = p.y - fit.center_y_mm;
     const double angle = wrap360(std::atan2(dy, dx) * 180.0 / kPi);
+    if (!std::isfinite(angle)) continue; /* a fit without a finite centre: no bin */
     const size_t b = std::min(bins - 1, size_t(angle / 360.0 * double(bins)));
     r2_sum[b] += dx * dx + dy * dy;
     r2_n[b]++;

@@ -3,6 +3,7 @@
 laserscene_plugin = shared_library('gstlaserscene',
   'plugin.cpp',
   'gstlaserscenesrc.cpp',
+  'gstrigscenesrc.cpp',
   cpp_args : ['-DHAVE_CONFIG_H'],
   include_directories : [config_inc],
   dependencies : [laser3d_scene_structure_dep, gstbase_dep, gstvideo_dep],

@@ -7,10 +7,11 @@
 #include <laser3d/gst/meta.h>
 
 #include "gstlaserscenesrc.h"
+#include "gstrigscenesrc.h"
 
 static gboolean plugin_init(GstPlugin *plugin) {
   laser3d::register_metas();
-  return GST_ELEMENT_REGISTER(laserscenesrc, plugin);
+  return GST_ELEMENT_REGISTER(laserscenesrc, plugin) && GST_ELEMENT_REGISTER(rigscenesrc, plugin);
 }
 
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, laserscene,

@@ -7,6 +7,7 @@ element_tests = {
   'states' : [],
   'pointcloudsink' : ['pointcloud'],
   'laserscenesrc' : ['laserscene'],
+  'rigscenesrc' : ['laserscene'],
   'polarmap' : ['polarmap'],
   'laserpeak' : ['laserpeak'],
   'laserpeak_scene' : ['laserpeak', 'laserscene', 'polarmap'],

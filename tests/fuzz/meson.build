@@ -13,6 +13,11 @@ foreach name : ['rtppolardepay', 'rtppolar_roundtrip', 'caps_text', 'depacketize
     link_args : ['-fsanitize=fuzzer'],
     build_by_default : true)
 endforeach
+# The rig's control messages: the core library's parser alone (no GStreamer).
+executable('fuzz-rig_command', 'fuzz_rig_command.cpp',
+  dependencies : [laser3d_core_dep],
+  link_args : ['-fsanitize=fuzzer'],
+  build_by_default : true)
 # Writes the seed corpus (tests/fuzz/corpus) from real payloader output.
 executable('fuzz-make-corpus', 'make_corpus.cpp', rtppolar_element_sources,
   include_directories : [config_inc],

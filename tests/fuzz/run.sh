@@ -26,11 +26,12 @@ runs_for() {
   case $1 in
     rtppolar_roundtrip) echo "${FUZZ_RUNS:-25000}" ;;
     caps_text) echo "${FUZZ_RUNS:-200000}" ;;
+    rig_command) echo "${FUZZ_RUNS:-200000}" ;;
     *) echo "${FUZZ_RUNS:-100000}" ;;
   esac
 }
 JOBS=${FUZZ_JOBS:-1}
-TARGETS=${FUZZ_TARGETS:-"rtppolardepay rtppolar_roundtrip caps_text depacketizer"}
+TARGETS=${FUZZ_TARGETS:-"rtppolardepay rtppolar_roundtrip caps_text depacketizer rig_command"}
 
 if [ ! -f "$BUILD/build.ninja" ]; then
   CC=clang CXX=clang++ meson setup "$BUILD" \

@@ -23,6 +23,7 @@ unit_tests = {
   'peak_kernels' : ['laserpeak'],
   'rtp_format' : ['rtppolar'],
   'rig' : [],
+  'rig_protocol' : [],
   'rig_calibration' : [],
   'plane_sweep' : ['polarmap', 'multiviewstereo'],
   'sweep_kernels' : ['polarmap', 'multiviewstereo'],

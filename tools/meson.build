@@ -39,3 +39,9 @@ executable('laser3d-depth-view', 'laser3d-depth-view.cpp', link_with : tool_args
   dependencies : [laser3d_dep, opencv_dep], install : true)
 executable('laser3d-calibrate-rig', 'laser3d-calibrate-rig.cpp', link_with : tool_args,
   dependencies : [laser3d_dep, opencv_dep], install : true)
+# The rig's capture side (001, issue 10): host and board roles on one network clock.
+executable('laser3d-rig', 'laser3d-rig.cpp', 'rig_board.cpp', 'rig_host.cpp', 'rig_net.cpp',
+  link_with : tool_args,
+  dependencies : [laser3d_dep, gstapp_dep, gstvideo_dep, gstnet_dep, opencv_dep,
+                  dependency('gio-2.0'), dependency('gio-unix-2.0')],
+  install : true)

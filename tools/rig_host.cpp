@@ -1,0 +1,509 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Copyright (C) 2026 The gst-laser3d authors
+/* laser3d-rig host (docs/rig.md "Capture"): GstNetTimeProvider on the system clock, one base
+ * time for every board (BASE, the answer to each HELLO), CAPTURE commands for an instant T on that
+ * clock, the boards' files collected over TCP into one folder per capture (atomically), the
+ * previews received as RTP raw video and composed in the '+' (labels, rate, missing cameras), and
+ * a report: per board the clock offset and round trip, per capture the cameras delivered and the
+ * spread of their frames' capture times. */
+#include "rig_net.h"
+#include "rig_roles.h"
+
+#include <laser3d/core/atomic_file.h>
+
+#include <glib-unix.h>
+#include <gst/app/gstappsink.h>
+#include <gst/gst.h>
+#include <gst/net/gstnet.h>
+#include <gst/video/video.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <set>
+
+namespace laser3d::rig {
+
+namespace {
+
+constexpr GstClockTime kBoardTimeout = 2500 * GST_MSECOND;
+
+struct BoardSeen {
+  int camera = 0;
+  GPtr<GSocketAddress> address;
+  GstClockTime last_seen = 0;
+  bool present = false;
+};
+
+struct CaptureRecord {
+  GstClockTime t = 0;
+  std::set<int> expected;                 /* cameras commanded */
+  std::map<int, uint64_t> pts;            /* DONE: camera -> frame PTS on the shared clock */
+  std::set<int> late;
+  std::map<int, std::set<std::string>> files; /* camera -> file names received whole */
+};
+
+struct Preview {
+  cv::Mat last;                /* GRAY8 */
+  GstClockTime last_arrival = GST_CLOCK_TIME_NONE, first_arrival = GST_CLOCK_TIME_NONE;
+  uint64_t frames = 0;
+};
+
+struct Host {
+  HostOptions o;
+  GMainLoop *loop = nullptr;
+  GstClock *clock = nullptr;
+  GstNetTimeProvider *provider = nullptr;
+  GstClockTime base = 0;
+  GPtr<GSocket> control;
+  GSocketService *files_service = nullptr;
+  GstElement *previews = nullptr, *display = nullptr, *display_pipeline = nullptr;
+  int exit_status = 0;
+  uint64_t next_id = 1, commanded = 0;
+
+  std::mutex m; /* everything below */
+  std::map<std::string, BoardSeen> boards;
+  std::map<uint64_t, CaptureRecord> captures;
+  Preview preview[kRigCameras];
+  uint64_t malformed = 0, repeated_done = 0, bad_files = 0;
+  cv::Mat composite;
+};
+
+GstClockTime now(const Host &h) { return gst_clock_get_time(h.clock); }
+
+std::string capture_folder(const Host &h, uint64_t id) {
+  char dir[32];
+  std::snprintf(dir, sizeof dir, "/%06" PRIu64, id);
+  return h.o.output + dir;
+}
+
+void handle_hello(Host &h, const RigMessage &m, GSocketAddress *from) {
+  GInetAddress *ip = g_inet_socket_address_get_address(G_INET_SOCKET_ADDRESS(from));
+  BoardSeen &b = h.boards[m.board];
+  if (!b.present)
+    std::fprintf(stderr, "laser3d-rig host: board %s (camera %d) %s\n", m.board.c_str(), m.camera,
+                 b.address ? "rejoined" : "joined");
+  b.camera = m.camera;
+  b.address.reset(g_inet_socket_address_new(ip, guint16(m.port)));
+  b.last_seen = now(h);
+  b.present = true;
+  RigMessage base;
+  base.type = RigMessageType::Base;
+  base.base = h.base;
+  send_message(h.control.get(), b.address.get(), base);
+}
+
+void handle_done(Host &h, const RigMessage &m) {
+  auto it = h.captures.find(m.id);
+  if (it == h.captures.end() || it->second.pts.count(m.camera)) {
+    h.repeated_done++;
+    return;
+  }
+  it->second.pts[m.camera] = m.pts;
+  if (m.late) it->second.late.insert(m.camera);
+}
+
+gboolean on_control(GSocket *socket, GIOCondition, gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  char buffer[2048];
+  for (;;) {
+    GSocketAddress *from = nullptr;
+    const gssize n = g_socket_receive_from(socket, &from, buffer, sizeof buffer, nullptr, nullptr);
+    if (n < 0) break;
+    GPtr<GSocketAddress> sender(from);
+    std::string error;
+    const auto m = parse_rig_message(buffer, size_t(n), &error);
+    std::lock_guard<std::mutex> lock(h.m);
+    if (m && m->type == RigMessageType::Hello && sender) {
+      handle_hello(h, *m, sender.get());
+    } else if (m && m->type == RigMessageType::Done) {
+      handle_done(h, *m);
+    } else {
+      h.malformed++;
+      std::fprintf(stderr, "laser3d-rig host: message ignored: %s (%" PRIu64 " so far)\n",
+                   m ? "not a host message" : error.c_str(), h.malformed);
+    }
+  }
+  return G_SOURCE_CONTINUE;
+}
+
+/* One line up to '\n' of at most kRigMaxMessage bytes. */
+bool read_line(GInputStream *in, std::string *line) {
+  line->clear();
+  char c = 0;
+  while (line->size() <= kRigMaxMessage) {
+    gsize got = 0;
+    if (!g_input_stream_read_all(in, &c, 1, &got, nullptr, nullptr) || got != 1) return false;
+    line->push_back(c);
+    if (c == '\n') return true;
+  }
+  return false;
+}
+
+/* A board's file stream: FILE headers and their bytes, each file written atomically into its
+ * capture's folder. Anything malformed ends the stream (what was whole stays). */
+gboolean on_file_stream(GThreadedSocketService *, GSocketConnection *connection, GObject *,
+                        gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  GInputStream *in = g_io_stream_get_input_stream(G_IO_STREAM(connection));
+  std::string line, error;
+  while (read_line(in, &line)) {
+    const auto m = parse_rig_message(line.data(), line.size(), &error);
+    int camera = -1;
+    bool known = false;
+    if (m && m->type == RigMessageType::File && m->name.size() >= 4 &&
+        m->name.compare(0, 3, "cam") == 0 && m->name[3] >= '0' && m->name[3] < '0' + kRigCameras) {
+      camera = m->name[3] - '0';
+      std::lock_guard<std::mutex> lock(h.m);
+      known = h.captures.count(m->id) != 0;
+    }
+    if (!known) {
+      std::lock_guard<std::mutex> lock(h.m);
+      h.bad_files++;
+      std::fprintf(stderr, "laser3d-rig host: file stream refused: %s\n",
+                   m ? "not a file of a commanded capture" : error.c_str());
+      return TRUE;
+    }
+    std::vector<uint8_t> bytes(m->size);
+    gsize got = 0;
+    if (!g_input_stream_read_all(in, bytes.data(), bytes.size(), &got, nullptr, nullptr) ||
+        got != bytes.size()) {
+      std::lock_guard<std::mutex> lock(h.m);
+      h.bad_files++;
+      std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s truncated (%zu of %zu bytes)\n",
+                   m->id, m->name.c_str(), size_t(got), bytes.size());
+      return TRUE;
+    }
+    const std::string folder = capture_folder(h, m->id);
+    g_mkdir_with_parents(folder.c_str(), 0755);
+    const bool written = write_file_atomically(
+        folder + "/" + m->name,
+        [&bytes](FILE *out) { return std::fwrite(bytes.data(), 1, bytes.size(), out) == bytes.size(); },
+        &error);
+    std::lock_guard<std::mutex> lock(h.m);
+    if (written)
+      h.captures[m->id].files[camera].insert(m->name);
+    else
+      std::fprintf(stderr, "laser3d-rig host: %s\n", error.c_str());
+  }
+  return TRUE;
+}
+
+gboolean command_capture(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  std::lock_guard<std::mutex> lock(h.m);
+  if (h.commanded >= uint64_t(h.o.captures)) return G_SOURCE_REMOVE;
+  RigMessage c;
+  c.type = RigMessageType::Capture;
+  c.id = h.next_id++;
+  c.t = now(h) + GstClockTime(h.o.lead_ms * GST_MSECOND);
+  CaptureRecord &record = h.captures[c.id];
+  record.t = c.t;
+  for (auto &entry : h.boards) {
+    if (!entry.second.present) continue;
+    record.expected.insert(entry.second.camera);
+    send_message(h.control.get(), entry.second.address.get(), c);
+  }
+  h.commanded++;
+  return h.commanded < uint64_t(h.o.captures) ? G_SOURCE_CONTINUE : G_SOURCE_REMOVE;
+}
+
+gboolean check_boards(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  std::lock_guard<std::mutex> lock(h.m);
+  const GstClockTime t = now(h);
+  for (auto &entry : h.boards) {
+    if (entry.second.present && t > entry.second.last_seen + kBoardTimeout) {
+      entry.second.present = false;
+      std::fprintf(stderr, "laser3d-rig host: board %s (camera %d) missing\n",
+                   entry.first.c_str(), entry.second.camera);
+    }
+  }
+  return G_SOURCE_CONTINUE;
+}
+
+GstFlowReturn on_preview(GstAppSink *sink, gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  GstSample *sample = gst_app_sink_pull_sample(sink);
+  if (!sample) return GST_FLOW_EOS;
+  const int camera = GST_OBJECT_NAME(sink)[1] - '0';
+  GstVideoInfo info;
+  GstVideoFrame frame;
+  if (camera >= 0 && camera < kRigCameras &&
+      gst_video_info_from_caps(&info, gst_sample_get_caps(sample)) &&
+      gst_video_frame_map(&frame, &info, gst_sample_get_buffer(sample), GST_MAP_READ)) {
+    cv::Mat view(GST_VIDEO_INFO_HEIGHT(&info), GST_VIDEO_INFO_WIDTH(&info), CV_8UC1,
+                 GST_VIDEO_FRAME_PLANE_DATA(&frame, 0), size_t(GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0)));
+    std::lock_guard<std::mutex> lock(h.m);
+    Preview &p = h.preview[camera];
+    view.copyTo(p.last);
+    p.last_arrival = now(h);
+    if (!GST_CLOCK_TIME_IS_VALID(p.first_arrival)) p.first_arrival = p.last_arrival;
+    p.frames++;
+    gst_video_frame_unmap(&frame);
+  }
+  gst_sample_unref(sample);
+  return GST_FLOW_OK;
+}
+
+double preview_rate(const Preview &p) {
+  if (p.frames < 2 || p.last_arrival <= p.first_arrival) return 0;
+  return double(p.frames - 1) / (double(p.last_arrival - p.first_arrival) / 1e9);
+}
+
+/* The '+': camera 3 top, 1 left, 0 centre, 2 right, 4 bottom (docs/rig.md). */
+void compose(Host &h) {
+  const int w = h.o.preview_width, hh = h.o.preview_height;
+  cv::Mat canvas(3 * hh, 3 * w, CV_8UC1, cv::Scalar(32));
+  const int col[kRigCameras] = {1, 0, 2, 1, 1}, row[kRigCameras] = {1, 1, 1, 0, 2};
+  const GstClockTime t = now(h);
+  for (int c = 0; c < kRigCameras; ++c) {
+    cv::Mat tile = canvas(cv::Rect(col[c] * w, row[c] * hh, w, hh));
+    const Preview &p = h.preview[c];
+    const bool live = !p.last.empty() && t < p.last_arrival + GST_SECOND;
+    char label[64];
+    if (live) {
+      cv::resize(p.last, tile, tile.size());
+      std::snprintf(label, sizeof label, "cam %d %.1f Hz", c, preview_rate(p));
+    } else {
+      tile.setTo(cv::Scalar(0));
+      cv::line(tile, {0, 0}, {w - 1, hh - 1}, cv::Scalar(90), 1);
+      cv::line(tile, {w - 1, 0}, {0, hh - 1}, cv::Scalar(90), 1);
+      std::snprintf(label, sizeof label, "cam %d missing", c);
+    }
+    cv::rectangle(tile, cv::Rect(0, 0, w, 16), cv::Scalar(0), cv::FILLED);
+    cv::putText(tile, label, {4, 12}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255), 1, cv::LINE_AA);
+  }
+  h.composite = canvas;
+}
+
+gboolean refresh_composite(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  std::lock_guard<std::mutex> lock(h.m);
+  compose(h);
+  if (h.display) {
+    GstBuffer *buffer = gst_buffer_new_memdup(h.composite.data, h.composite.total());
+    GstFlowReturn ret;
+    g_signal_emit_by_name(h.display, "push-buffer", buffer, &ret);
+    gst_buffer_unref(buffer);
+  }
+  return G_SOURCE_CONTINUE;
+}
+
+std::string preview_pipeline(const HostOptions &o) {
+  std::string d;
+  for (int c = 0; c < kRigCameras; ++c) {
+    d += "udpsrc port=" + std::to_string(o.preview_port + c) +
+         " caps=\"application/x-rtp,media=video,clock-rate=90000,encoding-name=RAW,"
+         "sampling=YCbCr-4:2:0,depth=(string)8,width=(string)" + std::to_string(o.preview_width) +
+         ",height=(string)" + std::to_string(o.preview_height) +
+         ",colorimetry=(string)BT601-5,payload=96\" ! rtpjitterbuffer latency=50 ! rtpvrawdepay ! "
+         "videoconvert ! video/x-raw,format=GRAY8 ! appsink name=p" + std::to_string(c) +
+         " sync=false async=false max-buffers=2 drop=true emit-signals=true  ";
+  }
+  return d;
+}
+
+gboolean on_stop(gpointer data) {
+  g_main_loop_quit(static_cast<Host *>(data)->loop);
+  return G_SOURCE_REMOVE;
+}
+
+gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  if (GST_MESSAGE_TYPE(message) == GST_MESSAGE_ERROR) {
+    GError *e = nullptr;
+    gst_message_parse_error(message, &e, nullptr);
+    std::fprintf(stderr, "laser3d-rig host: %s\n", e ? e->message : "error");
+    if (e) g_error_free(e);
+    h.exit_status = 1;
+    g_main_loop_quit(h.loop);
+  }
+  return G_SOURCE_CONTINUE;
+}
+
+bool start_network(Host &h) {
+  std::string error;
+  h.clock = gst_system_clock_obtain();
+  h.control = bind_udp(h.o.control_port, &error);
+  if (!h.control) {
+    std::fprintf(stderr, "laser3d-rig host: control %s\n", error.c_str());
+    return false;
+  }
+  h.provider = gst_net_time_provider_new(h.clock, nullptr, h.o.clock_port);
+  if (!h.provider) {
+    std::fprintf(stderr, "laser3d-rig host: clock port %d: cannot serve the network clock (in use?)\n",
+                 h.o.clock_port);
+    return false;
+  }
+  h.files_service = g_threaded_socket_service_new(8);
+  GError *e = nullptr;
+  if (!g_socket_listener_add_inet_port(G_SOCKET_LISTENER(h.files_service), guint16(h.o.file_port),
+                                       nullptr, &e)) {
+    std::fprintf(stderr, "laser3d-rig host: file port %d: %s\n", h.o.file_port, e->message);
+    g_error_free(e);
+    return false;
+  }
+  g_signal_connect(h.files_service, "run", G_CALLBACK(on_file_stream), &h);
+  g_socket_service_start(h.files_service);
+  GSource *source = g_socket_create_source(h.control.get(), G_IO_IN, nullptr);
+  g_source_set_callback(source, G_SOURCE_FUNC(on_control), &h, nullptr);
+  g_source_attach(source, nullptr);
+  g_source_unref(source);
+  h.base = now(h);
+  return true;
+}
+
+bool start_previews(Host &h) {
+  GError *e = nullptr;
+  h.previews = gst_parse_launch(preview_pipeline(h.o).c_str(), &e);
+  if (!h.previews || e) {
+    std::fprintf(stderr, "laser3d-rig host: preview pipeline: %s\n", e ? e->message : "?");
+    if (e) g_error_free(e);
+    return false;
+  }
+  for (int c = 0; c < kRigCameras; ++c) {
+    GstElement *sink = gst_bin_get_by_name(GST_BIN(h.previews), ("p" + std::to_string(c)).c_str());
+    g_signal_connect(sink, "new-sample", G_CALLBACK(on_preview), &h);
+    gst_object_unref(sink);
+  }
+  GstBus *bus = gst_element_get_bus(h.previews);
+  gst_bus_add_watch(bus, on_bus, &h);
+  gst_object_unref(bus);
+  gst_element_set_state(h.previews, GST_STATE_PLAYING);
+  if (h.o.display) {
+    const std::string d = "appsrc name=plus is-live=true format=time do-timestamp=true "
+                          "caps=video/x-raw,format=GRAY8,width=" + std::to_string(3 * h.o.preview_width) +
+                          ",height=" + std::to_string(3 * h.o.preview_height) +
+                          ",framerate=10/1 ! videoconvert ! autovideosink sync=false";
+    GstElement *p = gst_parse_launch(d.c_str(), &e);
+    if (!p || e) {
+      std::fprintf(stderr, "laser3d-rig host: display: %s\n", e ? e->message : "?");
+      if (e) g_error_free(e);
+      return false;
+    }
+    h.display_pipeline = p;
+    h.display = gst_bin_get_by_name(GST_BIN(p), "plus");
+    gst_element_set_state(p, GST_STATE_PLAYING);
+  }
+  g_timeout_add(100, refresh_composite, &h);
+  return true;
+}
+
+/* The report: stdout lines and (--report) a JSON file the tests read. */
+void report(Host &h) {
+  std::lock_guard<std::mutex> lock(h.m);
+  std::string json = "{\n  \"base_ns\": " + std::to_string(h.base) + ",\n  \"captures\": [";
+  uint64_t complete = 0;
+  bool first = true;
+  for (const auto &entry : h.captures) {
+    const CaptureRecord &r = entry.second;
+    uint64_t lo = UINT64_MAX, hi = 0;
+    std::string cams, whole;
+    for (const auto &p : r.pts) {
+      lo = std::min(lo, p.second);
+      hi = std::max(hi, p.second);
+      cams += (cams.empty() ? "" : ",") + std::to_string(p.first);
+    }
+    for (const auto &f : r.files)
+      if (f.second.size() >= 2) whole += (whole.empty() ? "" : ",") + std::to_string(f.first);
+    const double spread_ms = r.pts.empty() ? NAN : double(hi - lo) / 1e6;
+    std::string missing;
+    for (int c : r.expected)
+      if (!r.files.count(c) || r.files.at(c).size() < 2) missing += " " + std::to_string(c);
+    if (missing.empty() && !r.expected.empty()) complete++;
+    std::printf("capture %06" PRIu64 ": cameras [%s] of %zu commanded, spread %.3f ms%s%s\n",
+                entry.first, whole.c_str(), r.expected.size(), spread_ms,
+                missing.empty() ? "" : ", missing:", missing.c_str());
+    char row[512];
+    std::snprintf(row, sizeof row,
+                  "%s\n    {\"id\": %" PRIu64 ", \"t_ns\": %" PRIu64 ", \"expected\": %zu, "
+                  "\"done\": [%s], \"files\": [%s], \"late\": %zu, \"spread_ns\": %" PRIu64 "}",
+                  first ? "" : ",", entry.first, uint64_t(r.t), r.expected.size(), cams.c_str(),
+                  whole.c_str(), r.late.size(), r.pts.empty() ? 0 : hi - lo);
+    json += row;
+    first = false;
+  }
+  json += "\n  ],\n  \"previews_hz\": [";
+  for (int c = 0; c < kRigCameras; ++c) {
+    char v[32];
+    std::snprintf(v, sizeof v, "%s%.3f", c ? ", " : "", preview_rate(h.preview[c]));
+    json += v;
+    std::printf("preview cam %d: %.2f Hz (%" PRIu64 " frames)\n", c, preview_rate(h.preview[c]),
+                h.preview[c].frames);
+  }
+  json += "],\n  \"malformed\": " + std::to_string(h.malformed) + ",\n  \"repeated_done\": " +
+          std::to_string(h.repeated_done) + ",\n  \"bad_files\": " + std::to_string(h.bad_files) +
+          "\n}\n";
+  std::printf("%" PRIu64 " of %zu captures complete; %" PRIu64 " malformed messages\n", complete,
+              h.captures.size(), h.malformed);
+  std::string error;
+  if (!h.o.report.empty() &&
+      !write_file_atomically(h.o.report, [&json](FILE *f) { return std::fputs(json.c_str(), f) >= 0; }, &error))
+    std::fprintf(stderr, "laser3d-rig host: %s\n", error.c_str());
+  if (!h.o.preview_png.empty()) {
+    compose(h);
+    std::vector<uchar> png;
+    cv::imencode(".png", h.composite, png);
+    if (!write_file_atomically(h.o.preview_png, [&png](FILE *f) { return std::fwrite(png.data(), 1, png.size(), f) == png.size(); }, &error))
+      std::fprintf(stderr, "laser3d-rig host: %s\n", error.c_str());
+  }
+}
+
+}  // namespace
+
+int run_host(const HostOptions &options) {
+  Host h;
+  h.o = options;
+  h.loop = g_main_loop_new(nullptr, FALSE);
+  g_unix_signal_add(SIGINT, on_stop, &h);
+  g_unix_signal_add(SIGTERM, on_stop, &h);
+  int status = 1;
+  if (start_network(h) && start_previews(h)) {
+    std::printf("laser3d-rig host: clock on port %d, base time %" PRIu64 " ns\n", h.o.clock_port,
+                uint64_t(h.base));
+    std::fflush(stdout);
+    g_timeout_add(500, check_boards, &h);
+    const double first_s = h.o.start_after_s;
+    if (h.o.captures > 0) {
+      g_timeout_add(guint(first_s * 1000), [](gpointer d) -> gboolean {
+        Host &hh = *static_cast<Host *>(d);
+        command_capture(d);
+        if (hh.o.captures > 1) g_timeout_add(guint(hh.o.interval_ms), command_capture, d);
+        return G_SOURCE_REMOVE;
+      }, &h);
+      const double end_s = first_s + h.o.captures * h.o.interval_ms / 1000 + h.o.linger_s;
+      g_timeout_add(guint(end_s * 1000), on_stop, &h);
+    } else if (h.o.duration_s > 0) {
+      g_timeout_add(guint(h.o.duration_s * 1000), on_stop, &h);
+    }
+    g_main_loop_run(h.loop);
+    report(h);
+    status = h.exit_status;
+  }
+  if (h.previews) {
+    gst_element_set_state(h.previews, GST_STATE_NULL);
+    gst_object_unref(h.previews);
+  }
+  if (h.display_pipeline) {
+    gst_element_set_state(h.display_pipeline, GST_STATE_NULL);
+    gst_object_unref(h.display);
+    gst_object_unref(h.display_pipeline);
+  }
+  if (h.files_service) {
+    g_socket_service_stop(h.files_service);
+    g_socket_listener_close(G_SOCKET_LISTENER(h.files_service));
+    g_object_unref(h.files_service);
+  }
+  if (h.provider) gst_object_unref(h.provider);
+  if (h.clock) gst_object_unref(h.clock);
+  g_main_loop_unref(h.loop);
+  return status;
+}
+
+}  // namespace laser3d::rig

@@ -75,6 +75,7 @@ struct Board {
 
   std::atomic<int64_t> clock_offset_ns{0}, rtt_ns{0};
   std::atomic<bool> clock_synced{false};
+  bool ready = false; /* main thread: the pipeline is PLAYING on the shared clock */
 };
 
 GstBusSyncReply on_clock_statistics(GstBus *, GstMessage *message, gpointer data) {
@@ -350,6 +351,7 @@ gboolean send_hello(gpointer data) {
   hello.board = b.o.name;
   hello.camera = b.o.camera;
   hello.port = local_port(b.socket.get());
+  hello.ready = b.ready;
   send_message(b.socket.get(), b.host_control.get(), hello);
   return G_SOURCE_CONTINUE;
 }
@@ -457,6 +459,8 @@ int run_board(const BoardOptions &options) {
   int status = 1;
   if (join_host(b) && start_pipeline(b)) {
     std::thread worker(capture_thread, std::ref(b));
+    b.ready = true;
+    send_hello(&b);
     if (options.duration_s > 0) g_timeout_add(guint(options.duration_s * 1000), on_stop, &b);
     g_main_loop_run(b.loop);
     {

@@ -23,6 +23,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <set>
@@ -48,9 +49,12 @@ struct CaptureRecord {
   std::map<int, std::set<std::string>> files; /* camera -> file names received whole */
 };
 
+constexpr GstClockTime kRateWindow = 4 * GST_SECOND;
+
 struct Preview {
   cv::Mat last;                /* GRAY8 */
-  GstClockTime last_arrival = GST_CLOCK_TIME_NONE, first_arrival = GST_CLOCK_TIME_NONE;
+  GstClockTime last_arrival = GST_CLOCK_TIME_NONE;
+  std::deque<GstClockTime> arrivals; /* within kRateWindow of the newest */
   uint64_t frames = 0;
 };
 
@@ -85,6 +89,12 @@ std::string capture_folder(const Host &h, uint64_t id) {
 void handle_hello(Host &h, const RigMessage &m, GSocketAddress *from) {
   GInetAddress *ip = g_inet_socket_address_get_address(G_INET_SOCKET_ADDRESS(from));
   BoardSeen &b = h.boards[m.board];
+  RigMessage base;
+  base.type = RigMessageType::Base;
+  base.base = h.base;
+  GPtr<GSocketAddress> reply(g_inet_socket_address_new(ip, guint16(m.port)));
+  send_message(h.control.get(), reply.get(), base);
+  if (!m.ready) return; /* not capturing yet: sent no commands */
   if (!b.present)
     std::fprintf(stderr, "laser3d-rig host: board %s (camera %d) %s\n", m.board.c_str(), m.camera,
                  b.address ? "rejoined" : "joined");
@@ -92,10 +102,6 @@ void handle_hello(Host &h, const RigMessage &m, GSocketAddress *from) {
   b.address.reset(g_inet_socket_address_new(ip, guint16(m.port)));
   b.last_seen = now(h);
   b.present = true;
-  RigMessage base;
-  base.type = RigMessageType::Base;
-  base.base = h.base;
-  send_message(h.control.get(), b.address.get(), base);
 }
 
 void handle_done(Host &h, const RigMessage &m) {
@@ -243,7 +249,8 @@ GstFlowReturn on_preview(GstAppSink *sink, gpointer data) {
     Preview &p = h.preview[camera];
     view.copyTo(p.last);
     p.last_arrival = now(h);
-    if (!GST_CLOCK_TIME_IS_VALID(p.first_arrival)) p.first_arrival = p.last_arrival;
+    p.arrivals.push_back(p.last_arrival);
+    while (p.arrivals.front() + kRateWindow < p.last_arrival) p.arrivals.pop_front();
     p.frames++;
     gst_video_frame_unmap(&frame);
   }
@@ -251,9 +258,13 @@ GstFlowReturn on_preview(GstAppSink *sink, gpointer data) {
   return GST_FLOW_OK;
 }
 
-double preview_rate(const Preview &p) {
-  if (p.frames < 2 || p.last_arrival <= p.first_arrival) return 0;
-  return double(p.frames - 1) / (double(p.last_arrival - p.first_arrival) / 1e9);
+/* Frames per second over the last kRateWindow (once a camera has sent that long); 0 when the
+ * camera has sent nothing for a second. */
+double preview_rate(const Preview &p, GstClockTime t) {
+  if (p.arrivals.size() < 2 || t > p.last_arrival + GST_SECOND) return 0;
+  const GstClockTime span = std::max<GstClockTime>(p.arrivals.back() - p.arrivals.front(),
+                                                   kRateWindow - GST_SECOND / 2);
+  return double(p.arrivals.size() - 1) / (double(span) / 1e9);
 }
 
 /* The '+': camera 3 top, 1 left, 0 centre, 2 right, 4 bottom (docs/rig.md). */
@@ -269,7 +280,7 @@ void compose(Host &h) {
     char label[64];
     if (live) {
       cv::resize(p.last, tile, tile.size());
-      std::snprintf(label, sizeof label, "cam %d %.1f Hz", c, preview_rate(p));
+      std::snprintf(label, sizeof label, "cam %d %.1f Hz", c, preview_rate(p, t));
     } else {
       tile.setTo(cv::Scalar(0));
       cv::line(tile, {0, 0}, {w - 1, hh - 1}, cv::Scalar(90), 1);
@@ -432,10 +443,11 @@ void report(Host &h) {
   json += "\n  ],\n  \"previews_hz\": [";
   for (int c = 0; c < kRigCameras; ++c) {
     char v[32];
-    std::snprintf(v, sizeof v, "%s%.3f", c ? ", " : "", preview_rate(h.preview[c]));
+    const double rate = preview_rate(h.preview[c], now(h));
+    std::snprintf(v, sizeof v, "%s%.3f", c ? ", " : "", rate);
     json += v;
-    std::printf("preview cam %d: %.2f Hz (%" PRIu64 " frames)\n", c, preview_rate(h.preview[c]),
-                h.preview[c].frames);
+    std::printf("preview cam %d: %.2f Hz over the last %.0f s (%" PRIu64 " frames)\n", c, rate,
+                double(kRateWindow) / 1e9, h.preview[c].frames);
   }
   json += "],\n  \"malformed\": " + std::to_string(h.malformed) + ",\n  \"repeated_done\": " +
           std::to_string(h.repeated_done) + ",\n  \"bad_files\": " + std::to_string(h.bad_files) +

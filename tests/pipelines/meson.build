@@ -25,6 +25,8 @@ pipeline_tests = {
   'line_edges' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
   'rig_reconstruct' : ['polarmap', 'multiviewstereo', 'pointcloud'],
+  # laser3d-rig host + five boards on loopback (issue 10)
+  'rig_capture' : ['laserscene'],
 }
 pipeline_env = test_env
 pipeline_env.set('LASER3D_PLUGINS', ','.join(enabled_plugins))

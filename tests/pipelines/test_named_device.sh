@@ -22,6 +22,9 @@ declare -A expect=(
   [mirror-alignment.sh]=own-calibration
   [mushroom-bottle-scan.sh]=own-calibration
   [pipe-profile-demo.sh]=own-calibration
+  [rig-board.sh]=no-frame
+  [rig-demo.sh]=reads-none
+  [rig-host.sh]=reads-none
   [rig-reconstruct.sh]=reads-none
   [robot-pipe-profiler.sh]=own-calibration
 )

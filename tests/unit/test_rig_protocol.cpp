@@ -38,6 +38,7 @@ TEST(RigProtocol, EveryFormReadsBackEqual) {
   messages[0].board = "board-3_b";
   messages[0].camera = 3;
   messages[0].port = 65535;
+  messages[0].ready = true;
   messages[1].type = RigMessageType::Base;
   messages[1].base = 18446744073709551615ull;
   messages[2].type = RigMessageType::Capture;
@@ -104,13 +105,15 @@ TEST(RigProtocol, HostileInputIsRefused) {
       "L3DRIG/1 CAPTURE id=1 t=2\n\n",
       "L3DRIG/1 CAPTURE id=1 t=2\r\n",
       "L3DRIG/1 CAPTURE id=1\tt=2",
-      "L3DRIG/1 HELLO board=a camera=5 port=1",
-      "L3DRIG/1 HELLO board=a camera=0 port=0",
-      "L3DRIG/1 HELLO board=a camera=0 port=65536",
-      "L3DRIG/1 HELLO board= camera=0 port=1",
-      "L3DRIG/1 HELLO board=a/b camera=0 port=1",
-      "L3DRIG/1 HELLO board=a.b camera=0 port=1",
-      "L3DRIG/1 HELLO board=aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa camera=0 port=1",
+      "L3DRIG/1 HELLO board=a camera=5 port=1 ready=1",
+      "L3DRIG/1 HELLO board=a camera=0 port=1",
+      "L3DRIG/1 HELLO board=a camera=0 port=1 ready=2",
+      "L3DRIG/1 HELLO board=a camera=0 port=0 ready=0",
+      "L3DRIG/1 HELLO board=a camera=0 port=65536 ready=0",
+      "L3DRIG/1 HELLO board= camera=0 port=1 ready=0",
+      "L3DRIG/1 HELLO board=a/b camera=0 port=1 ready=0",
+      "L3DRIG/1 HELLO board=a.b camera=0 port=1 ready=0",
+      "L3DRIG/1 HELLO board=aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa camera=0 port=1 ready=0",
       "L3DRIG/1 DONE id=1 board=a camera=0 pts=1 late=2 files=1",
       "L3DRIG/1 DONE id=1 board=a camera=0 pts=1 late=0 files=17",
       "L3DRIG/1 FILE id=1 name=../x size=1",

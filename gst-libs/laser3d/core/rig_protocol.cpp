@@ -41,7 +41,7 @@ bool parse_bounded(std::string_view s, uint64_t lo, uint64_t hi, uint64_t *out) 
 }
 
 const char *const *keys_of(RigMessageType type) {
-  static const char *const hello[] = {"board", "camera", "port", nullptr};
+  static const char *const hello[] = {"board", "camera", "port", "ready", nullptr};
   static const char *const base[] = {"base", nullptr};
   static const char *const capture[] = {"id", "t", nullptr};
   static const char *const done[] = {"id", "board", "camera", "pts", "late", "files", nullptr};
@@ -115,6 +115,9 @@ bool read_values(RigMessage &m, const Field *fields, size_t count, std::string *
     } else if (key == "late") {
       ok = parse_bounded(s, 0, 1, &v);
       m.late = v == 1;
+    } else if (key == "ready") {
+      ok = parse_bounded(s, 0, 1, &v);
+      m.ready = v == 1;
     } else if (key == "id") {
       ok = parse_bounded(s, 1, uint64_t(INT64_MAX), &m.id);
     } else if (key == "size") {
@@ -160,6 +163,7 @@ bool valid_rig_file_name(const std::string &name) {
 
 bool RigMessage::operator==(const RigMessage &o) const {
   return type == o.type && board == o.board && camera == o.camera && port == o.port &&
+         ready == o.ready &&
          base == o.base && id == o.id && t == o.t && pts == o.pts && late == o.late &&
          files == o.files && name == o.name && size == o.size;
 }
@@ -214,6 +218,7 @@ std::string format_rig_message(const RigMessage &m) {
       add("board", m.board);
       add("camera", std::to_string(m.camera));
       add("port", std::to_string(m.port));
+      add("ready", m.ready ? "1" : "0");
       break;
     case RigMessageType::Base: add("base", std::to_string(m.base)); break;
     case RigMessageType::Capture:

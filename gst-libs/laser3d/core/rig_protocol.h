@@ -7,8 +7,11 @@
  *
  *   L3DRIG/1 <TYPE> key=value key=value ...[\n]
  *
- *   HELLO   board=NAME camera=0..4 port=1..65535      board -> host, every second: "I am here,
- *                                                     my commands go to this UDP port"
+ *   HELLO   board=NAME camera=0..4 port=1..65535 ready=0|1
+ *                                                     board -> host, every second: "I am here,
+ *                                                     my commands go to this UDP port"; ready=1
+ *                                                     once its camera runs on the shared clock
+ *                                                     (only then is it sent captures)
  *   BASE    base=NS                                   host -> board: the pipeline base time (ns on
  *                                                     the host's network clock)
  *   CAPTURE id=ID t=NS                                host -> board: capture the frame at clock
@@ -47,6 +50,7 @@ struct RigMessage {
   std::string board;  /* HELLO, DONE */
   int camera = 0;     /* HELLO, DONE: 0..4 */
   int port = 0;       /* HELLO: 1..65535 */
+  bool ready = false; /* HELLO: capturing on the shared clock */
   uint64_t base = 0;  /* BASE */
   uint64_t id = 0;    /* CAPTURE, DONE, FILE: >= 1 */
   uint64_t t = 0;     /* CAPTURE */

@@ -1,0 +1,53 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
+"""A reader of the rig host's capture folders (test_rig_capture.sh): while the host (PID) runs,
+opens every file that appears (not the hidden temporaries of the atomic writer) at once and checks
+it is whole: a PGM of 128x96 with all its bytes, a JSON sidecar that parses. Writes
+"opened partial [paths...]" to RESULT.
+
+usage: rig_poll.py CAPTURE_DIR RESULT PID
+"""
+import json
+import os
+import sys
+import time
+
+
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+        return True
+    except OSError:
+        return False
+
+
+def whole(path, data):
+    if path.endswith('.pgm'):
+        return data.startswith(b'P5\n128 96\n255\n') and len(data) == 14 + 128 * 96
+    try:
+        json.loads(data)
+        return True
+    except ValueError:
+        return False
+
+
+def main():
+    out, result, host = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    seen, partial = set(), []
+    while alive(host):
+        folders = sorted(os.listdir(out)) if os.path.isdir(out) else []
+        for folder in folders:
+            for name in os.listdir(os.path.join(out, folder)):
+                path = os.path.join(out, folder, name)
+                if name.startswith('.') or path in seen:
+                    continue
+                seen.add(path)
+                with open(path, 'rb') as f:
+                    if not whole(path, f.read()):
+                        partial.append(path)
+        time.sleep(0.005)
+    with open(result, 'w') as f:
+        f.write('%d %d %s\n' % (len(seen), len(partial), ' '.join(partial)))
+
+
+main()

@@ -5,8 +5,8 @@
 # 10/s, the '+' preview written to OUT/plus.png and the report to OUT/report.json.
 #
 # Usage:   ./pipelines/rig-demo.sh [OUT]        (inside `meson devenv -C build -w .`; OUT: rig-demo)
-# Env:     CAPTURES=n (10)  SIZE=WxH (320x240: the boards' full resolution here)
-#          PREVIEW_SIZE=WxH (160x120)  VELOCITY=vx,vy,vz (50,0,0 mm/s)
+# Env:     CAPTURES=n (10)  SIZE=WxH (160x120: the full resolution here, 5 renderers share this machine)
+#          PREVIEW_SIZE=WxH (160x120)  VELOCITY=vx,vy,vz (5,0,0 mm/s)
 #          BASE_PORT=n      ports BASE_PORT .. BASE_PORT+2 and BASE_PORT+100 .. +104 (15000)
 #          DISPLAY_PLUS=1   show the '+' live as well
 set -euo pipefail
@@ -18,12 +18,13 @@ base=${BASE_PORT:-15000}
 export CONTROL_PORT=$base CLOCK_PORT=$((base + 1)) FILE_PORT=$((base + 2)) PREVIEW_PORT=$((base + 100))
 export PREVIEW_SIZE=${PREVIEW_SIZE:-160x120}
 here=$(dirname "$0")
-CAPTURES=${CAPTURES:-10} PREVIEW_PNG="$OUT/plus.png" REPORT="$OUT/report.json" \
+# the boards join within a few seconds (clock sync, scene set-up) before the first capture
+CAPTURES=${CAPTURES:-10} START_AFTER=${START_AFTER:-5} LINGER=${LINGER:-4} PREVIEW_PNG="$OUT/plus.png" REPORT="$OUT/report.json" \
   "$here/rig-host.sh" "$OUT/captures" &
 host=$!
 boards=()
 for camera in 0 1 2 3 4; do
-  CAMERA=$camera SIZE=${SIZE:-320x240} VELOCITY=${VELOCITY:-50,0,0} \
+  CAMERA=$camera SIZE=${SIZE:-160x120} VELOCITY=${VELOCITY:-5,0,0} \
     PREVIEW_PORT=$((base + 100 + camera)) "$here/rig-board.sh" 2>"$OUT/board$camera.log" &
   boards+=($!)
 done

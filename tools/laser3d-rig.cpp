@@ -24,7 +24,8 @@ void usage(FILE *out) {
       "usage: laser3d-rig host [options]\n"
       "         --control-port N (5000) --clock-port N (5001) --file-port N (5002)\n"
       "         --preview-port N (5100: camera c on N + c) --preview-size WxH (160x120)\n"
-      "         --output DIR (captures) --captures N (0) --interval-ms MS (100) --lead-ms MS (150)\n"
+      "         --output DIR (captures) --captures N (0) --interval-ms MS (100) --lead-ms MS (150;\n"
+      "         < 0: T already past, captured late)\n"
       "         --start-after S (3) --linger S (3) --duration S (previews only; 0 = until Ctrl-C)\n"
       "         --preview-png FILE (the '+' at the end) --display (autovideosink) --report FILE\n"
       "       laser3d-rig board --name NAME --camera 0..4 [options]\n"
@@ -62,8 +63,8 @@ int host_main(int argc, char **argv) {
       .flag("--display", [&o] { o.display = true; })
       .text("--report", &o.report);
   if (const auto status = args.parse(argc, argv)) return *status;
-  if (o.captures < 0 || o.interval_ms < 1 || o.lead_ms < 0 || o.start_after_s < 0)
-    return args.usage_error("--captures >= 0, --interval-ms >= 1, --lead-ms and --start-after >= 0");
+  if (o.captures < 0 || o.interval_ms < 1 || o.lead_ms < -1000 || o.start_after_s < 0)
+    return args.usage_error("--captures >= 0, --interval-ms >= 1, --lead-ms >= -1000, --start-after >= 0");
   return rig::run_host(o);
 }
 

@@ -26,7 +26,11 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <atomic>
+#include <list>
+#include <memory>
 #include <set>
+#include <thread>
 
 namespace laser3d::rig {
 
@@ -65,7 +69,9 @@ struct Host {
   GstNetTimeProvider *provider = nullptr;
   GstClockTime base = 0;
   GPtr<GSocket> control;
-  GSocketService *files_service = nullptr;
+  GSocketListener *files_listener = nullptr;
+  GCancellable *files_cancel = nullptr;
+  std::thread files_thread;
   GstElement *previews = nullptr, *display = nullptr, *display_pipeline = nullptr;
   int exit_status = 0;
   uint64_t next_id = 1, commanded = 0;
@@ -153,9 +159,7 @@ bool read_line(GInputStream *in, std::string *line) {
 
 /* A board's file stream: FILE headers and their bytes, each file written atomically into its
  * capture's folder. Anything malformed ends the stream (what was whole stays). */
-gboolean on_file_stream(GThreadedSocketService *, GSocketConnection *connection, GObject *,
-                        gpointer data) {
-  Host &h = *static_cast<Host *>(data);
+void read_file_stream(Host &h, GSocketConnection *connection) {
   GInputStream *in = g_io_stream_get_input_stream(G_IO_STREAM(connection));
   std::string line, error;
   while (read_line(in, &line)) {
@@ -173,7 +177,7 @@ gboolean on_file_stream(GThreadedSocketService *, GSocketConnection *connection,
       h.bad_files++;
       std::fprintf(stderr, "laser3d-rig host: file stream refused: %s\n",
                    m ? "not a file of a commanded capture" : error.c_str());
-      return TRUE;
+      return;
     }
     std::vector<uint8_t> bytes(m->size);
     gsize got = 0;
@@ -183,7 +187,7 @@ gboolean on_file_stream(GThreadedSocketService *, GSocketConnection *connection,
       h.bad_files++;
       std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s truncated (%zu of %zu bytes)\n",
                    m->id, m->name.c_str(), size_t(got), bytes.size());
-      return TRUE;
+      return;
     }
     const std::string folder = capture_folder(h, m->id);
     g_mkdir_with_parents(folder.c_str(), 0755);
@@ -197,7 +201,51 @@ gboolean on_file_stream(GThreadedSocketService *, GSocketConnection *connection,
     else
       std::fprintf(stderr, "laser3d-rig host: %s\n", error.c_str());
   }
-  return TRUE;
+}
+
+/* The file streams: one thread per connection (each file is fsync()ed: on a busy disk one stream
+ * must not hold up the others), joined as they finish and at the end. A stream that stalls times
+ * out after 5 s. Runs until files_cancel is cancelled. */
+void accept_file_streams(Host &h) {
+  struct Stream {
+    std::thread thread;
+    std::shared_ptr<std::atomic<bool>> done;
+  };
+  std::list<Stream> streams;
+  auto join_finished = [&streams](bool all) {
+    for (auto it = streams.begin(); it != streams.end();) {
+      if (all || *it->done) {
+        it->thread.join();
+        it = streams.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  };
+  for (;;) {
+    GSocketConnection *connection =
+        g_socket_listener_accept(h.files_listener, nullptr, h.files_cancel, nullptr);
+    join_finished(false);
+    if (!connection) {
+      if (g_cancellable_is_cancelled(h.files_cancel)) break;
+      continue;
+    }
+    g_socket_set_timeout(g_socket_connection_get_socket(connection), 5);
+    auto done = std::make_shared<std::atomic<bool>>(false);
+    streams.push_back({std::thread([&h, connection, done] {
+                         read_file_stream(h, connection);
+                         g_io_stream_close(G_IO_STREAM(connection), nullptr, nullptr);
+                         g_object_unref(connection);
+                         *done = true;
+                       }),
+                       done});
+  }
+  join_finished(true);
+}
+
+gboolean on_stop(gpointer data) {
+  g_main_loop_quit(static_cast<Host *>(data)->loop);
+  return G_SOURCE_REMOVE;
 }
 
 gboolean command_capture(gpointer data) {
@@ -207,7 +255,8 @@ gboolean command_capture(gpointer data) {
   RigMessage c;
   c.type = RigMessageType::Capture;
   c.id = h.next_id++;
-  c.t = now(h) + GstClockTime(h.o.lead_ms * GST_MSECOND);
+  /* a negative lead commands an instant already past (the boards flag it late) */
+  c.t = GstClockTime(int64_t(now(h)) + int64_t(h.o.lead_ms * 1e6));
   CaptureRecord &record = h.captures[c.id];
   record.t = c.t;
   for (auto &entry : h.boards) {
@@ -216,7 +265,10 @@ gboolean command_capture(gpointer data) {
     send_message(h.control.get(), entry.second.address.get(), c);
   }
   h.commanded++;
-  return h.commanded < uint64_t(h.o.captures) ? G_SOURCE_CONTINUE : G_SOURCE_REMOVE;
+  if (h.commanded < uint64_t(h.o.captures)) return G_SOURCE_CONTINUE;
+  /* the last one: wait `linger` for the boards' files, then stop */
+  g_timeout_add(guint(h.o.linger_s * 1000), on_stop, &h);
+  return G_SOURCE_REMOVE;
 }
 
 gboolean check_boards(gpointer data) {
@@ -320,10 +372,6 @@ std::string preview_pipeline(const HostOptions &o) {
   return d;
 }
 
-gboolean on_stop(gpointer data) {
-  g_main_loop_quit(static_cast<Host *>(data)->loop);
-  return G_SOURCE_REMOVE;
-}
 
 gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
   Host &h = *static_cast<Host *>(data);
@@ -352,16 +400,15 @@ bool start_network(Host &h) {
                  h.o.clock_port);
     return false;
   }
-  h.files_service = g_threaded_socket_service_new(8);
+  h.files_listener = g_socket_listener_new();
+  h.files_cancel = g_cancellable_new();
   GError *e = nullptr;
-  if (!g_socket_listener_add_inet_port(G_SOCKET_LISTENER(h.files_service), guint16(h.o.file_port),
-                                       nullptr, &e)) {
+  if (!g_socket_listener_add_inet_port(h.files_listener, guint16(h.o.file_port), nullptr, &e)) {
     std::fprintf(stderr, "laser3d-rig host: file port %d: %s\n", h.o.file_port, e->message);
     g_error_free(e);
     return false;
   }
-  g_signal_connect(h.files_service, "run", G_CALLBACK(on_file_stream), &h);
-  g_socket_service_start(h.files_service);
+  h.files_thread = std::thread(accept_file_streams, std::ref(h));
   GSource *source = g_socket_create_source(h.control.get(), G_IO_IN, nullptr);
   g_source_set_callback(source, G_SOURCE_FUNC(on_control), &h, nullptr);
   g_source_attach(source, nullptr);
@@ -424,7 +471,8 @@ void report(Host &h) {
     for (const auto &f : r.files)
       if (f.second.size() >= 2) whole += (whole.empty() ? "" : ",") + std::to_string(f.first);
     const double spread_ms = r.pts.empty() ? NAN : double(hi - lo) / 1e6;
-    std::string missing;
+    std::string missing, expected;
+    for (int c : r.expected) expected += (expected.empty() ? "" : ",") + std::to_string(c);
     for (int c : r.expected)
       if (!r.files.count(c) || r.files.at(c).size() < 2) missing += " " + std::to_string(c);
     if (missing.empty() && !r.expected.empty()) complete++;
@@ -433,9 +481,9 @@ void report(Host &h) {
                 missing.empty() ? "" : ", missing:", missing.c_str());
     char row[512];
     std::snprintf(row, sizeof row,
-                  "%s\n    {\"id\": %" PRIu64 ", \"t_ns\": %" PRIu64 ", \"expected\": %zu, "
+                  "%s\n    {\"id\": %" PRIu64 ", \"t_ns\": %" PRIu64 ", \"expected\": [%s], "
                   "\"done\": [%s], \"files\": [%s], \"late\": %zu, \"spread_ns\": %" PRIu64 "}",
-                  first ? "" : ",", entry.first, uint64_t(r.t), r.expected.size(), cams.c_str(),
+                  first ? "" : ",", entry.first, uint64_t(r.t), expected.c_str(), cams.c_str(),
                   whole.c_str(), r.late.size(), r.pts.empty() ? 0 : hi - lo);
     json += row;
     first = false;
@@ -489,8 +537,6 @@ int run_host(const HostOptions &options) {
         if (hh.o.captures > 1) g_timeout_add(guint(hh.o.interval_ms), command_capture, d);
         return G_SOURCE_REMOVE;
       }, &h);
-      const double end_s = first_s + h.o.captures * h.o.interval_ms / 1000 + h.o.linger_s;
-      g_timeout_add(guint(end_s * 1000), on_stop, &h);
     } else if (h.o.duration_s > 0) {
       g_timeout_add(guint(h.o.duration_s * 1000), on_stop, &h);
     }
@@ -507,11 +553,15 @@ int run_host(const HostOptions &options) {
     gst_object_unref(h.display);
     gst_object_unref(h.display_pipeline);
   }
-  if (h.files_service) {
-    g_socket_service_stop(h.files_service);
-    g_socket_listener_close(G_SOCKET_LISTENER(h.files_service));
-    g_object_unref(h.files_service);
+  if (h.files_thread.joinable()) {
+    g_cancellable_cancel(h.files_cancel);
+    h.files_thread.join();
   }
+  if (h.files_listener) {
+    g_socket_listener_close(h.files_listener);
+    g_object_unref(h.files_listener);
+  }
+  if (h.files_cancel) g_object_unref(h.files_cancel);
   if (h.provider) gst_object_unref(h.provider);
   if (h.clock) gst_object_unref(h.clock);
   g_main_loop_unref(h.loop);

@@ -79,6 +79,9 @@ bool send_files(const std::string &host, int port, uint64_t id,
   if (!address) return false;
   GPtr<GSocketClient> client(g_socket_client_new());
   g_socket_client_set_timeout(client.get(), 5);
+  /* a rig's boards talk to the host directly: no proxy look-up (GIO's resolver may load modules
+   * and block for seconds) */
+  g_socket_client_set_enable_proxy(client.get(), FALSE);
   GError *e = nullptr;
   GPtr<GSocketConnection> connection(
       g_socket_client_connect(client.get(), G_SOCKET_CONNECTABLE(address.get()), nullptr, &e));

@@ -27,6 +27,7 @@ pipeline_tests = {
   'rig_reconstruct' : ['polarmap', 'multiviewstereo', 'pointcloud'],
   # laser3d-rig host + five boards on loopback (issue 10)
   'rig_capture' : ['laserscene'],
+  'rig_free_running' : ['laserscene'],
 }
 pipeline_env = test_env
 pipeline_env.set('LASER3D_PLUGINS', ','.join(enabled_plugins))

@@ -2,10 +2,10 @@
 # Copyright (C) 2026 The gst-laser3d authors
 """A reader of the rig host's capture folders (test_rig_capture.sh): while the host (PID) runs,
 opens every file that appears (not the hidden temporaries of the atomic writer) at once and checks
-it is whole: a PGM of 128x96 with all its bytes, a JSON sidecar that parses. Writes
+it is whole: a PGM of WIDTHxHEIGHT with all its bytes, a JSON sidecar that parses. Writes
 "opened partial [paths...]" to RESULT.
 
-usage: rig_poll.py CAPTURE_DIR RESULT PID
+usage: rig_poll.py CAPTURE_DIR RESULT PID WIDTH HEIGHT
 """
 import json
 import os
@@ -21,9 +21,10 @@ def alive(pid):
         return False
 
 
-def whole(path, data):
+def whole(path, data, width, height):
     if path.endswith('.pgm'):
-        return data.startswith(b'P5\n128 96\n255\n') and len(data) == 14 + 128 * 96
+        header = b'P5\n%d %d\n255\n' % (width, height)
+        return data.startswith(header) and len(data) == len(header) + width * height
     try:
         json.loads(data)
         return True
@@ -33,6 +34,7 @@ def whole(path, data):
 
 def main():
     out, result, host = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    width, height = int(sys.argv[4]), int(sys.argv[5])
     seen, partial = set(), []
     while alive(host):
         folders = sorted(os.listdir(out)) if os.path.isdir(out) else []
@@ -43,7 +45,7 @@ def main():
                     continue
                 seen.add(path)
                 with open(path, 'rb') as f:
-                    if not whole(path, f.read()):
+                    if not whole(path, f.read(), width, height):
                         partial.append(path)
         time.sleep(0.005)
     with open(result, 'w') as f:

@@ -21,9 +21,7 @@ need_plugins laserscene
 need_elements rigscenesrc rtpvrawpay rtpvrawdepay
 command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
-read -r base < <(free_ports 1)
-control=$base clock=$((base + 1)) files=$((base + 11))
-read -r preview < <(free_ports 1)
+read -r control clock files preview < <(python3 "$(dirname "$0")/rig_ports.py")
 out=$work/captures
 common=(--control-port "$control" --clock-port "$clock" --file-port "$files")
 captures=80
@@ -33,17 +31,18 @@ laser3d-rig host "${common[@]}" --preview-port "$preview" --preview-size 80x60 -
   --report "$work/report.json" --preview-png "$work/plus.png" >"$work/host.out" 2>"$work/host.err" &
 host=$!
 pids+=("$host")
+wait_for "$work/host.out" "clock on port" "$host"
 declare -A board
 start_board() {
   laser3d-rig board --name "b$1" --camera "$1" "${common[@]}" --preview-port $((preview + $1)) \
-    --preview-size 80x60 --size 128x96 --velocity 50,0,0 >>"$work/b$1.log" 2>&1 &
+    --preview-size 80x60 --size 64x48 --velocity 50,0,0 >>"$work/b$1.log" 2>&1 &
   pids+=($!)
   board[$1]=$!
 }
 for c in 0 1 2 3 4; do start_board "$c"; done
 
 # the reader: opens every file (not the hidden temporaries) as soon as it appears, checks it whole
-python3 "$(dirname "$0")/rig_poll.py" "$out" "$work/poll.txt" "$host" &
+python3 "$(dirname "$0")/rig_poll.py" "$out" "$work/poll.txt" "$host" 64 48 &
 poller=$!
 pids+=("$poller")
 
@@ -57,11 +56,15 @@ for m in [b"", b"L3DRIG/1", b"L3DRIG/1 HELLO board=x", b"\xff" * 600, b"L3DRIG/1
     s.sendto(m, ("127.0.0.1", int(sys.argv[1])))
 ' "$control"
 
-# board 2 dies 1 s into the captures and comes back 3 s later (the host declares a board missing
-# after 2.5 s without its HELLO)
-sleep 5
+# board 2 dies once ten captures are under way and comes back once the host has declared it
+# missing (2.5 s without its HELLO): events, not sleeps, so a slow start cannot reorder them
+for ((i = 0; i < 600; i++)); do
+  [ -d "$out/000010" ] && break
+  sleep 0.05
+done
+[ -d "$out/000010" ] || fail "no capture 10 within 30 s: $(cat "$work/host.err")"
 kill -KILL "${board[2]}"
-sleep 3
+wait_for "$work/host.err" "board b2 (camera 2) missing" "$host" 30
 start_board 2
 status=0
 wait "$host" || status=$?
@@ -83,19 +86,19 @@ report, out, captures = json.load(open(sys.argv[1])), sys.argv[2], int(sys.argv[
 base = report['base_ns']
 assert len(report['captures']) == captures, len(report['captures'])
 errors = {c: [] for c in range(5)}
-full = without2 = after = 0
+full = reported_missing = after = 0
 gone = False
 for cap in report['captures']:
-    cid, cams = cap['id'], sorted(cap['files'])
+    cid, cams, expected = cap['id'], sorted(cap['files']), set(cap['expected'])
     folder = os.path.join(out, '%06d' % cid)
-    # the four boards that were never killed deliver every capture
-    assert set(cams) >= {0, 1, 3, 4}, (cid, cams)
-    if 2 in cams:
-        full += 1
-        after += gone
-    else:
-        without2 += 1
+    # every board commanded delivers, the killed one excepted (a board is commanded once it has
+    # said ready=1, and until the host declares it missing)
+    assert set(cams) >= expected - {2} and set(cams) <= expected, (cid, cams, expected)
+    full += expected == {0, 1, 2, 3, 4} and len(cams) == 5
+    if 2 in expected and 2 not in cams:
+        reported_missing += 1
         gone = True
+    after += gone and 2 in cams
     pts = []
     for c in cams:
         side = json.load(open(os.path.join(folder, 'cam%d.json' % c)))
@@ -109,10 +112,11 @@ for cap in report['captures']:
         errors[c].append(abs(side['clock_minus_local_ns']))
         pts.append(side['pts_ns'])
         pgm = open(os.path.join(folder, 'cam%d.pgm' % c), 'rb').read()
-        assert len(pgm) == 14 + 128 * 96 and len(set(pgm[14:])) > 20, 'a rendered face'
+        assert len(pgm) == 13 + 64 * 48 and len(set(pgm[13:])) > 20, 'a rendered face'
     spread = max(pts) - min(pts)
     assert spread < 1_000_000 and cap['spread_ns'] == spread, (cid, spread, cap['spread_ns'])
-assert without2 >= 5, 'captures while board 2 was dead: %d' % without2
+assert reported_missing >= 5, 'captures that listed the dead board 2 as missing: %d' % reported_missing
+assert full >= captures // 2, 'captures with all five cameras: %d' % full
 assert after >= 5, 'captures after board 2 rejoined: %d' % after
 assert sorted(report['captures'][-1]['files']) == [0, 1, 2, 3, 4]
 for c in range(5):
@@ -125,7 +129,8 @@ for c, hz in enumerate(report['previews_hz']):
     print('preview cam %d: %.2f Hz' % (c, hz))
     assert hz >= 9.5, 'preview of camera %d at %.2f Hz' % (c, hz)
 assert report['malformed'] >= 9, report['malformed']
-print('%d captures: %d with five cameras, %d without the killed board, %d after it rejoined; '
-      '%d malformed datagrams ignored' % (captures, full, without2, after, report['malformed']))
+print('%d captures: %d with five cameras, %d listing the killed board missing, %d after it '
+      'rejoined; %d malformed datagrams ignored' % (captures, full, reported_missing, after,
+                                                    report['malformed']))
 PYEOF
 echo "PASS: rig capture on loopback"

@@ -17,6 +17,7 @@
 #include <gst/net/gstnet.h>
 #include <gst/video/video.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -331,7 +332,10 @@ void compose(Host &h) {
     const bool live = !p.last.empty() && t < p.last_arrival + GST_SECOND;
     char label[64];
     if (live) {
-      cv::resize(p.last, tile, tile.size());
+      if (p.last.size() == tile.size())
+        p.last.copyTo(tile);
+      else
+        cv::resize(p.last, tile, tile.size(), 0, 0, cv::INTER_AREA);
       std::snprintf(label, sizeof label, "cam %d %.1f Hz", c, preview_rate(p, t));
     } else {
       tile.setTo(cv::Scalar(0));
@@ -403,7 +407,15 @@ bool start_network(Host &h) {
   h.files_listener = g_socket_listener_new();
   h.files_cancel = g_cancellable_new();
   GError *e = nullptr;
-  if (!g_socket_listener_add_inet_port(h.files_listener, guint16(h.o.file_port), nullptr, &e)) {
+  /* IPv4, like the UDP sockets (add_inet_port may listen on IPv6 alone where the system's
+   * dual-stack sockets are off, and the boards connect over IPv4) */
+  GInetAddress *any = g_inet_address_new_any(G_SOCKET_FAMILY_IPV4);
+  GSocketAddress *address = g_inet_socket_address_new(any, guint16(h.o.file_port));
+  g_object_unref(any);
+  const gboolean listening = g_socket_listener_add_address(
+      h.files_listener, address, G_SOCKET_TYPE_STREAM, G_SOCKET_PROTOCOL_TCP, nullptr, nullptr, &e);
+  g_object_unref(address);
+  if (!listening) {
     std::fprintf(stderr, "laser3d-rig host: file port %d: %s\n", h.o.file_port, e->message);
     g_error_free(e);
     return false;
@@ -518,6 +530,9 @@ void report(Host &h) {
 }  // namespace
 
 int run_host(const HostOptions &options) {
+  /* OpenCV's own thread pool is not wanted in a program whose GStreamer streaming threads and
+   * main loop share one lock around the composite (and the tiles are small) */
+  cv::setNumThreads(0);
   Host h;
   h.o = options;
   h.loop = g_main_loop_new(nullptr, FALSE);

@@ -35,10 +35,12 @@ def whole(path, data, width, height):
 def main():
     out, result, host = sys.argv[1], sys.argv[2], int(sys.argv[3])
     width, height = int(sys.argv[4]), int(sys.argv[5])
-    seen, partial = set(), []
+    seen, partial, done = set(), [], set()
     while alive(host):
         folders = sorted(os.listdir(out)) if os.path.isdir(out) else []
         for folder in folders:
+            if folder in done:
+                continue
             for name in os.listdir(os.path.join(out, folder)):
                 path = os.path.join(out, folder, name)
                 if name.startswith('.') or path in seen:
@@ -47,7 +49,10 @@ def main():
                 with open(path, 'rb') as f:
                     if not whole(path, f.read(), width, height):
                         partial.append(path)
-        time.sleep(0.005)
+            names = os.listdir(os.path.join(out, folder))
+            if len([n for n in names if not n.startswith('.')]) == 10:
+                done.add(folder)  # all five pairs: nothing more will appear here
+        time.sleep(0.01)
     with open(result, 'w') as f:
         f.write('%d %d %s\n' % (len(seen), len(partial), ' '.join(partial)))
 

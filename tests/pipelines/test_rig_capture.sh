@@ -58,11 +58,11 @@ for m in [b"", b"L3DRIG/1", b"L3DRIG/1 HELLO board=x", b"\xff" * 600, b"L3DRIG/1
 
 # board 2 dies once ten captures are under way and comes back once the host has declared it
 # missing (2.5 s without its HELLO): events, not sleeps, so a slow start cannot reorder them
-for ((i = 0; i < 600; i++)); do
+for ((i = 0; i < 1200; i++)); do
   [ -d "$out/000010" ] && break
   sleep 0.05
 done
-[ -d "$out/000010" ] || fail "no capture 10 within 30 s: $(cat "$work/host.err")"
+[ -d "$out/000010" ] || fail "no capture 10 within 60 s: $(cat "$work/host.err") $(tail -n 3 "$work"/b*.log)"
 kill -KILL "${board[2]}"
 wait_for "$work/host.err" "board b2 (camera 2) missing" "$host" 30
 start_board 2

@@ -129,7 +129,10 @@ LASER3D_DEFINE_ENUM_TYPE(cone_triangulate_shape_get_type, "GstConeTriangulatePip
       {int(PipeShape::Oval),
        "Cylinder with an elliptic (2nd harmonic) cross-section; tilt from the prior or the "
        "window",
-       "oval"})
+       "oval"},
+      {int(PipeShape::Auto),
+       "Both, per ring: the oval model kept when the data support it (BIC with the tilt prior)",
+       "auto"})
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(LASER3D_PROFILE_CAPS));
@@ -593,7 +596,7 @@ static void gst_cone_triangulate_class_init(GstConeTriangulateClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_PIPE_SHAPE,
       g_param_spec_enum("pipe-shape", "Pipe shape",
-                        "Wall model: round (tilt from the ring's ellipticity) or oval (tilt from the prior)",
+                        "Wall model: auto (per ring, from the data), round (ellipticity = tilt) or oval (tilt from the prior)",
                         GST_TYPE_CONE_TRIANGULATE_SHAPE, int(defaults.fit_options.shape),
                         kParamReadWritePlaying));
   g_object_class_install_property(

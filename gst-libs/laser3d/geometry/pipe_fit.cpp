@@ -87,6 +87,8 @@ struct Harmonics {
   double mean = 0;
   std::array<double, 4> c{}, s{};
   double sse = 0;
+  /* covariance of the 2nd harmonic (c_2, s_2): sse / (n - p) x (A'A)^-1 (order >= 2) */
+  double var_c2 = 0, var_s2 = 0, cov_c2s2 = 0;
   double operator()(double t) const {
     const double c1 = std::cos(t), s1 = std::sin(t);
     double ck = c1, sk = s1, v = mean;
@@ -165,6 +167,19 @@ void fit_harmonics_series(const std::vector<double> &theta, const std::vector<co
     }
     /* SSE = b'b - x'A'b at the solution */
     h.sse = std::max(btb[k] - x.dot(b), 0.0);
+    if (order >= 2) {
+      const double s2 = h.sse / double(n - p);
+      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> e(p);
+      e.setZero();
+      e(3) = 1;
+      const auto col3 = ldlt.solve(e).eval();
+      e.setZero();
+      e(4) = 1;
+      const auto col4 = ldlt.solve(e).eval();
+      h.var_c2 = s2 * col3(3);
+      h.var_s2 = s2 * col4(4);
+      h.cov_c2s2 = s2 * col3(4);
+    }
     h.valid = true;
   }
 }
@@ -267,9 +282,30 @@ double huber_weight(double r, double c) {
   return a <= c ? 1.0 : c / a;
 }
 
+/* 1-sigma uncertainty of A = hypot(c, s) from the covariance of (c, s) (along the direction of
+ * (c, s); the mean of both variances when A is ~0). */
+double amplitude_error(double c, double s, double var_c, double var_s, double cov_cs) {
+  const double a = std::hypot(c, s);
+  double var;
+  if (a > 1e-12) {
+    const double uc = c / a, us = s / a;
+    var = uc * uc * var_c + us * us * var_s + 2 * uc * us * cov_cs;
+  } else {
+    var = 0.5 * (var_c + var_s);
+  }
+  return std::sqrt(std::max(var, 0.0));
+}
+
 }  // namespace
 
-const char *to_string(PipeShape shape) { return shape == PipeShape::Oval ? "oval" : "round"; }
+const char *to_string(PipeShape shape) {
+  switch (shape) {
+    case PipeShape::Oval: return "oval";
+    case PipeShape::Auto: return "auto";
+    case PipeShape::Round: break;
+  }
+  return "round";
+}
 
 double TrigRegression::evaluate(double t) const {
   Harmonics h;
@@ -604,23 +640,26 @@ std::vector<Eigen::Vector2d> camera_xy(const std::vector<Eigen::Vector3d> &point
 
 }  // namespace
 
-namespace pipe_fit_stages {
 
-CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
-                         const PipeFitOptions &opt) {
+namespace {
+
+/* One fixed model (Round or Oval): warm start from `previous` (any shape; a round previous fit
+ * has c_2 = s_2 = 0) when it keeps 80 % of the points, else the cold start. */
+CylinderFit fit_model(const std::vector<Eigen::Vector3d> &points, double z0,
+                      const PipeFitOptions &opt, PipeShape shape, const TiltPrior &prior) {
   const size_t n = points.size();
-  const TiltPrior prior = TiltPrior::from_options(opt);
   CylinderFit fit;
+  fit.shape = shape;
   fit.residual.assign(n, 0.0);
   fit.weight.assign(n, 1.0);
-  const bool warm = opt.previous && opt.previous->valid && opt.previous->shape == opt.shape &&
-                    opt.previous->radius_mm > 0;
+  const bool warm = opt.previous && opt.previous->valid && opt.previous->radius_mm > 0;
   /* The round fit is well conditioned and finds the outliers; the oval model (whose extra
    * freedom could otherwise bend towards a dent) continues from it with Tukey weights. A warm
    * start runs the final model directly and must keep 80 % of the points. */
   if (warm) {
     fit.p = warm_start_parameters(*opt.previous, prior, z0);
-    fit.ok = irls_stage(points, z0, opt.shape, 0, prior, opt, &fit);
+    if (shape == PipeShape::Round) fit.p(kC2) = fit.p(kS2) = 0;
+    fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit);
     int kept = 0;
     for (double w : fit.weight) kept += w > 0;
     fit.warm_start = fit.ok && kept >= int(0.8 * double(n));
@@ -636,20 +675,91 @@ CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
   }
   fit.p = cold_start_parameters(*circle, prior);
   fit.ok = irls_stage(points, z0, PipeShape::Round, kHuberPasses, prior, opt, &fit);
-  if (fit.ok && opt.shape == PipeShape::Oval)
+  if (fit.ok && shape == PipeShape::Oval)
     fit.ok = irls_stage(points, z0, PipeShape::Oval, 0, prior, opt, &fit);
   if (!fit.ok && fit.failure.empty()) fit.failure = "fit diverged";
   return fit;
 }
 
+/* The other model, continuing from `from` (Tukey passes only): round drops c_2, s_2; oval starts
+ * them at 0 (or where `from` has them). */
+CylinderFit continue_as(const std::vector<Eigen::Vector3d> &points, double z0,
+                        const PipeFitOptions &opt, const CylinderFit &from, PipeShape shape,
+                        const TiltPrior &prior) {
+  CylinderFit fit = from;
+  fit.shape = shape;
+  fit.passes = 0;
+  if (shape == PipeShape::Round) fit.p(kC2) = fit.p(kS2) = 0;
+  fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit);
+  if (!fit.ok && fit.failure.empty()) fit.failure = "fit diverged";
+  return fit;
+}
+
+/* 2 sum rho(e_i) / s^2 + tilt prior chi-square (select_model). */
+double selection_cost(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &fit,
+                      double scale, const TiltPrior &prior, const PipeFitOptions &opt) {
+  CylinderModel model(z0, fit.shape);
+  model.set(fit.p);
+  const double c = opt.tukey_k * scale;
+  const double rejected = c * c / 6;
+  double cost = 0;
+  for (const Eigen::Vector3d &x : points) {
+    const double u = model.evaluate(x, false).residual / c;
+    const double t = 1 - u * u;
+    cost += std::abs(u) < 1 ? rejected * (1 - t * t * t) : rejected;
+  }
+  cost *= 2 / (scale * scale);
+  if (!prior.fixed)
+    cost += prior.inv_var * ((fit.p(kA) - prior.a0) * (fit.p(kA) - prior.a0) +
+                             (fit.p(kB) - prior.b0) * (fit.p(kB) - prior.b0));
+  return cost;
+}
+
+}  // namespace
+
+namespace pipe_fit_stages {
+
+double select_model(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &round,
+                    const CylinderFit &oval, const PipeFitOptions &opt) {
+  const TiltPrior prior = TiltPrior::from_options(opt);
+  const double scale = std::min(round.scale, oval.scale);
+  const double penalty = 2 * std::log(double(std::max<size_t>(points.size(), 2)));
+  return selection_cost(points, z0, round, scale, prior, opt) -
+         selection_cost(points, z0, oval, scale, prior, opt) - penalty;
+}
+
+CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
+                         const PipeFitOptions &opt) {
+  const TiltPrior prior = TiltPrior::from_options(opt);
+  if (opt.shape != PipeShape::Auto) return fit_model(points, z0, opt, opt.shape, prior);
+  /* auto: the model the previous ring kept first (warm), the other continuing from it */
+  const bool oval_first = opt.previous && opt.previous->valid && opt.previous->shape == PipeShape::Oval;
+  const PipeShape first_shape = oval_first ? PipeShape::Oval : PipeShape::Round;
+  const CylinderFit first = fit_model(points, z0, opt, first_shape, prior);
+  if (!first.ok) return first;
+  const CylinderFit second = continue_as(points, z0, opt, first,
+                                         oval_first ? PipeShape::Round : PipeShape::Oval, prior);
+  if (!second.ok) return first;
+  const CylinderFit &round = oval_first ? second : first;
+  const CylinderFit &oval = oval_first ? first : second;
+  const double evidence = select_model(points, z0, round, oval, opt);
+  CylinderFit kept = evidence > 0 ? oval : round;
+  kept.oval_evidence = evidence;
+  kept.passes = first.passes + second.passes;
+  kept.warm_start = first.warm_start;
+  return kept;
+}
+
 std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
                                            const CylinderFit &cylinder,
-                                           const PipeFitOptions &opt, PipeFit *fit) {
+                                           const PipeFitOptions &opt, PipeFit *fit,
+                                           double *oval_amplitude_error_mm) {
   const size_t n = points.size();
   const Vec &p = cylinder.p;
   const TiltPrior prior = TiltPrior::from_options(opt);
-  CylinderModel model(z0, opt.shape);
-  const std::vector<int> active = prior.active_params(opt.shape);
+  const PipeShape shape = cylinder.shape;
+  CylinderModel model(z0, shape);
+  const std::vector<int> active = prior.active_params(shape);
   const int m = int(active.size());
 
   model.set(p);
@@ -723,9 +833,14 @@ std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &p
     }
     fit->tilt_error_deg = std::atan(std::sqrt(std::max(var, 0.0))) / (1 + slope * slope) / kDeg;
   }
-  fit->oval_cos_mm = opt.shape == PipeShape::Oval ? p(kC2) : 0.0;
-  fit->oval_sin_mm = opt.shape == PipeShape::Oval ? p(kS2) : 0.0;
+  fit->oval_cos_mm = shape == PipeShape::Oval ? p(kC2) : 0.0;
+  fit->oval_sin_mm = shape == PipeShape::Oval ? p(kS2) : 0.0;
   fit->sigma_mm = scale;
+  if (oval_amplitude_error_mm)
+    *oval_amplitude_error_mm =
+        shape == PipeShape::Oval
+            ? amplitude_error(p(kC2), p(kS2), variance_of(kC2), variance_of(kS2), covariance_of(kC2, kS2))
+            : 0.0;
   return wall;
 }
 
@@ -744,6 +859,9 @@ WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radi
   Harmonics wall = fit_harmonics(phi, rho, {}, covered >= 300 ? 4 : 2);
   if (!wall.valid && wall.order > 2) wall = fit_harmonics(phi, rho, {}, 2);
   double dmax = -HUGE_VAL, dmin = HUGE_VAL, amax = 0;
+  double amplitude_error_mm = 0;
+  if (wall.valid)
+    amplitude_error_mm = amplitude_error(wall.c[1], wall.s[1], wall.var_c2, wall.var_s2, wall.cov_c2s2);
   if (wall.valid) {
     for (int k = 0; k < 360; ++k) { /* 0.5 deg steps over half a turn */
       const double a = k * M_PI / 360;
@@ -757,7 +875,7 @@ WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radi
   } else {
     dmax = dmin = 2 * radius_mm;
   }
-  return {dmax, dmin, amax / kDeg};
+  return {dmax, dmin, amax / kDeg, amplitude_error_mm, covered};
 }
 
 RingRegression ring_regression(const std::vector<const RingPoint *> &points,
@@ -847,7 +965,7 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
                  const std::vector<double> &sample_angle_deg, bool full_circle,
                  const PipeFitOptions &opt) {
   PipeFit fit;
-  fit.shape = opt.shape;
+  fit.shape = opt.shape == PipeShape::Oval ? PipeShape::Oval : PipeShape::Round;
   fit.samples = samples;
   fit.deviation_mm.assign(size_t(samples), std::numeric_limits<float>::quiet_NaN());
   fit.outlier.assign(size_t(samples), 0);
@@ -880,11 +998,15 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   const CylinderFit cylinder = fit_cylinder(position, z0, opt);
   fit.iterations = cylinder.passes;
   fit.warm_start = cylinder.warm_start;
+  fit.shape = cylinder.shape;
+  fit.oval_evidence = cylinder.oval_evidence;
   if (!cylinder.ok) {
     fit.reason = cylinder.failure;
     return fit;
   }
-  const std::vector<PointOnWall> wall = estimate_cylinder(position, z0, cylinder, opt, &fit);
+  double oval_amplitude_error_mm = 0;
+  const std::vector<PointOnWall> wall =
+      estimate_cylinder(position, z0, cylinder, opt, &fit, &oval_amplitude_error_mm);
 
   /* per-sample deviation and rejection (current ring) */
   double sse_ring = 0;
@@ -909,6 +1031,12 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   fit.ovality_angle_deg = d.max_angle_deg;
   fit.nominal_diameter_mm = opt.nominal_diameter_mm > 0 ? opt.nominal_diameter_mm : 2 * fit.radius_mm;
   fit.ovality = (d.max_mm - d.min_mm) / fit.nominal_diameter_mm;
+  /* Dmax - Dmin = 4 x the 2nd-harmonic amplitude: its uncertainty from the profile around the
+   * axis, and for the oval model from the cylinder fit too (there c_2, s_2 correlate with the
+   * tilt, pipe_fit.h) */
+  fit.ovality_error =
+      4 * std::max(d.amplitude_error_mm, oval_amplitude_error_mm) / fit.nominal_diameter_mm;
+  fit.ovality_valid = d.covered_deg >= 300 && fit.ovality_error <= kMaxOvalityError;
 
   const RingRegression regression = ring_regression(pts, weight);
   fit.fourier_mm = regression.radius_mm;

@@ -64,7 +64,9 @@
 
 namespace laser3d {
 
-enum class PipeShape { Round, Oval };
+/* Wall model. Round and Oval are the models a fit reports (PipeFit::shape); Auto (the default)
+ * fits both and keeps the one the data support (see the header comment). */
+enum class PipeShape { Round, Oval, Auto };
 const char *to_string(PipeShape shape);
 
 /* One point given to the fit. */
@@ -76,7 +78,7 @@ struct RingPoint {
 };
 
 struct PipeFitOptions {
-  PipeShape shape = PipeShape::Round;
+  PipeShape shape = PipeShape::Auto;
   /* Tilt prior (deg, the R_y(tilt_y) R_x(tilt_x) convention): mean and standard deviation
    * (applied to the axis slopes); sigma 0 holds the tilt at the mean. */
   double tilt_x_deg = 0, tilt_y_deg = 0;
@@ -125,13 +127,21 @@ struct PipeFit {
   double rms_mm = 0, sigma_mm = 0;
   double ovality = 0, diameter_max_mm = 0, diameter_min_mm = 0, nominal_diameter_mm = 0;
   double ovality_angle_deg = 0;
+  /* 1-sigma uncertainty of `ovality` (same units); ovality_valid is false when the value cannot
+   * be trusted: uncertainty above kMaxOvalityError, or the ring covers less than 300 deg around
+   * the axis (the profile's 2nd harmonic is then extrapolated). */
+  double ovality_error = 0;
+  bool ovality_valid = false;
+  /* Auto: the evidence for the oval model, BIC(round) - BIC(oval) (> 0: oval kept); 0 for a
+   * fixed model. */
+  double oval_evidence = 0;
   TrigRegression fourier_mm, fourier_px;
   double deepest_deviation_mm = 0, deepest_angle_deg = 0;
   int deepest_index = -1;
   std::vector<float> deviation_mm;   /* per sample of the current ring, NaN: no point */
   std::vector<uint8_t> outlier;      /* per sample of the current ring: rejected by the fit */
   std::vector<AngularSector> outlier_sectors, gap_sectors;
-  int iterations = 0;   /* reweighting passes */
+  int iterations = 0;   /* reweighting passes (all models tried) */
   bool warm_start = false; /* started from PipeFitOptions::previous */
 
   double diameter_mm() const { return 2 * radius_mm; }
@@ -139,6 +149,9 @@ struct PipeFit {
   /* Wall radius of the fitted model at angle phi around the axis (rad). */
   double wall_radius(double phi_rad) const;
 };
+
+/* Largest 1-sigma ovality uncertainty reported as valid (half the 0.002 the tests hold). */
+inline constexpr double kMaxOvalityError = 0.001;
 
 /* Fits the points. `samples` is the current ring's sample count and `sample_angle_deg` its
  * polar angle per sample (for the deviation array and the sectors); points of the current ring

@@ -75,6 +75,8 @@ double robust_scale(const std::vector<double> &residual, double min_scale);
  * `failure` says why the fit failed (empty when it did not). */
 struct CylinderFit {
   bool ok = false;
+  PipeShape shape = PipeShape::Round; /* the model fitted (for Auto: the one kept) */
+  double oval_evidence = 0;           /* Auto: BIC(round) - BIC(oval), see select_model */
   bool warm_start = false; /* the warm start held (>= 80 % of the points kept) */
   Vec p = Vec::Zero();
   std::vector<double> residual, weight;
@@ -83,28 +85,49 @@ struct CylinderFit {
   std::string failure;
 };
 /* The cold start from the consensus circle runs a round IRLS stage (Huber, then Tukey) and, for
- * `oval`, an oval stage continuing from it; a warm start (`previous` valid) runs the final
- * model directly and falls back to the cold start when fewer than 80 % of the points stay
- * inliers. `z0` is the depth at which the axis centre is estimated. */
+ * `oval`, an oval stage continuing from it; a warm start (`previous` valid, of any shape) runs
+ * the final model directly and falls back to the cold start when fewer than 80 % of the points
+ * stay inliers. `auto` fits both models (the one the previous ring kept first, the other
+ * continuing from it) and keeps the one select_model prefers. `z0` is the depth at which the
+ * axis centre is estimated. */
 CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
                          const PipeFitOptions &options);
 
-/* 4. What the final cylinder says, with 1-sigma uncertainties (residual scale x Jacobian, the
- * tilt prior included); per point its residual, Tukey weight, distance from the axis and angle
- * around it. Fills the cylinder fields of `fit` (radius, centre, axis, tilt, oval terms,
- * sigma, inliers). */
+/* Model selection of `auto` (Schwarz's BIC with the tilt prior): each model's cost is its robust
+ * chi-square at the common scale s (the smaller of the two fits' robust scales),
+ * 2 sum rho(e_i) / s^2 with Tukey's rho (e^2 / 2 near 0, c^2 / 6 for a rejected point, so a model
+ * that rejects the deformation pays for every point it rejects), plus the tilt prior's
+ * chi-square; the oval model pays ln(n) for each of its two extra parameters (n = points).
+ * Returns BIC(round) - BIC(oval): > 0 keeps the oval model. Smooth ellipticity that a round
+ * cylinder can only explain with a tilt the depth variation of the ring contradicts (or the
+ * prior finds implausible) selects `oval`; the residual noise of a round ring does not. */
+double select_model(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &round,
+                    const CylinderFit &oval, const PipeFitOptions &options);
+
+/* 4. What the final cylinder (of cylinder.shape) says, with 1-sigma uncertainties (residual
+ * scale x Jacobian, the tilt prior included); per point its residual, Tukey weight, distance from
+ * the axis and angle around it. Fills the cylinder fields of `fit` (radius, centre, axis, tilt,
+ * oval terms, sigma, inliers). `oval_amplitude_error_mm` (may be null) receives the 1-sigma
+ * uncertainty of the oval amplitude hypot(c_2, s_2) (0 for the round model), its correlation
+ * with the tilt included. */
 struct PointOnWall {
   double residual = 0, weight = 0, distance = 0, phi = 0;
 };
 std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
                                            const CylinderFit &cylinder,
-                                           const PipeFitOptions &options, PipeFit *fit);
+                                           const PipeFitOptions &options, PipeFit *fit,
+                                           double *oval_amplitude_error_mm = nullptr);
 
 /* 5. Ovality from the wall profile rho(phi) of the inliers: harmonics up to 4 (up to 2 when the
  * points cover less than 300 deg around the axis), D(phi) = rho(phi) + rho(phi + 180 deg),
  * extremes over phi in 0.5 deg steps. Without a valid profile both diameters are 2 R. */
 struct WallDiameters {
   double max_mm = 0, min_mm = 0, max_angle_deg = 0;
+  /* 1-sigma uncertainty of the profile's 2nd-harmonic amplitude (Dmax - Dmin = 4 x amplitude
+   * when higher even harmonics are small); the angular coverage of the inliers, deg (5 deg
+   * bins). */
+  double amplitude_error_mm = 0;
+  int covered_deg = 0;
 };
 WallDiameters wall_diameters(const std::vector<PointOnWall> &wall, double radius_mm);
 

@@ -75,6 +75,8 @@ void pipe_fit_to_structure(const PipeFit &f, GstStructure *s) {
         G_TYPE_DOUBLE, f.ovality, k::kDiameterMax, G_TYPE_DOUBLE, f.diameter_max_mm,
         k::kDiameterMin, G_TYPE_DOUBLE, f.diameter_min_mm, k::kNominalDiameter, G_TYPE_DOUBLE,
         f.nominal_diameter_mm, k::kOvalityAngle, G_TYPE_DOUBLE, f.ovality_angle_deg,
+        k::kOvalityError, G_TYPE_DOUBLE, f.ovality_error, k::kOvalityValid, G_TYPE_BOOLEAN,
+        gboolean(f.ovality_valid), k::kOvalEvidence, G_TYPE_DOUBLE, f.oval_evidence,
         k::kDeepestDeviation, G_TYPE_DOUBLE, f.deepest_deviation_mm, k::kDeepestAngle,
         G_TYPE_DOUBLE, f.deepest_angle_deg, k::kDeepestIndex, G_TYPE_INT, f.deepest_index,
         nullptr);
@@ -133,11 +135,16 @@ std::optional<PipeFit> pipe_fit_from_structure(const GstStructure *s) {
         {k::kDiameterMin, &f.diameter_min_mm},
         {k::kNominalDiameter, &f.nominal_diameter_mm},
         {k::kOvalityAngle, &f.ovality_angle_deg},
+        {k::kOvalityError, &f.ovality_error},
+        {k::kOvalEvidence, &f.oval_evidence},
         {k::kDeepestDeviation, &f.deepest_deviation_mm},
         {k::kDeepestAngle, &f.deepest_angle_deg},
     };
     for (const auto &d : doubles)
       if (!gst_structure_get_double(s, d.first, d.second)) return std::nullopt;
+    gboolean ovality_valid = FALSE;
+    if (!gst_structure_get_boolean(s, k::kOvalityValid, &ovality_valid)) return std::nullopt;
+    f.ovality_valid = ovality_valid;
     gst_structure_get_int(s, k::kDeepestIndex, &f.deepest_index);
     get_regression(s, &f.fourier_mm, k::kFourierMean, k::kFourierCos, k::kFourierSin,
                    k::kFourierSigma);

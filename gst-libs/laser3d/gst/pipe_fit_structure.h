@@ -29,7 +29,7 @@ inline constexpr const char *kDuration = "duration";
  * `reason` are meaningful. */
 inline constexpr const char *kValid = "valid";
 inline constexpr const char *kReason = "reason";       /* string, "" when valid */
-inline constexpr const char *kShape = "shape";         /* string: "round" or "oval" */
+inline constexpr const char *kShape = "shape";         /* string: the model kept, "round" or "oval" */
 inline constexpr const char *kRings = "rings";         /* int: rings in the fit window */
 inline constexpr const char *kPoints = "points";       /* int: finite points used (all rings) */
 inline constexpr const char *kInliers = "inliers";     /* int: points with Tukey weight > 0 */
@@ -65,6 +65,12 @@ inline constexpr const char *kDiameterMax = "diameter-max";
 inline constexpr const char *kDiameterMin = "diameter-min";
 inline constexpr const char *kNominalDiameter = "nominal-diameter";
 inline constexpr const char *kOvalityAngle = "ovality-angle";
+/* double: 1-sigma uncertainty of `ovality` (fraction); boolean: FALSE when the ovality cannot be
+ * trusted (uncertainty above 0.001, or the ring covers less than 300 deg around the axis); double:
+ * the evidence for the oval wall model, BIC(round) - BIC(oval) (0 unless pipe-shape=auto). */
+inline constexpr const char *kOvalityError = "ovality-error";
+inline constexpr const char *kOvalityValid = "ovality-valid";
+inline constexpr const char *kOvalEvidence = "oval-evidence";
 /* 002 III.D.1 regression of R_c(theta) (mm) and r_c(theta) (px): mean a_0 (double),
  * cosine/sine coefficients a_1..a_4, b_1..b_4 (GstValueArray of 4 doubles), sigma_est
  * (double). `fourier-*-px` only when the profile radii are known (always for conetriangulate). */

@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "test_util.h"
@@ -395,6 +396,81 @@ TEST(PipeFit, MovingWindowMakesTheTiltObservable) {
   EXPECT_GT(std::abs(alone.tilt_y_deg - 3.0), std::abs(f.tilt_y_deg - 3.0));
 }
 
+/* The default wall model (pipe-shape=auto) on a run of rings mixing round and oval stretches,
+ * fitted in sequence with the warm start (PipeFitOptions::previous) as conetriangulate does: the
+ * walls come from Wall::wall_radius (the ellipse equation of scene.h, semi-axes R (1 +- ov / 2),
+ * written out in this file), so the reference does not depend on the fit. Issue 13: ovality
+ * within 0.002 and the diameter within 0.1 mm on every ring, the model of each ring its own (a
+ * round ring after oval ones is not reported oval, nor the reverse). */
+TEST(PipeFit, AutoModelFollowsRoundAndOvalRingsThroughTheWarmStart) {
+  struct Stretch {
+    double ovality, angle, tilt_x, tilt_y;
+  };
+  const Stretch run[] = {{0, 0, 1.0, -1.5},    {0, 0, 1.0, -1.5},     {0.02, 30, 1.0, -1.5},
+                         {0.04, 30, 1.0, -1.5}, {0.04, 30, 0.5, -1.0}, {0, 0, 0.5, -1.0},
+                         {0, 0, -2.0, 0.5},     {0.01, -40, -2.0, 0.5}, {0.05, 75, 0, 0},
+                         {0.05, 75, 0, 0},      {0, 0, 0, 0},           {0.03, 120, 1.5, 1.5},
+                         {0, 0, 1.5, 1.5}};
+  std::optional<PipeFit> previous;
+  int warm = 0, oval = 0;
+  uint32_t seed = 100;
+  for (const Stretch &st : run) {
+    Wall wall;
+    wall.offset_x = 1.5;
+    wall.offset_y = -1.0;
+    wall.ovality = st.ovality;
+    wall.ovality_angle = st.angle;
+    wall.tilt_x = st.tilt_x;
+    wall.tilt_y = st.tilt_y;
+    const Ring ring = make_ring(ConeSensor::pirate_aligned(), wall, Camera{}, 0.05, seed++);
+    PipeFitOptions options; /* the defaults */
+    options.previous = previous ? &*previous : nullptr;
+    const PipeFit f = fit(ring, options);
+    ASSERT_TRUE(f.valid) << f.reason;
+    SCOPED_TRACE("ring " + std::to_string(seed - 100) + ": ovality " + std::to_string(st.ovality) +
+                 " tilt " + std::to_string(st.tilt_x) + "," + std::to_string(st.tilt_y) +
+                 " (fitted " + to_string(f.shape) + ", evidence " + std::to_string(f.oval_evidence) + ")");
+    EXPECT_NEAR(f.ovality, st.ovality, 0.002);
+    EXPECT_NEAR(f.diameter_mm(), 118.0, 0.1);
+    if (st.ovality >= 0.01) {
+      EXPECT_EQ(f.shape, PipeShape::Oval);
+      EXPECT_NEAR(std::remainder(f.ovality_angle_deg - st.angle, 180.0), 0, 3.0);
+      /* the deformation is modelled, not rejected */
+      EXPECT_GT(f.inliers, int(0.97 * double(ring.points.size())));
+    }
+    EXPECT_TRUE(f.ovality_valid);
+    EXPECT_GT(f.ovality_error, 0);
+    EXPECT_LT(f.ovality_error, 0.001);
+    warm += f.warm_start;
+    oval += f.shape == PipeShape::Oval;
+    previous = f;
+  }
+  EXPECT_GE(warm, 6) << "consecutive rings of a stretch start from the previous fit";
+  EXPECT_EQ(oval, 7);
+}
+
+TEST(PipeFit, AutoModelKeepsDentsAsOutliersOnAnOvalWall) {
+  /* smooth ovality is modelled, a dent is still rejected and measured against the oval wall */
+  Wall wall;
+  wall.offset_x = 2;
+  wall.ovality = 0.03;
+  wall.ovality_angle = 30;
+  wall.dent_depth = 2;
+  wall.dent_angle = 200;
+  const Ring ring = make_ring(ConeSensor::pirate_aligned(), wall, Camera{}, 0.05, 21);
+  const PipeFit f = fit(ring);
+  ASSERT_TRUE(f.valid) << f.reason;
+  EXPECT_EQ(f.shape, PipeShape::Oval);
+  EXPECT_NEAR(f.ovality, 0.03, 0.002);
+  EXPECT_NEAR(f.diameter_mm(), 118.0, 0.1);
+  EXPECT_NEAR(f.deepest_deviation_mm, -2.0, 0.3);
+  EXPECT_NEAR(std::remainder(f.deepest_angle_deg - 200, 360.0), 0.0, 2.0);
+  ASSERT_FALSE(f.outlier_sectors.empty());
+  int rejected = 0;
+  for (uint8_t o : f.outlier) rejected += o;
+  EXPECT_LT(rejected, 40) << "only the dent's core is rejected, not the oval's extremes";
+}
+
 TEST(PipeFit, TrigonometricRegressionReproduces002Statistics) {
   /* 002 III.D.1: r-bar = 172.0 px, sigma_est = 0.4 px over a ring with 4 Fourier terms */
   std::mt19937 rng(2014);
@@ -442,7 +518,7 @@ const char *const kDocumentedPipeFitFields[] = {
     "points", "inliers", "samples", "diameter", "diameter-error", "radius", "radius-error",
     "center-x", "center-y", "ring-depth", "axis-x", "axis-y", "tilt-x", "tilt-y", "tilt",
     "tilt-error", "rms", "sigma", "ovality", "diameter-max", "diameter-min", "nominal-diameter",
-    "ovality-angle", "fourier-mean", "fourier-cos", "fourier-sin", "fourier-sigma",
+    "ovality-angle", "ovality-error", "ovality-valid", "oval-evidence", "fourier-mean", "fourier-cos", "fourier-sin", "fourier-sigma",
     "fourier-mean-px", "fourier-cos-px", "fourier-sin-px", "fourier-sigma-px",
     "deepest-deviation", "deepest-angle", "deepest-index", "deviations", "outlier-sectors",
     "gap-sectors"};
@@ -520,6 +596,9 @@ TEST(PipeFit, StructureRoundTripKeepsEveryField) {
   EXPECT_EQ(back->diameter_min_mm, f.diameter_min_mm);
   EXPECT_EQ(back->nominal_diameter_mm, f.nominal_diameter_mm);
   EXPECT_EQ(back->ovality_angle_deg, f.ovality_angle_deg);
+  EXPECT_EQ(back->ovality_error, f.ovality_error);
+  EXPECT_EQ(back->ovality_valid, f.ovality_valid);
+  EXPECT_EQ(back->oval_evidence, f.oval_evidence);
   expect_same_regression(back->fourier_mm, f.fourier_mm, "fourier mm");
   expect_same_regression(back->fourier_px, f.fourier_px, "fourier px");
   EXPECT_EQ(back->deepest_deviation_mm, f.deepest_deviation_mm);

@@ -282,6 +282,17 @@ double huber_weight(double r, double c) {
   return a <= c ? 1.0 : c / a;
 }
 
+/* Degrees around the axis covered by inliers (5 deg bins). */
+int angular_coverage_deg(const std::vector<PointOnWall> &points) {
+  std::array<uint8_t, 72> bins{};
+  for (const PointOnWall &p : points)
+    if (p.weight > 0) bins[size_t(std::clamp(int((p.phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
+  return std::accumulate(bins.begin(), bins.end(), 0) * 5;
+}
+
+constexpr int kFullRingCoverageDeg = 300; /* below: a partial ring (ovality extrapolated) */
+constexpr double kOvalSignificance = 8;   /* auto: oval amplitude / its 1-sigma uncertainty */
+
 /* 1-sigma uncertainty of A = hypot(c, s) from the covariance of (c, s) (along the direction of
  * (c, s); the mean of both variances when A is ~0). */
 double amplitude_error(double c, double s, double var_c, double var_s, double cov_cs) {
@@ -643,6 +654,12 @@ std::vector<Eigen::Vector2d> camera_xy(const std::vector<Eigen::Vector3d> &point
 
 namespace {
 
+/* Sets the axis slopes to the prior mean, keeping the axis centre at z0. */
+void hold_tilt(const TiltPrior &prior, double /*z0*/, Vec *p) {
+  (*p)(kA) = prior.a0;
+  (*p)(kB) = prior.b0;
+}
+
 /* One fixed model (Round or Oval): warm start from `previous` (any shape; a round previous fit
  * has c_2 = s_2 = 0) when it keeps 80 % of the points, else the cold start. */
 CylinderFit fit_model(const std::vector<Eigen::Vector3d> &points, double z0,
@@ -659,6 +676,7 @@ CylinderFit fit_model(const std::vector<Eigen::Vector3d> &points, double z0,
   if (warm) {
     fit.p = warm_start_parameters(*opt.previous, prior, z0);
     if (shape == PipeShape::Round) fit.p(kC2) = fit.p(kS2) = 0;
+    if (prior.fixed) hold_tilt(prior, z0, &fit.p);
     fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit);
     int kept = 0;
     for (double w : fit.weight) kept += w > 0;
@@ -690,6 +708,7 @@ CylinderFit continue_as(const std::vector<Eigen::Vector3d> &points, double z0,
   fit.shape = shape;
   fit.passes = 0;
   if (shape == PipeShape::Round) fit.p(kC2) = fit.p(kS2) = 0;
+  if (prior.fixed || shape == PipeShape::Oval) hold_tilt(prior, z0, &fit.p);
   fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit);
   if (!fit.ok && fit.failure.empty()) fit.failure = "fit diverged";
   return fit;
@@ -732,18 +751,35 @@ CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
                          const PipeFitOptions &opt) {
   const TiltPrior prior = TiltPrior::from_options(opt);
   if (opt.shape != PipeShape::Auto) return fit_model(points, z0, opt, opt.shape, prior);
-  /* auto: the model the previous ring kept first (warm), the other continuing from it */
+  /* auto: the round model (ellipticity = tilt) against the oval one; the oval stage restarts its
+   * tilt from the prior mean (ellipticity = ovality first, pipe_fit.h), so that it does not
+   * start on the round fit's tilt. The model the previous ring kept runs first (warm), the other
+   * continues from it. */
   const bool oval_first = opt.previous && opt.previous->valid && opt.previous->shape == PipeShape::Oval;
-  const PipeShape first_shape = oval_first ? PipeShape::Oval : PipeShape::Round;
-  const CylinderFit first = fit_model(points, z0, opt, first_shape, prior);
+  const CylinderFit first = fit_model(points, z0, opt, oval_first ? PipeShape::Oval : PipeShape::Round, prior);
   if (!first.ok) return first;
-  const CylinderFit second = continue_as(points, z0, opt, first,
-                                         oval_first ? PipeShape::Round : PipeShape::Oval, prior);
+  const CylinderFit second = oval_first
+                                 ? continue_as(points, z0, opt, first, PipeShape::Round, prior)
+                                 : continue_as(points, z0, opt, first, PipeShape::Oval, prior);
   if (!second.ok) return first;
   const CylinderFit &round = oval_first ? second : first;
   const CylinderFit &oval = oval_first ? first : second;
   const double evidence = select_model(points, z0, round, oval, opt);
-  CylinderFit kept = evidence > 0 ? oval : round;
+  /* BIC alone is not enough: the linearised fit misses the tilt-ovality valley, along which an
+   * oval fit of a round ring can drift (tilt and ovality growing together, pipe_fit.h), and on a
+   * partial ring the 2nd harmonic trades with the radius. The oval model must also cover
+   * 300 deg around the axis and its amplitude be kOvalSignificance sigmas from 0. */
+  bool oval_supported = evidence > 0;
+  if (oval_supported) {
+    PipeFit scratch;
+    double amplitude_error_mm = 0;
+    const std::vector<PointOnWall> wall =
+        estimate_cylinder(points, z0, oval, opt, &scratch, &amplitude_error_mm);
+    const double amplitude_mm = std::hypot(oval.p(kC2), oval.p(kS2));
+    oval_supported = angular_coverage_deg(wall) >= kFullRingCoverageDeg &&
+                     amplitude_mm >= kOvalSignificance * amplitude_error_mm;
+  }
+  CylinderFit kept = oval_supported ? oval : round;
   kept.oval_evidence = evidence;
   kept.passes = first.passes + second.passes;
   kept.warm_start = first.warm_start;
@@ -848,14 +884,12 @@ WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radi
   /* D(phi) = rho(phi) + rho(phi + pi) only sees the even harmonics; odd ones (residual offset,
    * trefoil) are fitted so that they do not leak into the even ones on partial rings. */
   std::vector<double> phi, rho;
-  std::array<uint8_t, 72> bins{};
   for (const PointOnWall &p : points) {
     if (p.weight == 0) continue;
     phi.push_back(p.phi);
     rho.push_back(p.distance);
-    bins[size_t(std::clamp(int((p.phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
   }
-  const int covered = std::accumulate(bins.begin(), bins.end(), 0) * 5;
+  const int covered = angular_coverage_deg(points);
   Harmonics wall = fit_harmonics(phi, rho, {}, covered >= 300 ? 4 : 2);
   if (!wall.valid && wall.order > 2) wall = fit_harmonics(phi, rho, {}, 2);
   double dmax = -HUGE_VAL, dmin = HUGE_VAL, amax = 0;
@@ -1036,7 +1070,7 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
    * tilt, pipe_fit.h) */
   fit.ovality_error =
       4 * std::max(d.amplitude_error_mm, oval_amplitude_error_mm) / fit.nominal_diameter_mm;
-  fit.ovality_valid = d.covered_deg >= 300 && fit.ovality_error <= kMaxOvalityError;
+  fit.ovality_valid = d.covered_deg >= kFullRingCoverageDeg && fit.ovality_error <= kMaxOvalityError;
 
   const RingRegression regression = ring_regression(pts, weight);
   fit.fourier_mm = regression.radius_mm;

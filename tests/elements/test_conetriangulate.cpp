@@ -668,4 +668,43 @@ TEST(ConeTriangulateScene, OvalPipe) {
   }
 }
 
+TEST(ConeTriangulateScene, DefaultSettingsMeasureRoundAndOvalPipes) {
+  /* Issue 13: with the default settings (pipe-shape=auto), ovality 0-5 % at various angles, a
+   * tilted and offset sensor and a dent: ovality within 0.002 and the diameter within 0.1 mm on
+   * every ring. The truth is laserscenesrc's wall (scene.h: semi-axes R (1 +- ovality / 2)), read
+   * from its laserscene-truth messages, not from the fit. */
+  struct Case {
+    const char *scene;
+  };
+  const Case cases[] = {
+      {"pipe-ovality=0 pipe-tilt-x=1.5 pipe-tilt-y=-1 pipe-offset-x=2"},
+      {"pipe-ovality=0.005 pipe-ovality-angle=-20 pipe-offset-y=1"},
+      {"pipe-ovality=0.02 pipe-ovality-angle=30 pipe-tilt-y=1 pipe-offset-x=-1.5"},
+      {"pipe-ovality=0.0407 pipe-ovality-angle=30"},
+      {"pipe-ovality=0.05 pipe-ovality-angle=100 pipe-tilt-x=-1 pipe-offset-y=-2 dent-depth=2 dent-angle=250"},
+      {"pipe-ovality=0 dent-depth=2.5 dent-angle=140"},
+  };
+  for (const Case &c : cases) {
+    SCOPED_TRACE(c.scene);
+    const SceneRun run = run_scene(c.scene, "", 3);
+    ASSERT_TRUE(run.result.eos) << run.result.error_text;
+    ASSERT_EQ(run.fits.size(), 3u);
+    ASSERT_FALSE(run.truth.empty());
+    const double ovality = run.truth.front().pipe.ovality;
+    const double diameter = 2 * run.truth.front().pipe.radius_mm;
+    for (const PipeFit &fit : run.fits) {
+      ASSERT_TRUE(fit.valid) << fit.reason;
+      EXPECT_NEAR(fit.ovality, ovality, 0.002) << to_string(fit.shape) << " evidence " << fit.oval_evidence;
+      EXPECT_NEAR(fit.diameter_mm(), diameter, 0.1) << to_string(fit.shape);
+      EXPECT_TRUE(fit.ovality_valid) << "ovality-error " << fit.ovality_error;
+      if (ovality >= 0.01) {
+        EXPECT_EQ(fit.shape, PipeShape::Oval);
+      }
+      if (ovality == 0) {
+        EXPECT_EQ(fit.shape, PipeShape::Round);
+      }
+    }
+  }
+}
+
 }  // namespace

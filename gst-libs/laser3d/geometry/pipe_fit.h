@@ -39,7 +39,19 @@
  * tilt shows as the second-order ellipticity of the cross-section (R / cos(tilt) vs R) and,
  * when the ring is off the pipe axis, as a coupling with the ring's depth variation. The
  * ellipticity looks exactly like ovality, so one ring cannot separate tilt from ovality:
- *  - `round` (the default) attributes all ellipticity to the tilt: on a round pipe the tilt and
+ *  - `auto` (the default) fits both per ring and keeps the oval model only when the data
+ *    support it: BIC (robust chi-square with Tukey's rho at a common scale, the tilt prior's
+ *    chi-square, ln n per extra parameter), an oval amplitude >= 8 sigma (the linearised test
+ *    alone lets an oval fit of a round ring drift along the tilt-ovality valley) and >= 300 deg
+ *    covered. The oval stage restarts the tilt from the prior mean and continues from the round
+ *    fit's inliers, so smooth ovality is modelled, not rejected, and dents are still rejected.
+ *    The model the previous ring kept runs first (warm start), the other continues from it:
+ *    transitions between round and oval stretches are judged afresh on every ring. PipeFit
+ *    reports the model kept (shape), the evidence, and ovality_error / ovality_valid. Limit: an
+ *    ellipticity a plausible tilt explains is taken as tilt (at 0.05 px noise on the Table I
+ *    sensor the oval model is found from ~0.7 % ovality; a tilt t read as ovality is
+ *    1/cos t - 1, 0.0014 at 3 deg);
+ *  - `round` attributes all ellipticity to the tilt: on a round pipe the tilt and
  *    the diameter come out precisely (+-0.003 mm in 2R at 0.05 px noise), but an ovality of 1 %
  *    then shows as a tilt of ~8 deg and a diameter off by half a millimetre;
  *  - `oval` adds the second harmonic to the wall: right for oval pipes when the tilt is known

@@ -207,7 +207,8 @@ TrigRegression to_regression(const Harmonics &h) {
 struct PointGeometry {
   double residual;         /* distance from the axis minus wall radius */
   double distance;         /* distance from the axis */
-  double phi;              /* angle around the axis, rad */
+  double phi;              /* angle around the axis, rad (with_angle only) */
+  double cos2, sin2;       /* cos 2phi, sin 2phi */
   Eigen::Matrix<double, kParams, 1> jacobian;
 };
 
@@ -226,11 +227,6 @@ class CylinderModel {
     c_ = Eigen::Vector3d(p(kCx), p(kCy), z0_);
   }
 
-  double wall(double phi) const {
-    if (shape_ == PipeShape::Round) return p_(kR);
-    return p_(kR) + p_(kC2) * std::cos(2 * phi) + p_(kS2) * std::sin(2 * phi);
-  }
-
   /* with_angle: compute phi even where the round model does not need it */
   PointGeometry evaluate(const Eigen::Vector3d &point, bool with_jacobian, bool with_angle = false) const {
     PointGeometry g;
@@ -240,9 +236,15 @@ class CylinderModel {
     const Eigen::Vector3d qp = q - (qu / n2_) * u;
     const double d = qp.norm();
     g.distance = d;
-    const bool angle = with_angle || shape_ == PipeShape::Oval;
-    g.phi = angle ? std::atan2(qp.dot(e2_), qp.dot(e1_)) : 0.0;
-    g.residual = d - (angle ? wall(g.phi) : p_(kR));
+    /* cos 2phi, sin 2phi from the components around the axis: no trigonometric call in the
+     * hot loop (atan2 only where the angle itself is wanted) */
+    const double u1 = qp.dot(e1_), u2 = qp.dot(e2_);
+    const double inv_d2 = d > 1e-12 ? 1.0 / (d * d) : 0.0;
+    g.cos2 = (u1 * u1 - u2 * u2) * inv_d2;
+    g.sin2 = 2 * u1 * u2 * inv_d2;
+    g.phi = with_angle ? std::atan2(u2, u1) : 0.0;
+    g.residual = d - p_(kR);
+    if (shape_ == PipeShape::Oval) g.residual -= p_(kC2) * g.cos2 + p_(kS2) * g.sin2;
     if (with_jacobian) {
       const double inv_d = d > 1e-12 ? 1.0 / d : 0.0;
       g.jacobian.setZero();
@@ -252,8 +254,8 @@ class CylinderModel {
       g.jacobian(kB) = -qu * qp.y() * inv_d / n2_;
       g.jacobian(kR) = -1.0;
       if (shape_ == PipeShape::Oval) {
-        g.jacobian(kC2) = -std::cos(2 * g.phi);
-        g.jacobian(kS2) = -std::sin(2 * g.phi);
+        g.jacobian(kC2) = -g.cos2;
+        g.jacobian(kS2) = -g.sin2;
       }
     }
     return g;
@@ -714,6 +716,31 @@ CylinderFit continue_as(const std::vector<Eigen::Vector3d> &points, double z0,
   return fit;
 }
 
+/* Whether the oval model could reach kOvalSignificance after this round fit: the ellipticity
+ * the round fit gave to its tilt, R (1 / cos(tilt) - 1) / 2, plus the 2nd harmonic left in its
+ * inliers' residuals, against half the amplitude the oval model must show
+ * (kOvalSignificance x scale x sqrt(2 / inliers)); or the round fit rejected more than 10 % of
+ * the points (deformation it could not follow). Saves the oval fit on round rings. */
+bool oval_worth_trying(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &round) {
+  CylinderModel model(z0, PipeShape::Round);
+  model.set(round.p);
+  double sc = 0, ss = 0;
+  int inliers = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (round.weight[i] == 0) continue;
+    const PointGeometry g = model.evaluate(points[i], false);
+    sc += g.residual * g.cos2;
+    ss += g.residual * g.sin2;
+    ++inliers;
+  }
+  if (inliers < int(0.9 * double(points.size())) || inliers == 0) return true;
+  const double residual_amplitude = 2 * std::hypot(sc, ss) / inliers;
+  const double slope2 = round.p(kA) * round.p(kA) + round.p(kB) * round.p(kB);
+  const double tilt_amplitude = round.p(kR) * (std::sqrt(1 + slope2) - 1) / 2;
+  const double needed = kOvalSignificance * round.scale * std::sqrt(2.0 / inliers);
+  return tilt_amplitude + residual_amplitude >= 0.5 * needed;
+}
+
 /* 2 sum rho(e_i) / s^2 + tilt prior chi-square (select_model). */
 double selection_cost(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &fit,
                       double scale, const TiltPrior &prior, const PipeFitOptions &opt) {
@@ -758,6 +785,7 @@ CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
   const bool oval_first = opt.previous && opt.previous->valid && opt.previous->shape == PipeShape::Oval;
   const CylinderFit first = fit_model(points, z0, opt, oval_first ? PipeShape::Oval : PipeShape::Round, prior);
   if (!first.ok) return first;
+  if (!oval_first && !oval_worth_trying(points, z0, first)) return first;
   const CylinderFit second = oval_first
                                  ? continue_as(points, z0, opt, first, PipeShape::Round, prior)
                                  : continue_as(points, z0, opt, first, PipeShape::Oval, prior);

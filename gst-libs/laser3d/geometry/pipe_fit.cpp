@@ -24,7 +24,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kHuberK = 1.345;      /* 95 % efficiency at the normal */
 constexpr int kHuberPasses = 1;        /* convex weights first: no local minimum from a rough start */
 constexpr int kMaxPasses = 30;
-constexpr int kMaxInner = 3;         /* LM steps per reweighting pass: the passes continue anyway */
+constexpr int kMaxInner = 1;         /* LM steps per reweighting pass: the passes continue anyway */
 
 using Mat = Eigen::Matrix<double, kParams, kParams>;
 
@@ -488,13 +488,20 @@ class WeightedCylinder {
       const double e = model_.evaluate(points_[i], false).residual;
       c += weight_[i] * e * e;
     }
-    c += scale_ * scale_ * prior_.inv_var *
-         ((q(kA) - prior_.a0) * (q(kA) - prior_.a0) + (q(kB) - prior_.b0) * (q(kB) - prior_.b0));
-    return c;
+    return c + prior_cost(q);
   }
 
   /* Gauss-Newton normal equations over the active parameters at q: hs d = -gs. */
-  void normal_equations(const Vec &q, Eigen::MatrixXd *hs, Eigen::VectorXd *gs) {
+  /* The prior's part of the cost at q. */
+  double prior_cost(const Vec &q) const {
+    return scale_ * scale_ * prior_.inv_var *
+           ((q(kA) - prior_.a0) * (q(kA) - prior_.a0) + (q(kB) - prior_.b0) * (q(kB) - prior_.b0));
+  }
+
+  /* at_q: the points' geometry at q when the caller has it (the reweighting pass evaluated it),
+   * so the hot loop does not evaluate the model twice. */
+  void normal_equations(const Vec &q, Eigen::MatrixXd *hs, Eigen::VectorXd *gs,
+                        const std::vector<PointGeometry> *at_q = nullptr) {
     const int m = unknowns();
     model_.set(q);
     /* in plain arrays (hot loop) */
@@ -502,7 +509,7 @@ class WeightedCylinder {
     double jac[kParams];
     for (size_t i = 0; i < points_.size(); ++i) {
       if (weight_[i] == 0) continue;
-      const PointGeometry geo = model_.evaluate(points_[i], true);
+      const PointGeometry geo = at_q ? (*at_q)[i] : model_.evaluate(points_[i], true);
       for (int r = 0; r < m; ++r) jac[r] = geo.jacobian.coeff(active_[size_t(r)]);
       const double we = weight_[i] * geo.residual;
       for (int r = 0; r < m; ++r) {
@@ -532,15 +539,21 @@ class WeightedCylinder {
   /* Levenberg-Marquardt from p: at most kMaxInner accepted steps (fewer once a step gains
    * less than a millionth of the cost). Returns the sum of the accepted steps; p and *cost hold
    * the result. */
-  Vec minimise(Vec *p, double *cost) {
+  Vec minimise(Vec *p, double *cost, const std::vector<PointGeometry> *at_p = nullptr) {
     const int m = unknowns();
     double lambda = 1e-4;
-    *cost = this->cost(*p);
+    if (at_p) {
+      double c = prior_cost(*p);
+      for (size_t i = 0; i < points_.size(); ++i) c += weight_[i] * (*at_p)[i].residual * (*at_p)[i].residual;
+      *cost = c;
+    } else {
+      *cost = this->cost(*p);
+    }
     Vec step_total = Vec::Zero();
     for (int inner = 0; inner < kMaxInner; ++inner) {
       Eigen::MatrixXd hs;
       Eigen::VectorXd gs;
-      normal_equations(*p, &hs, &gs);
+      normal_equations(*p, &hs, &gs, inner == 0 ? at_p : nullptr);
       bool accepted = false;
       for (int tries = 0; tries < 10 && !accepted; ++tries) {
         Eigen::MatrixXd damped = hs;
@@ -588,10 +601,14 @@ bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape
   const size_t n = points.size();
   CylinderModel model(z0, shape);
   const int m = int(prior.active_params(shape).size());
+  std::vector<PointGeometry> geometry(n);
   double previous_cost = HUGE_VAL;
   for (int pass = 0; pass < kMaxPasses; ++pass) {
     model.set(fit->p);
-    for (size_t i = 0; i < n; ++i) fit->residual[i] = model.evaluate(points[i], false).residual;
+    for (size_t i = 0; i < n; ++i) {
+      geometry[i] = model.evaluate(points[i], true);
+      fit->residual[i] = geometry[i].residual;
+    }
     fit->scale = robust_scale(fit->residual, opt.min_scale_mm);
     const bool huber = pass < huber_passes;
     int used = 0;
@@ -606,7 +623,7 @@ bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape
     }
     WeightedCylinder problem(points, z0, shape, prior, fit->weight, fit->scale);
     double cost = 0;
-    const Vec step_total = problem.minimise(&fit->p, &cost);
+    const Vec step_total = problem.minimise(&fit->p, &cost, &geometry);
     fit->passes += 1;
     /* settled: the pass moved the parameters by less than 0.5 % of the robust scale (the
      * noise of one point), or the scale-normalised cost no longer moves. Points flipping

@@ -102,6 +102,43 @@ struct Harmonics {
   }
 };
 
+/* The normal equations of the harmonic fit with P = 1 + 2 x order unknowns fixed at compile
+ * time (the row and the triangle loops unroll); returns the samples used. */
+template <int P>
+int accumulate_harmonics(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
+                         const std::vector<uint8_t> &use, double (&ata)[9][9], double (&atb)[2][9],
+                         double (&btb)[2]) {
+  constexpr int kOrder = (P - 1) / 2;
+  const size_t k_series = series.size();
+  double row[P];
+  int n = 0;
+  for (size_t i = 0; i < theta.size(); ++i) {
+    if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
+    bool finite = true;
+    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite((*series[k])[i]);
+    if (!finite) continue;
+    const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
+    double ck = c1, sk = s1;
+    row[0] = 1.0;
+    for (int k = 1; k <= kOrder; ++k) {
+      row[2 * k - 1] = ck;
+      row[2 * k] = sk;
+      const double next = ck * c1 - sk * s1;
+      sk = sk * c1 + ck * s1;
+      ck = next;
+    }
+    for (int r = 0; r < P; ++r)
+      for (int c = r; c < P; ++c) ata[r][c] += row[r] * row[c];
+    for (size_t k = 0; k < k_series; ++k) {
+      const double v = (*series[k])[i];
+      for (int r = 0; r < P; ++r) atb[k][r] += row[r] * v;
+      btb[k] += v * v;
+    }
+    ++n;
+  }
+  return n;
+}
+
 /* Least squares harmonics of order `order` for one or two value series over the same angles
  * (002's regression of R_c in mm and of r_c in px share the design). Normal equations in
  * fixed-size storage (at most 9 unknowns): the basis is orthogonal over a full ring and well
@@ -114,31 +151,12 @@ void fit_harmonics_series(const std::vector<double> &theta, const std::vector<co
   const int p = 1 + 2 * order;
   const size_t k_series = series.size();
   double ata[kMax][kMax] = {}, atb[2][kMax] = {}, btb[2] = {};
-  double row[kMax];
   int n = 0;
-  for (size_t i = 0; i < theta.size(); ++i) {
-    if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
-    bool finite = true;
-    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite((*series[k])[i]);
-    if (!finite) continue;
-    const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
-    double ck = c1, sk = s1;
-    row[0] = 1.0;
-    for (int k = 1; k <= order; ++k) {
-      row[2 * k - 1] = ck;
-      row[2 * k] = sk;
-      const double next = ck * c1 - sk * s1;
-      sk = sk * c1 + ck * s1;
-      ck = next;
-    }
-    for (int r = 0; r < p; ++r)
-      for (int c = r; c < p; ++c) ata[r][c] += row[r] * row[c];
-    for (size_t k = 0; k < k_series; ++k) {
-      const double v = (*series[k])[i];
-      for (int r = 0; r < p; ++r) atb[k][r] += row[r] * v;
-      btb[k] += v * v;
-    }
-    ++n;
+  switch (order) {
+    case 1: n = accumulate_harmonics<3>(theta, series, use, ata, atb, btb); break;
+    case 2: n = accumulate_harmonics<5>(theta, series, use, ata, atb, btb); break;
+    case 3: n = accumulate_harmonics<7>(theta, series, use, ata, atb, btb); break;
+    default: n = accumulate_harmonics<9>(theta, series, use, ata, atb, btb); break;
   }
   for (size_t k = 0; k < k_series; ++k) {
     out[k] = Harmonics();
@@ -853,6 +871,7 @@ std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &p
   const double scale = robust_scale(residual, opt.min_scale_mm);
   std::vector<PointOnWall> wall(n);
   Mat h = Mat::Zero();
+  double hh[kParams][kParams] = {};
   double wsum = 0, wsse = 0;
   int inliers = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -863,9 +882,14 @@ std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &p
     ++inliers;
     wsum += weight;
     wsse += weight * residual[i] * residual[i];
-    h.selfadjointView<Eigen::Upper>().rankUpdate(geo[i].jacobian, weight);
+    const auto &jac = geo[i].jacobian;
+    for (int r = 0; r < kParams; ++r) {
+      const double wj = weight * jac.coeff(r);
+      for (int c = r; c < kParams; ++c) hh[r][c] += wj * jac.coeff(c);
+    }
   }
-  h = h.selfadjointView<Eigen::Upper>();
+  for (int r = 0; r < kParams; ++r)
+    for (int c = 0; c < kParams; ++c) h(r, c) = c >= r ? hh[r][c] : hh[c][r];
   fit->inliers = inliers;
   const double sigma2 = wsse / std::max(1.0, wsum - m);
   const double prior_w = sigma2 * prior.inv_var;

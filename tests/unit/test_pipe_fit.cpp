@@ -321,7 +321,7 @@ TEST(PipeFit, OvalityOfAnOvalPipeWithAKnownTilt) {
 TEST(PipeFit, RoundModelTradesOvalityForTilt) {
   /* One ring: a tilt's cross-section ellipticity equals an ovality (pipe_fit.h). On a round
    * pipe the round model gets the tilt best; on a 1 % oval pipe it turns the ovality into a
-   * large spurious tilt and a wrong diameter, which is why `oval` is the default. */
+   * large spurious tilt and a wrong diameter, which is why the default (`auto`) chooses per ring. */
   Wall tilted;
   tilted.tilt_y = 3;
   tilted.offset_x = -(59 / std::tan(17.4 * kDeg) - 76.3) * std::tan(3 * kDeg);

@@ -217,6 +217,8 @@ TEST(PipeFit, DiametersFrom57To119mmIncludingPartialRings) {
     if (diameter < 90 && diameter > 60) {
       EXPECT_LT(ring.points.size(), 600u) << "a partial ring";
       EXPECT_FALSE(f.gap_sectors.empty());
+      EXPECT_FALSE(f.ovality_valid) << "an arc's 2nd harmonic is extrapolated";
+      EXPECT_EQ(f.shape, PipeShape::Round) << "no oval model from an arc";
     }
   }
 }

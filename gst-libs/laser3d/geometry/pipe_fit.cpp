@@ -966,9 +966,19 @@ WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radi
   if (wall.valid)
     amplitude_error_mm = amplitude_error(wall.c[1], wall.s[1], wall.var_c2, wall.var_s2, wall.cov_c2s2);
   if (wall.valid) {
+    /* D(a) = rho(a) + rho(a + 180 deg) = 2 (a_0 + c_2 cos 2a + s_2 sin 2a + c_4 cos 4a + s_4 sin 4a):
+     * the odd harmonics cancel; cos 2a, sin 2a step by rotation (no trigonometric call per step) */
+    const double c2 = wall.c[1], s2 = wall.s[1];
+    const double c4 = wall.order >= 4 ? wall.c[3] : 0.0, s4 = wall.order >= 4 ? wall.s[3] : 0.0;
+    const double step_c = std::cos(2 * M_PI / 360), step_s = std::sin(2 * M_PI / 360);
+    double cos2 = 1, sin2 = 0;
     for (int k = 0; k < 360; ++k) { /* 0.5 deg steps over half a turn */
       const double a = k * M_PI / 360;
-      const double d = wall(a) + wall(a + M_PI);
+      const double cos4 = cos2 * cos2 - sin2 * sin2, sin4 = 2 * sin2 * cos2;
+      const double d = 2 * (wall.mean + c2 * cos2 + s2 * sin2 + c4 * cos4 + s4 * sin4);
+      const double next = cos2 * step_c - sin2 * step_s;
+      sin2 = sin2 * step_c + cos2 * step_s;
+      cos2 = next;
       if (d > dmax) {
         dmax = d;
         amax = a;

@@ -135,16 +135,18 @@ std::optional<PipeFit> pipe_fit_from_structure(const GstStructure *s) {
         {k::kDiameterMin, &f.diameter_min_mm},
         {k::kNominalDiameter, &f.nominal_diameter_mm},
         {k::kOvalityAngle, &f.ovality_angle_deg},
-        {k::kOvalityError, &f.ovality_error},
-        {k::kOvalEvidence, &f.oval_evidence},
         {k::kDeepestDeviation, &f.deepest_deviation_mm},
         {k::kDeepestAngle, &f.deepest_angle_deg},
     };
     for (const auto &d : doubles)
       if (!gst_structure_get_double(s, d.first, d.second)) return std::nullopt;
+    /* added in issue 13: optional, so that messages recorded before still read (ovality then
+     * not flagged valid) */
     gboolean ovality_valid = FALSE;
-    if (!gst_structure_get_boolean(s, k::kOvalityValid, &ovality_valid)) return std::nullopt;
+    gst_structure_get_boolean(s, k::kOvalityValid, &ovality_valid);
     f.ovality_valid = ovality_valid;
+    gst_structure_get_double(s, k::kOvalityError, &f.ovality_error);
+    gst_structure_get_double(s, k::kOvalEvidence, &f.oval_evidence);
     gst_structure_get_int(s, k::kDeepestIndex, &f.deepest_index);
     get_regression(s, &f.fourier_mm, k::kFourierMean, k::kFourierCos, k::kFourierSin,
                    k::kFourierSigma);

@@ -67,7 +67,8 @@ inline constexpr const char *kNominalDiameter = "nominal-diameter";
 inline constexpr const char *kOvalityAngle = "ovality-angle";
 /* double: 1-sigma uncertainty of `ovality` (fraction); boolean: FALSE when the ovality cannot be
  * trusted (uncertainty above 0.001, or the ring covers less than 300 deg around the axis); double:
- * the evidence for the oval wall model, BIC(round) - BIC(oval) (0 unless pipe-shape=auto). */
+ * the evidence for the oval wall model, BIC(round) - BIC(oval) (0 unless pipe-shape=auto).
+ * Optional when read (pipe_fit_from_structure): messages recorded before issue 13 lack them. */
 inline constexpr const char *kOvalityError = "ovality-error";
 inline constexpr const char *kOvalityValid = "ovality-valid";
 inline constexpr const char *kOvalEvidence = "oval-evidence";

@@ -103,14 +103,21 @@ struct Harmonics {
 };
 
 /* The normal equations of the harmonic fit with P = 1 + 2 x order unknowns fixed at compile
- * time (the row and the triangle loops unroll); returns the samples used. */
+ * time (the loops unroll); returns the samples used. A'A is not accumulated product by product
+ * (P (P + 1) / 2 = 45 multiply-adds a sample at order 4): every product of two basis terms is a
+ * harmonic of order up to 2 x order (cos j cos k = (cos(j-k) + cos(j+k)) / 2, sin j sin k =
+ * (cos(j-k) - cos(j+k)) / 2, cos j sin k = (sin(k+j) + sin(k-j)) / 2), so the sums of cos m t
+ * and sin m t for m = 0..2 x order (16 additions, the terms by angle addition from one
+ * sin/cos) give all of A'A, assembled once after the loop. */
 template <int P>
 int accumulate_harmonics(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
                          const std::vector<uint8_t> &use, double (&ata)[9][9], double (&atb)[2][9],
                          double (&btb)[2]) {
   constexpr int kOrder = (P - 1) / 2;
+  constexpr int kTwice = 2 * kOrder;
   const size_t k_series = series.size();
   double row[P];
+  double sum_cos[kTwice + 1] = {}, sum_sin[kTwice + 1] = {}; /* sum of cos m t, sin m t */
   int n = 0;
   for (size_t i = 0; i < theta.size(); ++i) {
     if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
@@ -118,23 +125,50 @@ int accumulate_harmonics(const std::vector<double> &theta, const std::vector<con
     for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite((*series[k])[i]);
     if (!finite) continue;
     const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
-    double ck = c1, sk = s1;
+    double cm[kTwice + 1], sm[kTwice + 1];
+    cm[0] = 1.0;
+    sm[0] = 0.0;
+    for (int m = 1; m <= kTwice; ++m) { /* cos(mt), sin(mt) by angle addition */
+      cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1;
+      sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1;
+    }
+    for (int m = 1; m <= kTwice; ++m) {
+      sum_cos[m] += cm[m];
+      sum_sin[m] += sm[m];
+    }
     row[0] = 1.0;
     for (int k = 1; k <= kOrder; ++k) {
-      row[2 * k - 1] = ck;
-      row[2 * k] = sk;
-      const double next = ck * c1 - sk * s1;
-      sk = sk * c1 + ck * s1;
-      ck = next;
+      row[2 * k - 1] = cm[k];
+      row[2 * k] = sm[k];
     }
-    for (int r = 0; r < P; ++r)
-      for (int c = r; c < P; ++c) ata[r][c] += row[r] * row[c];
     for (size_t k = 0; k < k_series; ++k) {
       const double v = (*series[k])[i];
       for (int r = 0; r < P; ++r) atb[k][r] += row[r] * v;
       btb[k] += v * v;
     }
     ++n;
+  }
+  sum_cos[0] = double(n);
+  /* the basis term of row r: cos (kind 0) or sin (kind 1) of order (r + 1) / 2 (row 0: cos 0) */
+  auto signed_sin = [&](int m) { return m >= 0 ? sum_sin[m] : -sum_sin[-m]; };
+  for (int r = 0; r < P; ++r) {
+    const int j = (r + 1) / 2;
+    const bool j_sin = r > 0 && r % 2 == 0;
+    for (int c = r; c < P; ++c) {
+      const int k = (c + 1) / 2;
+      const bool k_sin = c > 0 && c % 2 == 0;
+      const int diff = j > k ? j - k : k - j;
+      double v;
+      if (!j_sin && !k_sin)
+        v = 0.5 * (sum_cos[diff] + sum_cos[j + k]);
+      else if (j_sin && k_sin)
+        v = 0.5 * (sum_cos[diff] - sum_cos[j + k]);
+      else if (!j_sin) /* cos j sin k */
+        v = 0.5 * (sum_sin[j + k] + signed_sin(k - j));
+      else /* sin j cos k */
+        v = 0.5 * (sum_sin[j + k] + signed_sin(j - k));
+      ata[r][c] += v;
+    }
   }
   return n;
 }

@@ -255,8 +255,11 @@ TrigRegression to_regression(const Harmonics &h) {
   return t;
 }
 
-/* Geometry of one point against the current cylinder parameters. */
+/* Geometry of one point against the current cylinder parameters. The empty constructor keeps
+ * std::vector<PointGeometry>(n) from zeroing buffers that evaluate() overwrites whole (a
+ * memset of 104 bytes a point, twice a ring). */
 struct PointGeometry {
+  PointGeometry() {}  // NOLINT(modernize-use-equals-default): = default would value-initialise
   double residual;         /* distance from the axis minus wall radius */
   double distance;         /* distance from the axis */
   double phi;              /* angle around the axis, rad (with_angle only) */
@@ -561,7 +564,8 @@ class WeightedCylinder {
     double jac[kParams];
     for (size_t i = 0; i < points_.size(); ++i) {
       if (weight_[i] == 0) continue;
-      const PointGeometry geo = at_q ? (*at_q)[i] : model_.evaluate(points_[i], true);
+      PointGeometry evaluated;
+      const PointGeometry &geo = at_q ? (*at_q)[i] : (evaluated = model_.evaluate(points_[i], true));
       for (int r = 0; r < m; ++r) jac[r] = geo.jacobian.coeff(active_[size_t(r)]);
       const double we = weight_[i] * geo.residual;
       for (int r = 0; r < m; ++r) {

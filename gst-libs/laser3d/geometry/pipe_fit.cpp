@@ -681,15 +681,17 @@ bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape
     double cost = 0;
     const Vec step_total = problem.minimise(&fit->p, &cost, &geometry);
     fit->passes += 1;
-    /* settled: the pass moved the parameters by less than 0.5 % of the robust scale (the
-     * noise of one point), or the scale-normalised cost no longer moves. Points flipping
+    /* settled: the pass moved the parameters by less than 2 % of the robust scale (the
+     * noise of one point; the fit's own 1-sigma over 720 points is ~4 % of it, and what the
+     * passes still to come would move is a fraction of the last step: 0.5 % cost 3.4 passes a
+     * warm-started ring, 2 % about 2.6), or the scale-normalised cost no longer moves. Points flipping
      * across the Tukey threshold do not keep it going (their weight is ~0 there), nor does
      * the MAD scale creeping by parts in 10^4. A stage that used all passes still holds its
      * best estimate. */
     const double normalised = cost / (fit->scale * fit->scale);
     const bool still = std::abs(previous_cost - normalised) <= 1e-4 * normalised;
     previous_cost = normalised;
-    if (!huber && (still || step_total.norm() < 0.005 * fit->scale)) break;
+    if (!huber && (still || step_total.norm() < 0.02 * fit->scale)) break;
   }
   return fit->p.allFinite() && fit->p(kR) > 0;
 }

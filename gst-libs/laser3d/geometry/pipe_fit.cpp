@@ -559,20 +559,12 @@ class WeightedCylinder {
                         const std::vector<PointGeometry> *at_q = nullptr) {
     const int m = unknowns();
     model_.set(q);
-    /* in plain arrays (hot loop) */
+    /* in plain arrays (hot loop), the triangle unrolled for the 3, 5 or 7 unknowns */
     double hh[kParams][kParams] = {}, gg[kParams] = {};
-    double jac[kParams];
-    for (size_t i = 0; i < points_.size(); ++i) {
-      if (weight_[i] == 0) continue;
-      PointGeometry evaluated;
-      const PointGeometry &geo = at_q ? (*at_q)[i] : (evaluated = model_.evaluate(points_[i], true));
-      for (int r = 0; r < m; ++r) jac[r] = geo.jacobian.coeff(active_[size_t(r)]);
-      const double we = weight_[i] * geo.residual;
-      for (int r = 0; r < m; ++r) {
-        gg[r] += we * jac[r];
-        const double wj = weight_[i] * jac[r];
-        for (int c = r; c < m; ++c) hh[r][c] += wj * jac[c];
-      }
+    switch (m) {
+      case 3: accumulate<3>(at_q, hh, gg); break;
+      case 5: accumulate<5>(at_q, hh, gg); break;
+      default: accumulate<kParams>(at_q, hh, gg); break;
     }
     hs->resize(m, m);
     gs->resize(m);
@@ -588,6 +580,28 @@ class WeightedCylinder {
       } else if (active_[size_t(r)] == kB) {
         (*hs)(r, r) += prior_w;
         (*gs)(r) += prior_w * (q(kB) - prior_.b0);
+      }
+    }
+  }
+
+  /* The weighted sums J'WJ (upper triangle) and J'We over the M = unknowns() active
+   * parameters; at_q as for normal_equations. */
+  template <int M>
+  void accumulate(const std::vector<PointGeometry> *at_q, double (&hh)[kParams][kParams],
+                  double (&gg)[kParams]) {
+    int index[M];
+    for (int r = 0; r < M; ++r) index[r] = active_[size_t(r)];
+    double jac[M];
+    for (size_t i = 0; i < points_.size(); ++i) {
+      if (weight_[i] == 0) continue;
+      PointGeometry evaluated;
+      const PointGeometry &geo = at_q ? (*at_q)[i] : (evaluated = model_.evaluate(points_[i], true));
+      for (int r = 0; r < M; ++r) jac[r] = geo.jacobian.coeff(index[r]);
+      const double we = weight_[i] * geo.residual;
+      for (int r = 0; r < M; ++r) {
+        gg[r] += we * jac[r];
+        const double wj = weight_[i] * jac[r];
+        for (int c = r; c < M; ++c) hh[r][c] += wj * jac[c];
       }
     }
   }

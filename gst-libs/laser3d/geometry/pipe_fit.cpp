@@ -282,8 +282,10 @@ class CylinderModel {
     c_ = Eigen::Vector3d(p(kCx), p(kCy), z0_);
   }
 
-  /* with_angle: compute phi even where the round model does not need it */
-  PointGeometry evaluate(const Eigen::Vector3d &point, bool with_jacobian, bool with_angle = false) const {
+  /* with_angle: compute phi, with_2phi: cos 2phi and sin 2phi, even where the round model does
+   * not need them (its hot loops skip them; they are 0 then) */
+  PointGeometry evaluate(const Eigen::Vector3d &point, bool with_jacobian, bool with_angle = false,
+                         bool with_2phi = false) const {
     PointGeometry g;
     const Eigen::Vector3d q = point - c_;
     const Eigen::Vector3d u(p_(kA), p_(kB), 1.0);
@@ -293,11 +295,14 @@ class CylinderModel {
     g.distance = d;
     /* cos 2phi, sin 2phi from the components around the axis: no trigonometric call in the
      * hot loop (atan2 only where the angle itself is wanted) */
-    const double u1 = qp.dot(e1_), u2 = qp.dot(e2_);
-    const double inv_d2 = d > 1e-12 ? 1.0 / (d * d) : 0.0;
-    g.cos2 = (u1 * u1 - u2 * u2) * inv_d2;
-    g.sin2 = 2 * u1 * u2 * inv_d2;
-    g.phi = with_angle ? std::atan2(u2, u1) : 0.0;
+    g.cos2 = g.sin2 = g.phi = 0.0;
+    if (shape_ == PipeShape::Oval || with_angle || with_2phi) {
+      const double u1 = qp.dot(e1_), u2 = qp.dot(e2_);
+      const double inv_d2 = d > 1e-12 ? 1.0 / (d * d) : 0.0;
+      g.cos2 = (u1 * u1 - u2 * u2) * inv_d2;
+      g.sin2 = 2 * u1 * u2 * inv_d2;
+      if (with_angle) g.phi = std::atan2(u2, u1);
+    }
     g.residual = d - p_(kR);
     if (shape_ == PipeShape::Oval) g.residual -= p_(kC2) * g.cos2 + p_(kS2) * g.sin2;
     if (with_jacobian) {
@@ -817,7 +822,7 @@ bool oval_worth_trying(const std::vector<Eigen::Vector3d> &points, double z0, co
   int inliers = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     if (round.weight[i] == 0) continue;
-    const PointGeometry g = model.evaluate(points[i], false);
+    const PointGeometry g = model.evaluate(points[i], false, false, true);
     sc += g.residual * g.cos2;
     ss += g.residual * g.sin2;
     ++inliers;

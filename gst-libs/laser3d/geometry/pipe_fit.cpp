@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <type_traits>
 #include <utility>
 
 namespace laser3d {
@@ -109,20 +110,22 @@ struct Harmonics {
  * (cos(j-k) - cos(j+k)) / 2, cos j sin k = (sin(k+j) + sin(k-j)) / 2), so the sums of cos m t
  * and sin m t for m = 0..2 x order (16 additions, the terms by angle addition from one
  * sin/cos) give all of A'A, assembled once after the loop. */
-template <int P>
+template <int P, size_t KSeries>
 int accumulate_harmonics(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
                          const std::vector<uint8_t> &use, double (&ata)[9][9], double (&atb)[2][9],
                          double (&btb)[2]) {
   constexpr int kOrder = (P - 1) / 2;
   constexpr int kTwice = 2 * kOrder;
-  const size_t k_series = series.size();
+  constexpr size_t k_series = KSeries;
+  const double *value[KSeries];
+  for (size_t k = 0; k < KSeries; ++k) value[k] = series[k]->data();
   double row[P];
   double sum_cos[kTwice + 1] = {}, sum_sin[kTwice + 1] = {}; /* sum of cos m t, sin m t */
   int n = 0;
   for (size_t i = 0; i < theta.size(); ++i) {
     if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
     bool finite = true;
-    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite((*series[k])[i]);
+    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite(value[k][i]);
     if (!finite) continue;
     const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
     double cm[kTwice + 1], sm[kTwice + 1];
@@ -142,7 +145,7 @@ int accumulate_harmonics(const std::vector<double> &theta, const std::vector<con
       row[2 * k] = sm[k];
     }
     for (size_t k = 0; k < k_series; ++k) {
-      const double v = (*series[k])[i];
+      const double v = value[k][i];
       for (int r = 0; r < P; ++r) atb[k][r] += row[r] * v;
       btb[k] += v * v;
     }
@@ -184,13 +187,20 @@ void fit_harmonics_series(const std::vector<double> &theta, const std::vector<co
   constexpr int kMax = 9;
   const int p = 1 + 2 * order;
   const size_t k_series = series.size();
+  if (k_series < 1 || k_series > 2) return; /* one or two series (the storage below) */
   double ata[kMax][kMax] = {}, atb[2][kMax] = {}, btb[2] = {};
   int n = 0;
+  /* order and series count fixed at compile time (the loops unroll) */
+  auto accumulate = [&](auto order_tag) {
+    constexpr int kP = 1 + 2 * decltype(order_tag)::value;
+    return k_series == 1 ? accumulate_harmonics<kP, 1>(theta, series, use, ata, atb, btb)
+                         : accumulate_harmonics<kP, 2>(theta, series, use, ata, atb, btb);
+  };
   switch (order) {
-    case 1: n = accumulate_harmonics<3>(theta, series, use, ata, atb, btb); break;
-    case 2: n = accumulate_harmonics<5>(theta, series, use, ata, atb, btb); break;
-    case 3: n = accumulate_harmonics<7>(theta, series, use, ata, atb, btb); break;
-    default: n = accumulate_harmonics<9>(theta, series, use, ata, atb, btb); break;
+    case 1: n = accumulate(std::integral_constant<int, 1>()); break;
+    case 2: n = accumulate(std::integral_constant<int, 2>()); break;
+    case 3: n = accumulate(std::integral_constant<int, 3>()); break;
+    default: n = accumulate(std::integral_constant<int, 4>()); break;
   }
   for (size_t k = 0; k < k_series; ++k) {
     out[k] = Harmonics();

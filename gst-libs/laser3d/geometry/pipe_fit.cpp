@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <type_traits>
 #include <utility>
 
 namespace laser3d {
@@ -24,7 +25,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kHuberK = 1.345;      /* 95 % efficiency at the normal */
 constexpr int kHuberPasses = 1;        /* convex weights first: no local minimum from a rough start */
 constexpr int kMaxPasses = 30;
-constexpr int kMaxInner = 3;         /* LM steps per reweighting pass: the passes continue anyway */
+constexpr int kMaxInner = 1;         /* LM steps per reweighting pass: the passes continue anyway */
 
 using Mat = Eigen::Matrix<double, kParams, kParams>;
 
@@ -87,6 +88,8 @@ struct Harmonics {
   double mean = 0;
   std::array<double, 4> c{}, s{};
   double sse = 0;
+  /* covariance of the 2nd harmonic (c_2, s_2): sse / (n - p) x (A'A)^-1 (order >= 2) */
+  double var_c2 = 0, var_s2 = 0, cov_c2s2 = 0;
   double operator()(double t) const {
     const double c1 = std::cos(t), s1 = std::sin(t);
     double ck = c1, sk = s1, v = mean;
@@ -100,6 +103,79 @@ struct Harmonics {
   }
 };
 
+/* The normal equations of the harmonic fit with P = 1 + 2 x order unknowns fixed at compile
+ * time (the loops unroll); returns the samples used. A'A is not accumulated product by product
+ * (P (P + 1) / 2 = 45 multiply-adds a sample at order 4): every product of two basis terms is a
+ * harmonic of order up to 2 x order (cos j cos k = (cos(j-k) + cos(j+k)) / 2, sin j sin k =
+ * (cos(j-k) - cos(j+k)) / 2, cos j sin k = (sin(k+j) + sin(k-j)) / 2), so the sums of cos m t
+ * and sin m t for m = 0..2 x order (16 additions, the terms by angle addition from one
+ * sin/cos) give all of A'A, assembled once after the loop. */
+template <int P, size_t KSeries>
+int accumulate_harmonics(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
+                         const std::vector<uint8_t> &use, double (&ata)[9][9], double (&atb)[2][9],
+                         double (&btb)[2]) {
+  constexpr int kOrder = (P - 1) / 2;
+  constexpr int kTwice = 2 * kOrder;
+  constexpr size_t k_series = KSeries;
+  const double *value[KSeries];
+  for (size_t k = 0; k < KSeries; ++k) value[k] = series[k]->data();
+  double row[P];
+  double sum_cos[kTwice + 1] = {}, sum_sin[kTwice + 1] = {}; /* sum of cos m t, sin m t */
+  int n = 0;
+  for (size_t i = 0; i < theta.size(); ++i) {
+    if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
+    bool finite = true;
+    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite(value[k][i]);
+    if (!finite) continue;
+    const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
+    double cm[kTwice + 1], sm[kTwice + 1];
+    cm[0] = 1.0;
+    sm[0] = 0.0;
+    for (int m = 1; m <= kTwice; ++m) { /* cos(mt), sin(mt) by angle addition */
+      cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1;
+      sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1;
+    }
+    for (int m = 1; m <= kTwice; ++m) {
+      sum_cos[m] += cm[m];
+      sum_sin[m] += sm[m];
+    }
+    row[0] = 1.0;
+    for (int k = 1; k <= kOrder; ++k) {
+      row[2 * k - 1] = cm[k];
+      row[2 * k] = sm[k];
+    }
+    for (size_t k = 0; k < k_series; ++k) {
+      const double v = value[k][i];
+      for (int r = 0; r < P; ++r) atb[k][r] += row[r] * v;
+      btb[k] += v * v;
+    }
+    ++n;
+  }
+  sum_cos[0] = double(n);
+  /* the basis term of row r: cos (kind 0) or sin (kind 1) of order (r + 1) / 2 (row 0: cos 0) */
+  auto signed_sin = [&](int m) { return m >= 0 ? sum_sin[m] : -sum_sin[-m]; };
+  for (int r = 0; r < P; ++r) {
+    const int j = (r + 1) / 2;
+    const bool j_sin = r > 0 && r % 2 == 0;
+    for (int c = r; c < P; ++c) {
+      const int k = (c + 1) / 2;
+      const bool k_sin = c > 0 && c % 2 == 0;
+      const int diff = j > k ? j - k : k - j;
+      double v;
+      if (!j_sin && !k_sin)
+        v = 0.5 * (sum_cos[diff] + sum_cos[j + k]);
+      else if (j_sin && k_sin)
+        v = 0.5 * (sum_cos[diff] - sum_cos[j + k]);
+      else if (!j_sin) /* cos j sin k */
+        v = 0.5 * (sum_sin[j + k] + signed_sin(k - j));
+      else /* sin j cos k */
+        v = 0.5 * (sum_sin[j + k] + signed_sin(j - k));
+      ata[r][c] += v;
+    }
+  }
+  return n;
+}
+
 /* Least squares harmonics of order `order` for one or two value series over the same angles
  * (002's regression of R_c in mm and of r_c in px share the design). Normal equations in
  * fixed-size storage (at most 9 unknowns): the basis is orthogonal over a full ring and well
@@ -111,32 +187,20 @@ void fit_harmonics_series(const std::vector<double> &theta, const std::vector<co
   constexpr int kMax = 9;
   const int p = 1 + 2 * order;
   const size_t k_series = series.size();
+  if (k_series < 1 || k_series > 2) return; /* one or two series (the storage below) */
   double ata[kMax][kMax] = {}, atb[2][kMax] = {}, btb[2] = {};
-  double row[kMax];
   int n = 0;
-  for (size_t i = 0; i < theta.size(); ++i) {
-    if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
-    bool finite = true;
-    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite((*series[k])[i]);
-    if (!finite) continue;
-    const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
-    double ck = c1, sk = s1;
-    row[0] = 1.0;
-    for (int k = 1; k <= order; ++k) {
-      row[2 * k - 1] = ck;
-      row[2 * k] = sk;
-      const double next = ck * c1 - sk * s1;
-      sk = sk * c1 + ck * s1;
-      ck = next;
-    }
-    for (int r = 0; r < p; ++r)
-      for (int c = r; c < p; ++c) ata[r][c] += row[r] * row[c];
-    for (size_t k = 0; k < k_series; ++k) {
-      const double v = (*series[k])[i];
-      for (int r = 0; r < p; ++r) atb[k][r] += row[r] * v;
-      btb[k] += v * v;
-    }
-    ++n;
+  /* order and series count fixed at compile time (the loops unroll) */
+  auto accumulate = [&](auto order_tag) {
+    constexpr int kP = 1 + 2 * decltype(order_tag)::value;
+    return k_series == 1 ? accumulate_harmonics<kP, 1>(theta, series, use, ata, atb, btb)
+                         : accumulate_harmonics<kP, 2>(theta, series, use, ata, atb, btb);
+  };
+  switch (order) {
+    case 1: n = accumulate(std::integral_constant<int, 1>()); break;
+    case 2: n = accumulate(std::integral_constant<int, 2>()); break;
+    case 3: n = accumulate(std::integral_constant<int, 3>()); break;
+    default: n = accumulate(std::integral_constant<int, 4>()); break;
   }
   for (size_t k = 0; k < k_series; ++k) {
     out[k] = Harmonics();
@@ -165,6 +229,19 @@ void fit_harmonics_series(const std::vector<double> &theta, const std::vector<co
     }
     /* SSE = b'b - x'A'b at the solution */
     h.sse = std::max(btb[k] - x.dot(b), 0.0);
+    if (order >= 2) {
+      const double s2 = h.sse / double(n - p);
+      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> e(p);
+      e.setZero();
+      e(3) = 1;
+      const auto col3 = ldlt.solve(e).eval();
+      e.setZero();
+      e(4) = 1;
+      const auto col4 = ldlt.solve(e).eval();
+      h.var_c2 = s2 * col3(3);
+      h.var_s2 = s2 * col4(4);
+      h.cov_c2s2 = s2 * col3(4);
+    }
     h.valid = true;
   }
 }
@@ -188,11 +265,15 @@ TrigRegression to_regression(const Harmonics &h) {
   return t;
 }
 
-/* Geometry of one point against the current cylinder parameters. */
+/* Geometry of one point against the current cylinder parameters. The empty constructor keeps
+ * std::vector<PointGeometry>(n) from zeroing buffers that evaluate() overwrites whole (a
+ * memset of 104 bytes a point, twice a ring). */
 struct PointGeometry {
+  PointGeometry() {}  // NOLINT(modernize-use-equals-default): = default would value-initialise
   double residual;         /* distance from the axis minus wall radius */
   double distance;         /* distance from the axis */
-  double phi;              /* angle around the axis, rad */
+  double phi;              /* angle around the axis, rad (with_angle only) */
+  double cos2, sin2;       /* cos 2phi, sin 2phi */
   Eigen::Matrix<double, kParams, 1> jacobian;
 };
 
@@ -211,13 +292,10 @@ class CylinderModel {
     c_ = Eigen::Vector3d(p(kCx), p(kCy), z0_);
   }
 
-  double wall(double phi) const {
-    if (shape_ == PipeShape::Round) return p_(kR);
-    return p_(kR) + p_(kC2) * std::cos(2 * phi) + p_(kS2) * std::sin(2 * phi);
-  }
-
-  /* with_angle: compute phi even where the round model does not need it */
-  PointGeometry evaluate(const Eigen::Vector3d &point, bool with_jacobian, bool with_angle = false) const {
+  /* with_angle: compute phi, with_2phi: cos 2phi and sin 2phi, even where the round model does
+   * not need them (its hot loops skip them; they are 0 then) */
+  PointGeometry evaluate(const Eigen::Vector3d &point, bool with_jacobian, bool with_angle = false,
+                         bool with_2phi = false) const {
     PointGeometry g;
     const Eigen::Vector3d q = point - c_;
     const Eigen::Vector3d u(p_(kA), p_(kB), 1.0);
@@ -225,9 +303,18 @@ class CylinderModel {
     const Eigen::Vector3d qp = q - (qu / n2_) * u;
     const double d = qp.norm();
     g.distance = d;
-    const bool angle = with_angle || shape_ == PipeShape::Oval;
-    g.phi = angle ? std::atan2(qp.dot(e2_), qp.dot(e1_)) : 0.0;
-    g.residual = d - (angle ? wall(g.phi) : p_(kR));
+    /* cos 2phi, sin 2phi from the components around the axis: no trigonometric call in the
+     * hot loop (atan2 only where the angle itself is wanted) */
+    g.cos2 = g.sin2 = g.phi = 0.0;
+    if (shape_ == PipeShape::Oval || with_angle || with_2phi) {
+      const double u1 = qp.dot(e1_), u2 = qp.dot(e2_);
+      const double inv_d2 = d > 1e-12 ? 1.0 / (d * d) : 0.0;
+      g.cos2 = (u1 * u1 - u2 * u2) * inv_d2;
+      g.sin2 = 2 * u1 * u2 * inv_d2;
+      if (with_angle) g.phi = std::atan2(u2, u1);
+    }
+    g.residual = d - p_(kR);
+    if (shape_ == PipeShape::Oval) g.residual -= p_(kC2) * g.cos2 + p_(kS2) * g.sin2;
     if (with_jacobian) {
       const double inv_d = d > 1e-12 ? 1.0 / d : 0.0;
       g.jacobian.setZero();
@@ -237,8 +324,8 @@ class CylinderModel {
       g.jacobian(kB) = -qu * qp.y() * inv_d / n2_;
       g.jacobian(kR) = -1.0;
       if (shape_ == PipeShape::Oval) {
-        g.jacobian(kC2) = -std::cos(2 * g.phi);
-        g.jacobian(kS2) = -std::sin(2 * g.phi);
+        g.jacobian(kC2) = -g.cos2;
+        g.jacobian(kS2) = -g.sin2;
       }
     }
     return g;
@@ -267,9 +354,41 @@ double huber_weight(double r, double c) {
   return a <= c ? 1.0 : c / a;
 }
 
+/* Degrees around the axis covered by inliers (5 deg bins). */
+int angular_coverage_deg(const std::vector<PointOnWall> &points) {
+  std::array<uint8_t, 72> bins{};
+  for (const PointOnWall &p : points)
+    if (p.weight > 0) bins[size_t(std::clamp(int((p.phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
+  return std::accumulate(bins.begin(), bins.end(), 0) * 5;
+}
+
+constexpr int kFullRingCoverageDeg = 300; /* below: a partial ring (ovality extrapolated) */
+constexpr double kOvalSignificance = 8;   /* auto: oval amplitude / its 1-sigma uncertainty */
+
+/* 1-sigma uncertainty of A = hypot(c, s) from the covariance of (c, s) (along the direction of
+ * (c, s); the mean of both variances when A is ~0). */
+double amplitude_error(double c, double s, double var_c, double var_s, double cov_cs) {
+  const double a = std::hypot(c, s);
+  double var;
+  if (a > 1e-12) {
+    const double uc = c / a, us = s / a;
+    var = uc * uc * var_c + us * us * var_s + 2 * uc * us * cov_cs;
+  } else {
+    var = 0.5 * (var_c + var_s);
+  }
+  return std::sqrt(std::max(var, 0.0));
+}
+
 }  // namespace
 
-const char *to_string(PipeShape shape) { return shape == PipeShape::Oval ? "oval" : "round"; }
+const char *to_string(PipeShape shape) {
+  switch (shape) {
+    case PipeShape::Oval: return "oval";
+    case PipeShape::Auto: return "auto";
+    case PipeShape::Round: break;
+  }
+  return "round";
+}
 
 double TrigRegression::evaluate(double t) const {
   Harmonics h;
@@ -439,28 +558,28 @@ class WeightedCylinder {
       const double e = model_.evaluate(points_[i], false).residual;
       c += weight_[i] * e * e;
     }
-    c += scale_ * scale_ * prior_.inv_var *
-         ((q(kA) - prior_.a0) * (q(kA) - prior_.a0) + (q(kB) - prior_.b0) * (q(kB) - prior_.b0));
-    return c;
+    return c + prior_cost(q);
   }
 
   /* Gauss-Newton normal equations over the active parameters at q: hs d = -gs. */
-  void normal_equations(const Vec &q, Eigen::MatrixXd *hs, Eigen::VectorXd *gs) {
+  /* The prior's part of the cost at q. */
+  double prior_cost(const Vec &q) const {
+    return scale_ * scale_ * prior_.inv_var *
+           ((q(kA) - prior_.a0) * (q(kA) - prior_.a0) + (q(kB) - prior_.b0) * (q(kB) - prior_.b0));
+  }
+
+  /* at_q: the points' geometry at q when the caller has it (the reweighting pass evaluated it),
+   * so the hot loop does not evaluate the model twice. */
+  void normal_equations(const Vec &q, Eigen::MatrixXd *hs, Eigen::VectorXd *gs,
+                        const std::vector<PointGeometry> *at_q = nullptr) {
     const int m = unknowns();
     model_.set(q);
-    /* in plain arrays (hot loop) */
+    /* in plain arrays (hot loop), the triangle unrolled for the 3, 5 or 7 unknowns */
     double hh[kParams][kParams] = {}, gg[kParams] = {};
-    double jac[kParams];
-    for (size_t i = 0; i < points_.size(); ++i) {
-      if (weight_[i] == 0) continue;
-      const PointGeometry geo = model_.evaluate(points_[i], true);
-      for (int r = 0; r < m; ++r) jac[r] = geo.jacobian.coeff(active_[size_t(r)]);
-      const double we = weight_[i] * geo.residual;
-      for (int r = 0; r < m; ++r) {
-        gg[r] += we * jac[r];
-        const double wj = weight_[i] * jac[r];
-        for (int c = r; c < m; ++c) hh[r][c] += wj * jac[c];
-      }
+    switch (m) {
+      case 3: accumulate<3>(at_q, hh, gg); break;
+      case 5: accumulate<5>(at_q, hh, gg); break;
+      default: accumulate<kParams>(at_q, hh, gg); break;
     }
     hs->resize(m, m);
     gs->resize(m);
@@ -480,18 +599,46 @@ class WeightedCylinder {
     }
   }
 
+  /* The weighted sums J'WJ (upper triangle) and J'We over the M = unknowns() active
+   * parameters; at_q as for normal_equations. */
+  template <int M>
+  void accumulate(const std::vector<PointGeometry> *at_q, double (&hh)[kParams][kParams],
+                  double (&gg)[kParams]) {
+    int index[M];
+    for (int r = 0; r < M; ++r) index[r] = active_[size_t(r)];
+    double jac[M];
+    for (size_t i = 0; i < points_.size(); ++i) {
+      if (weight_[i] == 0) continue;
+      PointGeometry evaluated;
+      const PointGeometry &geo = at_q ? (*at_q)[i] : (evaluated = model_.evaluate(points_[i], true));
+      for (int r = 0; r < M; ++r) jac[r] = geo.jacobian.coeff(index[r]);
+      const double we = weight_[i] * geo.residual;
+      for (int r = 0; r < M; ++r) {
+        gg[r] += we * jac[r];
+        const double wj = weight_[i] * jac[r];
+        for (int c = r; c < M; ++c) hh[r][c] += wj * jac[c];
+      }
+    }
+  }
+
   /* Levenberg-Marquardt from p: at most kMaxInner accepted steps (fewer once a step gains
    * less than a millionth of the cost). Returns the sum of the accepted steps; p and *cost hold
    * the result. */
-  Vec minimise(Vec *p, double *cost) {
+  Vec minimise(Vec *p, double *cost, const std::vector<PointGeometry> *at_p = nullptr) {
     const int m = unknowns();
     double lambda = 1e-4;
-    *cost = this->cost(*p);
+    if (at_p) {
+      double c = prior_cost(*p);
+      for (size_t i = 0; i < points_.size(); ++i) c += weight_[i] * (*at_p)[i].residual * (*at_p)[i].residual;
+      *cost = c;
+    } else {
+      *cost = this->cost(*p);
+    }
     Vec step_total = Vec::Zero();
     for (int inner = 0; inner < kMaxInner; ++inner) {
       Eigen::MatrixXd hs;
       Eigen::VectorXd gs;
-      normal_equations(*p, &hs, &gs);
+      normal_equations(*p, &hs, &gs, inner == 0 ? at_p : nullptr);
       bool accepted = false;
       for (int tries = 0; tries < 10 && !accepted; ++tries) {
         Eigen::MatrixXd damped = hs;
@@ -539,10 +686,14 @@ bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape
   const size_t n = points.size();
   CylinderModel model(z0, shape);
   const int m = int(prior.active_params(shape).size());
+  std::vector<PointGeometry> geometry(n);
   double previous_cost = HUGE_VAL;
   for (int pass = 0; pass < kMaxPasses; ++pass) {
     model.set(fit->p);
-    for (size_t i = 0; i < n; ++i) fit->residual[i] = model.evaluate(points[i], false).residual;
+    for (size_t i = 0; i < n; ++i) {
+      geometry[i] = model.evaluate(points[i], true);
+      fit->residual[i] = geometry[i].residual;
+    }
     fit->scale = robust_scale(fit->residual, opt.min_scale_mm);
     const bool huber = pass < huber_passes;
     int used = 0;
@@ -557,17 +708,19 @@ bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape
     }
     WeightedCylinder problem(points, z0, shape, prior, fit->weight, fit->scale);
     double cost = 0;
-    const Vec step_total = problem.minimise(&fit->p, &cost);
+    const Vec step_total = problem.minimise(&fit->p, &cost, &geometry);
     fit->passes += 1;
-    /* settled: the pass moved the parameters by less than 0.5 % of the robust scale (the
-     * noise of one point), or the scale-normalised cost no longer moves. Points flipping
+    /* settled: the pass moved the parameters by less than 2 % of the robust scale (the
+     * noise of one point; the fit's own 1-sigma over 720 points is ~4 % of it, and what the
+     * passes still to come would move is a fraction of the last step: 0.5 % cost 3.4 passes a
+     * warm-started ring, 2 % about 2.6), or the scale-normalised cost no longer moves. Points flipping
      * across the Tukey threshold do not keep it going (their weight is ~0 there), nor does
      * the MAD scale creeping by parts in 10^4. A stage that used all passes still holds its
      * best estimate. */
     const double normalised = cost / (fit->scale * fit->scale);
     const bool still = std::abs(previous_cost - normalised) <= 1e-4 * normalised;
     previous_cost = normalised;
-    if (!huber && (still || step_total.norm() < 0.005 * fit->scale)) break;
+    if (!huber && (still || step_total.norm() < 0.02 * fit->scale)) break;
   }
   return fit->p.allFinite() && fit->p(kR) > 0;
 }
@@ -604,23 +757,33 @@ std::vector<Eigen::Vector2d> camera_xy(const std::vector<Eigen::Vector3d> &point
 
 }  // namespace
 
-namespace pipe_fit_stages {
 
-CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
-                         const PipeFitOptions &opt) {
+namespace {
+
+/* Sets the axis slopes to the prior mean, keeping the axis centre at z0. */
+void hold_tilt(const TiltPrior &prior, double /*z0*/, Vec *p) {
+  (*p)(kA) = prior.a0;
+  (*p)(kB) = prior.b0;
+}
+
+/* One fixed model (Round or Oval): warm start from `previous` (any shape; a round previous fit
+ * has c_2 = s_2 = 0) when it keeps 80 % of the points, else the cold start. */
+CylinderFit fit_model(const std::vector<Eigen::Vector3d> &points, double z0,
+                      const PipeFitOptions &opt, PipeShape shape, const TiltPrior &prior) {
   const size_t n = points.size();
-  const TiltPrior prior = TiltPrior::from_options(opt);
   CylinderFit fit;
+  fit.shape = shape;
   fit.residual.assign(n, 0.0);
   fit.weight.assign(n, 1.0);
-  const bool warm = opt.previous && opt.previous->valid && opt.previous->shape == opt.shape &&
-                    opt.previous->radius_mm > 0;
+  const bool warm = opt.previous && opt.previous->valid && opt.previous->radius_mm > 0;
   /* The round fit is well conditioned and finds the outliers; the oval model (whose extra
    * freedom could otherwise bend towards a dent) continues from it with Tukey weights. A warm
    * start runs the final model directly and must keep 80 % of the points. */
   if (warm) {
     fit.p = warm_start_parameters(*opt.previous, prior, z0);
-    fit.ok = irls_stage(points, z0, opt.shape, 0, prior, opt, &fit);
+    if (shape == PipeShape::Round) fit.p(kC2) = fit.p(kS2) = 0;
+    if (prior.fixed) hold_tilt(prior, z0, &fit.p);
+    fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit);
     int kept = 0;
     for (double w : fit.weight) kept += w > 0;
     fit.warm_start = fit.ok && kept >= int(0.8 * double(n));
@@ -636,20 +799,135 @@ CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
   }
   fit.p = cold_start_parameters(*circle, prior);
   fit.ok = irls_stage(points, z0, PipeShape::Round, kHuberPasses, prior, opt, &fit);
-  if (fit.ok && opt.shape == PipeShape::Oval)
+  if (fit.ok && shape == PipeShape::Oval)
     fit.ok = irls_stage(points, z0, PipeShape::Oval, 0, prior, opt, &fit);
   if (!fit.ok && fit.failure.empty()) fit.failure = "fit diverged";
   return fit;
 }
 
+/* The other model, continuing from `from` (Tukey passes only): round drops c_2, s_2; oval starts
+ * them at 0 (or where `from` has them). */
+CylinderFit continue_as(const std::vector<Eigen::Vector3d> &points, double z0,
+                        const PipeFitOptions &opt, const CylinderFit &from, PipeShape shape,
+                        const TiltPrior &prior) {
+  CylinderFit fit = from;
+  fit.shape = shape;
+  fit.passes = 0;
+  if (shape == PipeShape::Round) fit.p(kC2) = fit.p(kS2) = 0;
+  if (prior.fixed || shape == PipeShape::Oval) hold_tilt(prior, z0, &fit.p);
+  fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit);
+  if (!fit.ok && fit.failure.empty()) fit.failure = "fit diverged";
+  return fit;
+}
+
+/* Whether the oval model could reach kOvalSignificance after this round fit: the ellipticity
+ * the round fit gave to its tilt, R (1 / cos(tilt) - 1) / 2, plus the 2nd harmonic left in its
+ * inliers' residuals, against half the amplitude the oval model must show
+ * (kOvalSignificance x scale x sqrt(2 / inliers)); or the round fit rejected more than 10 % of
+ * the points (deformation it could not follow). Saves the oval fit on round rings. */
+bool oval_worth_trying(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &round) {
+  CylinderModel model(z0, PipeShape::Round);
+  model.set(round.p);
+  double sc = 0, ss = 0;
+  int inliers = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (round.weight[i] == 0) continue;
+    const PointGeometry g = model.evaluate(points[i], false, false, true);
+    sc += g.residual * g.cos2;
+    ss += g.residual * g.sin2;
+    ++inliers;
+  }
+  if (inliers < int(0.9 * double(points.size())) || inliers == 0) return true;
+  const double residual_amplitude = 2 * std::hypot(sc, ss) / inliers;
+  const double slope2 = round.p(kA) * round.p(kA) + round.p(kB) * round.p(kB);
+  const double tilt_amplitude = round.p(kR) * (std::sqrt(1 + slope2) - 1) / 2;
+  const double needed = kOvalSignificance * round.scale * std::sqrt(2.0 / inliers);
+  return tilt_amplitude + residual_amplitude >= 0.5 * needed;
+}
+
+/* 2 sum rho(e_i) / s^2 + tilt prior chi-square (select_model). */
+double selection_cost(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &fit,
+                      double scale, const TiltPrior &prior, const PipeFitOptions &opt) {
+  CylinderModel model(z0, fit.shape);
+  model.set(fit.p);
+  const double c = opt.tukey_k * scale;
+  const double rejected = c * c / 6;
+  double cost = 0;
+  for (const Eigen::Vector3d &x : points) {
+    const double u = model.evaluate(x, false).residual / c;
+    const double t = 1 - u * u;
+    cost += std::abs(u) < 1 ? rejected * (1 - t * t * t) : rejected;
+  }
+  cost *= 2 / (scale * scale);
+  if (!prior.fixed)
+    cost += prior.inv_var * ((fit.p(kA) - prior.a0) * (fit.p(kA) - prior.a0) +
+                             (fit.p(kB) - prior.b0) * (fit.p(kB) - prior.b0));
+  return cost;
+}
+
+}  // namespace
+
+namespace pipe_fit_stages {
+
+double select_model(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &round,
+                    const CylinderFit &oval, const PipeFitOptions &opt) {
+  const TiltPrior prior = TiltPrior::from_options(opt);
+  const double scale = std::min(round.scale, oval.scale);
+  const double penalty = 2 * std::log(double(std::max<size_t>(points.size(), 2)));
+  return selection_cost(points, z0, round, scale, prior, opt) -
+         selection_cost(points, z0, oval, scale, prior, opt) - penalty;
+}
+
+CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
+                         const PipeFitOptions &opt) {
+  const TiltPrior prior = TiltPrior::from_options(opt);
+  if (opt.shape != PipeShape::Auto) return fit_model(points, z0, opt, opt.shape, prior);
+  /* auto: the round model (ellipticity = tilt) against the oval one; the oval stage restarts its
+   * tilt from the prior mean (ellipticity = ovality first, pipe_fit.h), so that it does not
+   * start on the round fit's tilt. The model the previous ring kept runs first (warm), the other
+   * continues from it. */
+  const bool oval_first = opt.previous && opt.previous->valid && opt.previous->shape == PipeShape::Oval;
+  const CylinderFit first = fit_model(points, z0, opt, oval_first ? PipeShape::Oval : PipeShape::Round, prior);
+  if (!first.ok) return first;
+  if (!oval_first && !oval_worth_trying(points, z0, first)) return first;
+  const CylinderFit second = oval_first
+                                 ? continue_as(points, z0, opt, first, PipeShape::Round, prior)
+                                 : continue_as(points, z0, opt, first, PipeShape::Oval, prior);
+  if (!second.ok) return first;
+  const CylinderFit &round = oval_first ? second : first;
+  const CylinderFit &oval = oval_first ? first : second;
+  const double evidence = select_model(points, z0, round, oval, opt);
+  /* BIC alone is not enough: the linearised fit misses the tilt-ovality valley, along which an
+   * oval fit of a round ring can drift (tilt and ovality growing together, pipe_fit.h), and on a
+   * partial ring the 2nd harmonic trades with the radius. The oval model must also cover
+   * 300 deg around the axis and its amplitude be kOvalSignificance sigmas from 0. */
+  bool oval_supported = evidence > 0;
+  if (oval_supported) {
+    PipeFit scratch;
+    double amplitude_error_mm = 0;
+    const std::vector<PointOnWall> wall =
+        estimate_cylinder(points, z0, oval, opt, &scratch, &amplitude_error_mm);
+    const double amplitude_mm = std::hypot(oval.p(kC2), oval.p(kS2));
+    oval_supported = angular_coverage_deg(wall) >= kFullRingCoverageDeg &&
+                     amplitude_mm >= kOvalSignificance * amplitude_error_mm;
+  }
+  CylinderFit kept = oval_supported ? oval : round;
+  kept.oval_evidence = evidence;
+  kept.passes = first.passes + second.passes;
+  kept.warm_start = first.warm_start;
+  return kept;
+}
+
 std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
                                            const CylinderFit &cylinder,
-                                           const PipeFitOptions &opt, PipeFit *fit) {
+                                           const PipeFitOptions &opt, PipeFit *fit,
+                                           double *oval_amplitude_error_mm) {
   const size_t n = points.size();
   const Vec &p = cylinder.p;
   const TiltPrior prior = TiltPrior::from_options(opt);
-  CylinderModel model(z0, opt.shape);
-  const std::vector<int> active = prior.active_params(opt.shape);
+  const PipeShape shape = cylinder.shape;
+  CylinderModel model(z0, shape);
+  const std::vector<int> active = prior.active_params(shape);
   const int m = int(active.size());
 
   model.set(p);
@@ -662,6 +940,7 @@ std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &p
   const double scale = robust_scale(residual, opt.min_scale_mm);
   std::vector<PointOnWall> wall(n);
   Mat h = Mat::Zero();
+  double hh[kParams][kParams] = {};
   double wsum = 0, wsse = 0;
   int inliers = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -672,9 +951,14 @@ std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &p
     ++inliers;
     wsum += weight;
     wsse += weight * residual[i] * residual[i];
-    h.selfadjointView<Eigen::Upper>().rankUpdate(geo[i].jacobian, weight);
+    const auto &jac = geo[i].jacobian;
+    for (int r = 0; r < kParams; ++r) {
+      const double wj = weight * jac.coeff(r);
+      for (int c = r; c < kParams; ++c) hh[r][c] += wj * jac.coeff(c);
+    }
   }
-  h = h.selfadjointView<Eigen::Upper>();
+  for (int r = 0; r < kParams; ++r)
+    for (int c = 0; c < kParams; ++c) h(r, c) = c >= r ? hh[r][c] : hh[c][r];
   fit->inliers = inliers;
   const double sigma2 = wsse / std::max(1.0, wsum - m);
   const double prior_w = sigma2 * prior.inv_var;
@@ -723,9 +1007,14 @@ std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &p
     }
     fit->tilt_error_deg = std::atan(std::sqrt(std::max(var, 0.0))) / (1 + slope * slope) / kDeg;
   }
-  fit->oval_cos_mm = opt.shape == PipeShape::Oval ? p(kC2) : 0.0;
-  fit->oval_sin_mm = opt.shape == PipeShape::Oval ? p(kS2) : 0.0;
+  fit->oval_cos_mm = shape == PipeShape::Oval ? p(kC2) : 0.0;
+  fit->oval_sin_mm = shape == PipeShape::Oval ? p(kS2) : 0.0;
   fit->sigma_mm = scale;
+  if (oval_amplitude_error_mm)
+    *oval_amplitude_error_mm =
+        shape == PipeShape::Oval
+            ? amplitude_error(p(kC2), p(kS2), variance_of(kC2), variance_of(kS2), covariance_of(kC2, kS2))
+            : 0.0;
   return wall;
 }
 
@@ -733,21 +1022,32 @@ WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radi
   /* D(phi) = rho(phi) + rho(phi + pi) only sees the even harmonics; odd ones (residual offset,
    * trefoil) are fitted so that they do not leak into the even ones on partial rings. */
   std::vector<double> phi, rho;
-  std::array<uint8_t, 72> bins{};
   for (const PointOnWall &p : points) {
     if (p.weight == 0) continue;
     phi.push_back(p.phi);
     rho.push_back(p.distance);
-    bins[size_t(std::clamp(int((p.phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
   }
-  const int covered = std::accumulate(bins.begin(), bins.end(), 0) * 5;
+  const int covered = angular_coverage_deg(points);
   Harmonics wall = fit_harmonics(phi, rho, {}, covered >= 300 ? 4 : 2);
   if (!wall.valid && wall.order > 2) wall = fit_harmonics(phi, rho, {}, 2);
   double dmax = -HUGE_VAL, dmin = HUGE_VAL, amax = 0;
+  double amplitude_error_mm = 0;
+  if (wall.valid)
+    amplitude_error_mm = amplitude_error(wall.c[1], wall.s[1], wall.var_c2, wall.var_s2, wall.cov_c2s2);
   if (wall.valid) {
+    /* D(a) = rho(a) + rho(a + 180 deg) = 2 (a_0 + c_2 cos 2a + s_2 sin 2a + c_4 cos 4a + s_4 sin 4a):
+     * the odd harmonics cancel; cos 2a, sin 2a step by rotation (no trigonometric call per step) */
+    const double c2 = wall.c[1], s2 = wall.s[1];
+    const double c4 = wall.order >= 4 ? wall.c[3] : 0.0, s4 = wall.order >= 4 ? wall.s[3] : 0.0;
+    const double step_c = std::cos(2 * M_PI / 360), step_s = std::sin(2 * M_PI / 360);
+    double cos2 = 1, sin2 = 0;
     for (int k = 0; k < 360; ++k) { /* 0.5 deg steps over half a turn */
       const double a = k * M_PI / 360;
-      const double d = wall(a) + wall(a + M_PI);
+      const double cos4 = cos2 * cos2 - sin2 * sin2, sin4 = 2 * sin2 * cos2;
+      const double d = 2 * (wall.mean + c2 * cos2 + s2 * sin2 + c4 * cos4 + s4 * sin4);
+      const double next = cos2 * step_c - sin2 * step_s;
+      sin2 = sin2 * step_c + cos2 * step_s;
+      cos2 = next;
       if (d > dmax) {
         dmax = d;
         amax = a;
@@ -757,7 +1057,7 @@ WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radi
   } else {
     dmax = dmin = 2 * radius_mm;
   }
-  return {dmax, dmin, amax / kDeg};
+  return {dmax, dmin, amax / kDeg, amplitude_error_mm, covered};
 }
 
 RingRegression ring_regression(const std::vector<const RingPoint *> &points,
@@ -847,7 +1147,7 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
                  const std::vector<double> &sample_angle_deg, bool full_circle,
                  const PipeFitOptions &opt) {
   PipeFit fit;
-  fit.shape = opt.shape;
+  fit.shape = opt.shape == PipeShape::Oval ? PipeShape::Oval : PipeShape::Round;
   fit.samples = samples;
   fit.deviation_mm.assign(size_t(samples), std::numeric_limits<float>::quiet_NaN());
   fit.outlier.assign(size_t(samples), 0);
@@ -880,11 +1180,15 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   const CylinderFit cylinder = fit_cylinder(position, z0, opt);
   fit.iterations = cylinder.passes;
   fit.warm_start = cylinder.warm_start;
+  fit.shape = cylinder.shape;
+  fit.oval_evidence = cylinder.oval_evidence;
   if (!cylinder.ok) {
     fit.reason = cylinder.failure;
     return fit;
   }
-  const std::vector<PointOnWall> wall = estimate_cylinder(position, z0, cylinder, opt, &fit);
+  double oval_amplitude_error_mm = 0;
+  const std::vector<PointOnWall> wall =
+      estimate_cylinder(position, z0, cylinder, opt, &fit, &oval_amplitude_error_mm);
 
   /* per-sample deviation and rejection (current ring) */
   double sse_ring = 0;
@@ -909,6 +1213,12 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   fit.ovality_angle_deg = d.max_angle_deg;
   fit.nominal_diameter_mm = opt.nominal_diameter_mm > 0 ? opt.nominal_diameter_mm : 2 * fit.radius_mm;
   fit.ovality = (d.max_mm - d.min_mm) / fit.nominal_diameter_mm;
+  /* Dmax - Dmin = 4 x the 2nd-harmonic amplitude: its uncertainty from the profile around the
+   * axis, and for the oval model from the cylinder fit too (there c_2, s_2 correlate with the
+   * tilt, pipe_fit.h) */
+  fit.ovality_error =
+      4 * std::max(d.amplitude_error_mm, oval_amplitude_error_mm) / fit.nominal_diameter_mm;
+  fit.ovality_valid = d.covered_deg >= kFullRingCoverageDeg && fit.ovality_error <= kMaxOvalityError;
 
   const RingRegression regression = ring_regression(pts, weight);
   fit.fourier_mm = regression.radius_mm;

@@ -104,11 +104,14 @@ double true_capacity_loss_pct(const Scene &scene, double time_s, double nominal_
   return 100.0 * (1.0 - mean / bins / (nominal_radius * nominal_radius));
 }
 
-/* A ring whose lit points may lie on both sides of an oval stretch's end (its points spread over
- * +-(ovality R / tan alpha) ~ 4 mm of chainage). */
+/* A ring whose lit points may lie on both sides of an oval stretch's end or over its tapers,
+ * where the ovality changes along s (its points spread over +-(ovality R / tan alpha) ~ 4 mm of
+ * chainage). */
 bool near_stretch_end(const SceneParams &p, double s) {
   for (const OvalStretch &o : p.pipe_run.oval_stretches)
-    if (std::abs(s - o.start_mm) < 5 || std::abs(s - o.end_mm) < 5) return true;
+    if ((s > o.start_mm - 5 && s < o.start_mm + o.taper_mm + 5) ||
+        (s > o.end_mm - o.taper_mm - 5 && s < o.end_mm + 5))
+      return true;
   return false;
 }
 
@@ -173,7 +176,7 @@ TEST_F(PipeReportRun, RingCsvAgainstTheRingTruthAndTheFit) {
   ASSERT_EQ(fits.size(), size_t(kRings));
   const SceneParams params = scene_params_from_structure(truths[0]);
   const Scene scene(params, 640, 480);
-  int round_rings = 0;
+  int round_rings = 0, oval_rings = 0;
   for (size_t i = 0; i < rings.size(); ++i) {
     const auto &row = rings[i];
     SCOPED_TRACE("ring " + row.at("ring"));
@@ -201,6 +204,15 @@ TEST_F(PipeReportRun, RingCsvAgainstTheRingTruthAndTheFit) {
       EXPECT_LE(angle_difference(cell(row, "deepest_angle_deg"), dent_angle), 5.0);
       EXPECT_LE(cell(row, "deepest_deviation_mm"), -0.6 * dent);
     }
+    /* issue 13, the default wall model on a run mixing round and oval stretches: every ring
+     * off the dents within 0.002 of the true ovality and 0.1 mm of the diameter, except over the
+     * stretch's tapers, where the wall's shape changes within the ring's own axial spread
+     * (there: up to 0.8 mm and 0.012, docs/elements/pipereport.md) */
+    if (dent == 0 && !near_stretch_end(params, position)) {
+      EXPECT_NEAR(cell(row, "ovality"), ovality, 0.002) << "true ovality at the ring's chainage";
+      EXPECT_NEAR(cell(row, "diameter_mm"), 118.0, 0.1);
+      if (ovality > 0.03) ++oval_rings;
+    }
     if (ovality == 0 && dent == 0 && !near_stretch_end(params, position)) {
       ++round_rings;
       EXPECT_NEAR(cell(row, "diameter_mm"), 118.0, 0.1);
@@ -209,6 +221,7 @@ TEST_F(PipeReportRun, RingCsvAgainstTheRingTruthAndTheFit) {
     }
   }
   EXPECT_GT(round_rings, 30);
+  EXPECT_GE(oval_rings, 6) << "rings in the oval stretch at more than 3 % ovality";
 }
 
 /* A PNG's pixels, from a file or from base64 text. */

@@ -412,6 +412,38 @@ TEST(ScenePipe, RunWithDentsAndAnOvalStretchAtKnownPositions) {
   EXPECT_THROW(q.load_scene_file(path), CalibrationError);
 }
 
+/* A tapered stretch: the ovality rises as a raised cosine over taper_mm inside each end (the
+ * formula of scene.h written out), the wall is continuous at the ends, the taper travels in the
+ * truth structure, and a taper longer than half the stretch is refused. */
+TEST(ScenePipe, TaperedOvalStretchRisesAsARaisedCosine) {
+  test::TempDir dir;
+  const std::string path = dir.file("taper.yaml");
+  std::ofstream(path) << "%YAML:1.0\n---\nscene: pipe\n"
+                         "oval-stretches:\n"
+                         "  - { ovality: 0.04, angle_deg: 30, start_mm: 300, end_mm: 360, taper_mm: 20 }\n";
+  SceneParams p = SceneParams::defaults(SceneKind::Pipe);
+  p.load_scene_file(path);
+  const double expected[][2] = {{299.9, 0}, {300, 0}, {305, 0.02 * (1 - std::cos(M_PI / 4))},
+                                {310, 0.02}, {320, 0.04}, {330, 0.04}, {350, 0.02}, {359.99, 0},
+                                {360, 0}};
+  for (const auto &e : expected) {
+    double angle = 0;
+    EXPECT_NEAR(p.pipe_ovality_at(e[0], &angle), e[1], 1e-5) << "s = " << e[0];
+  }
+  const Scene scene(p, 640, 480);
+  EXPECT_NEAR(scene.pipe_wall_radius(30 * kDeg, 300.01), scene.pipe_wall_radius(30 * kDeg, 299.99), 1e-4);
+  EXPECT_NEAR(scene.pipe_wall_radius(30 * kDeg, 320), 59 * 1.02, 1e-9);
+  GstStructure *s = gst_structure_new_empty("laserscene-truth");
+  scene_params_to_structure(p, s);
+  const SceneParams back = scene_params_from_structure(s);
+  gst_structure_free(s);
+  ASSERT_EQ(back.pipe_run.oval_stretches.size(), 1u);
+  EXPECT_DOUBLE_EQ(back.pipe_run.oval_stretches[0].taper_mm, 20);
+  std::ofstream(path) << "%YAML:1.0\n---\noval-stretches: [ { ovality: 0.1, start_mm: 0, end_mm: 10, taper_mm: 6 } ]\n";
+  SceneParams q;
+  EXPECT_THROW(q.load_scene_file(path), CalibrationError);
+}
+
 TEST(ScenePipe, RenderedRingCentreWithinTwoHundredthsOfAPixel) {
   for (const SceneParams &base : {SceneParams::defaults(SceneKind::Pipe), misaligned_pipe()}) {
     const SceneParams p = noise_free(base);

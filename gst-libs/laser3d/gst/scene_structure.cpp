@@ -122,12 +122,12 @@ void scene_params_to_structure(const SceneParams &params, GstStructure *s) {
     gst_value_array_append_and_take_value(&objects, &v);
   }
   gst_structure_take_value(s, "objects", &objects);
-  /* the run's extra dents (5 values each) and oval stretches (4 values each) */
+  /* the run's extra dents (5 values each) and oval stretches (5 values each) */
   std::vector<double> dents, stretches;
   for (const PipeDent &d : p.pipe_run.dents)
     dents.insert(dents.end(), {d.depth_mm, d.angle_deg, d.width_mm, d.length_mm, d.position_mm});
   for (const OvalStretch &o : p.pipe_run.oval_stretches)
-    stretches.insert(stretches.end(), {o.ovality, o.angle_deg, o.start_mm, o.end_mm});
+    stretches.insert(stretches.end(), {o.ovality, o.angle_deg, o.start_mm, o.end_mm, o.taper_mm});
   set_double_array(s, "dents", dents.data(), int(dents.size()));
   set_double_array(s, "oval-stretches", stretches.data(), int(stretches.size()));
 }
@@ -173,10 +173,11 @@ SceneParams scene_params_from_structure(const GstStructure *s) {
   }
   if (gst_structure_has_field(s, "oval-stretches")) {
     const std::vector<double> st = get_double_array(s, "oval-stretches");
-    if (st.size() % 4)
-      throw std::invalid_argument("laserscene-truth: oval-stretches: 4 values per stretch");
-    for (size_t i = 0; i + 3 < st.size(); i += 4)
-      p.pipe_run.oval_stretches.push_back(OvalStretch{st[i], st[i + 1], st[i + 2], st[i + 3]});
+    if (st.size() % 5)
+      throw std::invalid_argument("laserscene-truth: oval-stretches: 5 values per stretch");
+    for (size_t i = 0; i + 4 < st.size(); i += 5)
+      p.pipe_run.oval_stretches.push_back(
+          OvalStretch{st[i], st[i + 1], st[i + 2], st[i + 3], st[i + 4]});
   }
   const auto poses = PlanePose::parse_list(get_string(s, "plane-poses"));
   if (!poses) throw std::invalid_argument("laserscene-truth: malformed plane-poses");

@@ -1507,7 +1507,10 @@ double SceneParams::pipe_ovality_at(double s_mm, double *angle_deg) const {
   for (const OvalStretch &o : pipe_run.oval_stretches)
     if (s_mm >= o.start_mm && s_mm < o.end_mm) {
       if (angle_deg) *angle_deg = o.angle_deg;
-      return o.ovality;
+      const double inside = std::min(s_mm - o.start_mm, o.end_mm - s_mm);
+      if (!(o.taper_mm > 0) || inside >= o.taper_mm) return o.ovality;
+      const double w = 0.5 * (1 - std::cos(M_PI * inside / o.taper_mm)); /* raised cosine */
+      return pipe.ovality + (o.ovality - pipe.ovality) * w;
     }
   if (angle_deg) *angle_deg = pipe.ovality_angle_deg;
   return pipe.ovality;

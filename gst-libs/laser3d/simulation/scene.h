@@ -117,12 +117,16 @@ struct PipeDent {
 };
 
 /* A stretch of the pipe [start, end) along s where the ovality and its direction replace the
- * pipe's own (a deformed length of an otherwise round pipe); the step is abrupt at both ends. */
+ * pipe's own (a deformed length of an otherwise round pipe). With taper 0 the step is abrupt at
+ * both ends (a step in the wall of up to ovality x R / 2); otherwise the ovality goes from the
+ * pipe's own to the stretch's over `taper` inside each end, as a raised cosine (a smooth
+ * deformation, as a real one is; the direction is the stretch's throughout). */
 struct OvalStretch {
   double ovality = 0;     /* (D_max - D_min) / D_nominal inside the stretch, [0, 0.5] */
   double angle_deg = 0;   /* direction phi of D_max inside the stretch */
   double start_mm = 0;    /* axial start s (inclusive) */
   double end_mm = 0;      /* axial end s (exclusive), > start */
+  double taper_mm = 0;    /* length of each end's transition, [0, (end - start) / 2] */
 };
 
 struct PipeParams {

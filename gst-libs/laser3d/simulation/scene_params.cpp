@@ -542,13 +542,14 @@ void SceneParams::load_scene_file(const std::string &path) {
   if (top.has("oval-stretches")) {
     pipe_run.oval_stretches.clear();
     for (const NodeReader &n : top.list("oval-stretches")) {
-      n.only({"ovality", "angle_deg", "start_mm", "end_mm"});
+      n.only({"ovality", "angle_deg", "start_mm", "end_mm", "taper_mm"});
       OvalStretch o;
       n.real_into("ovality", &o.ovality, 0, 0.5);
       n.real_into("angle_deg", &o.angle_deg, -360, 360);
       n.real_into("start_mm", &o.start_mm, -1e6, 1e6);
       n.real_into("end_mm", &o.end_mm, -1e6, 1e6);
       if (!(o.end_mm > o.start_mm)) n.fail("end_mm", "must be greater than start_mm");
+      if (n.has("taper_mm")) n.real_into("taper_mm", &o.taper_mm, 0, 0.5 * (o.end_mm - o.start_mm));
       pipe_run.oval_stretches.push_back(o);
     }
   }

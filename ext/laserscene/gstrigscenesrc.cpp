@@ -279,24 +279,12 @@ static gboolean gst_rig_scene_src_unlock_stop(GstBaseSrc *src) {
 }
 
 static GstCaps *gst_rig_scene_src_fixate(GstBaseSrc *src, GstCaps *caps) {
-  caps = gst_caps_make_writable(caps);
-  GstStructure *s = gst_caps_get_structure(caps, 0);
-  gst_structure_fixate_field_nearest_int(s, "width", 640);
-  gst_structure_fixate_field_nearest_int(s, "height", 480);
-  gst_structure_fixate_field_nearest_fraction(s, "framerate", 10, 1);
-  gst_structure_fixate_field_string(s, "format", "GRAY8");
-  if (gst_structure_has_field(s, "pixel-aspect-ratio"))
-    gst_structure_fixate_field_nearest_fraction(s, "pixel-aspect-ratio", 1, 1);
-  return GST_BASE_SRC_CLASS(parent_class)->fixate(src, caps);
+  return GST_BASE_SRC_CLASS(parent_class)->fixate(src, fixate_synthetic_video_caps(caps, 10));
 }
 
 static gboolean gst_rig_scene_src_negotiate(GstBaseSrc *src) {
   if (GST_BASE_SRC_CLASS(parent_class)->negotiate(src)) return TRUE;
-  CapsPtr accepted(gst_pad_get_pad_template_caps(GST_BASE_SRC_PAD(src)));
-  CapsPtr wanted(gst_pad_peer_query_caps(GST_BASE_SRC_PAD(src), nullptr));
-  const std::string why = describe_caps_refusal(
-      "rigscenesrc: downstream accepts none of the output formats", wanted.get(), accepted.get());
-  GST_ELEMENT_ERROR(src, CORE, NEGOTIATION, ("%s", why.c_str()), (nullptr));
+  post_source_negotiation_error(GST_ELEMENT(src), GST_BASE_SRC_PAD(src), "rigscenesrc");
   return FALSE;
 }
 

@@ -4,6 +4,27 @@
 
 namespace laser3d {
 
+GstCaps *fixate_synthetic_video_caps(GstCaps *caps, int fps) {
+  caps = gst_caps_make_writable(caps);
+  GstStructure *s = gst_caps_get_structure(caps, 0);
+  gst_structure_fixate_field_nearest_int(s, "width", 640);
+  gst_structure_fixate_field_nearest_int(s, "height", 480);
+  gst_structure_fixate_field_nearest_fraction(s, "framerate", fps, 1);
+  gst_structure_fixate_field_string(s, "format", "GRAY8");
+  if (gst_structure_has_field(s, "pixel-aspect-ratio"))
+    gst_structure_fixate_field_nearest_fraction(s, "pixel-aspect-ratio", 1, 1);
+  return caps;
+}
+
+void post_source_negotiation_error(GstElement *source, GstPad *srcpad, const char *element) {
+  CapsPtr accepted(gst_pad_get_pad_template_caps(srcpad));
+  CapsPtr wanted(gst_pad_peer_query_caps(srcpad, nullptr));
+  const std::string why = describe_caps_refusal(
+      (std::string(element) + ": downstream accepts none of the output formats").c_str(),
+      wanted.get(), accepted.get());
+  GST_ELEMENT_ERROR(source, CORE, NEGOTIATION, ("%s", why.c_str()), (nullptr));
+}
+
 std::string describe_caps_refusal(const char *what, const GstCaps *got, const GstCaps *accepted) {
   GCharPtr got_text(got ? gst_caps_to_string(got) : g_strdup("(none)"));
   GCharPtr accepted_text(accepted ? gst_caps_to_string(accepted) : g_strdup("(none)"));

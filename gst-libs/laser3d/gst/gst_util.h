@@ -79,6 +79,13 @@ inline std::string string_from_value(const GValue *value) {
  * "<what>: got <caps>; accepted: <template caps>". */
 std::string describe_caps_refusal(const char *what, const GstCaps *got, const GstCaps *accepted);
 
+/* The synthetic video sources' (laserscenesrc, rigscenesrc) caps fixation: 640x480 GRAY8 at
+ * `fps`, square pixels; the caller hands the result to its parent class's fixate. */
+GstCaps *fixate_synthetic_video_caps(GstCaps *caps, int fps);
+/* A source's negotiation failure as one error naming what downstream wants and what the
+ * source's template accepts ("<element>: downstream accepts none of the output formats"). */
+void post_source_negotiation_error(GstElement *source, GstPad *srcpad, const char *element);
+
 /* Exact accept-caps answers that still fail with a clear message. An element's refusal function
  * returns "" for sink caps its set_caps takes, otherwise the one-line reason (naming what is
  * accepted); it must have no side effect, because it also answers ACCEPT_CAPS queries

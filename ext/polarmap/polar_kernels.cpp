@@ -13,6 +13,13 @@
 #else
 #define POLARMAP_HAVE_AVX2_PATH 0
 #endif
+/* NEON intrinsics: AArch64 (always) and ARMv7 built with -mfpu=neon (cross/armhf.ini). */
+#if defined(__ARM_NEON) && (defined(__GNUC__) || defined(__clang__))
+#define POLARMAP_HAVE_NEON_PATH 1
+#include <arm_neon.h>
+#else
+#define POLARMAP_HAVE_NEON_PATH 0
+#endif
 
 namespace polarmap {
 
@@ -219,7 +226,130 @@ bool cpu_has_avx2() {
 }
 #endif
 
-enum class Path { Portable, Avx2, Avx2Gather };
+#if POLARMAP_HAVE_NEON_PATH
+/* NEON: 8 samples per step. Each footprint row's word is loaded straight into a vector lane
+ * (vld1q_lane: no block buffer, no store/reload), the lanes are de-interleaved in registers and
+ * blended with widening multiplies. The arithmetic is the portable blend's, term for term:
+ *   upper = a (256 - fx) + b fx          (exact in 16 bits for 8-bit samples: <= 255 * 256)
+ *   out   = (upper (256 - fy) + lower fy + 2^15) >> 16   (vrshrn: the same rounding)
+ * so the output is bit-identical to bilinear_portable (tests/unit/test_polar_lut.cpp
+ * SimdPathEqualsPortable, tests/cross/test_x86_golden.cpp under qemu). Lane loads carry no
+ * alignment qualifier, so the unaligned words of odd columns are fine on ARMv7 and AArch64. */
+template <int K>
+POLARMAP_INLINE void neon_load_rows(const uint8_t *plane, size_t stride, const uint32_t *offset,
+                                    uint32x4_t &top, uint32x4_t &bottom) {
+  const uint8_t *p = plane + offset[K];
+  top = vld1q_lane_u32(reinterpret_cast<const uint32_t *>(p), top, K & 3);
+  bottom = vld1q_lane_u32(reinterpret_cast<const uint32_t *>(p + stride), bottom, K & 3);
+}
+template <int K>
+POLARMAP_INLINE void neon_load_rows16(const uint8_t *plane, size_t stride, const uint32_t *offset,
+                                      uint16x8_t &top, uint16x8_t &bottom) {
+  const uint8_t *p = plane + offset[K];
+  top = vld1q_lane_u16(reinterpret_cast<const uint16_t *>(p), top, K);
+  bottom = vld1q_lane_u16(reinterpret_cast<const uint16_t *>(p + stride), bottom, K);
+}
+
+/* 8-bit samples: (a, b) of the top row, (c, d) of the bottom row, 8 samples each. */
+POLARMAP_INLINE uint8x8_t neon_blend8(uint8x8_t a, uint8x8_t b, uint8x8_t c, uint8x8_t d,
+                                      uint8x8_t wx, uint8x8_t wy) {
+  /* a (256 - wx) + b wx = a 256 - a wx + b wx, modulo 2^16 (the true value fits) */
+  const uint16x8_t upper = vmlal_u8(vmlsl_u8(vshll_n_u8(a, 8), a, wx), b, wx);
+  const uint16x8_t lower = vmlal_u8(vmlsl_u8(vshll_n_u8(c, 8), c, wx), d, wx);
+  const uint16x8_t wy16 = vmovl_u8(wy);
+  const uint16x8_t iwy16 = vsubq_u16(vdupq_n_u16(256), wy16);
+  uint32x4_t lo = vmull_u16(vget_low_u16(upper), vget_low_u16(iwy16));
+  uint32x4_t hi = vmull_u16(vget_high_u16(upper), vget_high_u16(iwy16));
+  lo = vmlal_u16(lo, vget_low_u16(lower), vget_low_u16(wy16));
+  hi = vmlal_u16(hi, vget_high_u16(lower), vget_high_u16(wy16));
+  return vmovn_u16(vcombine_u16(vrshrn_n_u32(lo, 16), vrshrn_n_u32(hi, 16)));
+}
+
+/* 16-bit samples, 4 at a time: the same sums in 32 bits (exact: <= 65535 * 65536). */
+POLARMAP_INLINE uint16x4_t neon_blend16(uint16x4_t a, uint16x4_t b, uint16x4_t c, uint16x4_t d,
+                                        uint16x4_t wx, uint16x4_t wy) {
+  const uint16x4_t iwx = vsub_u16(vdup_n_u16(256), wx);
+  const uint32x4_t upper = vmlal_u16(vmull_u16(a, iwx), b, wx);
+  const uint32x4_t lower = vmlal_u16(vmull_u16(c, iwx), d, wx);
+  const uint32x4_t wy32 = vmovl_u16(wy);
+  const uint32x4_t iwy32 = vsubq_u32(vdupq_n_u32(256), wy32);
+  return vrshrn_n_u32(vmlaq_u32(vmulq_u32(upper, iwy32), lower, wy32), 16);
+}
+
+/* One step: samples offset[0..7], fractions fx[0..7], fy[0..7] -> out[0..7]. */
+template <LumaLayout L>
+POLARMAP_INLINE void neon_step(const uint8_t *plane, size_t stride, const uint32_t *offset,
+                               const uint8_t *fx, const uint8_t *fy, typename Luma<L>::Out *out) {
+  const uint8x8_t wx = vld1_u8(fx), wy = vld1_u8(fy);
+  if constexpr (L == LumaLayout::Gray8) {
+    /* one 16-bit lane per sample and row: a | b << 8 on top, c | d << 8 below */
+    uint16x8_t top = vdupq_n_u16(0), bottom = vdupq_n_u16(0);
+    neon_load_rows16<0>(plane, stride, offset, top, bottom);
+    neon_load_rows16<1>(plane, stride, offset, top, bottom);
+    neon_load_rows16<2>(plane, stride, offset, top, bottom);
+    neon_load_rows16<3>(plane, stride, offset, top, bottom);
+    neon_load_rows16<4>(plane, stride, offset, top, bottom);
+    neon_load_rows16<5>(plane, stride, offset, top, bottom);
+    neon_load_rows16<6>(plane, stride, offset, top, bottom);
+    neon_load_rows16<7>(plane, stride, offset, top, bottom);
+    vst1_u8(out, neon_blend8(vmovn_u16(top), vshrn_n_u16(top, 8), vmovn_u16(bottom),
+                             vshrn_n_u16(bottom, 8), wx, wy));
+  } else {
+    uint32x4_t top0 = vdupq_n_u32(0), bottom0 = vdupq_n_u32(0);
+    uint32x4_t top1 = vdupq_n_u32(0), bottom1 = vdupq_n_u32(0);
+    neon_load_rows<0>(plane, stride, offset, top0, bottom0);
+    neon_load_rows<1>(plane, stride, offset, top0, bottom0);
+    neon_load_rows<2>(plane, stride, offset, top0, bottom0);
+    neon_load_rows<3>(plane, stride, offset, top0, bottom0);
+    neon_load_rows<4>(plane, stride, offset, top1, bottom1);
+    neon_load_rows<5>(plane, stride, offset, top1, bottom1);
+    neon_load_rows<6>(plane, stride, offset, top1, bottom1);
+    neon_load_rows<7>(plane, stride, offset, top1, bottom1);
+    /* 16-bit halves of the 8 words: [0] the first (low) halves, [1] the second */
+    const uint16x8x2_t t = vuzpq_u16(vreinterpretq_u16_u32(top0), vreinterpretq_u16_u32(top1));
+    const uint16x8x2_t u = vuzpq_u16(vreinterpretq_u16_u32(bottom0), vreinterpretq_u16_u32(bottom1));
+    if constexpr (L == LumaLayout::Gray16) { /* a | b << 16 */
+      const uint16x8_t wx16 = vmovl_u8(wx), wy16 = vmovl_u8(wy);
+      vst1_u16(out, neon_blend16(vget_low_u16(t.val[0]), vget_low_u16(t.val[1]),
+                                 vget_low_u16(u.val[0]), vget_low_u16(u.val[1]),
+                                 vget_low_u16(wx16), vget_low_u16(wy16)));
+      vst1_u16(out + 4, neon_blend16(vget_high_u16(t.val[0]), vget_high_u16(t.val[1]),
+                                     vget_high_u16(u.val[0]), vget_high_u16(u.val[1]),
+                                     vget_high_u16(wx16), vget_high_u16(wy16)));
+    } else if constexpr (L == LumaLayout::Yuy2) { /* Y0 U Y1 V: the low bytes of the halves */
+      vst1_u8(out, neon_blend8(vmovn_u16(t.val[0]), vmovn_u16(t.val[1]), vmovn_u16(u.val[0]),
+                               vmovn_u16(u.val[1]), wx, wy));
+    } else { /* U Y0 V Y1: the high bytes */
+      vst1_u8(out, neon_blend8(vshrn_n_u16(t.val[0], 8), vshrn_n_u16(t.val[1], 8),
+                               vshrn_n_u16(u.val[0], 8), vshrn_n_u16(u.val[1], 8), wx, wy));
+    }
+  }
+}
+
+template <LumaLayout L>
+void bilinear_neon(const uint8_t *plane, size_t stride, const uint32_t *offset, const uint8_t *fx,
+                   const uint8_t *fy, typename Luma<L>::Out *out, int n) {
+  int k = 0;
+  for (; k + 8 <= n; k += 8) neon_step<L>(plane, stride, offset + k, fx + k, fy + k, out + k);
+  const int m = n - k;
+  if (m == 0) return;
+  /* The last 1-7 samples: one more step on copies padded with the last sample (no read past
+   * the run's table entries or the plane), of which m outputs are kept. */
+  uint32_t tail_offset[8];
+  uint8_t tail_fx[8], tail_fy[8];
+  typename Luma<L>::Out tail_out[8];
+  for (int i = 0; i < 8; ++i) {
+    const int j = k + std::min(i, m - 1);
+    tail_offset[i] = offset[j];
+    tail_fx[i] = fx[j];
+    tail_fy[i] = fy[j];
+  }
+  neon_step<L>(plane, stride, tail_offset, tail_fx, tail_fy, tail_out);
+  std::memcpy(out + k, tail_out, size_t(m) * sizeof tail_out[0]);
+}
+#endif
+
+enum class Path { Portable, Avx2, Avx2Gather, Neon };
 
 Path active_path() {
 #if POLARMAP_HAVE_AVX2_PATH
@@ -227,6 +357,11 @@ Path active_path() {
   if (choice == KernelChoice::Portable || !cpu_has_avx2()) return Path::Portable;
   if (choice == KernelChoice::Avx2Gather) return Path::Avx2Gather;
   return Path::Avx2; /* Auto: measured faster than the gathers (docs/benchmarks.md) */
+#elif POLARMAP_HAVE_NEON_PATH
+  /* Auto (and the x86 choices, which this CPU lacks): the intrinsics; Portable: the
+   * auto-vectorised baseline they are checked against */
+  const auto choice = KernelChoice(g_choice.load(std::memory_order_relaxed));
+  return choice == KernelChoice::Portable ? Path::Portable : Path::Neon;
 #else
   return Path::Portable;
 #endif
@@ -260,6 +395,11 @@ void remap_runs(const RemapTable &t, const uint8_t *plane, uint8_t *out, size_t 
     }
     if (path == Path::Avx2) {
       bilinear_portable_avx2<L>(plane, stride, offset, fx, fy, dst, run.length);
+      continue;
+    }
+#elif POLARMAP_HAVE_NEON_PATH
+    if (path == Path::Neon) {
+      bilinear_neon<L>(plane, stride, offset, fx, fy, dst, run.length);
       continue;
     }
 #else
@@ -328,8 +468,9 @@ const char *kernel_path() {
   const Path path = active_path();
   if (path == Path::Avx2) return "avx2";
   if (path == Path::Avx2Gather) return "avx2-gather";
+  if (path == Path::Neon) return "neon";
 #if defined(__aarch64__) || defined(__ARM_NEON)
-  return "neon";
+  return "neon-autovec";
 #elif defined(__SSE2__)
   return "sse2";
 #else

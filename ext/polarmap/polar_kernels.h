@@ -28,10 +28,13 @@
  *
  * Loads: the two horizontally adjacent luma samples of a footprint row are read with one
  * unaligned 16-bit load (GRAY8 planes) or one 32-bit load (YUY2 Y0 U Y1 V, UYVY U Y0 V Y1,
- * GRAY16 two samples), i.e. 2 loads per bilinear sample instead of 4; the byte extraction and
- * the arithmetic are a separate loop over a block that the compiler vectorises (SSE2 / NEON;
- * on x86-64 CPUs with AVX2 a second copy compiled for AVX2 is chosen at run time, and an
- * AVX2-gather kernel is kept for comparison: see docs/benchmarks.md).
+ * GRAY16 two samples), i.e. 2 loads per bilinear sample instead of 4. The portable kernel
+ * gathers the words of a block into a buffer and blends it in a separate loop that the compiler
+ * vectorises (SSE2 / NEON); on x86-64 CPUs with AVX2 a second copy compiled for AVX2 is chosen
+ * at run time, and an AVX2-gather kernel is kept for comparison. On ARM (__ARM_NEON: AArch64,
+ * ARMv7 -mfpu=neon) a NEON intrinsics kernel loads the words straight into vector lanes and
+ * blends 8 samples in registers, with no buffer round trip (docs/benchmarks.md, "polarmap").
+ * Every path gives the portable kernel's output bit for bit.
  */
 #pragma once
 
@@ -104,11 +107,13 @@ inline void remap(const RemapTable &table, const uint8_t *plane, uint8_t *out,
 
 /* Kernel selection (process-wide), for tests and benchmarks. Auto = the fastest measured on
  * this CPU: on x86-64 with AVX2 the portable code compiled for AVX2 (scalar pair loads, 8-lane
- * blend); Avx2Gather = the AVX2 gather kernel; Portable = the baseline build (SSE2 on x86-64,
- * NEON on aarch64, both auto-vectorised). */
+ * blend), on ARM with NEON the NEON intrinsics kernel (lane loads, 8-sample blend);
+ * Avx2Gather = the AVX2 gather kernel; Portable = the baseline build (SSE2 on x86-64, NEON on
+ * ARM, both auto-vectorised). A choice this CPU lacks (Avx2 on ARM) runs what Auto runs. */
 enum class KernelChoice { Auto, Portable, Avx2, Avx2Gather };
 void select_kernels(KernelChoice choice);
-/* Which code path remap() uses now ("avx2", "avx2-gather", "sse2", "neon", "portable"). */
+/* Which code path remap() uses now ("avx2", "avx2-gather", "sse2", "neon" (the intrinsics),
+ * "neon-autovec" (Portable on ARM), "portable"). */
 const char *kernel_path();
 
 }  // namespace polarmap

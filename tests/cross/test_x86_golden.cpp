@@ -11,7 +11,8 @@
  *
  * Bit-identical, where the code promises it (64-bit FNV-1a hashes of the output bytes):
  *  - polarmap's remap kernels (every luma layout, nearest and bilinear, odd sizes and strides),
- *    with every kernel path this CPU has (x86-64: AVX2, AVX2 gather, SSE2; ARM: NEON);
+ *    with every kernel path this CPU has (x86-64: AVX2, AVX2 gather, SSE2; ARM: the NEON
+ *    intrinsics kernel and the auto-vectorised portable one);
  *  - laserpeak's detector, vectorised and reference implementations (every method, both axes,
  *    8 and 16 bit, polar valid ranges, automatic threshold, gap filling);
  *  - multiviewstereo's box sum and best-K combination with the best-plane tracking (adds,

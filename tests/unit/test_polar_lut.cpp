@@ -3,7 +3,7 @@
 /* polarmap LUT builder and kernels against independent double-precision references:
  * position accuracy (vs. 002's double-nearest scheme), analytic-image remap error bound,
  * outside handling and valid ranges, every luma layout bit-identical, strides, 16-bit,
- * SIMD == portable, threads/tiles == single pass, the radial rule and its errors, and a
+ * SIMD (AVX2, AVX2 gather; NEON intrinsics under qemu on ARM) == portable, threads/tiles == single pass, the radial rule and its errors, and a
  * synthetic ring that must land on its predicted row. */
 #include "polar_kernels.h"
 #include "polar_lut.h"

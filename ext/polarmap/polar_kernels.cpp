@@ -238,16 +238,30 @@ bool cpu_has_avx2() {
 template <int K>
 POLARMAP_INLINE void neon_load_rows(const uint8_t *plane, size_t stride, const uint32_t *offset,
                                     uint32x4_t &top, uint32x4_t &bottom) {
-  const uint8_t *p = plane + offset[K];
-  top = vld1q_lane_u32(reinterpret_cast<const uint32_t *>(p), top, K & 3);
-  bottom = vld1q_lane_u32(reinterpret_cast<const uint32_t *>(p + stride), bottom, K & 3);
+  const uint8_t *row = plane + offset[K]; /* p, then p + stride: a post-incremented load */
+  const uint32_t *p = reinterpret_cast<const uint32_t *>(row);
+  const uint32_t *q = reinterpret_cast<const uint32_t *>(row + stride);
+  if constexpr ((K & 3) == 0) { /* the first lane fills the register: no zeroing to copy */
+    top = vld1q_dup_u32(p);
+    bottom = vld1q_dup_u32(q);
+  } else {
+    top = vld1q_lane_u32(p, top, K & 3);
+    bottom = vld1q_lane_u32(q, bottom, K & 3);
+  }
 }
 template <int K>
 POLARMAP_INLINE void neon_load_rows16(const uint8_t *plane, size_t stride, const uint32_t *offset,
                                       uint16x8_t &top, uint16x8_t &bottom) {
-  const uint8_t *p = plane + offset[K];
-  top = vld1q_lane_u16(reinterpret_cast<const uint16_t *>(p), top, K);
-  bottom = vld1q_lane_u16(reinterpret_cast<const uint16_t *>(p + stride), bottom, K);
+  const uint8_t *row = plane + offset[K];
+  const uint16_t *p = reinterpret_cast<const uint16_t *>(row);
+  const uint16_t *q = reinterpret_cast<const uint16_t *>(row + stride);
+  if constexpr (K == 0) {
+    top = vld1q_dup_u16(p);
+    bottom = vld1q_dup_u16(q);
+  } else {
+    top = vld1q_lane_u16(p, top, K);
+    bottom = vld1q_lane_u16(q, bottom, K);
+  }
 }
 
 /* 8-bit samples: (a, b) of the top row, (c, d) of the bottom row, 8 samples each. */
@@ -283,7 +297,7 @@ POLARMAP_INLINE void neon_step(const uint8_t *plane, size_t stride, const uint32
   const uint8x8_t wx = vld1_u8(fx), wy = vld1_u8(fy);
   if constexpr (L == LumaLayout::Gray8) {
     /* one 16-bit lane per sample and row: a | b << 8 on top, c | d << 8 below */
-    uint16x8_t top = vdupq_n_u16(0), bottom = vdupq_n_u16(0);
+    uint16x8_t top, bottom; /* lane 0 fills them */
     neon_load_rows16<0>(plane, stride, offset, top, bottom);
     neon_load_rows16<1>(plane, stride, offset, top, bottom);
     neon_load_rows16<2>(plane, stride, offset, top, bottom);
@@ -295,8 +309,7 @@ POLARMAP_INLINE void neon_step(const uint8_t *plane, size_t stride, const uint32
     vst1_u8(out, neon_blend8(vmovn_u16(top), vshrn_n_u16(top, 8), vmovn_u16(bottom),
                              vshrn_n_u16(bottom, 8), wx, wy));
   } else {
-    uint32x4_t top0 = vdupq_n_u32(0), bottom0 = vdupq_n_u32(0);
-    uint32x4_t top1 = vdupq_n_u32(0), bottom1 = vdupq_n_u32(0);
+    uint32x4_t top0, bottom0, top1, bottom1; /* lanes 0 and 4 fill them */
     neon_load_rows<0>(plane, stride, offset, top0, bottom0);
     neon_load_rows<1>(plane, stride, offset, top0, bottom0);
     neon_load_rows<2>(plane, stride, offset, top0, bottom0);
@@ -329,23 +342,28 @@ POLARMAP_INLINE void neon_step(const uint8_t *plane, size_t stride, const uint32
 template <LumaLayout L>
 void bilinear_neon(const uint8_t *plane, size_t stride, const uint32_t *offset, const uint8_t *fx,
                    const uint8_t *fy, typename Luma<L>::Out *out, int n) {
-  int k = 0;
-  for (; k + 8 <= n; k += 8) neon_step<L>(plane, stride, offset + k, fx + k, fy + k, out + k);
-  const int m = n - k;
-  if (m == 0) return;
-  /* The last 1-7 samples: one more step on copies padded with the last sample (no read past
-   * the run's table entries or the plane), of which m outputs are kept. */
-  uint32_t tail_offset[8];
-  uint8_t tail_fx[8], tail_fy[8];
-  typename Luma<L>::Out tail_out[8];
-  for (int i = 0; i < 8; ++i) {
-    const int j = k + std::min(i, m - 1);
-    tail_offset[i] = offset[j];
-    tail_fx[i] = fx[j];
-    tail_fy[i] = fy[j];
+  if (n >= 8) {
+    int k = 0;
+    for (; k + 8 <= n; k += 8) neon_step<L>(plane, stride, offset + k, fx + k, fy + k, out + k);
+    /* The last 1-7 samples: one step over the run's last 8, overlapping the previous step
+     * (the overlapped outputs are written again with the same values). */
+    if (k < n) neon_step<L>(plane, stride, offset + n - 8, fx + n - 8, fy + n - 8, out + n - 8);
+    return;
   }
-  neon_step<L>(plane, stride, tail_offset, tail_fx, tail_fy, tail_out);
-  std::memcpy(out + k, tail_out, size_t(m) * sizeof tail_out[0]);
+  if (n <= 0) return;
+  /* A run shorter than a step: copies padded with its last sample (no read past the run's
+   * table entries or the plane), of which n outputs are kept. */
+  uint32_t pad_offset[8];
+  uint8_t pad_fx[8], pad_fy[8];
+  typename Luma<L>::Out pad_out[8];
+  for (int i = 0; i < 8; ++i) {
+    const int j = std::min(i, n - 1);
+    pad_offset[i] = offset[j];
+    pad_fx[i] = fx[j];
+    pad_fy[i] = fy[j];
+  }
+  neon_step<L>(plane, stride, pad_offset, pad_fx, pad_fy, pad_out);
+  std::memcpy(out, pad_out, size_t(n) * sizeof pad_out[0]);
 }
 #endif
 

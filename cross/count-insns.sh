@@ -104,7 +104,7 @@ count_arch() (
     }
   else
     build=${CROSS_BUILD_DIR:-build-$arch}
-    [ "$arch" = arm64 ] && qemu=qemu-aarch64 || qemu=qemu-arm
+    if [ "$arch" = arm64 ]; then qemu="qemu-aarch64"; else qemu="qemu-arm"; fi
     [ -x "$build/tests/bench/bench-pipeline" ] || { echo "cross/count-insns.sh: no $build/tests/bench/bench-pipeline (cross/run.sh $arch build)" >&2; exit 1; }
     command -v "$qemu" >/dev/null || { echo "cross/count-insns.sh: $qemu missing (apt-get install qemu-user)" >&2; exit 1; }
     sysroot=$(cross/sysroot.sh "$arch" | tail -n 1)
@@ -132,7 +132,7 @@ count_arch() (
     a=$(count "$build/tests/bench/$program" $args --frames "$F1")
     # shellcheck disable=SC2086
     b=$(count "$build/tests/bench/$program" $args --frames "$F2")
-    [ -n "$a" ] && [ -n "$b" ] || { echo "cross/count-insns.sh: no count for $key on $arch" >&2; exit 1; }
+    if [ -z "$a" ] || [ -z "$b" ]; then echo "cross/count-insns.sh: no count for $key on $arch" >&2; exit 1; fi
     echo "$key $(( (b - a) / (F2 - F1) ))"
     echo "   $arch $key $(( (b - a) / (F2 - F1) ))" >&2
   done

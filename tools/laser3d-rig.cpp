@@ -26,7 +26,9 @@ void usage(FILE *out) {
       "         --preview-port N (5100: camera c on N + c) --preview-size WxH (160x120)\n"
       "         --output DIR (captures) --captures N (0) --interval-ms MS (100) --lead-ms MS (150;\n"
       "         < 0: T already past, captured late)\n"
-      "         --start-after S (3) --linger S (3) --duration S (previews only; 0 = until Ctrl-C)\n"
+      "         --boards N (5: captures start once N boards are ready) --join-timeout S (60: or\n"
+      "         then, with those that are) --start-after S (1: after they are ready)\n"
+      "         --linger S (3) --duration S (previews only; 0 = until Ctrl-C)\n"
       "         --preview-png FILE (the '+' at the end) --display (autovideosink) --report FILE\n"
       "       laser3d-rig board --name NAME --camera 0..4 [options]\n"
       "         --host ADDRESS (127.0.0.1) --control-port N --clock-port N --file-port N\n"
@@ -35,6 +37,7 @@ void usage(FILE *out) {
       "         --controls 'exposure_time_absolute=100,gain=10,...' (v4l2src extra-controls)\n"
       "         --free-running (synthetic camera not triggered) --size WxH (640x480) --fps N (10)\n"
       "         --output DIR (keep a local copy) --velocity VX,VY,VZ (mm/s) --samples N (1)\n"
+      "         --clock-tolerance-us US (1000: ready once the clock is within this of the host's)\n"
       "         --duration S (0 = until Ctrl-C)\n",
       out);
 }
@@ -57,14 +60,18 @@ int host_main(int argc, char **argv) {
       .number("--interval-ms", &o.interval_ms)
       .number("--lead-ms", &o.lead_ms)
       .number("--start-after", &o.start_after_s)
+      .integer("--boards", &o.expect_boards)
+      .number("--join-timeout", &o.join_timeout_s)
       .number("--linger", &o.linger_s)
       .number("--duration", &o.duration_s)
       .text("--preview-png", &o.preview_png)
       .flag("--display", [&o] { o.display = true; })
       .text("--report", &o.report);
   if (const auto status = args.parse(argc, argv)) return *status;
-  if (o.captures < 0 || o.interval_ms < 1 || o.lead_ms < -1000 || o.start_after_s < 0)
-    return args.usage_error("--captures >= 0, --interval-ms >= 1, --lead-ms >= -1000, --start-after >= 0");
+  if (o.captures < 0 || o.interval_ms < 1 || o.lead_ms < -1000 || o.start_after_s < 0 ||
+      o.expect_boards < 1 || o.expect_boards > kRigCameras || o.join_timeout_s <= 0)
+    return args.usage_error("--captures >= 0, --interval-ms >= 1, --lead-ms >= -1000, --start-after >= 0, "
+                            "--boards 1..5, --join-timeout > 0");
   return rig::run_host(o);
 }
 
@@ -101,13 +108,15 @@ int board_main(int argc, char **argv) {
         for (int i = 0; i < 3; ++i) o.velocity[i] = (*n)[size_t(i)];
       })
       .integer("--samples", &o.samples)
+      .number("--clock-tolerance-us", &o.clock_tolerance_us)
       .number("--duration", &o.duration_s);
   if (const auto status = args.parse(argc, argv)) return *status;
   if (!valid_rig_board_name(o.name)) return args.usage_error("--name: 1-32 of [A-Za-z0-9_-]");
   if (o.camera < 0 || o.camera >= kRigCameras) return args.usage_error("--camera: 0..4");
   if (o.fps < 1 || o.fps > 1000 || o.preview_rate <= 0 || o.preview_rate > 1000 ||
-      o.samples < 1 || o.samples > 8)
-    return args.usage_error("--fps 1..1000, --preview-rate (0, 1000], --samples 1..8");
+      o.samples < 1 || o.samples > 8 || !(o.clock_tolerance_us >= 1 && o.clock_tolerance_us <= 1e6))
+    return args.usage_error("--fps 1..1000, --preview-rate (0, 1000], --samples 1..8, "
+                            "--clock-tolerance-us 1..1000000");
   return rig::run_board(o);
 }
 

@@ -53,6 +53,7 @@ struct Pending {
   uint64_t id = 0, t = 0;   /* t: clock time */
   GstClockTime t_run = 0;   /* running time served */
   bool late = false;
+  int64_t lead_at_arrival = 0; /* T - the net clock when the command arrived (ns) */
 };
 
 struct Board {
@@ -74,8 +75,13 @@ struct Board {
   uint64_t malformed = 0, repeated = 0, late = 0, served = 0, send_failures = 0;
 
   std::atomic<int64_t> clock_offset_ns{0}, rtt_ns{0};
+  /* the net clock's error at its last observation: the host's time (the midpoint of the poll's
+   * send and receive times on the host) minus what the clock said then, before the update */
+  std::atomic<int64_t> clock_error_ns{0};
+  std::atomic<int> settled_run{0}; /* consecutive observations within the tolerance */
   std::atomic<bool> clock_synced{false};
   bool ready = false; /* main thread: the pipeline is PLAYING on the shared clock */
+  std::atomic<bool> have_frame{false}; /* a free-running camera has delivered a frame */
 };
 
 GstBusSyncReply on_clock_statistics(GstBus *, GstMessage *message, gpointer data) {
@@ -89,6 +95,15 @@ GstBusSyncReply on_clock_statistics(GstBus *, GstMessage *message, gpointer data
         gst_structure_get_uint64(s, "remote", &remote))
       b.clock_offset_ns = int64_t(remote) - int64_t(local);
     if (gst_structure_get_boolean(s, "synchronised", &synced)) b.clock_synced = synced != FALSE;
+    guint64 lo = 0, hi = 0;
+    if (gst_structure_get_uint64(s, "remote", &remote) &&
+        gst_structure_get_uint64(s, "remote-min-estimate", &lo) &&
+        gst_structure_get_uint64(s, "remote-max-estimate", &hi)) {
+      const int64_t error = int64_t(remote) - (int64_t(lo) + (int64_t(hi) - int64_t(lo)) / 2);
+      b.clock_error_ns = error;
+      const bool within = std::llabs(error) <= int64_t(b.o.clock_tolerance_us * 1000);
+      b.settled_run = within ? b.settled_run + 1 : 0;
+    }
   }
   gst_message_unref(message);
   return GST_BUS_DROP;
@@ -172,12 +187,14 @@ std::vector<OutgoingFile> capture_files(Board &b, const Frame &f, const Pending 
       "  \"capture_minus_t_ns\": %" PRId64 ",\n  \"late\": %s,\n  \"exposure\": %s,\n"
       "  \"width\": %d,\n  \"height\": %d,\n  \"base_ns\": %" PRIu64 ",\n"
       "  \"clock_offset_ns\": %" PRId64 ",\n  \"clock_rtt_ns\": %" PRId64 ",\n"
-      "  \"clock_minus_local_ns\": %" PRId64 ",\n"
-      "  \"subject_mm\": [%.9g, %.9g, %.9g]\n}\n",
+      "  \"clock_error_ns\": %" PRId64 ",\n"
+      "  \"clock_minus_local_ns\": %" PRId64 ",\n  \"lead_at_arrival_ns\": %" PRId64 ",\n"
+      "  \"subject_mm\": [%.17g, %.17g, %.17g]\n}\n",
       p.id, b.o.name.c_str(), b.o.camera, p.t, uint64_t(b.base + f.pts), uint64_t(f.duration),
       int64_t(b.base + f.pts) - int64_t(p.t), p.late ? "true" : "false",
       b.o.device.empty() ? "null" : exposure_of(b.o.controls).c_str(), f.width, f.height,
-      uint64_t(b.base), int64_t(b.clock_offset_ns), int64_t(b.rtt_ns), clock_error,
+      uint64_t(b.base), int64_t(b.clock_offset_ns), int64_t(b.rtt_ns), int64_t(b.clock_error_ns),
+      clock_error, p.lead_at_arrival,
       f.subject[0], f.subject[1], f.subject[2]);
   OutgoingFile sidecar{stem + ".json", std::vector<uint8_t>(json, json + std::strlen(json))};
   return {pgm, sidecar};
@@ -263,6 +280,7 @@ void capture_thread(Board &b) {
       std::lock_guard<std::mutex> lock(b.m);
       if (b.stopping) return;
       if (got) {
+        b.have_frame = true;
         frames.push_back(std::move(f));
         while (frames.size() > 2 && frames.back().pts - frames.front().pts > 2 * GST_SECOND)
           frames.pop_front();
@@ -294,6 +312,7 @@ void handle_capture(Board &b, const RigMessage &m) {
   p.id = m.id;
   p.t = m.t;
   p.late = m.t < now;
+  p.lead_at_arrival = int64_t(m.t) - int64_t(now);
   if (m.t < b.base) {
     b.malformed++;
     std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 " before the base time, ignored\n",
@@ -351,7 +370,9 @@ gboolean send_hello(gpointer data) {
   hello.board = b.o.name;
   hello.camera = b.o.camera;
   hello.port = local_port(b.socket.get());
-  hello.ready = b.ready;
+  /* a free-running camera is ready once its frames flow (a T just past must find its frame); a
+   * triggered one renders on command */
+  hello.ready = b.ready && (b.o.trigger && b.o.device.empty() ? true : bool(b.have_frame));
   send_message(b.socket.get(), b.host_control.get(), hello);
   return G_SOURCE_CONTINUE;
 }
@@ -372,6 +393,35 @@ gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
 gboolean on_stop(gpointer data) {
   g_main_loop_quit(static_cast<Board *>(data)->loop);
   return G_SOURCE_CONTINUE;
+}
+
+/* "Synchronised" is the net clock's first calibration: its rate then comes from a regression
+ * over a few polls 20 ms apart, and on a loaded machine it drifts 10-30 ms off within the next
+ * second (measured: docs/rig.md "Clocks"). A board therefore says ready only once
+ * kSettledObservations polls in a row found the clock within --clock-tolerance-us of the
+ * host's; false after a one-line error when that does not happen within kSettleTimeout. */
+constexpr int kSettledObservations = 8;
+constexpr gint64 kSettleTimeout = 30 * G_USEC_PER_SEC;
+
+bool wait_until_settled(Board &b) {
+  const gint64 start = g_get_monotonic_time();
+  while (b.settled_run < kSettledObservations) {
+    if (g_get_monotonic_time() - start > kSettleTimeout) {
+      std::fprintf(stderr,
+                   "laser3d-rig board %s: clock of %s:%d does not settle within %.0f us of the "
+                   "host's in %d s (last error %" PRId64 " ns, round trip %" PRId64 " ns)\n",
+                   b.o.name.c_str(), b.o.host.c_str(), b.o.clock_port, b.o.clock_tolerance_us,
+                   int(kSettleTimeout / G_USEC_PER_SEC), int64_t(b.clock_error_ns),
+                   int64_t(b.rtt_ns));
+      return false;
+    }
+    g_usleep(10000);
+  }
+  std::fprintf(stderr, "laser3d-rig board %s: clock settled in %.2f s (error %" PRId64
+                       " ns, round trip %" PRId64 " ns)\n",
+               b.o.name.c_str(), double(g_get_monotonic_time() - start) / 1e6,
+               int64_t(b.clock_error_ns), int64_t(b.rtt_ns));
+  return true;
 }
 
 /* Socket, HELLO until BASE, the network clock synchronised; false after a one-line error. */
@@ -404,6 +454,15 @@ bool join_host(Board &b) {
   /* poll often and drop samples with a long round trip: the filter settles in a few seconds */
   g_object_set(b.clock, "minimum-update-interval", guint64(20 * GST_MSECOND), "round-trip-limit",
                guint64(20 * GST_MSECOND), nullptr);
+  /* and keep polling at 10 Hz: once its regression fits well the net clock stretches its polls
+   * to the clock's `timeout` (1 s by default, measured), and then needs 8 s for the 8 polls
+   * wait_until_settled() asks for and tracks a drift only once a second */
+  GstClock *internal = nullptr;
+  g_object_get(b.clock, "internal-clock", &internal, nullptr);
+  if (internal) {
+    g_object_set(internal, "timeout", guint64(100 * GST_MSECOND), nullptr);
+    gst_object_unref(internal);
+  }
   GstBus *stats = gst_bus_new();
   gst_bus_set_sync_handler(stats, on_clock_statistics, &b, nullptr);
   g_object_set(b.clock, "bus", stats, nullptr);
@@ -413,7 +472,7 @@ bool join_host(Board &b) {
                  b.o.name.c_str(), b.o.host.c_str(), b.o.clock_port);
     return false;
   }
-  return true;
+  return wait_until_settled(b);
 }
 
 bool start_pipeline(Board &b) {

@@ -12,6 +12,7 @@
 #include <laser3d/core/atomic_file.h>
 
 #include <glib-unix.h>
+#include <unistd.h>
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 #include <gst/net/gstnet.h>
@@ -21,7 +22,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cinttypes>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -52,6 +55,7 @@ struct CaptureRecord {
   std::map<int, uint64_t> pts;            /* DONE: camera -> frame PTS on the shared clock */
   std::set<int> late;
   std::map<int, std::set<std::string>> files; /* camera -> file names received whole */
+  GstClockTime last_file = 0;             /* host clock when the last file was written */
 };
 
 constexpr GstClockTime kRateWindow = 4 * GST_SECOND;
@@ -76,6 +80,8 @@ struct Host {
   GstElement *previews = nullptr, *display = nullptr, *display_pipeline = nullptr;
   int exit_status = 0;
   uint64_t next_id = 1, commanded = 0;
+  guint join_timer = 0;
+  bool captures_scheduled = false;
 
   std::mutex m; /* everything below */
   std::map<std::string, BoardSeen> boards;
@@ -93,6 +99,9 @@ std::string capture_folder(const Host &h, uint64_t id) {
   return h.o.output + dir;
 }
 
+void schedule_captures(Host &h, const char *why);
+int boards_present(const Host &h);
+
 void handle_hello(Host &h, const RigMessage &m, GSocketAddress *from) {
   GInetAddress *ip = g_inet_socket_address_get_address(G_INET_SOCKET_ADDRESS(from));
   BoardSeen &b = h.boards[m.board];
@@ -109,6 +118,8 @@ void handle_hello(Host &h, const RigMessage &m, GSocketAddress *from) {
   b.address.reset(g_inet_socket_address_new(ip, guint16(m.port)));
   b.last_seen = now(h);
   b.present = true;
+  if (h.o.captures > 0 && boards_present(h) >= h.o.expect_boards)
+    schedule_captures(h, (std::to_string(h.o.expect_boards) + " boards ready").c_str());
 }
 
 void handle_done(Host &h, const RigMessage &m) {
@@ -158,12 +169,46 @@ bool read_line(GInputStream *in, std::string *line) {
   return false;
 }
 
+/* Exactly `size` bytes of `in` into `path`, atomically, 64 KiB at a time (the header's size is
+ * bounded by the protocol but never allocated). False and *error when the stream ends early or
+ * the file cannot be written: the temporary file is removed, any previous `path` stays. */
+bool stream_into_file(GInputStream *in, const std::string &path, uint64_t size, uint64_t *got,
+                      std::string *error) {
+  TemporaryFile file(path);
+  if (!file.open(error)) return false;
+  std::vector<uint8_t> chunk(std::min<uint64_t>(size, 64 << 10));
+  *got = 0;
+  while (*got < size) {
+    const size_t want = size_t(std::min<uint64_t>(chunk.size(), size - *got));
+    gsize n = 0;
+    GError *e = nullptr;
+    const gboolean ok = g_input_stream_read_all(in, chunk.data(), want, &n, nullptr, &e);
+    if (e) g_error_free(e);
+    if (!ok || n != want) {
+      *error = "truncated (" + std::to_string(*got + n) + " of " + std::to_string(size) + " bytes)";
+      return false;
+    }
+    for (size_t done = 0; done < n;) {
+      const ssize_t w = ::write(file.fd(), chunk.data() + done, n - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        *error = path + ": " + std::strerror(errno);
+        return false;
+      }
+      done += size_t(w);
+    }
+    *got += n;
+  }
+  return file.commit(error);
+}
+
 /* A board's file stream: FILE headers and their bytes, each file written atomically into its
  * capture's folder. Anything malformed ends the stream (what was whole stays). */
 void read_file_stream(Host &h, GSocketConnection *connection) {
   GInputStream *in = g_io_stream_get_input_stream(G_IO_STREAM(connection));
   std::string line, error;
   while (read_line(in, &line)) {
+    error.clear();
     const auto m = parse_rig_message(line.data(), line.size(), &error);
     int camera = -1;
     bool known = false;
@@ -171,36 +216,35 @@ void read_file_stream(Host &h, GSocketConnection *connection) {
         m->name.compare(0, 3, "cam") == 0 && m->name[3] >= '0' && m->name[3] < '0' + kRigCameras) {
       camera = m->name[3] - '0';
       std::lock_guard<std::mutex> lock(h.m);
-      known = h.captures.count(m->id) != 0;
+      const auto it = h.captures.find(m->id);
+      known = it != h.captures.end();
+      /* a file received whole is never replaced (a repeated or hostile stream) */
+      if (known && it->second.files.count(camera) && it->second.files.at(camera).count(m->name))
+        error = "capture " + std::to_string(m->id) + " " + m->name + " already received";
+      else if (!known)
+        error = "not a file of a commanded capture";
     }
-    if (!known) {
+    if (!known && error.empty()) error = "not a camN file of a commanded capture";
+    if (!known || !error.empty()) {
       std::lock_guard<std::mutex> lock(h.m);
       h.bad_files++;
-      std::fprintf(stderr, "laser3d-rig host: file stream refused: %s\n",
-                   m ? "not a file of a commanded capture" : error.c_str());
-      return;
-    }
-    std::vector<uint8_t> bytes(m->size);
-    gsize got = 0;
-    if (!g_input_stream_read_all(in, bytes.data(), bytes.size(), &got, nullptr, nullptr) ||
-        got != bytes.size()) {
-      std::lock_guard<std::mutex> lock(h.m);
-      h.bad_files++;
-      std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s truncated (%zu of %zu bytes)\n",
-                   m->id, m->name.c_str(), size_t(got), bytes.size());
+      std::fprintf(stderr, "laser3d-rig host: file stream refused: %s\n", error.c_str());
       return;
     }
     const std::string folder = capture_folder(h, m->id);
     g_mkdir_with_parents(folder.c_str(), 0755);
-    const bool written = write_file_atomically(
-        folder + "/" + m->name,
-        [&bytes](FILE *out) { return std::fwrite(bytes.data(), 1, bytes.size(), out) == bytes.size(); },
-        &error);
+    uint64_t got = 0;
+    if (!stream_into_file(in, folder + "/" + m->name, m->size, &got, &error)) {
+      std::lock_guard<std::mutex> lock(h.m);
+      h.bad_files++;
+      std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s: %s\n", m->id,
+                   m->name.c_str(), error.c_str());
+      return;
+    }
     std::lock_guard<std::mutex> lock(h.m);
-    if (written)
-      h.captures[m->id].files[camera].insert(m->name);
-    else
-      std::fprintf(stderr, "laser3d-rig host: %s\n", error.c_str());
+    CaptureRecord &r = h.captures[m->id];
+    r.files[camera].insert(m->name);
+    r.last_file = std::max(r.last_file, now(h));
   }
 }
 
@@ -269,6 +313,43 @@ gboolean command_capture(gpointer data) {
   if (h.commanded < uint64_t(h.o.captures)) return G_SOURCE_CONTINUE;
   /* the last one: wait `linger` for the boards' files, then stop */
   g_timeout_add(guint(h.o.linger_s * 1000), on_stop, &h);
+  return G_SOURCE_REMOVE;
+}
+
+gboolean start_captures(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  command_capture(data);
+  if (h.o.captures > 1) g_timeout_add(guint(h.o.interval_ms), command_capture, data);
+  return G_SOURCE_REMOVE;
+}
+
+/* The first capture `start_after` after the expected boards are ready (an event: their HELLO
+ * ready=1), or after --join-timeout with those that are (said so). Called with h.m held. */
+void schedule_captures(Host &h, const char *why) {
+  if (h.captures_scheduled) return;
+  h.captures_scheduled = true;
+  if (h.join_timer) g_source_remove(h.join_timer);
+  h.join_timer = 0;
+  std::printf("laser3d-rig host: %s; first capture in %.1f s\n", why, h.o.start_after_s);
+  std::fflush(stdout);
+  g_timeout_add(guint(h.o.start_after_s * 1000), start_captures, &h);
+}
+
+int boards_present(const Host &h) {
+  int n = 0;
+  for (const auto &entry : h.boards) n += entry.second.present;
+  return n;
+}
+
+gboolean on_join_timeout(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  std::lock_guard<std::mutex> lock(h.m);
+  h.join_timer = 0;
+  const std::string why = "only " + std::to_string(boards_present(h)) + " of " +
+                          std::to_string(h.o.expect_boards) + " boards joined within " +
+                          std::to_string(int(h.o.join_timeout_s)) + " s";
+  std::fprintf(stderr, "laser3d-rig host: %s: capturing without the others\n", why.c_str());
+  schedule_captures(h, why.c_str());
   return G_SOURCE_REMOVE;
 }
 
@@ -494,9 +575,11 @@ void report(Host &h) {
     char row[512];
     std::snprintf(row, sizeof row,
                   "%s\n    {\"id\": %" PRIu64 ", \"t_ns\": %" PRIu64 ", \"expected\": [%s], "
-                  "\"done\": [%s], \"files\": [%s], \"late\": %zu, \"spread_ns\": %" PRIu64 "}",
+                  "\"done\": [%s], \"files\": [%s], \"late\": %zu, \"spread_ns\": %" PRIu64 ", "
+                  "\"last_file_after_t_ns\": %" PRId64 "}",
                   first ? "" : ",", entry.first, uint64_t(r.t), expected.c_str(), cams.c_str(),
-                  whole.c_str(), r.late.size(), r.pts.empty() ? 0 : hi - lo);
+                  whole.c_str(), r.late.size(), r.pts.empty() ? 0 : hi - lo,
+                  r.last_file ? int64_t(r.last_file) - int64_t(r.t) : int64_t(0));
     json += row;
     first = false;
   }
@@ -544,14 +627,8 @@ int run_host(const HostOptions &options) {
                 uint64_t(h.base));
     std::fflush(stdout);
     g_timeout_add(500, check_boards, &h);
-    const double first_s = h.o.start_after_s;
     if (h.o.captures > 0) {
-      g_timeout_add(guint(first_s * 1000), [](gpointer d) -> gboolean {
-        Host &hh = *static_cast<Host *>(d);
-        command_capture(d);
-        if (hh.o.captures > 1) g_timeout_add(guint(hh.o.interval_ms), command_capture, d);
-        return G_SOURCE_REMOVE;
-      }, &h);
+      h.join_timer = g_timeout_add(guint(h.o.join_timeout_s * 1000), on_join_timeout, &h);
     } else if (h.o.duration_s > 0) {
       g_timeout_add(guint(h.o.duration_s * 1000), on_stop, &h);
     }

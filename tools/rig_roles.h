@@ -26,6 +26,7 @@ struct BoardOptions {
   double velocity[3] = {0, 0, 0};
   int samples = 1;
   double duration_s = 0;     /* 0: until SIGINT/SIGTERM */
+  double clock_tolerance_us = 1000; /* ready once the net clock is this close to the host's */
 };
 
 struct HostOptions {
@@ -34,7 +35,8 @@ struct HostOptions {
   int captures = 0;          /* captures to command; 0: none (previews only) */
   double interval_ms = 100;  /* between captures */
   double lead_ms = 150;      /* T = now + lead */
-  double start_after_s = 3;  /* first capture after this (boards join, clocks settle) */
+  double start_after_s = 1;  /* first capture this long after expect_boards are ready */
+  double join_timeout_s = 60; /* ... or after this with the boards that are (a warning) */
   double linger_s = 3;       /* after the last capture: wait for files */
   int expect_boards = 5;
   std::string preview_png;   /* write the '+' here (headless) */

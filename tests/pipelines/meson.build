@@ -30,6 +30,7 @@ pipeline_tests = {
   # five triggered boards) is not registered yet: under meson on a loaded machine its captures
   # did not reach the host's folder (cause not found); run it by hand, see docs/rig.md.
   'rig_free_running' : ['laserscene'],
+  'rig_capture' : ['laserscene'],
 }
 pipeline_env = test_env
 pipeline_env.set('LASER3D_PLUGINS', ','.join(enabled_plugins))

@@ -21,17 +21,28 @@ need_plugins laserscene
 need_elements rigscenesrc rtpvrawpay rtpvrawdepay
 command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
-read -r control clock files preview < <(python3 "$(dirname "$0")/rig_ports.py")
 out=$work/captures
-common=(--control-port "$control" --clock-port "$clock" --file-port "$files")
-captures=80
+captures=100
 
-laser3d-rig host "${common[@]}" --preview-port "$preview" --preview-size 80x60 --output "$out" \
-  --captures $captures --interval-ms 100 --lead-ms 150 --start-after 4 --linger 4 \
-  --report "$work/report.json" --preview-png "$work/plus.png" >"$work/host.out" 2>"$work/host.err" &
-host=$!
-pids+=("$host")
-wait_for "$work/host.out" "clock on port" "$host"
+# The host on free ports; chosen ports may be taken by a concurrent test before the host binds
+# them: the host then says so in one line and exits, and the ports are chosen again.
+start_host() {
+  local attempt
+  for attempt in 1 2 3; do
+    read -r control clock files preview < <(python3 "$(dirname "$0")/rig_ports.py")
+    common=(--control-port "$control" --clock-port "$clock" --file-port "$files")
+    laser3d-rig host "${common[@]}" --preview-port "$preview" --preview-size 80x60 --output "$out" \
+      --captures $captures --interval-ms 100 --lead-ms 150 --boards 5 --start-after 1 --linger 4 \
+      --report "$work/report.json" --preview-png "$work/plus.png" >"$work/host.out" 2>"$work/host.err" &
+    host=$!
+    pids+=("$host")
+    while kill -0 "$host" 2>/dev/null && ! grep -q "clock on port" "$work/host.out"; do sleep 0.05; done
+    grep -q "clock on port" "$work/host.out" && return 0
+    grep -Eqi "in use|address already" "$work/host.err" || fail "host did not start: $(cat "$work/host.err")"
+  done
+  fail "no free ports for the host in 3 attempts: $(cat "$work/host.err")"
+}
+start_host
 declare -A board
 start_board() {
   laser3d-rig board --name "b$1" --camera "$1" "${common[@]}" --preview-port $((preview + $1)) \
@@ -56,25 +67,59 @@ for m in [b"", b"L3DRIG/1", b"L3DRIG/1 HELLO board=x", b"\xff" * 600, b"L3DRIG/1
     s.sendto(m, ("127.0.0.1", int(sys.argv[1])))
 ' "$control"
 
-# board 2 dies once ten captures are under way and comes back once the host has declared it
-# missing (2.5 s without its HELLO): events, not sleeps, so a slow start cannot reorder them
-for ((i = 0; i < 1200; i++)); do
-  [ -d "$out/000010" ] && break
-  sleep 0.05
-done
-[ -d "$out/000010" ] || fail "no capture 10 within 60 s: $(cat "$work/host.err") $(tail -n 3 "$work"/b*.log)"
+# wait_for_file PATH: until PATH exists (an event), failing when the host ends first
+wait_for_file() {
+  while [ ! -e "$1" ]; do
+    kill -0 "$host" 2>/dev/null || fail "host ended before $1: $(cat "$work/host.err")"
+    sleep 0.05
+  done
+}
+
+# Board 2 dies once capture 3 is whole and comes back once the host has declared it missing
+# (2.5 s without its HELLO): events, not sleeps, so a slow start cannot reorder them; the
+# restarted board rejoins after its clock settles, well inside the 100 captures (10 s).
+wait_for_file "$out/000003/cam2.json"
 kill -KILL "${board[2]}"
-wait_for "$work/host.err" "board b2 (camera 2) missing" "$host" 30
+wait_for "$work/host.err" "board b2 (camera 2) missing" "$host" 60
 start_board 2
+
+# Hostile file streams for capture 1 on the host's file port (the boards' own arrive beside):
+# a size over the protocol's bound (refused at the header), a file already received whole (never
+# replaced), and a camN.png the host never got, announced at the bound (33 MiB) and cut after
+# 1000 bytes: streamed into a temporary file, so the host's peak memory does not grow by the
+# announced size, and removed.
+hwm() { awk '/^VmHWM/ {print $2}' "/proc/$host/status"; }
+hwm_before=$(hwm)
+python3 - "$files" <<'PYEOF'
+import socket, sys
+def stream(data):
+    s = socket.create_connection(("127.0.0.1", int(sys.argv[1])))
+    s.sendall(data)
+    s.close()
+stream(b"L3DRIG/1 FILE id=1 name=cam0.pgm size=268435456\n")
+stream(b"L3DRIG/1 FILE id=1 name=cam0.json size=10\n0123456789")
+stream(b"L3DRIG/1 FILE id=1 name=cam0.png size=34603008\n" + b"\x89PNG" * 250)
+PYEOF
+wait_for "$work/host.err" "cam0.png: truncated (1000 of 34603008 bytes)" "$host" 30
+wait_for "$work/host.err" "capture 1 cam0.json already received" "$host" 30
+wait_for "$work/host.err" "file cam0.pgm of 268435456 bytes (at most 34603008)" "$host" 30
+hwm_after=$(hwm)
+[ $((hwm_after - hwm_before)) -lt 16384 ] \
+  || fail "the host's peak memory grew by $((hwm_after - hwm_before)) KiB for a cut 33 MiB stream"
+[ ! -e "$out/000001/cam0.png" ] || fail "a truncated stream left $out/000001/cam0.png"
+echo "hostile file streams refused; host peak memory +$((hwm_after - hwm_before)) KiB"
+
 status=0
 wait "$host" || status=$?
 [ "$status" = 0 ] || fail "host exited with status $status: $(cat "$work/host.err")"
 wait "$poller"
 for c in 0 1 2 3 4; do kill -INT "${board[$c]}" 2>/dev/null || true; done
+for c in 0 1 2 3 4; do wait "${board[$c]}" 2>/dev/null || true; done
 cat "$work/host.out"
+grep -h "clock settled" "$work"/b*.log
 
 grep -q "board b2 (camera 2) missing" "$work/host.err" || fail "board 2 not reported missing: $(cat "$work/host.err")"
-grep -q "board b2 (camera 2) rejoined" "$work/host.err" || fail "board 2 did not rejoin: $(cat "$work/host.err")"
+grep -q "board b2 (camera 2) rejoined" "$work/host.err" || fail "board 2 did not rejoin: $(cat "$work/host.err") $(cat "$work/b2.log")"
 read -r opened partial rest < "$work/poll.txt"
 [ "$partial" = 0 ] || fail "the reader opened $partial partial files: $rest"
 [ "$opened" -ge $((captures * 8)) ] || fail "the reader saw only $opened files"
@@ -85,7 +130,9 @@ import json, os, statistics, sys
 report, out, captures = json.load(open(sys.argv[1])), sys.argv[2], int(sys.argv[3])
 base = report['base_ns']
 assert len(report['captures']) == captures, len(report['captures'])
+assert report['bad_files'] == 3, report['bad_files']
 errors = {c: [] for c in range(5)}
+leads, after_t = [], []
 full = reported_missing = after = 0
 gone = False
 for cap in report['captures']:
@@ -108,15 +155,17 @@ for cap in report['captures']:
         t = (side['pts_ns'] - base) / 1e9
         assert abs(side['subject_mm'][0] - 50.0 * t) < 1e-6, (side['subject_mm'], 50.0 * t)
         assert side['subject_mm'][1] == 0 and side['subject_mm'][2] == 405
-        assert side['clock_rtt_ns'] > 0
+        assert side['clock_rtt_ns'] > 0 and abs(side['clock_error_ns']) < 2_000_000, side
         errors[c].append(abs(side['clock_minus_local_ns']))
+        leads.append(side['lead_at_arrival_ns'] / 1e6)
         pts.append(side['pts_ns'])
         pgm = open(os.path.join(folder, 'cam%d.pgm' % c), 'rb').read()
         assert len(pgm) == 13 + 64 * 48 and len(set(pgm[13:])) > 20, 'a rendered face'
+    after_t.append(cap['last_file_after_t_ns'] / 1e6)
     spread = max(pts) - min(pts)
     assert spread < 1_000_000 and cap['spread_ns'] == spread, (cid, spread, cap['spread_ns'])
 assert reported_missing >= 5, 'captures that listed the dead board 2 as missing: %d' % reported_missing
-assert full >= captures // 2, 'captures with all five cameras: %d' % full
+assert full >= 10, 'captures with all five cameras: %d' % full
 assert after >= 5, 'captures after board 2 rejoined: %d' % after
 assert sorted(report['captures'][-1]['files']) == [0, 1, 2, 3, 4]
 for c in range(5):
@@ -124,7 +173,12 @@ for c in range(5):
     med = statistics.median(e)
     print('board %d: clock error |net - host| median %.1f us, max %.1f us over %d captures'
           % (c, med / 1e3, max(e) / 1e3, len(e)))
-    assert med < 1_000_000, 'clock error of board %d: %.3f ms' % (c, med / 1e6)
+    # the boards say ready only once their clocks settled within 1 ms (--clock-tolerance-us);
+    # before that fix, a rejoining board's first captures were 10-34 ms off (docs/rig.md)
+    assert med < 500_000 and max(e) < 2_000_000, 'clock error of board %d: median %.3f, max %.3f ms' % (c, med / 1e6, max(e) / 1e6)
+leads.sort(); after_t.sort()
+print('lead at arrival (T - board clock): min %.1f, median %.1f ms; last file after T: median %.1f, max %.1f ms'
+      % (leads[0], leads[len(leads) // 2], after_t[len(after_t) // 2], after_t[-1]))
 for c, hz in enumerate(report['previews_hz']):
     print('preview cam %d: %.2f Hz' % (c, hz))
     assert hz >= 9.5, 'preview of camera %d at %.2f Hz' % (c, hz)

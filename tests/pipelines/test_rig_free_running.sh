@@ -19,7 +19,7 @@ read -r control clock files preview < <(python3 "$(dirname "$0")/rig_ports.py")
 common=(--control-port "$control" --clock-port "$clock" --file-port "$files")
 out=$work/captures
 laser3d-rig host "${common[@]}" --preview-port "$preview" --preview-size 80x60 --output "$out" \
-  --captures 12 --interval-ms 100 --lead-ms -40 --start-after 4 --linger 3 \
+  --captures 12 --interval-ms 100 --lead-ms -40 --boards 2 --start-after 1 --linger 3 \
   --report "$work/report.json" >"$work/host.out" 2>"$work/host.err" &
 host=$!
 pids+=("$host")

@@ -119,7 +119,9 @@ TEST(RigProtocol, HostileInputIsRefused) {
       "L3DRIG/1 FILE id=1 name=../x size=1",
       "L3DRIG/1 FILE id=1 name=.hidden size=1",
       "L3DRIG/1 FILE id=1 name=a/b size=1",
-      "L3DRIG/1 FILE id=1 name=a size=268435457",
+      "L3DRIG/1 FILE id=1 name=a size=34603009",       /* kRigMaxFileSize + 1 */
+      "L3DRIG/1 FILE id=1 name=cam0.json size=65537",  /* a sidecar over 64 KiB */
+      "L3DRIG/1 FILE id=1 name=a size=268435456",
       "L3DRIG/1 BASE base=1 id=2",
       "L3DRIG/1 BASE\xff base=1",
   };
@@ -139,4 +141,20 @@ TEST(RigProtocol, HostileInputIsRefused) {
   for (size_t n = 0; n + 2 < valid.size(); ++n) EXPECT_FALSE(parse(valid.substr(0, n)).has_value()) << n;
   EXPECT_TRUE(parse(valid).has_value());
   EXPECT_TRUE(parse(valid.substr(0, valid.size() - 1)).has_value());
+}
+
+TEST(RigProtocol, FileSizesAreBoundedByTheirKind) {
+  /* the host streams a file in chunks, but the header's size is still bounded by the largest
+   * file a board sends: a 4096 x 4096 16-bit frame (+ framing), a sidecar of 64 KiB */
+  EXPECT_EQ(rig_max_file_size("cam0.pgm"), kRigMaxFrameBytes + (1u << 20));
+  EXPECT_EQ(rig_max_file_size("cam0.png"), kRigMaxFileSize);
+  EXPECT_EQ(rig_max_file_size("cam0.json"), 65536u);
+  std::string error;
+  const std::string sidecar = "L3DRIG/1 FILE id=3 name=cam0.json size=65536";
+  EXPECT_TRUE(parse_rig_message(sidecar.data(), sidecar.size(), &error).has_value()) << error;
+  const std::string frame = "L3DRIG/1 FILE id=3 name=cam0.pgm size=34603008";
+  EXPECT_TRUE(parse_rig_message(frame.data(), frame.size(), &error).has_value()) << error;
+  const std::string over = "L3DRIG/1 FILE id=3 name=cam0.pgm size=34603009";
+  EXPECT_FALSE(parse_rig_message(over.data(), over.size(), &error).has_value());
+  EXPECT_NE(error.find("at most 34603008"), std::string::npos) << error;
 }

@@ -121,7 +121,7 @@ bool read_values(RigMessage &m, const Field *fields, size_t count, std::string *
     } else if (key == "id") {
       ok = parse_bounded(s, 1, uint64_t(INT64_MAX), &m.id);
     } else if (key == "size") {
-      ok = parse_bounded(s, 0, kRigMaxFileSize, &m.size);
+      ok = parse_u64(s, &m.size); /* bounded by the name's kind below */
     } else if (key == "base") {
       ok = parse_u64(s, &m.base);
     } else if (key == "t") {
@@ -131,6 +131,9 @@ bool read_values(RigMessage &m, const Field *fields, size_t count, std::string *
     }
     if (!ok) return fail(error, "bad value for '" + key + "'");
   }
+  if (m.type == RigMessageType::File && m.size > rig_max_file_size(m.name))
+    return fail(error, "file " + m.name + " of " + std::to_string(m.size) + " bytes (at most " +
+                           std::to_string(rig_max_file_size(m.name)) + ")");
   return true;
 }
 
@@ -159,6 +162,11 @@ bool valid_rig_file_name(const std::string &name) {
   for (char c : name)
     if (!name_char(c) && c != '.') return false;
   return true;
+}
+
+uint64_t rig_max_file_size(const std::string &name) {
+  const size_t n = name.size();
+  return n >= 5 && name.compare(n - 5, 5, ".json") == 0 ? kRigMaxSidecarSize : kRigMaxFileSize;
 }
 
 bool RigMessage::operator==(const RigMessage &o) const {

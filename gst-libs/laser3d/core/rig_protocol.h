@@ -26,7 +26,7 @@
  * missing or repeated key, an unknown key, a key of another type, a number with a sign,
  * leading zeros beyond "0", more digits than fit in 64 bits, a name outside [A-Za-z0-9_-]
  * (file names: also '.', not first) or longer than its bound, a control character, a NUL, a
- * message over kRigMaxMessage bytes, two spaces in a row. IDs are 1..2^63-1; times are ns. */
+ * message over kRigMaxMessage bytes, two spaces in a row, a FILE size over its name's bound. IDs are 1..2^63-1; times are ns. */
 #pragma once
 
 #include <cstddef>
@@ -39,7 +39,13 @@ namespace laser3d {
 inline constexpr size_t kRigMaxMessage = 512;
 inline constexpr size_t kRigMaxBoardName = 32;
 inline constexpr size_t kRigMaxFileName = 64;
-inline constexpr uint64_t kRigMaxFileSize = 256ull << 20; /* 256 MiB: a 16-bit 8K frame fits */
+/* The largest file a board sends (docs/rig.md "Files"): a frame of at most 4096 x 4096 (the
+ * board's --size bound) in 16 bits, with the PGM header or PNG's framing (stored deflate blocks,
+ * one filter byte a row, chunk headers: well under 1 MiB); a sidecar is at most 64 KiB. The host
+ * streams a file into its temporary file in chunks, so a header's size is never allocated. */
+inline constexpr uint64_t kRigMaxFrameBytes = 4096ull * 4096ull * 2ull;
+inline constexpr uint64_t kRigMaxFileSize = kRigMaxFrameBytes + (1ull << 20);
+inline constexpr uint64_t kRigMaxSidecarSize = 64ull << 10;
 inline constexpr int kRigCameras = 5;
 
 enum class RigMessageType { Hello, Base, Capture, Done, File };
@@ -58,7 +64,7 @@ struct RigMessage {
   bool late = false;  /* DONE: T had passed when the command arrived */
   int files = 0;      /* DONE: files sent, 0..16 */
   std::string name;   /* FILE */
-  uint64_t size = 0;  /* FILE: <= kRigMaxFileSize */
+  uint64_t size = 0;  /* FILE: <= rig_max_file_size(name) */
   bool operator==(const RigMessage &o) const;
 };
 
@@ -69,5 +75,7 @@ std::string format_rig_message(const RigMessage &message);
 
 bool valid_rig_board_name(const std::string &name);
 bool valid_rig_file_name(const std::string &name);
+/* The bound of a FILE's size: kRigMaxSidecarSize for a .json name, else kRigMaxFileSize. */
+uint64_t rig_max_file_size(const std::string &name);
 
 }  // namespace laser3d

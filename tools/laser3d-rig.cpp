@@ -23,19 +23,24 @@ void usage(FILE *out) {
   std::fputs(
       "usage: laser3d-rig host [options]\n"
       "         --control-port N (5000) --clock-port N (5001) --file-port N (5002)\n"
-      "         --preview-port N (5100: camera c on N + c) --preview-size WxH (160x120)\n"
+      "         --preview-port N (5100: camera c's RTP on N + c, RTCP on N + 10 + c, receiver\n"
+      "         reports to the board's N + 20 + c) --preview-size WxH (160x120)\n"
+      "         --preview-latency-ms MS (50: the previews' jitter buffers)\n"
       "         --output DIR (captures) --captures N (0) --interval-ms MS (100) --lead-ms MS (150;\n"
       "         < 0: T already past, captured late)\n"
       "         --boards N (5: captures start once N boards are ready) --join-timeout S (60: or\n"
       "         then, with those that are) --start-after S (1: after they are ready)\n"
       "         --linger S (3) --duration S (previews only; 0 = until Ctrl-C)\n"
       "         --preview-png FILE (the '+' at the end) --display (autovideosink) --report FILE\n"
+      "         --png (also camN.png beside each camN.pgm, encoded on the host)\n"
       "       laser3d-rig board --name NAME --camera 0..4 [options]\n"
       "         --host ADDRESS (127.0.0.1) --control-port N --clock-port N --file-port N\n"
-      "         --preview-port N (5100 + camera) --preview-size WxH (160x120) --preview-rate HZ (10)\n"
+      "         --preview-port N (5100 + camera: RTP to N, RTCP to N + 10, receiver reports on\n"
+      "         N + 20) --preview-size WxH (160x120) --preview-rate HZ (10)\n"
       "         --device /dev/videoN (a real camera; default: the synthetic rig camera)\n"
       "         --controls 'exposure_time_absolute=100,gain=10,...' (v4l2src extra-controls)\n"
       "         --free-running (synthetic camera not triggered) --size WxH (640x480) --fps N (10)\n"
+      "         --nearest-frame (free-running: the frame nearest T, not the one containing T)\n"
       "         --output DIR (keep a local copy) --velocity VX,VY,VZ (mm/s) --samples N (1)\n"
       "         --clock-tolerance-us US (1000: ready once the clock is within this of the host's)\n"
       "         --duration S (0 = until Ctrl-C)\n",
@@ -55,6 +60,7 @@ int host_main(int argc, char **argv) {
         o.preview_width = s->first;
         o.preview_height = s->second;
       })
+      .integer("--preview-latency-ms", &o.preview_latency_ms)
       .text("--output", &o.output)
       .integer("--captures", &o.captures)
       .number("--interval-ms", &o.interval_ms)
@@ -66,12 +72,14 @@ int host_main(int argc, char **argv) {
       .number("--duration", &o.duration_s)
       .text("--preview-png", &o.preview_png)
       .flag("--display", [&o] { o.display = true; })
+      .flag("--png", [&o] { o.png = true; })
       .text("--report", &o.report);
   if (const auto status = args.parse(argc, argv)) return *status;
   if (o.captures < 0 || o.interval_ms < 1 || o.lead_ms < -1000 || o.start_after_s < 0 ||
-      o.expect_boards < 1 || o.expect_boards > kRigCameras || o.join_timeout_s <= 0)
+      o.expect_boards < 1 || o.expect_boards > kRigCameras || o.join_timeout_s <= 0 ||
+      o.preview_latency_ms < 0 || o.preview_latency_ms > 10000)
     return args.usage_error("--captures >= 0, --interval-ms >= 1, --lead-ms >= -1000, --start-after >= 0, "
-                            "--boards 1..5, --join-timeout > 0");
+                            "--boards 1..5, --join-timeout > 0, --preview-latency-ms 0..10000");
   return rig::run_host(o);
 }
 
@@ -99,6 +107,7 @@ int board_main(int argc, char **argv) {
       .text("--device", &o.device)
       .text("--controls", &o.controls)
       .flag("--free-running", [&o] { o.trigger = false; })
+      .flag("--nearest-frame", [&o] { o.nearest_frame = true; })
       .text("--size", size("--size", &o.width, &o.height))
       .integer("--fps", &o.fps)
       .text("--output", &o.output)

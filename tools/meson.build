@@ -43,5 +43,6 @@ executable('laser3d-calibrate-rig', 'laser3d-calibrate-rig.cpp', link_with : too
 executable('laser3d-rig', 'laser3d-rig.cpp', 'rig_board.cpp', 'rig_host.cpp', 'rig_net.cpp',
   link_with : tool_args,
   dependencies : [laser3d_dep, gstapp_dep, gstvideo_dep, gstnet_dep, opencv_dep,
+                  dependency('gstreamer-rtp-1.0', version : gst_req),
                   dependency('gio-2.0'), dependency('gio-unix-2.0')],
   install : true)

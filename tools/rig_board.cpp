@@ -23,6 +23,7 @@
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 #include <gst/net/gstnet.h>
+#include <gst/rtp/gstrtcpbuffer.h>
 #include <gst/video/video.h>
 
 #include <sys/stat.h>
@@ -82,6 +83,8 @@ struct Board {
   std::atomic<bool> clock_synced{false};
   bool ready = false; /* main thread: the pipeline is PLAYING on the shared clock */
   std::atomic<bool> have_frame{false}; /* a free-running camera has delivered a frame */
+  std::atomic<uint64_t> receiver_reports{0}; /* RTCP RRs from the host about the preview */
+  std::atomic<int64_t> rtcp_rtt_ns{-1};      /* the round trip the last one carried */
 };
 
 GstBusSyncReply on_clock_statistics(GstBus *, GstMessage *message, gpointer data) {
@@ -123,9 +126,17 @@ std::string pipeline_description(const BoardOptions &o) {
                            ",framerate=" + std::to_string(o.fps) + "/1";
   const std::string preview_caps = "video/x-raw,width=" + std::to_string(o.preview_width) +
                                    ",height=" + std::to_string(o.preview_height);
-  const std::string rtp = "videoconvert ! video/x-raw,format=I420 ! rtpvrawpay ! udpsink host=" +
-                          o.host + " port=" + std::to_string(preview_port) +
-                          " sync=false async=false";
+  /* the preview: one rtpbin, RTP to the host's port P, RTCP sender reports to P + 10 (their
+   * NTP field is the pipeline clock, the shared net clock, at the frame's capture time: the host
+   * reads each frame's capture time from them), the host's receiver reports back on P + 20 */
+  const std::string rb = "rtpbin name=rb ntp-time-source=clock-time rtcp-sync-send-time=false ";
+  const std::string to_host = " sync=false async=false host=" + o.host + " port=";
+  const std::string rtp = "videoconvert ! video/x-raw,format=I420 ! rtpvrawpay ! rb.send_rtp_sink_0 "
+                          "rb.send_rtp_src_0 ! udpsink" + to_host + std::to_string(preview_port) +
+                          " rb.send_rtcp_src_0 ! udpsink" + to_host +
+                          std::to_string(preview_port + 10) + " udpsrc name=rr reuse=false port=" +
+                          std::to_string(preview_port + 20) +
+                          " caps=application/x-rtcp ! rb.recv_rtcp_sink_0 " + rb;
   /* async=false: a triggered camera produces nothing until commanded, and a sink waiting to
    * preroll would hold every other branch (the preview) in PAUSED */
   const std::string capsink = "appsink name=capsink sync=false async=false max-buffers=32 drop=true";
@@ -148,10 +159,25 @@ std::string pipeline_description(const BoardOptions &o) {
 }
 
 /* The frame that serves `p`: triggered, the one rendered for exactly T; free-running, the one
- * whose interval contains T or the first after it. */
-const Frame *frame_for(const std::deque<Frame> &frames, const Pending &p, bool triggered) {
+ * whose interval [PTS, PTS + duration) contains T or the first after it, or (--nearest-frame) the
+ * one whose PTS is nearest T, which needs the first frame at or after T to have arrived (the
+ * phase is then at most half an interval: docs/rig.md "Capture times"). */
+const Frame *frame_for(const std::deque<Frame> &frames, const Pending &p, bool triggered,
+                       bool nearest) {
+  const Frame *before = nullptr;
   for (const Frame &f : frames) {
-    if (triggered ? f.pts == p.t_run : f.pts + f.duration > p.t_run) return &f;
+    if (triggered) {
+      if (f.pts == p.t_run) return &f;
+      continue;
+    }
+    if (nearest) {
+      if (f.pts < p.t_run) {
+        before = &f;
+        continue;
+      }
+      return before && p.t_run - before->pts < f.pts - p.t_run ? before : &f;
+    }
+    if (f.pts + f.duration > p.t_run) return &f;
   }
   return nullptr;
 }
@@ -184,14 +210,17 @@ std::vector<OutgoingFile> capture_files(Board &b, const Frame &f, const Pending 
       json, sizeof json,
       "{\n  \"capture\": %" PRIu64 ",\n  \"board\": \"%s\",\n  \"camera\": %d,\n"
       "  \"t_ns\": %" PRIu64 ",\n  \"pts_ns\": %" PRIu64 ",\n  \"duration_ns\": %" PRIu64 ",\n"
-      "  \"capture_minus_t_ns\": %" PRId64 ",\n  \"late\": %s,\n  \"exposure\": %s,\n"
+      "  \"capture_minus_t_ns\": %" PRId64 ",\n  \"selection\": \"%s\",\n"
+      "  \"late\": %s,\n  \"exposure\": %s,\n"
       "  \"width\": %d,\n  \"height\": %d,\n  \"base_ns\": %" PRIu64 ",\n"
       "  \"clock_offset_ns\": %" PRId64 ",\n  \"clock_rtt_ns\": %" PRId64 ",\n"
       "  \"clock_error_ns\": %" PRId64 ",\n"
       "  \"clock_minus_local_ns\": %" PRId64 ",\n  \"lead_at_arrival_ns\": %" PRId64 ",\n"
       "  \"subject_mm\": [%.17g, %.17g, %.17g]\n}\n",
       p.id, b.o.name.c_str(), b.o.camera, p.t, uint64_t(b.base + f.pts), uint64_t(f.duration),
-      int64_t(b.base + f.pts) - int64_t(p.t), p.late ? "true" : "false",
+      int64_t(b.base + f.pts) - int64_t(p.t),
+      b.o.device.empty() && b.o.trigger ? "triggered" : b.o.nearest_frame ? "nearest" : "containing",
+      p.late ? "true" : "false",
       b.o.device.empty() ? "null" : exposure_of(b.o.controls).c_str(), f.width, f.height,
       uint64_t(b.base), int64_t(b.clock_offset_ns), int64_t(b.rtt_ns), int64_t(b.clock_error_ns),
       clock_error, p.lead_at_arrival,
@@ -236,6 +265,35 @@ void serve(Board &b, const Frame &f, const Pending &p) {
   std::lock_guard<std::mutex> lock(b.m);
   b.served++;
   if (!sent) b.send_failures++;
+}
+
+/* The host's receiver reports on the preview's RTCP port: counted, and the round trip they
+ * carry (RFC 3550 6.4.1: now - LSR - DLSR, in 1/65536 s; the SR's NTP field is the net clock). */
+GstPadProbeReturn on_receiver_report(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  Board &b = *static_cast<Board *>(data);
+  GstBuffer *buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+  if (!buffer || !gst_rtcp_buffer_validate_reduced(buffer)) return GST_PAD_PROBE_OK;
+  GstRTCPBuffer rtcp = GST_RTCP_BUFFER_INIT;
+  if (!gst_rtcp_buffer_map(buffer, GST_MAP_READ, &rtcp)) return GST_PAD_PROBE_OK;
+  GstRTCPPacket packet;
+  for (gboolean more = gst_rtcp_buffer_get_first_packet(&rtcp, &packet); more;
+       more = gst_rtcp_packet_move_to_next(&packet)) {
+    const GstRTCPType type = gst_rtcp_packet_get_type(&packet);
+    if ((type != GST_RTCP_TYPE_RR && type != GST_RTCP_TYPE_SR) ||
+        gst_rtcp_packet_get_rb_count(&packet) == 0)
+      continue;
+    guint32 ssrc, exthighestseq, jitter, lsr, dlsr;
+    guint8 fraction;
+    gint32 lost;
+    gst_rtcp_packet_get_rb(&packet, 0, &ssrc, &fraction, &lost, &exthighestseq, &jitter, &lsr, &dlsr);
+    b.receiver_reports++;
+    if (lsr == 0) continue; /* no sender report received yet */
+    const guint32 now = guint32(ntp_format_of_clock(gst_clock_get_time(b.clock)) >> 16);
+    const guint32 rtt = now - lsr - dlsr;
+    b.rtcp_rtt_ns = int64_t(gst_util_uint64_scale(rtt, GST_SECOND, 65536));
+  }
+  gst_rtcp_buffer_unmap(&rtcp);
+  return GST_PAD_PROBE_OK;
 }
 
 bool pull_frame(Board &b, Frame *out) {
@@ -286,7 +344,7 @@ void capture_thread(Board &b) {
           frames.pop_front();
       }
       for (auto it = b.pending.begin(); it != b.pending.end();) {
-        if (const Frame *match = frame_for(frames, *it, triggered)) {
+        if (const Frame *match = frame_for(frames, *it, triggered, b.o.nearest_frame)) {
           ready.emplace_back(*match, *it);
           it = b.pending.erase(it);
         } else {
@@ -495,6 +553,14 @@ bool start_pipeline(Board &b) {
   b.capture_src = gst_bin_get_by_name(GST_BIN(b.pipeline), "cap");
   b.capsink = GST_APP_SINK(gst_bin_get_by_name(GST_BIN(b.pipeline), "capsink"));
   gst_pipeline_use_clock(GST_PIPELINE(b.pipeline), b.clock);
+  GstElement *rtpbin = gst_bin_get_by_name(GST_BIN(b.pipeline), "rb");
+  set_rtcp_interval(rtpbin, kPreviewRtcpInterval);
+  gst_object_unref(rtpbin);
+  GstElement *rr = gst_bin_get_by_name(GST_BIN(b.pipeline), "rr");
+  GstPad *rr_pad = gst_element_get_static_pad(rr, "src");
+  gst_pad_add_probe(rr_pad, GST_PAD_PROBE_TYPE_BUFFER, on_receiver_report, &b, nullptr);
+  gst_object_unref(rr_pad);
+  gst_object_unref(rr);
   gst_element_set_start_time(b.pipeline, GST_CLOCK_TIME_NONE);
   gst_element_set_base_time(b.pipeline, b.base);
   GstBus *bus = gst_element_get_bus(b.pipeline);
@@ -531,9 +597,11 @@ int run_board(const BoardOptions &options) {
     std::fprintf(stderr,
                  "laser3d-rig board %s: %" PRIu64 " captures served, %" PRIu64 " late, %" PRIu64
                  " repeated ids, %" PRIu64 " malformed commands, %" PRIu64 " not delivered; clock offset %" PRId64
-                 " ns, round trip %" PRId64 " ns\n",
+                 " ns, round trip %" PRId64 " ns; preview RTCP: %" PRIu64
+                 " receiver reports from the host, round trip %.3f ms\n",
                  b.o.name.c_str(), b.served, b.late, b.repeated, b.malformed, b.send_failures,
-                 int64_t(b.clock_offset_ns), int64_t(b.rtt_ns));
+                 int64_t(b.clock_offset_ns), int64_t(b.rtt_ns), uint64_t(b.receiver_reports),
+                 double(b.rtcp_rtt_ns) / 1e6);
     status = b.exit_status;
   }
   if (b.capture_src) gst_object_unref(b.capture_src);

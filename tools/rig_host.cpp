@@ -16,6 +16,8 @@
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 #include <gst/net/gstnet.h>
+#include <gst/rtp/gstrtcpbuffer.h>
+#include <gst/rtp/gstrtpbuffer.h>
 #include <gst/video/video.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/core/utility.hpp>
@@ -65,6 +67,20 @@ struct Preview {
   GstClockTime last_arrival = GST_CLOCK_TIME_NONE;
   std::deque<GstClockTime> arrivals; /* within kRateWindow of the newest */
   uint64_t frames = 0;
+  /* RTCP: the last sender report maps an RTP time to the shared clock (the board's rtpbin
+   * stamps it with the pipeline clock at the frame's capture time) */
+  bool have_sr = false;
+  GstClockTime sr_clock = 0;
+  guint32 sr_rtp = 0;
+  uint64_t sender_reports = 0;
+  guint32 frame_rtp = 0;       /* RTP time of the frame being depayloaded (its streaming thread) */
+  std::deque<std::pair<GstClockTime, double>> latencies; /* (arrival, ms) within kRateWindow */
+};
+
+struct Host;
+struct ProbeTarget {
+  Host *host = nullptr;
+  int camera = 0;
 };
 
 struct Host {
@@ -87,6 +103,7 @@ struct Host {
   std::map<std::string, BoardSeen> boards;
   std::map<uint64_t, CaptureRecord> captures;
   Preview preview[kRigCameras];
+  ProbeTarget probe_targets[kRigCameras];
   uint64_t malformed = 0, repeated_done = 0, bad_files = 0;
   cv::Mat composite;
 };
@@ -114,6 +131,16 @@ void handle_hello(Host &h, const RigMessage &m, GSocketAddress *from) {
   if (!b.present)
     std::fprintf(stderr, "laser3d-rig host: board %s (camera %d) %s\n", m.board.c_str(), m.camera,
                  b.address ? "rejoined" : "joined");
+  if (!b.present && h.previews) {
+    /* the preview's receiver reports go to where this board is */
+    gchar *text = g_inet_address_to_string(ip);
+    GstElement *rr = gst_bin_get_by_name(GST_BIN(h.previews), ("rr" + std::to_string(m.camera)).c_str());
+    if (rr) {
+      g_object_set(rr, "host", text, nullptr);
+      gst_object_unref(rr);
+    }
+    g_free(text);
+  }
   b.camera = m.camera;
   b.address.reset(g_inet_socket_address_new(ip, guint16(m.port)));
   b.last_seen = now(h);
@@ -202,6 +229,23 @@ bool stream_into_file(GInputStream *in, const std::string &path, uint64_t size, 
   return file.commit(error);
 }
 
+/* --png: camN.png (lossless, the same pixels) beside a camN.pgm just written, atomically. On the
+ * host, not the board: 001 found compression too slow on a Raspberry Pi. False (and *error)
+ * for a file that is not a PGM or cannot be written; nothing for other names. */
+bool write_png_beside(const std::string &pgm, std::string *error) {
+  const size_t n = pgm.size();
+  if (n < 4 || pgm.compare(n - 4, 4, ".pgm") != 0) return true;
+  const cv::Mat image = cv::imread(pgm, cv::IMREAD_UNCHANGED);
+  std::vector<uchar> png;
+  if (image.empty() || !cv::imencode(".png", image, png)) {
+    *error = pgm + ": not a PGM the PNG encoder takes";
+    return false;
+  }
+  return write_file_atomically(
+      pgm.substr(0, n - 4) + ".png",
+      [&png](FILE *f) { return std::fwrite(png.data(), 1, png.size(), f) == png.size(); }, error);
+}
+
 /* A board's file stream: FILE headers and their bytes, each file written atomically into its
  * capture's folder. Anything malformed ends the stream (what was whole stays). */
 void read_file_stream(Host &h, GSocketConnection *connection) {
@@ -241,9 +285,14 @@ void read_file_stream(Host &h, GSocketConnection *connection) {
                    m->name.c_str(), error.c_str());
       return;
     }
+    const bool png = h.o.png && write_png_beside(folder + "/" + m->name, &error);
+    if (h.o.png && !png)
+      std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s: %s\n", m->id,
+                   m->name.c_str(), error.c_str());
     std::lock_guard<std::mutex> lock(h.m);
     CaptureRecord &r = h.captures[m->id];
     r.files[camera].insert(m->name);
+    if (png) r.files[camera].insert(m->name.substr(0, m->name.size() - 4) + ".png");
     r.last_file = std::max(r.last_file, now(h));
   }
 }
@@ -367,6 +416,59 @@ gboolean check_boards(gpointer data) {
   return G_SOURCE_CONTINUE;
 }
 
+/* A new RTP source of a camera's rtpbin (its board started, or restarted): into the funnel. */
+void on_rtp_source(GstElement *, GstPad *pad, gpointer data) {
+  const ProbeTarget &t = *static_cast<const ProbeTarget *>(data);
+  if (!g_str_has_prefix(GST_PAD_NAME(pad), "recv_rtp_src_")) return;
+  GstElement *funnel =
+      gst_bin_get_by_name(GST_BIN(t.host->previews), ("f" + std::to_string(t.camera)).c_str());
+  GstPad *sink = gst_element_request_pad_simple(funnel, "sink_%u");
+  if (gst_pad_link(pad, sink) != GST_PAD_LINK_OK)
+    std::fprintf(stderr, "laser3d-rig host: camera %d: cannot link a new preview source\n", t.camera);
+  gst_object_unref(sink);
+  gst_object_unref(funnel);
+}
+
+/* A camera's RTCP from its board: the sender reports' (NTP, RTP) pairs. */
+GstPadProbeReturn on_sender_report(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  const ProbeTarget &t = *static_cast<const ProbeTarget *>(data);
+  GstBuffer *buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+  if (!buffer || !gst_rtcp_buffer_validate_reduced(buffer)) return GST_PAD_PROBE_OK;
+  GstRTCPBuffer rtcp = GST_RTCP_BUFFER_INIT;
+  if (!gst_rtcp_buffer_map(buffer, GST_MAP_READ, &rtcp)) return GST_PAD_PROBE_OK;
+  GstRTCPPacket packet;
+  for (gboolean more = gst_rtcp_buffer_get_first_packet(&rtcp, &packet); more;
+       more = gst_rtcp_packet_move_to_next(&packet)) {
+    if (gst_rtcp_packet_get_type(&packet) != GST_RTCP_TYPE_SR) continue;
+    guint32 ssrc = 0, rtp = 0, packets = 0, octets = 0;
+    guint64 ntp = 0;
+    gst_rtcp_packet_sr_get_sender_info(&packet, &ssrc, &ntp, &rtp, &packets, &octets);
+    std::lock_guard<std::mutex> lock(t.host->m);
+    Preview &p = t.host->preview[t.camera];
+    p.have_sr = true;
+    p.sr_clock = clock_from_ntp_format(ntp);
+    p.sr_rtp = rtp;
+    p.sender_reports++;
+  }
+  gst_rtcp_buffer_unmap(&rtcp);
+  return GST_PAD_PROBE_OK;
+}
+
+/* The RTP time of each frame, read off its packets before the depayloader (the frame then goes
+ * to on_preview in this same streaming thread). */
+GstPadProbeReturn on_preview_packet(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  const ProbeTarget &t = *static_cast<const ProbeTarget *>(data);
+  GstBuffer *buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+  GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+  if (buffer && gst_rtp_buffer_map(buffer, GST_MAP_READ, &rtp)) {
+    const guint32 ts = gst_rtp_buffer_get_timestamp(&rtp);
+    gst_rtp_buffer_unmap(&rtp);
+    std::lock_guard<std::mutex> lock(t.host->m);
+    t.host->preview[t.camera].frame_rtp = ts;
+  }
+  return GST_PAD_PROBE_OK;
+}
+
 GstFlowReturn on_preview(GstAppSink *sink, gpointer data) {
   Host &h = *static_cast<Host *>(data);
   GstSample *sample = gst_app_sink_pull_sample(sink);
@@ -385,6 +487,14 @@ GstFlowReturn on_preview(GstAppSink *sink, gpointer data) {
     p.last_arrival = now(h);
     p.arrivals.push_back(p.last_arrival);
     while (p.arrivals.front() + kRateWindow < p.last_arrival) p.arrivals.pop_front();
+    if (p.have_sr) {
+      /* end-to-end latency: the host's clock now minus the frame's capture time on the shared
+       * clock (the SR's mapping, 90 kHz RTP clock; a signed difference survives the wrap) */
+      const double capture_ns =
+          double(p.sr_clock) + double(gint32(p.frame_rtp - p.sr_rtp)) * 1e9 / 90000.0;
+      p.latencies.emplace_back(p.last_arrival, (double(p.last_arrival) - capture_ns) / 1e6);
+      while (p.latencies.front().first + kRateWindow < p.last_arrival) p.latencies.pop_front();
+    }
     p.frames++;
     gst_video_frame_unmap(&frame);
   }
@@ -443,20 +553,30 @@ gboolean refresh_composite(gpointer data) {
   return G_SOURCE_CONTINUE;
 }
 
+/* One rtpbin per board (docs/rig.md "Previews"): RTP on P + c, the board's RTCP sender reports
+ * on P + 10 + c, the receiver reports back to the board's P + 20 + c (its address set when it
+ * joins). reuse=false: a port another program holds is an error, not a shared stream. A board
+ * that restarts sends a new RTP source (SSRC), which rtpbin gives a pad of its own: each goes
+ * into the camera's funnel (on_rtp_source), none is left unlinked. */
 std::string preview_pipeline(const HostOptions &o) {
   std::string d;
   for (int c = 0; c < kRigCameras; ++c) {
-    d += "udpsrc port=" + std::to_string(o.preview_port + c) +
+    const std::string n = std::to_string(c);
+    d += "rtpbin name=rb" + n + " latency=" + std::to_string(o.preview_latency_ms) +
+         "  udpsrc name=rtp" + n + " reuse=false port=" + std::to_string(o.preview_port + c) +
          " caps=\"application/x-rtp,media=video,clock-rate=90000,encoding-name=RAW,"
          "sampling=YCbCr-4:2:0,depth=(string)8,width=(string)" + std::to_string(o.preview_width) +
          ",height=(string)" + std::to_string(o.preview_height) +
-         ",colorimetry=(string)BT601-5,payload=96\" ! rtpjitterbuffer latency=50 ! rtpvrawdepay ! "
-         "videoconvert ! video/x-raw,format=GRAY8 ! appsink name=p" + std::to_string(c) +
-         " sync=false async=false max-buffers=2 drop=true emit-signals=true  ";
+         ",colorimetry=(string)BT601-5,payload=96\" ! rb" + n + ".recv_rtp_sink_0"
+         "  udpsrc name=sr" + n + " reuse=false port=" + std::to_string(o.preview_port + 10 + c) +
+         " caps=application/x-rtcp ! rb" + n + ".recv_rtcp_sink_0"
+         "  rb" + n + ".send_rtcp_src_0 ! udpsink name=rr" + n + " host=127.0.0.1 port=" +
+         std::to_string(o.preview_port + 20 + c) + " sync=false async=false"
+         "  funnel name=f" + n + " ! rtpvrawdepay name=d" + n + " ! videoconvert ! video/x-raw,format=GRAY8 ! "
+         "appsink name=p" + n + " sync=false async=false max-buffers=2 drop=true emit-signals=true  ";
   }
   return d;
 }
-
 
 gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
   Host &h = *static_cast<Host *>(data);
@@ -519,9 +639,24 @@ bool start_previews(Host &h) {
     return false;
   }
   for (int c = 0; c < kRigCameras; ++c) {
-    GstElement *sink = gst_bin_get_by_name(GST_BIN(h.previews), ("p" + std::to_string(c)).c_str());
+    const std::string n = std::to_string(c);
+    GstElement *sink = gst_bin_get_by_name(GST_BIN(h.previews), ("p" + n).c_str());
     g_signal_connect(sink, "new-sample", G_CALLBACK(on_preview), &h);
     gst_object_unref(sink);
+    h.probe_targets[c] = {&h, c};
+    auto probe = [&h, c](const std::string &element, const char *pad, GstPadProbeCallback callback) {
+      GstElement *element_ptr = gst_bin_get_by_name(GST_BIN(h.previews), element.c_str());
+      GstPad *p = gst_element_get_static_pad(element_ptr, pad);
+      gst_pad_add_probe(p, GST_PAD_PROBE_TYPE_BUFFER, callback, &h.probe_targets[c], nullptr);
+      gst_object_unref(p);
+      gst_object_unref(element_ptr);
+    };
+    probe("sr" + n, "src", on_sender_report);
+    probe("d" + n, "sink", on_preview_packet);
+    GstElement *rtpbin = gst_bin_get_by_name(GST_BIN(h.previews), ("rb" + n).c_str());
+    set_rtcp_interval(rtpbin, kPreviewRtcpInterval);
+    g_signal_connect(rtpbin, "pad-added", G_CALLBACK(on_rtp_source), &h.probe_targets[c]);
+    gst_object_unref(rtpbin);
   }
   GstBus *bus = gst_element_get_bus(h.previews);
   gst_bus_add_watch(bus, on_bus, &h);
@@ -584,14 +719,35 @@ void report(Host &h) {
     first = false;
   }
   json += "\n  ],\n  \"previews_hz\": [";
+  std::string median_json, max_json, reports_json;
   for (int c = 0; c < kRigCameras; ++c) {
-    char v[32];
-    const double rate = preview_rate(h.preview[c], now(h));
+    const Preview &p = h.preview[c];
+    char v[64];
+    const double rate = preview_rate(p, now(h));
     std::snprintf(v, sizeof v, "%s%.3f", c ? ", " : "", rate);
     json += v;
-    std::printf("preview cam %d: %.2f Hz over the last %.0f s (%" PRIu64 " frames)\n", c, rate,
-                double(kRateWindow) / 1e9, h.preview[c].frames);
+    std::vector<double> ms;
+    for (const auto &l : p.latencies) ms.push_back(l.second);
+    std::sort(ms.begin(), ms.end());
+    const std::string sep = c ? ", " : "";
+    if (ms.empty()) {
+      median_json += sep + "null";
+      max_json += sep + "null";
+    } else {
+      std::snprintf(v, sizeof v, "%.3f", ms[ms.size() / 2]);
+      median_json += sep + v;
+      std::snprintf(v, sizeof v, "%.3f", ms.back());
+      max_json += sep + v;
+    }
+    reports_json += sep + std::to_string(p.sender_reports);
+    std::printf("preview cam %d: %.2f Hz over the last %.0f s (%" PRIu64 " frames), latency "
+                "median %.1f ms, max %.1f ms; %" PRIu64 " RTCP sender reports\n",
+                c, rate, double(kRateWindow) / 1e9, p.frames, ms.empty() ? NAN : ms[ms.size() / 2],
+                ms.empty() ? NAN : ms.back(), p.sender_reports);
   }
+  json += "],\n  \"preview_latency_median_ms\": [" + median_json +
+          "],\n  \"preview_latency_max_ms\": [" + max_json + "],\n  \"sender_reports\": [" +
+          reports_json;
   json += "],\n  \"malformed\": " + std::to_string(h.malformed) + ",\n  \"repeated_done\": " +
           std::to_string(h.repeated_done) + ",\n  \"bad_files\": " + std::to_string(h.bad_files) +
           "\n}\n";

@@ -73,6 +73,14 @@ bool send_message(GSocket *socket, GSocketAddress *to, const RigMessage &message
          gssize(text.size());
 }
 
+void set_rtcp_interval(GstElement *rtpbin, GstClockTime interval) {
+  GObject *session = nullptr;
+  g_signal_emit_by_name(rtpbin, "get-internal-session", 0u, &session);
+  if (!session) return;
+  g_object_set(session, "rtcp-min-interval", guint64(interval), nullptr);
+  g_object_unref(session);
+}
+
 bool send_files(const std::string &host, int port, uint64_t id,
                 const std::vector<OutgoingFile> &files, std::string *error) {
   GPtr<GSocketAddress> address = resolve_address(host, port, error);

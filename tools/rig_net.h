@@ -7,6 +7,7 @@
 #include <laser3d/core/rig_protocol.h>
 
 #include <gio/gio.h>
+#include <gst/gst.h>
 
 #include <memory>
 
@@ -30,6 +31,20 @@ GPtr<GSocketAddress> resolve_address(const std::string &host, int port, std::str
 GPtr<GSocket> bind_udp(int port, std::string *error);
 int local_port(GSocket *socket);
 bool send_message(GSocket *socket, GSocketAddress *to, const RigMessage &message);
+
+/* The previews' RTCP (docs/rig.md "Previews"): reports every second instead of rtpbin's 5 s
+ * minimum, so the host has a sender report (the capture-time mapping) within a second. */
+inline constexpr GstClockTime kPreviewRtcpInterval = GST_SECOND;
+void set_rtcp_interval(GstElement *rtpbin, GstClockTime interval);
+/* With ntp-time-source=clock-time, rtpbin (1.22) writes a sender report's NTP field as the
+ * pipeline clock's time in NTP's 32.32 fixed point without the 1900 epoch (read off the SRs the
+ * boards send): these convert between the two. */
+inline guint64 ntp_format_of_clock(GstClockTime t) {
+  return gst_util_uint64_scale(t, G_GUINT64_CONSTANT(1) << 32, GST_SECOND);
+}
+inline GstClockTime clock_from_ntp_format(guint64 ntp) {
+  return gst_util_uint64_scale(ntp, GST_SECOND, G_GUINT64_CONSTANT(1) << 32);
+}
 
 struct OutgoingFile {
   std::string name;

@@ -19,6 +19,7 @@ struct BoardOptions {
   std::string device;        /* V4L2 device; empty = the synthetic rig camera */
   std::string controls;      /* v4l2src extra-controls for a real camera */
   bool trigger = true;       /* synthetic source: triggered (true) or free-running */
+  bool nearest_frame = false; /* free-running: the frame nearest T, not the one containing T */
   int width = 640, height = 480, fps = 10;
   int preview_width = 160, preview_height = 120;
   double preview_rate = 10;
@@ -42,8 +43,10 @@ struct HostOptions {
   std::string preview_png;   /* write the '+' here (headless) */
   bool display = false;      /* autovideosink */
   std::string report;        /* JSON report file */
+  bool png = false;          /* also write camN.png (lossless, on the host) beside camN.pgm */
   double duration_s = 0;     /* previews only: run this long (0: until signal) */
   int preview_width = 160, preview_height = 120;
+  int preview_latency_ms = 50; /* the previews' jitter buffers */
 };
 
 int run_board(const BoardOptions &options);

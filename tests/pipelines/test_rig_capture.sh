@@ -3,7 +3,8 @@
 # Copyright (C) 2026 The gst-laser3d authors
 # The rig's capture side on loopback (issue 10, docs/rig.md "Capture"): laser3d-rig host and five
 # laser3d-rig board processes with the synthetic rig cameras triggered for the commanded
-# instant, a face moving at 50 mm/s, 80 captures at 10/s. Asserted against the truth:
+# instant, a face moving at 50 mm/s, 100 captures at 10/s once the five boards are ready (their
+# HELLO ready=1, sent once their net clocks settled). Asserted against the truth:
 # - every capture commanded while all five boards run yields five complete PGM + JSON pairs in
 #   one folder; a reader polling the folders while they are written never opens a partial file;
 # - each frame's PTS on the shared clock is the commanded T (trigger), so the five capture times
@@ -13,12 +14,16 @@
 #   clock_minus_local_ns is the true error): median well under 1 ms; each reports a round trip;
 # - board 2 killed mid-run is reported missing, the four others deliver every capture meanwhile,
 #   and when restarted it rejoins and delivers again;
-# - every camera's preview reaches the host at >= 9.5 Hz (10 Hz default);
+# - every camera's preview reaches the host at >= 9.5 Hz (10 Hz default), with RTCP both ways: the
+#   boards' sender reports give the host each frame's capture time (end-to-end latency > 0 and
+#   < 100 ms median), the host's receiver reports reach every board (round trip < 100 ms);
+# - hostile file streams (over-size header, a file already received, a cut 33 MiB stream) are
+#   refused without the announced size ever being allocated and without leaving a file;
 # - malformed datagrams sent to the host are counted and ignored.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
 need_plugins laserscene
-need_elements rigscenesrc rtpvrawpay rtpvrawdepay
+need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
 command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
 out=$work/captures
@@ -117,6 +122,16 @@ for c in 0 1 2 3 4; do kill -INT "${board[$c]}" 2>/dev/null || true; done
 for c in 0 1 2 3 4; do wait "${board[$c]}" 2>/dev/null || true; done
 cat "$work/host.out"
 grep -h "clock settled" "$work"/b*.log
+# RTCP the other way: every board got the host's receiver reports about its preview, with the
+# round trip they carry (RFC 3550: now - LSR - DLSR)
+for c in 0 1 2 3 4; do
+  line=$(grep "preview RTCP" "$work/b$c.log" | tail -n 1)
+  [[ "$line" =~ RTCP:\ ([0-9]+)\ receiver\ reports\ from\ the\ host,\ round\ trip\ ([0-9.]+)\ ms ]] \
+    || fail "board $c: no RTCP summary: $(tail -n 3 "$work/b$c.log")"
+  [ "${BASH_REMATCH[1]}" -ge 2 ] || fail "board $c: ${BASH_REMATCH[1]} receiver reports"
+  awk -v r="${BASH_REMATCH[2]}" 'BEGIN { exit !(r > 0 && r < 100) }' || fail "board $c: RTCP round trip ${BASH_REMATCH[2]} ms"
+  echo "board $c: ${BASH_REMATCH[1]} RTCP receiver reports, round trip ${BASH_REMATCH[2]} ms"
+done
 
 grep -q "board b2 (camera 2) missing" "$work/host.err" || fail "board 2 not reported missing: $(cat "$work/host.err")"
 grep -q "board b2 (camera 2) rejoined" "$work/host.err" || fail "board 2 did not rejoin: $(cat "$work/host.err") $(cat "$work/b2.log")"
@@ -125,7 +140,7 @@ read -r opened partial rest < "$work/poll.txt"
 [ "$opened" -ge $((captures * 8)) ] || fail "the reader saw only $opened files"
 echo "reader: $opened files opened while being written, none partial"
 
-python3 - "$work/report.json" "$out" "$captures" <<'PYEOF'
+python3 - "$work/report.json" "$out" "$captures" <<'PYEOF' || { tail -n 5 "$work"/b*.log; fail "capture report: see above"; }
 import json, os, statistics, sys
 report, out, captures = json.load(open(sys.argv[1])), sys.argv[2], int(sys.argv[3])
 base = report['base_ns']
@@ -180,8 +195,15 @@ leads.sort(); after_t.sort()
 print('lead at arrival (T - board clock): min %.1f, median %.1f ms; last file after T: median %.1f, max %.1f ms'
       % (leads[0], leads[len(leads) // 2], after_t[len(after_t) // 2], after_t[-1]))
 for c, hz in enumerate(report['previews_hz']):
-    print('preview cam %d: %.2f Hz' % (c, hz))
+    med, worst = report['preview_latency_median_ms'][c], report['preview_latency_max_ms'][c]
+    print('preview cam %d: %.2f Hz, latency median %.1f ms, max %.1f ms, %d RTCP sender reports'
+          % (c, hz, med, worst, report['sender_reports'][c]))
     assert hz >= 9.5, 'preview of camera %d at %.2f Hz' % (c, hz)
+    # capture (the board's net clock, via its RTCP sender reports) to arrival at the host: after
+    # the capture (clocks agree to < 2 ms, asserted above), and within the ~10 ms loopback needs
+    # plus the scheduling of a loaded machine
+    assert report['sender_reports'][c] >= 3, report['sender_reports']
+    assert 0 < med < 100 and worst < 500, ('preview latency of camera %d' % c, med, worst)
 assert report['malformed'] >= 9, report['malformed']
 print('%d captures: %d with five cameras, %d listing the killed board missing, %d after it '
       'rejoined; %d malformed datagrams ignored' % (captures, full, reported_missing, after,

@@ -15,8 +15,11 @@
 #                           white balance (default below; the names are the kernel's UVC ones:
 #                           check `v4l2-ctl -d DEVICE --list-ctrls` on your camera)
 #          SIZE=WxH (640x480)  FPS=n (10)  PREVIEW_SIZE=WxH (160x120)  PREVIEW_RATE=Hz (10)
+#          NEAREST=1        a free-running camera (DEVICE) gives the frame nearest T (phase at
+#                           most half an interval) instead of the frame containing T
 #          VELOCITY=vx,vy,vz   the synthetic subject's velocity, mm/s (0,0,0)
-#          CONTROL_PORT CLOCK_PORT FILE_PORT (5000 5001 5002)  PREVIEW_PORT (5100 + CAMERA)
+#          CONTROL_PORT CLOCK_PORT FILE_PORT (5000 5001 5002)  PREVIEW_PORT (5100 + CAMERA:
+#                           RTP to it, RTCP to +10, the host's receiver reports on +20)
 #          DURATION=s       stop after this long (0: at Ctrl-C)
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
@@ -37,6 +40,7 @@ args=(board --name "${NAME:-board$CAMERA}" --camera "$CAMERA" --host "${HOST:-12
 [ $# -ge 1 ] && args+=(--output "$1")
 if [ -n "${DEVICE:-}" ]; then
   args+=(--device "$DEVICE" --controls "$CONTROLS")
+  [ "${NEAREST:-0}" = 1 ] && args+=(--nearest-frame)
 else
   args+=(--velocity "${VELOCITY:-0,0,0}")
 fi

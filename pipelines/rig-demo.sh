@@ -7,7 +7,7 @@
 # Usage:   ./pipelines/rig-demo.sh [OUT]        (inside `meson devenv -C build -w .`; OUT: rig-demo)
 # Env:     CAPTURES=n (10)  SIZE=WxH (160x120: the full resolution here, 5 renderers share this machine)
 #          PREVIEW_SIZE=WxH (160x120)  VELOCITY=vx,vy,vz (5,0,0 mm/s)
-#          BASE_PORT=n      ports BASE_PORT .. BASE_PORT+2 and BASE_PORT+100 .. +104 (15000)
+#          BASE_PORT=n      ports BASE_PORT .. BASE_PORT+2 and BASE_PORT+100 .. +124 (15000)
 #          DISPLAY_PLUS=1   show the '+' live as well
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
@@ -18,8 +18,8 @@ base=${BASE_PORT:-15000}
 export CONTROL_PORT=$base CLOCK_PORT=$((base + 1)) FILE_PORT=$((base + 2)) PREVIEW_PORT=$((base + 100))
 export PREVIEW_SIZE=${PREVIEW_SIZE:-160x120}
 here=$(dirname "$0")
-# the boards join within a few seconds (clock sync, scene set-up) before the first capture
-CAPTURES=${CAPTURES:-10} START_AFTER=${START_AFTER:-5} LINGER=${LINGER:-4} PREVIEW_PNG="$OUT/plus.png" REPORT="$OUT/report.json" \
+# the captures start once the five boards are ready (their clocks settled)
+CAPTURES=${CAPTURES:-10} START_AFTER=${START_AFTER:-1} LINGER=${LINGER:-4} PREVIEW_PNG="$OUT/plus.png" REPORT="$OUT/report.json" \
   "$here/rig-host.sh" "$OUT/captures" &
 host=$!
 boards=()

@@ -271,28 +271,21 @@ void serve(Board &b, const Frame &f, const Pending &p) {
  * carry (RFC 3550 6.4.1: now - LSR - DLSR, in 1/65536 s; the SR's NTP field is the net clock). */
 GstPadProbeReturn on_receiver_report(GstPad *, GstPadProbeInfo *info, gpointer data) {
   Board &b = *static_cast<Board *>(data);
-  GstBuffer *buffer = GST_PAD_PROBE_INFO_BUFFER(info);
-  if (!buffer || !gst_rtcp_buffer_validate_reduced(buffer)) return GST_PAD_PROBE_OK;
-  GstRTCPBuffer rtcp = GST_RTCP_BUFFER_INIT;
-  if (!gst_rtcp_buffer_map(buffer, GST_MAP_READ, &rtcp)) return GST_PAD_PROBE_OK;
-  GstRTCPPacket packet;
-  for (gboolean more = gst_rtcp_buffer_get_first_packet(&rtcp, &packet); more;
-       more = gst_rtcp_packet_move_to_next(&packet)) {
-    const GstRTCPType type = gst_rtcp_packet_get_type(&packet);
+  for_each_rtcp_packet(info, [&b](GstRTCPPacket *packet) {
+    const GstRTCPType type = gst_rtcp_packet_get_type(packet);
     if ((type != GST_RTCP_TYPE_RR && type != GST_RTCP_TYPE_SR) ||
-        gst_rtcp_packet_get_rb_count(&packet) == 0)
-      continue;
+        gst_rtcp_packet_get_rb_count(packet) == 0)
+      return;
     guint32 ssrc, exthighestseq, jitter, lsr, dlsr;
     guint8 fraction;
     gint32 lost;
-    gst_rtcp_packet_get_rb(&packet, 0, &ssrc, &fraction, &lost, &exthighestseq, &jitter, &lsr, &dlsr);
+    gst_rtcp_packet_get_rb(packet, 0, &ssrc, &fraction, &lost, &exthighestseq, &jitter, &lsr, &dlsr);
     b.receiver_reports++;
-    if (lsr == 0) continue; /* no sender report received yet */
+    if (lsr == 0) return; /* no sender report received yet */
     const guint32 now = guint32(ntp_format_of_clock(gst_clock_get_time(b.clock)) >> 16);
     const guint32 rtt = now - lsr - dlsr;
     b.rtcp_rtt_ns = int64_t(gst_util_uint64_scale(rtt, GST_SECOND, 65536));
-  }
-  gst_rtcp_buffer_unmap(&rtcp);
+  });
   return GST_PAD_PROBE_OK;
 }
 
@@ -438,10 +431,7 @@ gboolean send_hello(gpointer data) {
 gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
   Board &b = *static_cast<Board *>(data);
   if (GST_MESSAGE_TYPE(message) == GST_MESSAGE_ERROR) {
-    GError *e = nullptr;
-    gst_message_parse_error(message, &e, nullptr);
-    std::fprintf(stderr, "laser3d-rig board %s: %s\n", b.o.name.c_str(), e ? e->message : "error");
-    if (e) g_error_free(e);
+    std::fprintf(stderr, "laser3d-rig board %s: %s\n", b.o.name.c_str(), error_line(message).c_str());
     b.exit_status = 1;
     g_main_loop_quit(b.loop);
   }

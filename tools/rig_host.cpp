@@ -432,25 +432,18 @@ void on_rtp_source(GstElement *, GstPad *pad, gpointer data) {
 /* A camera's RTCP from its board: the sender reports' (NTP, RTP) pairs. */
 GstPadProbeReturn on_sender_report(GstPad *, GstPadProbeInfo *info, gpointer data) {
   const ProbeTarget &t = *static_cast<const ProbeTarget *>(data);
-  GstBuffer *buffer = GST_PAD_PROBE_INFO_BUFFER(info);
-  if (!buffer || !gst_rtcp_buffer_validate_reduced(buffer)) return GST_PAD_PROBE_OK;
-  GstRTCPBuffer rtcp = GST_RTCP_BUFFER_INIT;
-  if (!gst_rtcp_buffer_map(buffer, GST_MAP_READ, &rtcp)) return GST_PAD_PROBE_OK;
-  GstRTCPPacket packet;
-  for (gboolean more = gst_rtcp_buffer_get_first_packet(&rtcp, &packet); more;
-       more = gst_rtcp_packet_move_to_next(&packet)) {
-    if (gst_rtcp_packet_get_type(&packet) != GST_RTCP_TYPE_SR) continue;
+  for_each_rtcp_packet(info, [&t](GstRTCPPacket *packet) {
+    if (gst_rtcp_packet_get_type(packet) != GST_RTCP_TYPE_SR) return;
     guint32 ssrc = 0, rtp = 0, packets = 0, octets = 0;
     guint64 ntp = 0;
-    gst_rtcp_packet_sr_get_sender_info(&packet, &ssrc, &ntp, &rtp, &packets, &octets);
+    gst_rtcp_packet_sr_get_sender_info(packet, &ssrc, &ntp, &rtp, &packets, &octets);
     std::lock_guard<std::mutex> lock(t.host->m);
     Preview &p = t.host->preview[t.camera];
     p.have_sr = true;
     p.sr_clock = clock_from_ntp_format(ntp);
     p.sr_rtp = rtp;
     p.sender_reports++;
-  }
-  gst_rtcp_buffer_unmap(&rtcp);
+  });
   return GST_PAD_PROBE_OK;
 }
 
@@ -581,10 +574,7 @@ std::string preview_pipeline(const HostOptions &o) {
 gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
   Host &h = *static_cast<Host *>(data);
   if (GST_MESSAGE_TYPE(message) == GST_MESSAGE_ERROR) {
-    GError *e = nullptr;
-    gst_message_parse_error(message, &e, nullptr);
-    std::fprintf(stderr, "laser3d-rig host: %s\n", e ? e->message : "error");
-    if (e) g_error_free(e);
+    std::fprintf(stderr, "laser3d-rig host: %s\n", error_line(message).c_str());
     h.exit_status = 1;
     g_main_loop_quit(h.loop);
   }
@@ -661,7 +651,7 @@ bool start_previews(Host &h) {
   GstBus *bus = gst_element_get_bus(h.previews);
   gst_bus_add_watch(bus, on_bus, &h);
   gst_object_unref(bus);
-  gst_element_set_state(h.previews, GST_STATE_PLAYING);
+  if (!start_playing(h.previews, "laser3d-rig host: preview pipeline")) return false;
   if (h.o.display) {
     const std::string d = "appsrc name=plus is-live=true format=time do-timestamp=true "
                           "caps=video/x-raw,format=GRAY8,width=" + std::to_string(3 * h.o.preview_width) +

@@ -2,6 +2,9 @@
 // Copyright (C) 2026 The gst-laser3d authors
 #include "rig_net.h"
 
+#include <algorithm>
+#include <cstdio>
+
 namespace laser3d::rig {
 
 namespace {
@@ -71,6 +74,45 @@ bool send_message(GSocket *socket, GSocketAddress *to, const RigMessage &message
   const std::string text = format_rig_message(message);
   return g_socket_send_to(socket, to, text.data(), text.size(), nullptr, nullptr) ==
          gssize(text.size());
+}
+
+std::string error_line(GstMessage *error) {
+  GError *e = nullptr;
+  gchar *debug = nullptr;
+  gst_message_parse_error(error, &e, &debug);
+  std::string line = e ? e->message : "error";
+  if (debug) {
+    std::string d = debug; /* "file.c(line): function (): /element/path:\nreason" */
+    std::replace(d.begin(), d.end(), '\n', ' ');
+    const size_t prefix = d.find(" (): ");
+    if (prefix != std::string::npos) d = d.substr(prefix + 5);
+    line += " (" + d + ")";
+  }
+  if (e) g_error_free(e);
+  g_free(debug);
+  return line;
+}
+
+bool start_playing(GstElement *pipeline, const char *who) {
+  if (gst_element_set_state(pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE) return true;
+  GstBus *bus = gst_element_get_bus(pipeline);
+  GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  std::fprintf(stderr, "%s: %s\n", who, m ? error_line(m).c_str() : "cannot start the pipeline");
+  if (m) gst_message_unref(m);
+  gst_object_unref(bus);
+  return false;
+}
+
+void for_each_rtcp_packet(GstPadProbeInfo *info, const std::function<void(GstRTCPPacket *)> &f) {
+  GstBuffer *buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+  if (!buffer || !gst_rtcp_buffer_validate_reduced(buffer)) return;
+  GstRTCPBuffer rtcp = GST_RTCP_BUFFER_INIT;
+  if (!gst_rtcp_buffer_map(buffer, GST_MAP_READ, &rtcp)) return;
+  GstRTCPPacket packet;
+  for (gboolean more = gst_rtcp_buffer_get_first_packet(&rtcp, &packet); more;
+       more = gst_rtcp_packet_move_to_next(&packet))
+    f(&packet);
+  gst_rtcp_buffer_unmap(&rtcp);
 }
 
 void set_rtcp_interval(GstElement *rtpbin, GstClockTime interval) {

@@ -8,6 +8,9 @@
 
 #include <gio/gio.h>
 #include <gst/gst.h>
+#include <gst/rtp/gstrtcpbuffer.h>
+
+#include <functional>
 
 #include <memory>
 
@@ -36,6 +39,9 @@ bool send_message(GSocket *socket, GSocketAddress *to, const RigMessage &message
  * minimum, so the host has a sender report (the capture-time mapping) within a second. */
 inline constexpr GstClockTime kPreviewRtcpInterval = GST_SECOND;
 void set_rtcp_interval(GstElement *rtpbin, GstClockTime interval);
+/* Calls `f` on each packet of the RTCP compound buffer a pad probe sees (nothing when it is not
+ * valid RTCP: the ports are open to anyone). */
+void for_each_rtcp_packet(GstPadProbeInfo *info, const std::function<void(GstRTCPPacket *)> &f);
 /* With ntp-time-source=clock-time, rtpbin (1.22) writes a sender report's NTP field as the
  * pipeline clock's time in NTP's 32.32 fixed point without the 1900 epoch (read off the SRs the
  * boards send): these convert between the two. */
@@ -45,6 +51,13 @@ inline guint64 ntp_format_of_clock(GstClockTime t) {
 inline GstClockTime clock_from_ntp_format(guint64 ntp) {
   return gst_util_uint64_scale(ntp, GST_SECOND, G_GUINT64_CONSTANT(1) << 32);
 }
+
+/* An ERROR message as one line: its text and, in brackets, its debug text on one line (where
+ * udpsrc says which port is in use). */
+std::string error_line(GstMessage *error);
+/* Sets `pipeline` PLAYING; false and one line on stderr (`who`: the program and role) when the
+ * state change fails at once (a port in use, a missing device). */
+bool start_playing(GstElement *pipeline, const char *who);
 
 struct OutgoingFile {
   std::string name;

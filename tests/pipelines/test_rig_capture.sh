@@ -22,6 +22,7 @@
 # - malformed datagrams sent to the host are counted and ignored.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+. "$(dirname "$0")/rig_common.sh"
 need_plugins laserscene
 need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
 command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
@@ -29,25 +30,9 @@ command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 out=$work/captures
 captures=100
 
-# The host on free ports; chosen ports may be taken by a concurrent test before the host binds
-# them: the host then says so in one line and exits, and the ports are chosen again.
-start_host() {
-  local attempt
-  for attempt in 1 2 3; do
-    read -r control clock files preview < <(python3 "$(dirname "$0")/rig_ports.py")
-    common=(--control-port "$control" --clock-port "$clock" --file-port "$files")
-    laser3d-rig host "${common[@]}" --preview-port "$preview" --preview-size 80x60 --output "$out" \
-      --captures $captures --interval-ms 100 --lead-ms 150 --boards 5 --start-after 1 --linger 4 \
-      --report "$work/report.json" --preview-png "$work/plus.png" >"$work/host.out" 2>"$work/host.err" &
-    host=$!
-    pids+=("$host")
-    while kill -0 "$host" 2>/dev/null && ! grep -q "clock on port" "$work/host.out"; do sleep 0.05; done
-    grep -q "clock on port" "$work/host.out" && return 0
-    grep -Eqi "in use|address already" "$work/host.err" || fail "host did not start: $(cat "$work/host.err")"
-  done
-  fail "no free ports for the host in 3 attempts: $(cat "$work/host.err")"
-}
-start_host
+start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 100 \
+  --lead-ms 150 --boards 5 --start-after 1 --linger 4 --report "$work/report.json" \
+  --preview-png "$work/plus.png"
 declare -A board
 start_board() {
   laser3d-rig board --name "b$1" --camera "$1" "${common[@]}" --preview-port $((preview + $1)) \

@@ -13,18 +13,14 @@
 # - the truth moved with each frame's own time (subject at 50 mm/s x (PTS - base)).
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+. "$(dirname "$0")/rig_common.sh"
 need_plugins laserscene
 need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
 command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
-read -r control clock files preview < <(python3 "$(dirname "$0")/rig_ports.py")
-common=(--control-port "$control" --clock-port "$clock" --file-port "$files")
 out=$work/captures
-laser3d-rig host "${common[@]}" --preview-port "$preview" --preview-size 80x60 --output "$out" \
-  --captures 12 --interval-ms 100 --lead-ms -40 --boards 2 --start-after 1 --linger 3 \
-  --report "$work/report.json" --png >"$work/host.out" 2>"$work/host.err" &
-host=$!
-pids+=("$host")
+start_rig_host --preview-size 80x60 --output "$out" --captures 12 --interval-ms 100 --lead-ms -40 \
+  --boards 2 --start-after 1 --linger 3 --report "$work/report.json" --png
 for c in 0 2; do
   # board 0 takes the frame containing T, board 2 the frame nearest T
   selection=(); [ $c = 2 ] && selection=(--nearest-frame)

@@ -7,7 +7,7 @@
 #
 # Usage:   ./pipelines/rig-host.sh [OUT]                   (OUT: captures, default ./captures)
 # Env:     CAPTURES=n       captures to command (0: previews only), INTERVAL_MS=ms (100: 10/s)
-#          LEAD_MS=ms       T = now + LEAD_MS (150), LINGER=s (3)
+#          LEAD_MS=ms       T = now + LEAD_MS (150), LINGER=s (10: at most, for the last files)
 #          BOARDS=n         captures start once n boards are ready (5), START_AFTER=s after that
 #                           (1); JOIN_TIMEOUT=s: or after this with those that are (60)
 #          PNG=1            also camN.png beside each camN.pgm (lossless, encoded on the host)
@@ -23,7 +23,7 @@ refuse_device "the host receives the boards' cameras over the network (run rig-b
 command -v laser3d-rig >/dev/null || die "laser3d-rig not found (run inside meson devenv -C build -w ., or install)"
 args=(host --output "${1:-captures}" --captures "${CAPTURES:-0}" --interval-ms "${INTERVAL_MS:-100}"
       --lead-ms "${LEAD_MS:-150}" --boards "${BOARDS:-5}" --start-after "${START_AFTER:-1}"
-      --join-timeout "${JOIN_TIMEOUT:-60}" --linger "${LINGER:-3}"
+      --join-timeout "${JOIN_TIMEOUT:-60}" --linger "${LINGER:-10}"
       --duration "${DURATION:-0}" --control-port "${CONTROL_PORT:-5000}"
       --clock-port "${CLOCK_PORT:-5001}" --file-port "${FILE_PORT:-5002}"
       --preview-port "${PREVIEW_PORT:-5100}" --preview-size "${PREVIEW_SIZE:-160x120}")

@@ -71,6 +71,7 @@ struct Board {
   std::mutex m;
   std::condition_variable cv;
   std::deque<Pending> pending;
+  std::deque<std::pair<Frame, Pending>> outgoing; /* matched, for the sender thread */
   std::set<uint64_t> seen;
   bool stopping = false;
   uint64_t malformed = 0, repeated = 0, late = 0, served = 0, send_failures = 0;
@@ -244,6 +245,22 @@ void write_local_copy(const Board &b, uint64_t id, const std::vector<OutgoingFil
   }
 }
 
+/* DONE to the host (files = 0: not delivered), counted. */
+void report_done(Board &b, const Pending &p, uint64_t pts, int files) {
+  RigMessage done;
+  done.type = RigMessageType::Done;
+  done.id = p.id;
+  done.board = b.o.name;
+  done.camera = b.o.camera;
+  done.pts = pts;
+  done.late = p.late;
+  done.files = files;
+  send_message(b.socket.get(), b.host_control.get(), done);
+  std::lock_guard<std::mutex> lock(b.m);
+  b.served += files > 0;
+  b.send_failures += files == 0;
+}
+
 void serve(Board &b, const Frame &f, const Pending &p) {
   const std::vector<OutgoingFile> files = capture_files(b, f, p);
   if (!b.o.output.empty()) write_local_copy(b, p.id, files);
@@ -253,18 +270,7 @@ void serve(Board &b, const Frame &f, const Pending &p) {
     std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 ": %s\n", b.o.name.c_str(),
                  p.id, error.c_str());
   }
-  RigMessage done;
-  done.type = RigMessageType::Done;
-  done.id = p.id;
-  done.board = b.o.name;
-  done.camera = b.o.camera;
-  done.pts = b.base + f.pts;
-  done.late = p.late;
-  done.files = sent ? int(files.size()) : 0;
-  send_message(b.socket.get(), b.host_control.get(), done);
-  std::lock_guard<std::mutex> lock(b.m);
-  b.served++;
-  if (!sent) b.send_failures++;
+  report_done(b, p, b.base + f.pts, sent ? int(files.size()) : 0);
 }
 
 /* The host's receiver reports on the preview's RTCP port: counted, and the round trip they
@@ -320,13 +326,20 @@ bool pull_frame(Board &b, Frame *out) {
   return true;
 }
 
+constexpr GstClockTime kFrameWait = 5 * GST_SECOND;
+
+/* Pulls the camera's frames without ever blocking on the network (a frame is only ever dropped
+ * by the appsink when nobody pulls), keeps the last 2 s of them, and hands each pending capture
+ * with its frame to the sender thread. A capture whose frame has not come kFrameWait after T is
+ * reported (DONE with no files), never silently forgotten. */
 void capture_thread(Board &b) {
   std::deque<Frame> frames;
   const bool triggered = b.o.device.empty() && b.o.trigger;
   for (;;) {
     Frame f;
     const bool got = pull_frame(b, &f);
-    std::vector<std::pair<Frame, Pending>> ready;
+    const GstClockTime now_run = gst_clock_get_time(b.clock) - b.base;
+    std::vector<Pending> expired;
     {
       std::lock_guard<std::mutex> lock(b.m);
       if (b.stopping) return;
@@ -338,14 +351,37 @@ void capture_thread(Board &b) {
       }
       for (auto it = b.pending.begin(); it != b.pending.end();) {
         if (const Frame *match = frame_for(frames, *it, triggered, b.o.nearest_frame)) {
-          ready.emplace_back(*match, *it);
+          b.outgoing.emplace_back(*match, *it);
+          it = b.pending.erase(it);
+        } else if (now_run > it->t_run + kFrameWait) {
+          expired.push_back(*it);
           it = b.pending.erase(it);
         } else {
           ++it;
         }
       }
     }
-    for (const auto &r : ready) serve(b, r.first, r.second);
+    b.cv.notify_all();
+    for (const Pending &p : expired) {
+      std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 ": no frame for T within %d s\n",
+                   b.o.name.c_str(), p.id, int(kFrameWait / GST_SECOND));
+      report_done(b, p, 0, 0);
+    }
+  }
+}
+
+/* Writes and sends the captures the capture thread matched, in order. */
+void sender_thread(Board &b) {
+  for (;;) {
+    std::pair<Frame, Pending> item;
+    {
+      std::unique_lock<std::mutex> lock(b.m);
+      b.cv.wait(lock, [&b] { return b.stopping || !b.outgoing.empty(); });
+      if (b.stopping) return;
+      item = std::move(b.outgoing.front());
+      b.outgoing.pop_front();
+    }
+    serve(b, item.first, item.second);
   }
 }
 
@@ -382,7 +418,12 @@ void handle_capture(Board &b, const RigMessage &m) {
     if (p.late) p.t_run = now - b.base;
     gboolean accepted = FALSE;
     g_signal_emit_by_name(b.capture_src, "trigger", guint64(p.t_run), &accepted);
-    if (!accepted) return;
+    if (!accepted) {
+      b.send_failures++;
+      std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 ": the camera refused the trigger "
+                   "(too many waiting)\n", b.o.name.c_str(), m.id);
+      return;
+    }
   }
   b.pending.push_back(p);
 }
@@ -574,6 +615,7 @@ int run_board(const BoardOptions &options) {
   int status = 1;
   if (join_host(b) && start_pipeline(b)) {
     std::thread worker(capture_thread, std::ref(b));
+    std::thread sender(sender_thread, std::ref(b));
     b.ready = true;
     send_hello(&b);
     if (options.duration_s > 0) g_timeout_add(guint(options.duration_s * 1000), on_stop, &b);
@@ -582,7 +624,9 @@ int run_board(const BoardOptions &options) {
       std::lock_guard<std::mutex> lock(b.m);
       b.stopping = true;
     }
+    b.cv.notify_all();
     worker.join();
+    sender.join();
     gst_element_set_state(b.pipeline, GST_STATE_NULL);
     std::fprintf(stderr,
                  "laser3d-rig board %s: %" PRIu64 " captures served, %" PRIu64 " late, %" PRIu64

@@ -56,6 +56,7 @@ struct CaptureRecord {
   std::set<int> expected;                 /* cameras commanded */
   std::map<int, uint64_t> pts;            /* DONE: camera -> frame PTS on the shared clock */
   std::set<int> late;
+  std::set<int> failed;                   /* DONE files=0, or its board went missing */
   std::map<int, std::set<std::string>> files; /* camera -> file names received whole */
   GstClockTime last_file = 0;             /* host clock when the last file was written */
 };
@@ -97,6 +98,7 @@ struct Host {
   int exit_status = 0;
   uint64_t next_id = 1, commanded = 0;
   guint join_timer = 0;
+  GstClockTime linger_until = 0;
   bool captures_scheduled = false;
 
   std::mutex m; /* everything below */
@@ -153,6 +155,11 @@ void handle_done(Host &h, const RigMessage &m) {
   auto it = h.captures.find(m.id);
   if (it == h.captures.end() || it->second.pts.count(m.camera)) {
     h.repeated_done++;
+    return;
+  }
+  if (m.files == 0) {
+    /* the board could not deliver (no frame, the file stream failed): nothing to wait for */
+    it->second.failed.insert(m.camera);
     return;
   }
   it->second.pts[m.camera] = m.pts;
@@ -342,6 +349,27 @@ gboolean on_stop(gpointer data) {
   return G_SOURCE_REMOVE;
 }
 
+/* Every camera commanded has delivered its files or failed them (DONE files=0, or its board went
+ * missing since). h.m held. */
+bool all_delivered(const Host &h) {
+  for (const auto &entry : h.captures) {
+    const CaptureRecord &r = entry.second;
+    for (int c : r.expected) {
+      const bool whole = r.files.count(c) && r.files.at(c).size() >= 2;
+      if (!whole && !r.failed.count(c)) return false;
+    }
+  }
+  return true;
+}
+
+gboolean check_finished(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  std::lock_guard<std::mutex> lock(h.m);
+  if (!all_delivered(h) && now(h) < h.linger_until) return G_SOURCE_CONTINUE;
+  g_main_loop_quit(h.loop);
+  return G_SOURCE_REMOVE;
+}
+
 gboolean command_capture(gpointer data) {
   Host &h = *static_cast<Host *>(data);
   std::lock_guard<std::mutex> lock(h.m);
@@ -360,8 +388,10 @@ gboolean command_capture(gpointer data) {
   }
   h.commanded++;
   if (h.commanded < uint64_t(h.o.captures)) return G_SOURCE_CONTINUE;
-  /* the last one: wait `linger` for the boards' files, then stop */
-  g_timeout_add(guint(h.o.linger_s * 1000), on_stop, &h);
+  /* the last one: stop once every file commanded is in (or its board failed it or went
+   * missing), at the latest `linger` later */
+  h.linger_until = now(h) + GstClockTime(h.o.linger_s * GST_SECOND);
+  g_timeout_add(50, check_finished, &h);
   return G_SOURCE_REMOVE;
 }
 
@@ -411,6 +441,12 @@ gboolean check_boards(gpointer data) {
       entry.second.present = false;
       std::fprintf(stderr, "laser3d-rig host: board %s (camera %d) missing\n",
                    entry.first.c_str(), entry.second.camera);
+      /* what it had not delivered is not coming */
+      const int c = entry.second.camera;
+      for (auto &capture : h.captures) {
+        CaptureRecord &r = capture.second;
+        if (r.expected.count(c) && !(r.files.count(c) && r.files.at(c).size() >= 2)) r.failed.insert(c);
+      }
     }
   }
   return G_SOURCE_CONTINUE;
@@ -596,6 +632,10 @@ bool start_network(Host &h) {
     return false;
   }
   h.files_listener = g_socket_listener_new();
+  /* five boards open a connection per capture, ten captures a second: GIO's backlog of 10 fills
+   * when the accepting thread is held up for a moment on a loaded machine, and a connection
+   * whose SYN is dropped retries only after 1 s (then 3 s): the board's sending stalls */
+  g_socket_listener_set_backlog(h.files_listener, 128);
   h.files_cancel = g_cancellable_new();
   GError *e = nullptr;
   /* IPv4, like the UDP sockets (add_inet_port may listen on IPv6 alone where the system's

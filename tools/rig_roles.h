@@ -38,7 +38,7 @@ struct HostOptions {
   double lead_ms = 150;      /* T = now + lead */
   double start_after_s = 1;  /* first capture this long after expect_boards are ready */
   double join_timeout_s = 60; /* ... or after this with the boards that are (a warning) */
-  double linger_s = 3;       /* after the last capture: wait for files */
+  double linger_s = 10;      /* after the last capture: wait this long at most for files */
   int expect_boards = 5;
   std::string preview_png;   /* write the '+' here (headless) */
   bool display = false;      /* autovideosink */

@@ -31,7 +31,7 @@ out=$work/captures
 captures=100
 
 start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 100 \
-  --lead-ms 150 --boards 5 --start-after 1 --linger 4 --report "$work/report.json" \
+  --lead-ms 150 --boards 5 --start-after 1 --linger 30 --report "$work/report.json" \
   --preview-png "$work/plus.png"
 declare -A board
 start_board() {

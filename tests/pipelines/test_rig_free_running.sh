@@ -20,7 +20,7 @@ command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
 out=$work/captures
 start_rig_host --preview-size 80x60 --output "$out" --captures 12 --interval-ms 100 --lead-ms -40 \
-  --boards 2 --start-after 1 --linger 3 --report "$work/report.json" --png
+  --boards 2 --start-after 1 --linger 30 --report "$work/report.json" --png
 for c in 0 2; do
   # board 0 takes the frame containing T, board 2 the frame nearest T
   selection=(); [ $c = 2 ] && selection=(--nearest-frame)

@@ -75,6 +75,7 @@ struct Preview {
   guint32 sr_rtp = 0;
   uint64_t sender_reports = 0;
   guint32 frame_rtp = 0;       /* RTP time of the frame being depayloaded (its streaming thread) */
+  guint32 frame_ssrc = 0, sr_ssrc = 0; /* a restarted board is a new source: its own SRs */
   std::deque<std::pair<GstClockTime, double>> latencies; /* (arrival, ms) within kRateWindow */
 };
 
@@ -478,6 +479,7 @@ GstPadProbeReturn on_sender_report(GstPad *, GstPadProbeInfo *info, gpointer dat
     p.have_sr = true;
     p.sr_clock = clock_from_ntp_format(ntp);
     p.sr_rtp = rtp;
+    p.sr_ssrc = ssrc;
     p.sender_reports++;
   });
   return GST_PAD_PROBE_OK;
@@ -491,9 +493,17 @@ GstPadProbeReturn on_preview_packet(GstPad *, GstPadProbeInfo *info, gpointer da
   GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
   if (buffer && gst_rtp_buffer_map(buffer, GST_MAP_READ, &rtp)) {
     const guint32 ts = gst_rtp_buffer_get_timestamp(&rtp);
+    const guint32 ssrc = gst_rtp_buffer_get_ssrc(&rtp);
     gst_rtp_buffer_unmap(&rtp);
     std::lock_guard<std::mutex> lock(t.host->m);
-    t.host->preview[t.camera].frame_rtp = ts;
+    Preview &p = t.host->preview[t.camera];
+    if (ssrc != p.frame_ssrc) {
+      /* a new stream (the board restarted): rate and latency start again */
+      p.arrivals.clear();
+      p.latencies.clear();
+      p.frame_ssrc = ssrc;
+    }
+    p.frame_rtp = ts;
   }
   return GST_PAD_PROBE_OK;
 }
@@ -516,7 +526,7 @@ GstFlowReturn on_preview(GstAppSink *sink, gpointer data) {
     p.last_arrival = now(h);
     p.arrivals.push_back(p.last_arrival);
     while (p.arrivals.front() + kRateWindow < p.last_arrival) p.arrivals.pop_front();
-    if (p.have_sr) {
+    if (p.have_sr && p.sr_ssrc == p.frame_ssrc) {
       /* end-to-end latency: the host's clock now minus the frame's capture time on the shared
        * clock (the SR's mapping, 90 kHz RTP clock; a signed difference survives the wrap) */
       const double capture_ns =

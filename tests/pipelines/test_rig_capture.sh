@@ -3,7 +3,7 @@
 # Copyright (C) 2026 The gst-laser3d authors
 # The rig's capture side on loopback (issue 10, docs/rig.md "Capture"): laser3d-rig host and five
 # laser3d-rig board processes with the synthetic rig cameras triggered for the commanded
-# instant, a face moving at 50 mm/s, 100 captures at 10/s once the five boards are ready (their
+# instant, a face moving at 50 mm/s, 150 captures at 10/s once the five boards are ready (their
 # HELLO ready=1, sent once their net clocks settled). Asserted against the truth:
 # - every capture commanded while all five boards run yields five complete PGM + JSON pairs in
 #   one folder; a reader polling the folders while they are written never opens a partial file;
@@ -28,7 +28,7 @@ need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
 command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
 out=$work/captures
-captures=100
+captures=150
 
 start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 100 \
   --lead-ms 150 --boards 5 --start-after 1 --linger 30 --report "$work/report.json" \
@@ -67,7 +67,8 @@ wait_for_file() {
 
 # Board 2 dies once capture 3 is whole and comes back once the host has declared it missing
 # (2.5 s without its HELLO): events, not sleeps, so a slow start cannot reorder them; the
-# restarted board rejoins after its clock settles, well inside the 100 captures (10 s).
+# restarted board rejoins after its clock settles, well inside the 150 captures (15 s), and
+# sends its preview for seconds more (the rate is measured over the last 4 s).
 wait_for_file "$out/000003/cam2.json"
 kill -KILL "${board[2]}"
 wait_for "$work/host.err" "board b2 (camera 2) missing" "$host" 60

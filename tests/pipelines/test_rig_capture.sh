@@ -30,8 +30,11 @@ command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 out=$work/captures
 captures=150
 
+# T = now + 400 ms: on this loaded machine a board just restarted got its first commands up to
+# 311 ms after they were sent (a capture commanded 150 ms ahead came 161 ms late); captures still
+# go at 10/s, overlapping
 start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 100 \
-  --lead-ms 150 --boards 5 --start-after 1 --linger 30 --report "$work/report.json" \
+  --lead-ms 400 --boards 5 --start-after 1 --linger 30 --report "$work/report.json" \
   --preview-png "$work/plus.png"
 declare -A board
 start_board() {

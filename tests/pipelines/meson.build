@@ -26,9 +26,8 @@ pipeline_tests = {
   'line_edges' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
   'rig_reconstruct' : ['polarmap', 'multiviewstereo', 'pointcloud'],
-  # laser3d-rig host + two free-running boards on loopback (issue 10). test_rig_capture.sh (host +
-  # five triggered boards) is not registered yet: under meson on a loaded machine its captures
-  # did not reach the host's folder (cause not found); run it by hand, see docs/rig.md.
+  # laser3d-rig on loopback (issue 10, docs/rig.md "Capture"): host + two free-running boards
+  # (12-26 s), host + five triggered boards (29-48 s: 150 captures at 10/s, a board restarted)
   'rig_free_running' : ['laserscene'],
   'rig_capture' : ['laserscene'],
 }

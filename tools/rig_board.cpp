@@ -23,6 +23,7 @@
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 #include <gst/net/gstnet.h>
+#include <gst/rtp/gstrtcpbuffer.h>
 #include <gst/video/video.h>
 
 #include <sys/stat.h>
@@ -53,6 +54,7 @@ struct Pending {
   uint64_t id = 0, t = 0;   /* t: clock time */
   GstClockTime t_run = 0;   /* running time served */
   bool late = false;
+  int64_t lead_at_arrival = 0; /* T - the net clock when the command arrived (ns) */
 };
 
 struct Board {
@@ -69,13 +71,21 @@ struct Board {
   std::mutex m;
   std::condition_variable cv;
   std::deque<Pending> pending;
+  std::deque<std::pair<Frame, Pending>> outgoing; /* matched, for the sender thread */
   std::set<uint64_t> seen;
   bool stopping = false;
   uint64_t malformed = 0, repeated = 0, late = 0, served = 0, send_failures = 0;
 
   std::atomic<int64_t> clock_offset_ns{0}, rtt_ns{0};
+  /* the net clock's error at its last observation: the host's time (the midpoint of the poll's
+   * send and receive times on the host) minus what the clock said then, before the update */
+  std::atomic<int64_t> clock_error_ns{0};
+  std::atomic<int> settled_run{0}; /* consecutive observations within the tolerance */
   std::atomic<bool> clock_synced{false};
   bool ready = false; /* main thread: the pipeline is PLAYING on the shared clock */
+  std::atomic<bool> have_frame{false}; /* a free-running camera has delivered a frame */
+  std::atomic<uint64_t> receiver_reports{0}; /* RTCP RRs from the host about the preview */
+  std::atomic<int64_t> rtcp_rtt_ns{-1};      /* the round trip the last one carried */
 };
 
 GstBusSyncReply on_clock_statistics(GstBus *, GstMessage *message, gpointer data) {
@@ -89,6 +99,15 @@ GstBusSyncReply on_clock_statistics(GstBus *, GstMessage *message, gpointer data
         gst_structure_get_uint64(s, "remote", &remote))
       b.clock_offset_ns = int64_t(remote) - int64_t(local);
     if (gst_structure_get_boolean(s, "synchronised", &synced)) b.clock_synced = synced != FALSE;
+    guint64 lo = 0, hi = 0;
+    if (gst_structure_get_uint64(s, "remote", &remote) &&
+        gst_structure_get_uint64(s, "remote-min-estimate", &lo) &&
+        gst_structure_get_uint64(s, "remote-max-estimate", &hi)) {
+      const int64_t error = int64_t(remote) - (int64_t(lo) + (int64_t(hi) - int64_t(lo)) / 2);
+      b.clock_error_ns = error;
+      const bool within = std::llabs(error) <= int64_t(b.o.clock_tolerance_us * 1000);
+      b.settled_run = within ? b.settled_run + 1 : 0;
+    }
   }
   gst_message_unref(message);
   return GST_BUS_DROP;
@@ -108,9 +127,17 @@ std::string pipeline_description(const BoardOptions &o) {
                            ",framerate=" + std::to_string(o.fps) + "/1";
   const std::string preview_caps = "video/x-raw,width=" + std::to_string(o.preview_width) +
                                    ",height=" + std::to_string(o.preview_height);
-  const std::string rtp = "videoconvert ! video/x-raw,format=I420 ! rtpvrawpay ! udpsink host=" +
-                          o.host + " port=" + std::to_string(preview_port) +
-                          " sync=false async=false";
+  /* the preview: one rtpbin, RTP to the host's port P, RTCP sender reports to P + 10 (their
+   * NTP field is the pipeline clock, the shared net clock, at the frame's capture time: the host
+   * reads each frame's capture time from them), the host's receiver reports back on P + 20 */
+  const std::string rb = "rtpbin name=rb ntp-time-source=clock-time rtcp-sync-send-time=false ";
+  const std::string to_host = " sync=false async=false host=" + o.host + " port=";
+  const std::string rtp = "videoconvert ! video/x-raw,format=I420 ! rtpvrawpay ! rb.send_rtp_sink_0 "
+                          "rb.send_rtp_src_0 ! udpsink" + to_host + std::to_string(preview_port) +
+                          " rb.send_rtcp_src_0 ! udpsink" + to_host +
+                          std::to_string(preview_port + 10) + " udpsrc name=rr reuse=false port=" +
+                          std::to_string(preview_port + 20) +
+                          " caps=application/x-rtcp ! rb.recv_rtcp_sink_0 " + rb;
   /* async=false: a triggered camera produces nothing until commanded, and a sink waiting to
    * preroll would hold every other branch (the preview) in PAUSED */
   const std::string capsink = "appsink name=capsink sync=false async=false max-buffers=32 drop=true";
@@ -133,10 +160,25 @@ std::string pipeline_description(const BoardOptions &o) {
 }
 
 /* The frame that serves `p`: triggered, the one rendered for exactly T; free-running, the one
- * whose interval contains T or the first after it. */
-const Frame *frame_for(const std::deque<Frame> &frames, const Pending &p, bool triggered) {
+ * whose interval [PTS, PTS + duration) contains T or the first after it, or (--nearest-frame) the
+ * one whose PTS is nearest T, which needs the first frame at or after T to have arrived (the
+ * phase is then at most half an interval: docs/rig.md "Capture times"). */
+const Frame *frame_for(const std::deque<Frame> &frames, const Pending &p, bool triggered,
+                       bool nearest) {
+  const Frame *before = nullptr;
   for (const Frame &f : frames) {
-    if (triggered ? f.pts == p.t_run : f.pts + f.duration > p.t_run) return &f;
+    if (triggered) {
+      if (f.pts == p.t_run) return &f;
+      continue;
+    }
+    if (nearest) {
+      if (f.pts < p.t_run) {
+        before = &f;
+        continue;
+      }
+      return before && p.t_run - before->pts < f.pts - p.t_run ? before : &f;
+    }
+    if (f.pts + f.duration > p.t_run) return &f;
   }
   return nullptr;
 }
@@ -169,15 +211,20 @@ std::vector<OutgoingFile> capture_files(Board &b, const Frame &f, const Pending 
       json, sizeof json,
       "{\n  \"capture\": %" PRIu64 ",\n  \"board\": \"%s\",\n  \"camera\": %d,\n"
       "  \"t_ns\": %" PRIu64 ",\n  \"pts_ns\": %" PRIu64 ",\n  \"duration_ns\": %" PRIu64 ",\n"
-      "  \"capture_minus_t_ns\": %" PRId64 ",\n  \"late\": %s,\n  \"exposure\": %s,\n"
+      "  \"capture_minus_t_ns\": %" PRId64 ",\n  \"selection\": \"%s\",\n"
+      "  \"late\": %s,\n  \"exposure\": %s,\n"
       "  \"width\": %d,\n  \"height\": %d,\n  \"base_ns\": %" PRIu64 ",\n"
       "  \"clock_offset_ns\": %" PRId64 ",\n  \"clock_rtt_ns\": %" PRId64 ",\n"
-      "  \"clock_minus_local_ns\": %" PRId64 ",\n"
-      "  \"subject_mm\": [%.9g, %.9g, %.9g]\n}\n",
+      "  \"clock_error_ns\": %" PRId64 ",\n"
+      "  \"clock_minus_local_ns\": %" PRId64 ",\n  \"lead_at_arrival_ns\": %" PRId64 ",\n"
+      "  \"subject_mm\": [%.17g, %.17g, %.17g]\n}\n",
       p.id, b.o.name.c_str(), b.o.camera, p.t, uint64_t(b.base + f.pts), uint64_t(f.duration),
-      int64_t(b.base + f.pts) - int64_t(p.t), p.late ? "true" : "false",
+      int64_t(b.base + f.pts) - int64_t(p.t),
+      b.o.device.empty() && b.o.trigger ? "triggered" : b.o.nearest_frame ? "nearest" : "containing",
+      p.late ? "true" : "false",
       b.o.device.empty() ? "null" : exposure_of(b.o.controls).c_str(), f.width, f.height,
-      uint64_t(b.base), int64_t(b.clock_offset_ns), int64_t(b.rtt_ns), clock_error,
+      uint64_t(b.base), int64_t(b.clock_offset_ns), int64_t(b.rtt_ns), int64_t(b.clock_error_ns),
+      clock_error, p.lead_at_arrival,
       f.subject[0], f.subject[1], f.subject[2]);
   OutgoingFile sidecar{stem + ".json", std::vector<uint8_t>(json, json + std::strlen(json))};
   return {pgm, sidecar};
@@ -198,6 +245,22 @@ void write_local_copy(const Board &b, uint64_t id, const std::vector<OutgoingFil
   }
 }
 
+/* DONE to the host (files = 0: not delivered), counted. */
+void report_done(Board &b, const Pending &p, uint64_t pts, int files) {
+  RigMessage done;
+  done.type = RigMessageType::Done;
+  done.id = p.id;
+  done.board = b.o.name;
+  done.camera = b.o.camera;
+  done.pts = pts;
+  done.late = p.late;
+  done.files = files;
+  send_message(b.socket.get(), b.host_control.get(), done);
+  std::lock_guard<std::mutex> lock(b.m);
+  b.served += files > 0;
+  b.send_failures += files == 0;
+}
+
 void serve(Board &b, const Frame &f, const Pending &p) {
   const std::vector<OutgoingFile> files = capture_files(b, f, p);
   if (!b.o.output.empty()) write_local_copy(b, p.id, files);
@@ -207,18 +270,29 @@ void serve(Board &b, const Frame &f, const Pending &p) {
     std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 ": %s\n", b.o.name.c_str(),
                  p.id, error.c_str());
   }
-  RigMessage done;
-  done.type = RigMessageType::Done;
-  done.id = p.id;
-  done.board = b.o.name;
-  done.camera = b.o.camera;
-  done.pts = b.base + f.pts;
-  done.late = p.late;
-  done.files = sent ? int(files.size()) : 0;
-  send_message(b.socket.get(), b.host_control.get(), done);
-  std::lock_guard<std::mutex> lock(b.m);
-  b.served++;
-  if (!sent) b.send_failures++;
+  report_done(b, p, b.base + f.pts, sent ? int(files.size()) : 0);
+}
+
+/* The host's receiver reports on the preview's RTCP port: counted, and the round trip they
+ * carry (RFC 3550 6.4.1: now - LSR - DLSR, in 1/65536 s; the SR's NTP field is the net clock). */
+GstPadProbeReturn on_receiver_report(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  Board &b = *static_cast<Board *>(data);
+  for_each_rtcp_packet(info, [&b](GstRTCPPacket *packet) {
+    const GstRTCPType type = gst_rtcp_packet_get_type(packet);
+    if ((type != GST_RTCP_TYPE_RR && type != GST_RTCP_TYPE_SR) ||
+        gst_rtcp_packet_get_rb_count(packet) == 0)
+      return;
+    guint32 ssrc, exthighestseq, jitter, lsr, dlsr;
+    guint8 fraction;
+    gint32 lost;
+    gst_rtcp_packet_get_rb(packet, 0, &ssrc, &fraction, &lost, &exthighestseq, &jitter, &lsr, &dlsr);
+    b.receiver_reports++;
+    if (lsr == 0) return; /* no sender report received yet */
+    const guint32 now = guint32(ntp_format_of_clock(gst_clock_get_time(b.clock)) >> 16);
+    const guint32 rtt = now - lsr - dlsr;
+    b.rtcp_rtt_ns = int64_t(gst_util_uint64_scale(rtt, GST_SECOND, 65536));
+  });
+  return GST_PAD_PROBE_OK;
 }
 
 bool pull_frame(Board &b, Frame *out) {
@@ -252,31 +326,62 @@ bool pull_frame(Board &b, Frame *out) {
   return true;
 }
 
+constexpr GstClockTime kFrameWait = 5 * GST_SECOND;
+
+/* Pulls the camera's frames without ever blocking on the network (a frame is only ever dropped
+ * by the appsink when nobody pulls), keeps the last 2 s of them, and hands each pending capture
+ * with its frame to the sender thread. A capture whose frame has not come kFrameWait after T is
+ * reported (DONE with no files), never silently forgotten. */
 void capture_thread(Board &b) {
   std::deque<Frame> frames;
   const bool triggered = b.o.device.empty() && b.o.trigger;
   for (;;) {
     Frame f;
     const bool got = pull_frame(b, &f);
-    std::vector<std::pair<Frame, Pending>> ready;
+    const GstClockTime now_run = gst_clock_get_time(b.clock) - b.base;
+    std::vector<Pending> expired;
     {
       std::lock_guard<std::mutex> lock(b.m);
       if (b.stopping) return;
       if (got) {
+        b.have_frame = true;
         frames.push_back(std::move(f));
         while (frames.size() > 2 && frames.back().pts - frames.front().pts > 2 * GST_SECOND)
           frames.pop_front();
       }
       for (auto it = b.pending.begin(); it != b.pending.end();) {
-        if (const Frame *match = frame_for(frames, *it, triggered)) {
-          ready.emplace_back(*match, *it);
+        if (const Frame *match = frame_for(frames, *it, triggered, b.o.nearest_frame)) {
+          b.outgoing.emplace_back(*match, *it);
+          it = b.pending.erase(it);
+        } else if (now_run > it->t_run + kFrameWait) {
+          expired.push_back(*it);
           it = b.pending.erase(it);
         } else {
           ++it;
         }
       }
     }
-    for (const auto &r : ready) serve(b, r.first, r.second);
+    b.cv.notify_all();
+    for (const Pending &p : expired) {
+      std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 ": no frame for T within %d s\n",
+                   b.o.name.c_str(), p.id, int(kFrameWait / GST_SECOND));
+      report_done(b, p, 0, 0);
+    }
+  }
+}
+
+/* Writes and sends the captures the capture thread matched, in order. */
+void sender_thread(Board &b) {
+  for (;;) {
+    std::pair<Frame, Pending> item;
+    {
+      std::unique_lock<std::mutex> lock(b.m);
+      b.cv.wait(lock, [&b] { return b.stopping || !b.outgoing.empty(); });
+      if (b.stopping) return;
+      item = std::move(b.outgoing.front());
+      b.outgoing.pop_front();
+    }
+    serve(b, item.first, item.second);
   }
 }
 
@@ -294,6 +399,7 @@ void handle_capture(Board &b, const RigMessage &m) {
   p.id = m.id;
   p.t = m.t;
   p.late = m.t < now;
+  p.lead_at_arrival = int64_t(m.t) - int64_t(now);
   if (m.t < b.base) {
     b.malformed++;
     std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 " before the base time, ignored\n",
@@ -312,7 +418,12 @@ void handle_capture(Board &b, const RigMessage &m) {
     if (p.late) p.t_run = now - b.base;
     gboolean accepted = FALSE;
     g_signal_emit_by_name(b.capture_src, "trigger", guint64(p.t_run), &accepted);
-    if (!accepted) return;
+    if (!accepted) {
+      b.send_failures++;
+      std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 ": the camera refused the trigger "
+                   "(too many waiting)\n", b.o.name.c_str(), m.id);
+      return;
+    }
   }
   b.pending.push_back(p);
 }
@@ -351,7 +462,9 @@ gboolean send_hello(gpointer data) {
   hello.board = b.o.name;
   hello.camera = b.o.camera;
   hello.port = local_port(b.socket.get());
-  hello.ready = b.ready;
+  /* a free-running camera is ready once its frames flow (a T just past must find its frame); a
+   * triggered one renders on command */
+  hello.ready = b.ready && (b.o.trigger && b.o.device.empty() ? true : bool(b.have_frame));
   send_message(b.socket.get(), b.host_control.get(), hello);
   return G_SOURCE_CONTINUE;
 }
@@ -359,10 +472,7 @@ gboolean send_hello(gpointer data) {
 gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
   Board &b = *static_cast<Board *>(data);
   if (GST_MESSAGE_TYPE(message) == GST_MESSAGE_ERROR) {
-    GError *e = nullptr;
-    gst_message_parse_error(message, &e, nullptr);
-    std::fprintf(stderr, "laser3d-rig board %s: %s\n", b.o.name.c_str(), e ? e->message : "error");
-    if (e) g_error_free(e);
+    std::fprintf(stderr, "laser3d-rig board %s: %s\n", b.o.name.c_str(), error_line(message).c_str());
     b.exit_status = 1;
     g_main_loop_quit(b.loop);
   }
@@ -372,6 +482,35 @@ gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
 gboolean on_stop(gpointer data) {
   g_main_loop_quit(static_cast<Board *>(data)->loop);
   return G_SOURCE_CONTINUE;
+}
+
+/* "Synchronised" is the net clock's first calibration: its rate then comes from a regression
+ * over a few polls 20 ms apart, and on a loaded machine it drifts 10-30 ms off within the next
+ * second (measured: docs/rig.md "Clocks"). A board therefore says ready only once
+ * kSettledObservations polls in a row found the clock within --clock-tolerance-us of the
+ * host's; false after a one-line error when that does not happen within kSettleTimeout. */
+constexpr int kSettledObservations = 8;
+constexpr gint64 kSettleTimeout = 30 * G_USEC_PER_SEC;
+
+bool wait_until_settled(Board &b) {
+  const gint64 start = g_get_monotonic_time();
+  while (b.settled_run < kSettledObservations) {
+    if (g_get_monotonic_time() - start > kSettleTimeout) {
+      std::fprintf(stderr,
+                   "laser3d-rig board %s: clock of %s:%d does not settle within %.0f us of the "
+                   "host's in %d s (last error %" PRId64 " ns, round trip %" PRId64 " ns)\n",
+                   b.o.name.c_str(), b.o.host.c_str(), b.o.clock_port, b.o.clock_tolerance_us,
+                   int(kSettleTimeout / G_USEC_PER_SEC), int64_t(b.clock_error_ns),
+                   int64_t(b.rtt_ns));
+      return false;
+    }
+    g_usleep(10000);
+  }
+  std::fprintf(stderr, "laser3d-rig board %s: clock settled in %.2f s (error %" PRId64
+                       " ns, round trip %" PRId64 " ns)\n",
+               b.o.name.c_str(), double(g_get_monotonic_time() - start) / 1e6,
+               int64_t(b.clock_error_ns), int64_t(b.rtt_ns));
+  return true;
 }
 
 /* Socket, HELLO until BASE, the network clock synchronised; false after a one-line error. */
@@ -404,6 +543,15 @@ bool join_host(Board &b) {
   /* poll often and drop samples with a long round trip: the filter settles in a few seconds */
   g_object_set(b.clock, "minimum-update-interval", guint64(20 * GST_MSECOND), "round-trip-limit",
                guint64(20 * GST_MSECOND), nullptr);
+  /* and keep polling at 10 Hz: once its regression fits well the net clock stretches its polls
+   * to the clock's `timeout` (1 s by default, measured), and then needs 8 s for the 8 polls
+   * wait_until_settled() asks for and tracks a drift only once a second */
+  GstClock *internal = nullptr;
+  g_object_get(b.clock, "internal-clock", &internal, nullptr);
+  if (internal) {
+    g_object_set(internal, "timeout", guint64(100 * GST_MSECOND), nullptr);
+    gst_object_unref(internal);
+  }
   GstBus *stats = gst_bus_new();
   gst_bus_set_sync_handler(stats, on_clock_statistics, &b, nullptr);
   g_object_set(b.clock, "bus", stats, nullptr);
@@ -413,7 +561,7 @@ bool join_host(Board &b) {
                  b.o.name.c_str(), b.o.host.c_str(), b.o.clock_port);
     return false;
   }
-  return true;
+  return wait_until_settled(b);
 }
 
 bool start_pipeline(Board &b) {
@@ -436,6 +584,14 @@ bool start_pipeline(Board &b) {
   b.capture_src = gst_bin_get_by_name(GST_BIN(b.pipeline), "cap");
   b.capsink = GST_APP_SINK(gst_bin_get_by_name(GST_BIN(b.pipeline), "capsink"));
   gst_pipeline_use_clock(GST_PIPELINE(b.pipeline), b.clock);
+  GstElement *rtpbin = gst_bin_get_by_name(GST_BIN(b.pipeline), "rb");
+  set_rtcp_interval(rtpbin, kPreviewRtcpInterval);
+  gst_object_unref(rtpbin);
+  GstElement *rr = gst_bin_get_by_name(GST_BIN(b.pipeline), "rr");
+  GstPad *rr_pad = gst_element_get_static_pad(rr, "src");
+  gst_pad_add_probe(rr_pad, GST_PAD_PROBE_TYPE_BUFFER, on_receiver_report, &b, nullptr);
+  gst_object_unref(rr_pad);
+  gst_object_unref(rr);
   gst_element_set_start_time(b.pipeline, GST_CLOCK_TIME_NONE);
   gst_element_set_base_time(b.pipeline, b.base);
   GstBus *bus = gst_element_get_bus(b.pipeline);
@@ -459,6 +615,7 @@ int run_board(const BoardOptions &options) {
   int status = 1;
   if (join_host(b) && start_pipeline(b)) {
     std::thread worker(capture_thread, std::ref(b));
+    std::thread sender(sender_thread, std::ref(b));
     b.ready = true;
     send_hello(&b);
     if (options.duration_s > 0) g_timeout_add(guint(options.duration_s * 1000), on_stop, &b);
@@ -467,14 +624,18 @@ int run_board(const BoardOptions &options) {
       std::lock_guard<std::mutex> lock(b.m);
       b.stopping = true;
     }
+    b.cv.notify_all();
     worker.join();
+    sender.join();
     gst_element_set_state(b.pipeline, GST_STATE_NULL);
     std::fprintf(stderr,
                  "laser3d-rig board %s: %" PRIu64 " captures served, %" PRIu64 " late, %" PRIu64
                  " repeated ids, %" PRIu64 " malformed commands, %" PRIu64 " not delivered; clock offset %" PRId64
-                 " ns, round trip %" PRId64 " ns\n",
+                 " ns, round trip %" PRId64 " ns; preview RTCP: %" PRIu64
+                 " receiver reports from the host, round trip %.3f ms\n",
                  b.o.name.c_str(), b.served, b.late, b.repeated, b.malformed, b.send_failures,
-                 int64_t(b.clock_offset_ns), int64_t(b.rtt_ns));
+                 int64_t(b.clock_offset_ns), int64_t(b.rtt_ns), uint64_t(b.receiver_reports),
+                 double(b.rtcp_rtt_ns) / 1e6);
     status = b.exit_status;
   }
   if (b.capture_src) gst_object_unref(b.capture_src);

@@ -12,16 +12,21 @@
 #include <laser3d/core/atomic_file.h>
 
 #include <glib-unix.h>
+#include <unistd.h>
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 #include <gst/net/gstnet.h>
+#include <gst/rtp/gstrtcpbuffer.h>
+#include <gst/rtp/gstrtpbuffer.h>
 #include <gst/video/video.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cinttypes>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -51,7 +56,9 @@ struct CaptureRecord {
   std::set<int> expected;                 /* cameras commanded */
   std::map<int, uint64_t> pts;            /* DONE: camera -> frame PTS on the shared clock */
   std::set<int> late;
+  std::set<int> failed;                   /* DONE files=0, or its board went missing */
   std::map<int, std::set<std::string>> files; /* camera -> file names received whole */
+  GstClockTime last_file = 0;             /* host clock when the last file was written */
 };
 
 constexpr GstClockTime kRateWindow = 4 * GST_SECOND;
@@ -61,6 +68,21 @@ struct Preview {
   GstClockTime last_arrival = GST_CLOCK_TIME_NONE;
   std::deque<GstClockTime> arrivals; /* within kRateWindow of the newest */
   uint64_t frames = 0;
+  /* RTCP: the last sender report maps an RTP time to the shared clock (the board's rtpbin
+   * stamps it with the pipeline clock at the frame's capture time) */
+  bool have_sr = false;
+  GstClockTime sr_clock = 0;
+  guint32 sr_rtp = 0;
+  uint64_t sender_reports = 0;
+  guint32 frame_rtp = 0;       /* RTP time of the frame being depayloaded (its streaming thread) */
+  guint32 frame_ssrc = 0, sr_ssrc = 0; /* a restarted board is a new source: its own SRs */
+  std::deque<std::pair<GstClockTime, double>> latencies; /* (arrival, ms) within kRateWindow */
+};
+
+struct Host;
+struct ProbeTarget {
+  Host *host = nullptr;
+  int camera = 0;
 };
 
 struct Host {
@@ -76,11 +98,15 @@ struct Host {
   GstElement *previews = nullptr, *display = nullptr, *display_pipeline = nullptr;
   int exit_status = 0;
   uint64_t next_id = 1, commanded = 0;
+  guint join_timer = 0;
+  GstClockTime linger_until = 0;
+  bool captures_scheduled = false;
 
   std::mutex m; /* everything below */
   std::map<std::string, BoardSeen> boards;
   std::map<uint64_t, CaptureRecord> captures;
   Preview preview[kRigCameras];
+  ProbeTarget probe_targets[kRigCameras];
   uint64_t malformed = 0, repeated_done = 0, bad_files = 0;
   cv::Mat composite;
 };
@@ -92,6 +118,9 @@ std::string capture_folder(const Host &h, uint64_t id) {
   std::snprintf(dir, sizeof dir, "/%06" PRIu64, id);
   return h.o.output + dir;
 }
+
+void schedule_captures(Host &h, const char *why);
+int boards_present(const Host &h);
 
 void handle_hello(Host &h, const RigMessage &m, GSocketAddress *from) {
   GInetAddress *ip = g_inet_socket_address_get_address(G_INET_SOCKET_ADDRESS(from));
@@ -105,16 +134,33 @@ void handle_hello(Host &h, const RigMessage &m, GSocketAddress *from) {
   if (!b.present)
     std::fprintf(stderr, "laser3d-rig host: board %s (camera %d) %s\n", m.board.c_str(), m.camera,
                  b.address ? "rejoined" : "joined");
+  if (!b.present && h.previews) {
+    /* the preview's receiver reports go to where this board is */
+    gchar *text = g_inet_address_to_string(ip);
+    GstElement *rr = gst_bin_get_by_name(GST_BIN(h.previews), ("rr" + std::to_string(m.camera)).c_str());
+    if (rr) {
+      g_object_set(rr, "host", text, nullptr);
+      gst_object_unref(rr);
+    }
+    g_free(text);
+  }
   b.camera = m.camera;
   b.address.reset(g_inet_socket_address_new(ip, guint16(m.port)));
   b.last_seen = now(h);
   b.present = true;
+  if (h.o.captures > 0 && boards_present(h) >= h.o.expect_boards)
+    schedule_captures(h, (std::to_string(h.o.expect_boards) + " boards ready").c_str());
 }
 
 void handle_done(Host &h, const RigMessage &m) {
   auto it = h.captures.find(m.id);
   if (it == h.captures.end() || it->second.pts.count(m.camera)) {
     h.repeated_done++;
+    return;
+  }
+  if (m.files == 0) {
+    /* the board could not deliver (no frame, the file stream failed): nothing to wait for */
+    it->second.failed.insert(m.camera);
     return;
   }
   it->second.pts[m.camera] = m.pts;
@@ -158,12 +204,63 @@ bool read_line(GInputStream *in, std::string *line) {
   return false;
 }
 
+/* Exactly `size` bytes of `in` into `path`, atomically, 64 KiB at a time (the header's size is
+ * bounded by the protocol but never allocated). False and *error when the stream ends early or
+ * the file cannot be written: the temporary file is removed, any previous `path` stays. */
+bool stream_into_file(GInputStream *in, const std::string &path, uint64_t size, uint64_t *got,
+                      std::string *error) {
+  TemporaryFile file(path);
+  if (!file.open(error)) return false;
+  std::vector<uint8_t> chunk(std::min<uint64_t>(size, 64 << 10));
+  *got = 0;
+  while (*got < size) {
+    const size_t want = size_t(std::min<uint64_t>(chunk.size(), size - *got));
+    gsize n = 0;
+    GError *e = nullptr;
+    const gboolean ok = g_input_stream_read_all(in, chunk.data(), want, &n, nullptr, &e);
+    if (e) g_error_free(e);
+    if (!ok || n != want) {
+      *error = "truncated (" + std::to_string(*got + n) + " of " + std::to_string(size) + " bytes)";
+      return false;
+    }
+    for (size_t done = 0; done < n;) {
+      const ssize_t w = ::write(file.fd(), chunk.data() + done, n - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        *error = path + ": " + std::strerror(errno);
+        return false;
+      }
+      done += size_t(w);
+    }
+    *got += n;
+  }
+  return file.commit(error);
+}
+
+/* --png: camN.png (lossless, the same pixels) beside a camN.pgm just written, atomically. On the
+ * host, not the board: 001 found compression too slow on a Raspberry Pi. False (and *error)
+ * for a file that is not a PGM or cannot be written; nothing for other names. */
+bool write_png_beside(const std::string &pgm, std::string *error) {
+  const size_t n = pgm.size();
+  if (n < 4 || pgm.compare(n - 4, 4, ".pgm") != 0) return true;
+  const cv::Mat image = cv::imread(pgm, cv::IMREAD_UNCHANGED);
+  std::vector<uchar> png;
+  if (image.empty() || !cv::imencode(".png", image, png)) {
+    *error = pgm + ": not a PGM the PNG encoder takes";
+    return false;
+  }
+  return write_file_atomically(
+      pgm.substr(0, n - 4) + ".png",
+      [&png](FILE *f) { return std::fwrite(png.data(), 1, png.size(), f) == png.size(); }, error);
+}
+
 /* A board's file stream: FILE headers and their bytes, each file written atomically into its
  * capture's folder. Anything malformed ends the stream (what was whole stays). */
 void read_file_stream(Host &h, GSocketConnection *connection) {
   GInputStream *in = g_io_stream_get_input_stream(G_IO_STREAM(connection));
   std::string line, error;
   while (read_line(in, &line)) {
+    error.clear();
     const auto m = parse_rig_message(line.data(), line.size(), &error);
     int camera = -1;
     bool known = false;
@@ -171,36 +268,40 @@ void read_file_stream(Host &h, GSocketConnection *connection) {
         m->name.compare(0, 3, "cam") == 0 && m->name[3] >= '0' && m->name[3] < '0' + kRigCameras) {
       camera = m->name[3] - '0';
       std::lock_guard<std::mutex> lock(h.m);
-      known = h.captures.count(m->id) != 0;
+      const auto it = h.captures.find(m->id);
+      known = it != h.captures.end();
+      /* a file received whole is never replaced (a repeated or hostile stream) */
+      if (known && it->second.files.count(camera) && it->second.files.at(camera).count(m->name))
+        error = "capture " + std::to_string(m->id) + " " + m->name + " already received";
+      else if (!known)
+        error = "not a file of a commanded capture";
     }
-    if (!known) {
+    if (!known && error.empty()) error = "not a camN file of a commanded capture";
+    if (!known || !error.empty()) {
       std::lock_guard<std::mutex> lock(h.m);
       h.bad_files++;
-      std::fprintf(stderr, "laser3d-rig host: file stream refused: %s\n",
-                   m ? "not a file of a commanded capture" : error.c_str());
-      return;
-    }
-    std::vector<uint8_t> bytes(m->size);
-    gsize got = 0;
-    if (!g_input_stream_read_all(in, bytes.data(), bytes.size(), &got, nullptr, nullptr) ||
-        got != bytes.size()) {
-      std::lock_guard<std::mutex> lock(h.m);
-      h.bad_files++;
-      std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s truncated (%zu of %zu bytes)\n",
-                   m->id, m->name.c_str(), size_t(got), bytes.size());
+      std::fprintf(stderr, "laser3d-rig host: file stream refused: %s\n", error.c_str());
       return;
     }
     const std::string folder = capture_folder(h, m->id);
     g_mkdir_with_parents(folder.c_str(), 0755);
-    const bool written = write_file_atomically(
-        folder + "/" + m->name,
-        [&bytes](FILE *out) { return std::fwrite(bytes.data(), 1, bytes.size(), out) == bytes.size(); },
-        &error);
+    uint64_t got = 0;
+    if (!stream_into_file(in, folder + "/" + m->name, m->size, &got, &error)) {
+      std::lock_guard<std::mutex> lock(h.m);
+      h.bad_files++;
+      std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s: %s\n", m->id,
+                   m->name.c_str(), error.c_str());
+      return;
+    }
+    const bool png = h.o.png && write_png_beside(folder + "/" + m->name, &error);
+    if (h.o.png && !png)
+      std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s: %s\n", m->id,
+                   m->name.c_str(), error.c_str());
     std::lock_guard<std::mutex> lock(h.m);
-    if (written)
-      h.captures[m->id].files[camera].insert(m->name);
-    else
-      std::fprintf(stderr, "laser3d-rig host: %s\n", error.c_str());
+    CaptureRecord &r = h.captures[m->id];
+    r.files[camera].insert(m->name);
+    if (png) r.files[camera].insert(m->name.substr(0, m->name.size() - 4) + ".png");
+    r.last_file = std::max(r.last_file, now(h));
   }
 }
 
@@ -249,6 +350,27 @@ gboolean on_stop(gpointer data) {
   return G_SOURCE_REMOVE;
 }
 
+/* Every camera commanded has delivered its files or failed them (DONE files=0, or its board went
+ * missing since). h.m held. */
+bool all_delivered(const Host &h) {
+  for (const auto &entry : h.captures) {
+    const CaptureRecord &r = entry.second;
+    for (int c : r.expected) {
+      const bool whole = r.files.count(c) && r.files.at(c).size() >= 2;
+      if (!whole && !r.failed.count(c)) return false;
+    }
+  }
+  return true;
+}
+
+gboolean check_finished(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  std::lock_guard<std::mutex> lock(h.m);
+  if (!all_delivered(h) && now(h) < h.linger_until) return G_SOURCE_CONTINUE;
+  g_main_loop_quit(h.loop);
+  return G_SOURCE_REMOVE;
+}
+
 gboolean command_capture(gpointer data) {
   Host &h = *static_cast<Host *>(data);
   std::lock_guard<std::mutex> lock(h.m);
@@ -267,8 +389,47 @@ gboolean command_capture(gpointer data) {
   }
   h.commanded++;
   if (h.commanded < uint64_t(h.o.captures)) return G_SOURCE_CONTINUE;
-  /* the last one: wait `linger` for the boards' files, then stop */
-  g_timeout_add(guint(h.o.linger_s * 1000), on_stop, &h);
+  /* the last one: stop once every file commanded is in (or its board failed it or went
+   * missing), at the latest `linger` later */
+  h.linger_until = now(h) + GstClockTime(h.o.linger_s * GST_SECOND);
+  g_timeout_add(50, check_finished, &h);
+  return G_SOURCE_REMOVE;
+}
+
+gboolean start_captures(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  command_capture(data);
+  if (h.o.captures > 1) g_timeout_add(guint(h.o.interval_ms), command_capture, data);
+  return G_SOURCE_REMOVE;
+}
+
+/* The first capture `start_after` after the expected boards are ready (an event: their HELLO
+ * ready=1), or after --join-timeout with those that are (said so). Called with h.m held. */
+void schedule_captures(Host &h, const char *why) {
+  if (h.captures_scheduled) return;
+  h.captures_scheduled = true;
+  if (h.join_timer) g_source_remove(h.join_timer);
+  h.join_timer = 0;
+  std::printf("laser3d-rig host: %s; first capture in %.1f s\n", why, h.o.start_after_s);
+  std::fflush(stdout);
+  g_timeout_add(guint(h.o.start_after_s * 1000), start_captures, &h);
+}
+
+int boards_present(const Host &h) {
+  int n = 0;
+  for (const auto &entry : h.boards) n += entry.second.present;
+  return n;
+}
+
+gboolean on_join_timeout(gpointer data) {
+  Host &h = *static_cast<Host *>(data);
+  std::lock_guard<std::mutex> lock(h.m);
+  h.join_timer = 0;
+  const std::string why = "only " + std::to_string(boards_present(h)) + " of " +
+                          std::to_string(h.o.expect_boards) + " boards joined within " +
+                          std::to_string(int(h.o.join_timeout_s)) + " s";
+  std::fprintf(stderr, "laser3d-rig host: %s: capturing without the others\n", why.c_str());
+  schedule_captures(h, why.c_str());
   return G_SOURCE_REMOVE;
 }
 
@@ -281,9 +442,70 @@ gboolean check_boards(gpointer data) {
       entry.second.present = false;
       std::fprintf(stderr, "laser3d-rig host: board %s (camera %d) missing\n",
                    entry.first.c_str(), entry.second.camera);
+      /* what it had not delivered is not coming */
+      const int c = entry.second.camera;
+      for (auto &capture : h.captures) {
+        CaptureRecord &r = capture.second;
+        if (r.expected.count(c) && !(r.files.count(c) && r.files.at(c).size() >= 2)) r.failed.insert(c);
+      }
     }
   }
   return G_SOURCE_CONTINUE;
+}
+
+/* A new RTP source of a camera's rtpbin (its board started, or restarted): into the funnel. */
+void on_rtp_source(GstElement *, GstPad *pad, gpointer data) {
+  const ProbeTarget &t = *static_cast<const ProbeTarget *>(data);
+  if (!g_str_has_prefix(GST_PAD_NAME(pad), "recv_rtp_src_")) return;
+  GstElement *funnel =
+      gst_bin_get_by_name(GST_BIN(t.host->previews), ("f" + std::to_string(t.camera)).c_str());
+  GstPad *sink = gst_element_request_pad_simple(funnel, "sink_%u");
+  if (gst_pad_link(pad, sink) != GST_PAD_LINK_OK)
+    std::fprintf(stderr, "laser3d-rig host: camera %d: cannot link a new preview source\n", t.camera);
+  gst_object_unref(sink);
+  gst_object_unref(funnel);
+}
+
+/* A camera's RTCP from its board: the sender reports' (NTP, RTP) pairs. */
+GstPadProbeReturn on_sender_report(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  const ProbeTarget &t = *static_cast<const ProbeTarget *>(data);
+  for_each_rtcp_packet(info, [&t](GstRTCPPacket *packet) {
+    if (gst_rtcp_packet_get_type(packet) != GST_RTCP_TYPE_SR) return;
+    guint32 ssrc = 0, rtp = 0, packets = 0, octets = 0;
+    guint64 ntp = 0;
+    gst_rtcp_packet_sr_get_sender_info(packet, &ssrc, &ntp, &rtp, &packets, &octets);
+    std::lock_guard<std::mutex> lock(t.host->m);
+    Preview &p = t.host->preview[t.camera];
+    p.have_sr = true;
+    p.sr_clock = clock_from_ntp_format(ntp);
+    p.sr_rtp = rtp;
+    p.sr_ssrc = ssrc;
+    p.sender_reports++;
+  });
+  return GST_PAD_PROBE_OK;
+}
+
+/* The RTP time of each frame, read off its packets before the depayloader (the frame then goes
+ * to on_preview in this same streaming thread). */
+GstPadProbeReturn on_preview_packet(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  const ProbeTarget &t = *static_cast<const ProbeTarget *>(data);
+  GstBuffer *buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+  GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+  if (buffer && gst_rtp_buffer_map(buffer, GST_MAP_READ, &rtp)) {
+    const guint32 ts = gst_rtp_buffer_get_timestamp(&rtp);
+    const guint32 ssrc = gst_rtp_buffer_get_ssrc(&rtp);
+    gst_rtp_buffer_unmap(&rtp);
+    std::lock_guard<std::mutex> lock(t.host->m);
+    Preview &p = t.host->preview[t.camera];
+    if (ssrc != p.frame_ssrc) {
+      /* a new stream (the board restarted): rate and latency start again */
+      p.arrivals.clear();
+      p.latencies.clear();
+      p.frame_ssrc = ssrc;
+    }
+    p.frame_rtp = ts;
+  }
+  return GST_PAD_PROBE_OK;
 }
 
 GstFlowReturn on_preview(GstAppSink *sink, gpointer data) {
@@ -304,6 +526,14 @@ GstFlowReturn on_preview(GstAppSink *sink, gpointer data) {
     p.last_arrival = now(h);
     p.arrivals.push_back(p.last_arrival);
     while (p.arrivals.front() + kRateWindow < p.last_arrival) p.arrivals.pop_front();
+    if (p.have_sr && p.sr_ssrc == p.frame_ssrc) {
+      /* end-to-end latency: the host's clock now minus the frame's capture time on the shared
+       * clock (the SR's mapping, 90 kHz RTP clock; a signed difference survives the wrap) */
+      const double capture_ns =
+          double(p.sr_clock) + double(gint32(p.frame_rtp - p.sr_rtp)) * 1e9 / 90000.0;
+      p.latencies.emplace_back(p.last_arrival, (double(p.last_arrival) - capture_ns) / 1e6);
+      while (p.latencies.front().first + kRateWindow < p.last_arrival) p.latencies.pop_front();
+    }
     p.frames++;
     gst_video_frame_unmap(&frame);
   }
@@ -362,28 +592,35 @@ gboolean refresh_composite(gpointer data) {
   return G_SOURCE_CONTINUE;
 }
 
+/* One rtpbin per board (docs/rig.md "Previews"): RTP on P + c, the board's RTCP sender reports
+ * on P + 10 + c, the receiver reports back to the board's P + 20 + c (its address set when it
+ * joins). reuse=false: a port another program holds is an error, not a shared stream. A board
+ * that restarts sends a new RTP source (SSRC), which rtpbin gives a pad of its own: each goes
+ * into the camera's funnel (on_rtp_source), none is left unlinked. */
 std::string preview_pipeline(const HostOptions &o) {
   std::string d;
   for (int c = 0; c < kRigCameras; ++c) {
-    d += "udpsrc port=" + std::to_string(o.preview_port + c) +
+    const std::string n = std::to_string(c);
+    d += "rtpbin name=rb" + n + " latency=" + std::to_string(o.preview_latency_ms) +
+         "  udpsrc name=rtp" + n + " reuse=false port=" + std::to_string(o.preview_port + c) +
          " caps=\"application/x-rtp,media=video,clock-rate=90000,encoding-name=RAW,"
          "sampling=YCbCr-4:2:0,depth=(string)8,width=(string)" + std::to_string(o.preview_width) +
          ",height=(string)" + std::to_string(o.preview_height) +
-         ",colorimetry=(string)BT601-5,payload=96\" ! rtpjitterbuffer latency=50 ! rtpvrawdepay ! "
-         "videoconvert ! video/x-raw,format=GRAY8 ! appsink name=p" + std::to_string(c) +
-         " sync=false async=false max-buffers=2 drop=true emit-signals=true  ";
+         ",colorimetry=(string)BT601-5,payload=96\" ! rb" + n + ".recv_rtp_sink_0"
+         "  udpsrc name=sr" + n + " reuse=false port=" + std::to_string(o.preview_port + 10 + c) +
+         " caps=application/x-rtcp ! rb" + n + ".recv_rtcp_sink_0"
+         "  rb" + n + ".send_rtcp_src_0 ! udpsink name=rr" + n + " host=127.0.0.1 port=" +
+         std::to_string(o.preview_port + 20 + c) + " sync=false async=false"
+         "  funnel name=f" + n + " ! rtpvrawdepay name=d" + n + " ! videoconvert ! video/x-raw,format=GRAY8 ! "
+         "appsink name=p" + n + " sync=false async=false max-buffers=2 drop=true emit-signals=true  ";
   }
   return d;
 }
 
-
 gboolean on_bus(GstBus *, GstMessage *message, gpointer data) {
   Host &h = *static_cast<Host *>(data);
   if (GST_MESSAGE_TYPE(message) == GST_MESSAGE_ERROR) {
-    GError *e = nullptr;
-    gst_message_parse_error(message, &e, nullptr);
-    std::fprintf(stderr, "laser3d-rig host: %s\n", e ? e->message : "error");
-    if (e) g_error_free(e);
+    std::fprintf(stderr, "laser3d-rig host: %s\n", error_line(message).c_str());
     h.exit_status = 1;
     g_main_loop_quit(h.loop);
   }
@@ -405,6 +642,10 @@ bool start_network(Host &h) {
     return false;
   }
   h.files_listener = g_socket_listener_new();
+  /* five boards open a connection per capture, ten captures a second: GIO's backlog of 10 fills
+   * when the accepting thread is held up for a moment on a loaded machine, and a connection
+   * whose SYN is dropped retries only after 1 s (then 3 s): the board's sending stalls */
+  g_socket_listener_set_backlog(h.files_listener, 128);
   h.files_cancel = g_cancellable_new();
   GError *e = nullptr;
   /* IPv4, like the UDP sockets (add_inet_port may listen on IPv6 alone where the system's
@@ -438,14 +679,29 @@ bool start_previews(Host &h) {
     return false;
   }
   for (int c = 0; c < kRigCameras; ++c) {
-    GstElement *sink = gst_bin_get_by_name(GST_BIN(h.previews), ("p" + std::to_string(c)).c_str());
+    const std::string n = std::to_string(c);
+    GstElement *sink = gst_bin_get_by_name(GST_BIN(h.previews), ("p" + n).c_str());
     g_signal_connect(sink, "new-sample", G_CALLBACK(on_preview), &h);
     gst_object_unref(sink);
+    h.probe_targets[c] = {&h, c};
+    auto probe = [&h, c](const std::string &element, const char *pad, GstPadProbeCallback callback) {
+      GstElement *element_ptr = gst_bin_get_by_name(GST_BIN(h.previews), element.c_str());
+      GstPad *p = gst_element_get_static_pad(element_ptr, pad);
+      gst_pad_add_probe(p, GST_PAD_PROBE_TYPE_BUFFER, callback, &h.probe_targets[c], nullptr);
+      gst_object_unref(p);
+      gst_object_unref(element_ptr);
+    };
+    probe("sr" + n, "src", on_sender_report);
+    probe("d" + n, "sink", on_preview_packet);
+    GstElement *rtpbin = gst_bin_get_by_name(GST_BIN(h.previews), ("rb" + n).c_str());
+    set_rtcp_interval(rtpbin, kPreviewRtcpInterval);
+    g_signal_connect(rtpbin, "pad-added", G_CALLBACK(on_rtp_source), &h.probe_targets[c]);
+    gst_object_unref(rtpbin);
   }
   GstBus *bus = gst_element_get_bus(h.previews);
   gst_bus_add_watch(bus, on_bus, &h);
   gst_object_unref(bus);
-  gst_element_set_state(h.previews, GST_STATE_PLAYING);
+  if (!start_playing(h.previews, "laser3d-rig host: preview pipeline")) return false;
   if (h.o.display) {
     const std::string d = "appsrc name=plus is-live=true format=time do-timestamp=true "
                           "caps=video/x-raw,format=GRAY8,width=" + std::to_string(3 * h.o.preview_width) +
@@ -494,21 +750,44 @@ void report(Host &h) {
     char row[512];
     std::snprintf(row, sizeof row,
                   "%s\n    {\"id\": %" PRIu64 ", \"t_ns\": %" PRIu64 ", \"expected\": [%s], "
-                  "\"done\": [%s], \"files\": [%s], \"late\": %zu, \"spread_ns\": %" PRIu64 "}",
+                  "\"done\": [%s], \"files\": [%s], \"late\": %zu, \"spread_ns\": %" PRIu64 ", "
+                  "\"last_file_after_t_ns\": %" PRId64 "}",
                   first ? "" : ",", entry.first, uint64_t(r.t), expected.c_str(), cams.c_str(),
-                  whole.c_str(), r.late.size(), r.pts.empty() ? 0 : hi - lo);
+                  whole.c_str(), r.late.size(), r.pts.empty() ? 0 : hi - lo,
+                  r.last_file ? int64_t(r.last_file) - int64_t(r.t) : int64_t(0));
     json += row;
     first = false;
   }
   json += "\n  ],\n  \"previews_hz\": [";
+  std::string median_json, max_json, reports_json;
   for (int c = 0; c < kRigCameras; ++c) {
-    char v[32];
-    const double rate = preview_rate(h.preview[c], now(h));
+    const Preview &p = h.preview[c];
+    char v[64];
+    const double rate = preview_rate(p, now(h));
     std::snprintf(v, sizeof v, "%s%.3f", c ? ", " : "", rate);
     json += v;
-    std::printf("preview cam %d: %.2f Hz over the last %.0f s (%" PRIu64 " frames)\n", c, rate,
-                double(kRateWindow) / 1e9, h.preview[c].frames);
+    std::vector<double> ms;
+    for (const auto &l : p.latencies) ms.push_back(l.second);
+    std::sort(ms.begin(), ms.end());
+    const std::string sep = c ? ", " : "";
+    if (ms.empty()) {
+      median_json += sep + "null";
+      max_json += sep + "null";
+    } else {
+      std::snprintf(v, sizeof v, "%.3f", ms[ms.size() / 2]);
+      median_json += sep + v;
+      std::snprintf(v, sizeof v, "%.3f", ms.back());
+      max_json += sep + v;
+    }
+    reports_json += sep + std::to_string(p.sender_reports);
+    std::printf("preview cam %d: %.2f Hz over the last %.0f s (%" PRIu64 " frames), latency "
+                "median %.1f ms, max %.1f ms; %" PRIu64 " RTCP sender reports\n",
+                c, rate, double(kRateWindow) / 1e9, p.frames, ms.empty() ? NAN : ms[ms.size() / 2],
+                ms.empty() ? NAN : ms.back(), p.sender_reports);
   }
+  json += "],\n  \"preview_latency_median_ms\": [" + median_json +
+          "],\n  \"preview_latency_max_ms\": [" + max_json + "],\n  \"sender_reports\": [" +
+          reports_json;
   json += "],\n  \"malformed\": " + std::to_string(h.malformed) + ",\n  \"repeated_done\": " +
           std::to_string(h.repeated_done) + ",\n  \"bad_files\": " + std::to_string(h.bad_files) +
           "\n}\n";
@@ -544,14 +823,8 @@ int run_host(const HostOptions &options) {
                 uint64_t(h.base));
     std::fflush(stdout);
     g_timeout_add(500, check_boards, &h);
-    const double first_s = h.o.start_after_s;
     if (h.o.captures > 0) {
-      g_timeout_add(guint(first_s * 1000), [](gpointer d) -> gboolean {
-        Host &hh = *static_cast<Host *>(d);
-        command_capture(d);
-        if (hh.o.captures > 1) g_timeout_add(guint(hh.o.interval_ms), command_capture, d);
-        return G_SOURCE_REMOVE;
-      }, &h);
+      h.join_timer = g_timeout_add(guint(h.o.join_timeout_s * 1000), on_join_timeout, &h);
     } else if (h.o.duration_s > 0) {
       g_timeout_add(guint(h.o.duration_s * 1000), on_stop, &h);
     }

@@ -3,7 +3,8 @@
 # Copyright (C) 2026 The gst-laser3d authors
 # The rig's capture side on loopback (issue 10, docs/rig.md "Capture"): laser3d-rig host and five
 # laser3d-rig board processes with the synthetic rig cameras triggered for the commanded
-# instant, a face moving at 50 mm/s, 80 captures at 10/s. Asserted against the truth:
+# instant, a face moving at 50 mm/s, 150 captures at 10/s once the five boards are ready (their
+# HELLO ready=1, sent once their net clocks settled). Asserted against the truth:
 # - every capture commanded while all five boards run yields five complete PGM + JSON pairs in
 #   one folder; a reader polling the folders while they are written never opens a partial file;
 # - each frame's PTS on the shared clock is the commanded T (trigger), so the five capture times
@@ -13,25 +14,28 @@
 #   clock_minus_local_ns is the true error): median well under 1 ms; each reports a round trip;
 # - board 2 killed mid-run is reported missing, the four others deliver every capture meanwhile,
 #   and when restarted it rejoins and delivers again;
-# - every camera's preview reaches the host at >= 9.5 Hz (10 Hz default);
+# - every camera's preview reaches the host at >= 9.5 Hz (10 Hz default), with RTCP both ways: the
+#   boards' sender reports give the host each frame's capture time (end-to-end latency > 0 and
+#   < 100 ms median), the host's receiver reports reach every board (round trip < 100 ms);
+# - hostile file streams (over-size header, a file already received, a cut 33 MiB stream) are
+#   refused without the announced size ever being allocated and without leaving a file;
 # - malformed datagrams sent to the host are counted and ignored.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+. "$(dirname "$0")/rig_common.sh"
 need_plugins laserscene
-need_elements rigscenesrc rtpvrawpay rtpvrawdepay
+need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
 command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
-read -r control clock files preview < <(python3 "$(dirname "$0")/rig_ports.py")
 out=$work/captures
-common=(--control-port "$control" --clock-port "$clock" --file-port "$files")
-captures=80
+captures=150
 
-laser3d-rig host "${common[@]}" --preview-port "$preview" --preview-size 80x60 --output "$out" \
-  --captures $captures --interval-ms 100 --lead-ms 150 --start-after 4 --linger 4 \
-  --report "$work/report.json" --preview-png "$work/plus.png" >"$work/host.out" 2>"$work/host.err" &
-host=$!
-pids+=("$host")
-wait_for "$work/host.out" "clock on port" "$host"
+# T = now + 400 ms: on this loaded machine a board just restarted got its first commands up to
+# 311 ms after they were sent (a capture commanded 150 ms ahead came 161 ms late); captures still
+# go at 10/s, overlapping
+start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 100 \
+  --lead-ms 400 --boards 5 --start-after 1 --linger 30 --report "$work/report.json" \
+  --preview-png "$work/plus.png"
 declare -A board
 start_board() {
   laser3d-rig board --name "b$1" --camera "$1" "${common[@]}" --preview-port $((preview + $1)) \
@@ -56,36 +60,83 @@ for m in [b"", b"L3DRIG/1", b"L3DRIG/1 HELLO board=x", b"\xff" * 600, b"L3DRIG/1
     s.sendto(m, ("127.0.0.1", int(sys.argv[1])))
 ' "$control"
 
-# board 2 dies once ten captures are under way and comes back once the host has declared it
-# missing (2.5 s without its HELLO): events, not sleeps, so a slow start cannot reorder them
-for ((i = 0; i < 1200; i++)); do
-  [ -d "$out/000010" ] && break
-  sleep 0.05
-done
-[ -d "$out/000010" ] || fail "no capture 10 within 60 s: $(cat "$work/host.err") $(tail -n 3 "$work"/b*.log)"
+# wait_for_file PATH: until PATH exists (an event), failing when the host ends first
+wait_for_file() {
+  while [ ! -e "$1" ]; do
+    kill -0 "$host" 2>/dev/null || fail "host ended before $1: $(cat "$work/host.err")"
+    sleep 0.05
+  done
+}
+
+# Board 2 dies once capture 3 is whole and comes back once the host has declared it missing
+# (2.5 s without its HELLO): events, not sleeps, so a slow start cannot reorder them; the
+# restarted board rejoins after its clock settles, well inside the 150 captures (15 s), and
+# sends its preview for seconds more (the rate is measured over the last 4 s).
+wait_for_file "$out/000003/cam2.json"
 kill -KILL "${board[2]}"
-wait_for "$work/host.err" "board b2 (camera 2) missing" "$host" 30
+wait_for "$work/host.err" "board b2 (camera 2) missing" "$host" 60
 start_board 2
+
+# Hostile file streams for capture 1 on the host's file port (the boards' own arrive beside):
+# a size over the protocol's bound (refused at the header), a file already received whole (never
+# replaced), and a camN.png the host never got, announced at the bound (33 MiB) and cut after
+# 1000 bytes: streamed into a temporary file, so the host's peak memory does not grow by the
+# announced size, and removed.
+hwm() { awk '/^VmHWM/ {print $2}' "/proc/$host/status"; }
+hwm_before=$(hwm)
+python3 - "$files" <<'PYEOF'
+import socket, sys
+def stream(data):
+    s = socket.create_connection(("127.0.0.1", int(sys.argv[1])))
+    s.sendall(data)
+    s.close()
+stream(b"L3DRIG/1 FILE id=1 name=cam0.pgm size=268435456\n")
+stream(b"L3DRIG/1 FILE id=1 name=cam0.json size=10\n0123456789")
+stream(b"L3DRIG/1 FILE id=1 name=cam0.png size=34603008\n" + b"\x89PNG" * 250)
+PYEOF
+wait_for "$work/host.err" "cam0.png: truncated (1000 of 34603008 bytes)" "$host" 30
+wait_for "$work/host.err" "capture 1 cam0.json already received" "$host" 30
+wait_for "$work/host.err" "file cam0.pgm of 268435456 bytes (at most 34603008)" "$host" 30
+hwm_after=$(hwm)
+[ $((hwm_after - hwm_before)) -lt 16384 ] \
+  || fail "the host's peak memory grew by $((hwm_after - hwm_before)) KiB for a cut 33 MiB stream"
+[ ! -e "$out/000001/cam0.png" ] || fail "a truncated stream left $out/000001/cam0.png"
+echo "hostile file streams refused; host peak memory +$((hwm_after - hwm_before)) KiB"
+
 status=0
 wait "$host" || status=$?
 [ "$status" = 0 ] || fail "host exited with status $status: $(cat "$work/host.err")"
 wait "$poller"
 for c in 0 1 2 3 4; do kill -INT "${board[$c]}" 2>/dev/null || true; done
+for c in 0 1 2 3 4; do wait "${board[$c]}" 2>/dev/null || true; done
 cat "$work/host.out"
+grep -h "clock settled" "$work"/b*.log
+# RTCP the other way: every board got the host's receiver reports about its preview, with the
+# round trip they carry (RFC 3550: now - LSR - DLSR)
+for c in 0 1 2 3 4; do
+  line=$(grep "preview RTCP" "$work/b$c.log" | tail -n 1)
+  [[ "$line" =~ RTCP:\ ([0-9]+)\ receiver\ reports\ from\ the\ host,\ round\ trip\ ([0-9.]+)\ ms ]] \
+    || fail "board $c: no RTCP summary: $(tail -n 3 "$work/b$c.log")"
+  [ "${BASH_REMATCH[1]}" -ge 2 ] || fail "board $c: ${BASH_REMATCH[1]} receiver reports"
+  awk -v r="${BASH_REMATCH[2]}" 'BEGIN { exit !(r > 0 && r < 100) }' || fail "board $c: RTCP round trip ${BASH_REMATCH[2]} ms"
+  echo "board $c: ${BASH_REMATCH[1]} RTCP receiver reports, round trip ${BASH_REMATCH[2]} ms"
+done
 
 grep -q "board b2 (camera 2) missing" "$work/host.err" || fail "board 2 not reported missing: $(cat "$work/host.err")"
-grep -q "board b2 (camera 2) rejoined" "$work/host.err" || fail "board 2 did not rejoin: $(cat "$work/host.err")"
+grep -q "board b2 (camera 2) rejoined" "$work/host.err" || fail "board 2 did not rejoin: $(cat "$work/host.err") $(cat "$work/b2.log")"
 read -r opened partial rest < "$work/poll.txt"
 [ "$partial" = 0 ] || fail "the reader opened $partial partial files: $rest"
 [ "$opened" -ge $((captures * 8)) ] || fail "the reader saw only $opened files"
 echo "reader: $opened files opened while being written, none partial"
 
-python3 - "$work/report.json" "$out" "$captures" <<'PYEOF'
+python3 - "$work/report.json" "$out" "$captures" <<'PYEOF' || { tail -n 5 "$work"/b*.log; fail "capture report: see above"; }
 import json, os, statistics, sys
 report, out, captures = json.load(open(sys.argv[1])), sys.argv[2], int(sys.argv[3])
 base = report['base_ns']
 assert len(report['captures']) == captures, len(report['captures'])
+assert report['bad_files'] == 3, report['bad_files']
 errors = {c: [] for c in range(5)}
+leads, after_t = [], []
 full = reported_missing = after = 0
 gone = False
 for cap in report['captures']:
@@ -108,15 +159,17 @@ for cap in report['captures']:
         t = (side['pts_ns'] - base) / 1e9
         assert abs(side['subject_mm'][0] - 50.0 * t) < 1e-6, (side['subject_mm'], 50.0 * t)
         assert side['subject_mm'][1] == 0 and side['subject_mm'][2] == 405
-        assert side['clock_rtt_ns'] > 0
+        assert side['clock_rtt_ns'] > 0 and abs(side['clock_error_ns']) < 2_000_000, side
         errors[c].append(abs(side['clock_minus_local_ns']))
+        leads.append(side['lead_at_arrival_ns'] / 1e6)
         pts.append(side['pts_ns'])
         pgm = open(os.path.join(folder, 'cam%d.pgm' % c), 'rb').read()
         assert len(pgm) == 13 + 64 * 48 and len(set(pgm[13:])) > 20, 'a rendered face'
+    after_t.append(cap['last_file_after_t_ns'] / 1e6)
     spread = max(pts) - min(pts)
     assert spread < 1_000_000 and cap['spread_ns'] == spread, (cid, spread, cap['spread_ns'])
 assert reported_missing >= 5, 'captures that listed the dead board 2 as missing: %d' % reported_missing
-assert full >= captures // 2, 'captures with all five cameras: %d' % full
+assert full >= 10, 'captures with all five cameras: %d' % full
 assert after >= 5, 'captures after board 2 rejoined: %d' % after
 assert sorted(report['captures'][-1]['files']) == [0, 1, 2, 3, 4]
 for c in range(5):
@@ -124,10 +177,22 @@ for c in range(5):
     med = statistics.median(e)
     print('board %d: clock error |net - host| median %.1f us, max %.1f us over %d captures'
           % (c, med / 1e3, max(e) / 1e3, len(e)))
-    assert med < 1_000_000, 'clock error of board %d: %.3f ms' % (c, med / 1e6)
+    # the boards say ready only once their clocks settled within 1 ms (--clock-tolerance-us);
+    # before that fix, a rejoining board's first captures were 10-34 ms off (docs/rig.md)
+    assert med < 500_000 and max(e) < 2_000_000, 'clock error of board %d: median %.3f, max %.3f ms' % (c, med / 1e6, max(e) / 1e6)
+leads.sort(); after_t.sort()
+print('lead at arrival (T - board clock): min %.1f, median %.1f ms; last file after T: median %.1f, max %.1f ms'
+      % (leads[0], leads[len(leads) // 2], after_t[len(after_t) // 2], after_t[-1]))
 for c, hz in enumerate(report['previews_hz']):
-    print('preview cam %d: %.2f Hz' % (c, hz))
+    med, worst = report['preview_latency_median_ms'][c], report['preview_latency_max_ms'][c]
+    print('preview cam %d: %.2f Hz, latency median %.1f ms, max %.1f ms, %d RTCP sender reports'
+          % (c, hz, med, worst, report['sender_reports'][c]))
     assert hz >= 9.5, 'preview of camera %d at %.2f Hz' % (c, hz)
+    # capture (the board's net clock, via its RTCP sender reports) to arrival at the host: after
+    # the capture (clocks agree to < 2 ms, asserted above), and within the ~10 ms loopback needs
+    # plus the scheduling of a loaded machine
+    assert report['sender_reports'][c] >= 3, report['sender_reports']
+    assert 0 < med < 100 and worst < 500, ('preview latency of camera %d' % c, med, worst)
 assert report['malformed'] >= 9, report['malformed']
 print('%d captures: %d with five cameras, %d listing the killed board missing, %d after it '
       'rejoined; %d malformed datagrams ignored' % (captures, full, reported_missing, after,

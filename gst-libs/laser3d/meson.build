@@ -34,6 +34,16 @@ laser3d_core_lib = shared_library('laser3d-core',
 laser3d_core_dep = declare_dependency(link_with : laser3d_core_lib,
   include_directories : lib_inc)
 
+# The pipe fit's per-point loops (geometry/pipe_fit_kernels.h) with the flags that let them
+# vectorise: sqrt without errno, no traps, sums the vectoriser may reorder.
+laser3d_pipe_fit_kernels_lib = static_library('laser3d-pipe-fit-kernels',
+  'geometry/pipe_fit_kernels.cpp',
+  cpp_args : lib_args + cxx.get_supported_arguments(['-O3', '-fno-math-errno', '-fno-trapping-math',
+                                                     '-fassociative-math', '-fno-signed-zeros']),
+  include_directories : lib_inc,
+  pic : true,
+)
+
 laser3d_geometry_lib = shared_library('laser3d-geometry',
   'geometry/camera_model.cpp',
   'geometry/cone_design.cpp',
@@ -43,6 +53,7 @@ laser3d_geometry_lib = shared_library('laser3d-geometry',
   'geometry/rig_model.cpp',
   'geometry/stereo_design.cpp',
   cpp_args : lib_args,
+  link_whole : laser3d_pipe_fit_kernels_lib,
   dependencies : [laser3d_core_dep, eigen_dep],
   version : meson.project_version(),
   soversion : '0',

@@ -688,7 +688,7 @@ TEST(PipeFitStages, WallDiametersOfAnEllipse) {
   for (int i = 0; i < 720; ++i) {
     const double phi = -M_PI + i * M_PI / 360, psi = phi - 30 * kDeg;
     const double rho = 61.0 * 57.0 / std::hypot(57.0 * std::cos(psi), 61.0 * std::sin(psi));
-    wall.push_back({0, 1, rho, phi});
+    wall.push_back({0, 1, rho, std::cos(phi), std::sin(phi)});
   }
   const auto d = pipe_fit_stages::wall_diameters(wall, 59);
   EXPECT_NEAR(d.max_mm, 122, 0.02);

@@ -2,6 +2,7 @@
 // Copyright (C) 2026 The gst-laser3d authors
 #include "pipe_fit.h"
 
+#include "pipe_fit_kernels.h"
 #include "pipe_fit_stages.h"
 
 #include <laser3d/core/numeric.h>
@@ -25,7 +26,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kHuberK = 1.345;      /* 95 % efficiency at the normal */
 constexpr int kHuberPasses = 1;        /* convex weights first: no local minimum from a rough start */
 constexpr int kMaxPasses = 30;
-constexpr int kMaxInner = 1;         /* LM steps per reweighting pass: the passes continue anyway */
+constexpr double kWarmSettled = 0.3;   /* irls_stage: a warm start's first step, in robust scales */
 
 using Mat = Eigen::Matrix<double, kParams, kParams>;
 
@@ -103,61 +104,39 @@ struct Harmonics {
   }
 };
 
-/* The normal equations of the harmonic fit with P = 1 + 2 x order unknowns fixed at compile
- * time (the loops unroll); returns the samples used. A'A is not accumulated product by product
- * (P (P + 1) / 2 = 45 multiply-adds a sample at order 4): every product of two basis terms is a
- * harmonic of order up to 2 x order (cos j cos k = (cos(j-k) + cos(j+k)) / 2, sin j sin k =
+/* Least squares harmonics of order `order` for one or two value series over the same samples
+ * t_i, given as cos t_i and sin t_i (002's regression of R_c in mm and of r_c in px share the
+ * design; the wall profile's angle around the axis comes as a unit vector). Normal equations in
+ * fixed-size storage (at most 9 unknowns): the basis is orthogonal over a full ring and well
+ * conditioned over the arcs a ring leaves, so squaring the condition number costs nothing
+ * measurable, and it is ~30x cheaper than a QR of the n x 9 matrix. A'A is not accumulated
+ * product by product (45 multiply-adds a sample at order 4): every product of two basis terms is
+ * a harmonic of order up to 2 x order (cos j cos k = (cos(j-k) + cos(j+k)) / 2, sin j sin k =
  * (cos(j-k) - cos(j+k)) / 2, cos j sin k = (sin(k+j) + sin(k-j)) / 2), so the sums of cos m t
- * and sin m t for m = 0..2 x order (16 additions, the terms by angle addition from one
- * sin/cos) give all of A'A, assembled once after the loop. */
-template <int P, size_t KSeries>
-int accumulate_harmonics(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
-                         const std::vector<uint8_t> &use, double (&ata)[9][9], double (&atb)[2][9],
-                         double (&btb)[2]) {
-  constexpr int kOrder = (P - 1) / 2;
-  constexpr int kTwice = 2 * kOrder;
-  constexpr size_t k_series = KSeries;
-  const double *value[KSeries];
-  for (size_t k = 0; k < KSeries; ++k) value[k] = series[k]->data();
-  double row[P];
-  double sum_cos[kTwice + 1] = {}, sum_sin[kTwice + 1] = {}; /* sum of cos m t, sin m t */
-  int n = 0;
-  for (size_t i = 0; i < theta.size(); ++i) {
-    if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
-    bool finite = true;
-    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite(value[k][i]);
-    if (!finite) continue;
-    const double c1 = std::cos(theta[i]), s1 = std::sin(theta[i]);
-    double cm[kTwice + 1], sm[kTwice + 1];
-    cm[0] = 1.0;
-    sm[0] = 0.0;
-    for (int m = 1; m <= kTwice; ++m) { /* cos(mt), sin(mt) by angle addition */
-      cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1;
-      sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1;
-    }
-    for (int m = 1; m <= kTwice; ++m) {
-      sum_cos[m] += cm[m];
-      sum_sin[m] += sm[m];
-    }
-    row[0] = 1.0;
-    for (int k = 1; k <= kOrder; ++k) {
-      row[2 * k - 1] = cm[k];
-      row[2 * k] = sm[k];
-    }
-    for (size_t k = 0; k < k_series; ++k) {
-      const double v = value[k][i];
-      for (int r = 0; r < P; ++r) atb[k][r] += row[r] * v;
-      btb[k] += v * v;
-    }
-    ++n;
+ * and sin m t for m = 0..2 x order (pipe_fit_kernels::harmonic_sums, vectorised) give all of
+ * A'A. Every sample given is used (the callers pass the finite, used ones). */
+void fit_harmonics_cs(const double *cos_t, const double *sin_t, const double *const *series,
+                      int k_series, size_t n_samples, int order, Harmonics *out) {
+  constexpr int kMax = 9;
+  const int p = 1 + 2 * order;
+  if (k_series < 1 || k_series > 2) return; /* one or two series (the storage below) */
+  double sum_cos[9] = {}, sum_sin[9] = {}, atb[2][kMax] = {}, btb[2] = {};
+  pipe_fit_kernels::harmonic_sums(cos_t, sin_t, series, k_series, n_samples, order, sum_cos, sum_sin,
+                                  atb, btb);
+  const int n = int(n_samples);
+  for (int k = 0; k < k_series; ++k) {
+    out[k] = Harmonics();
+    out[k].order = order;
+    out[k].n = n;
   }
-  sum_cos[0] = double(n);
+  if (n < p + 3) return;
   /* the basis term of row r: cos (kind 0) or sin (kind 1) of order (r + 1) / 2 (row 0: cos 0) */
   auto signed_sin = [&](int m) { return m >= 0 ? sum_sin[m] : -sum_sin[-m]; };
-  for (int r = 0; r < P; ++r) {
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax> m(p, p);
+  for (int r = 0; r < p; ++r) {
     const int j = (r + 1) / 2;
     const bool j_sin = r > 0 && r % 2 == 0;
-    for (int c = r; c < P; ++c) {
+    for (int c = r; c < p; ++c) {
       const int k = (c + 1) / 2;
       const bool k_sin = c > 0 && c % 2 == 0;
       const int diff = j > k ? j - k : k - j;
@@ -170,53 +149,15 @@ int accumulate_harmonics(const std::vector<double> &theta, const std::vector<con
         v = 0.5 * (sum_sin[j + k] + signed_sin(k - j));
       else /* sin j cos k */
         v = 0.5 * (sum_sin[j + k] + signed_sin(j - k));
-      ata[r][c] += v;
+      m(r, c) = m(c, r) = v;
     }
   }
-  return n;
-}
-
-/* Least squares harmonics of order `order` for one or two value series over the same angles
- * (002's regression of R_c in mm and of r_c in px share the design). Normal equations in
- * fixed-size storage (at most 9 unknowns): the basis is orthogonal over a full ring and well
- * conditioned over the arcs a ring leaves, so squaring the condition number costs nothing
- * measurable, and it is ~30x cheaper than a QR of the n x 9 matrix. A sample is used when its
- * `use` entry is set (all when empty) and all its values are finite. */
-void fit_harmonics_series(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
-                          const std::vector<uint8_t> &use, int order, Harmonics *out) {
-  constexpr int kMax = 9;
-  const int p = 1 + 2 * order;
-  const size_t k_series = series.size();
-  if (k_series < 1 || k_series > 2) return; /* one or two series (the storage below) */
-  double ata[kMax][kMax] = {}, atb[2][kMax] = {}, btb[2] = {};
-  int n = 0;
-  /* order and series count fixed at compile time (the loops unroll) */
-  auto accumulate = [&](auto order_tag) {
-    constexpr int kP = 1 + 2 * decltype(order_tag)::value;
-    return k_series == 1 ? accumulate_harmonics<kP, 1>(theta, series, use, ata, atb, btb)
-                         : accumulate_harmonics<kP, 2>(theta, series, use, ata, atb, btb);
-  };
-  switch (order) {
-    case 1: n = accumulate(std::integral_constant<int, 1>()); break;
-    case 2: n = accumulate(std::integral_constant<int, 2>()); break;
-    case 3: n = accumulate(std::integral_constant<int, 3>()); break;
-    default: n = accumulate(std::integral_constant<int, 4>()); break;
-  }
-  for (size_t k = 0; k < k_series; ++k) {
-    out[k] = Harmonics();
-    out[k].order = order;
-    out[k].n = n;
-  }
-  if (n < p + 3) return;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax> m(p, p);
-  for (int r = 0; r < p; ++r)
-    for (int c = 0; c < p; ++c) m(r, c) = c >= r ? ata[r][c] : ata[c][r];
   /* A short arc makes high harmonics collinear: refuse rather than return wild terms
    * (relative pivot below 1e-12, i.e. a singular value ratio below 1e-6). */
   const Eigen::LDLT<decltype(m)> ldlt(m);
   const auto d = ldlt.vectorD();
   if (!(d.minCoeff() > 1e-12 * d.maxCoeff())) return;
-  for (size_t k = 0; k < k_series; ++k) {
+  for (int k = 0; k < k_series; ++k) {
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> b(p);
     for (int r = 0; r < p; ++r) b(r) = atb[k][r];
     const auto x = ldlt.solve(b).eval();
@@ -246,6 +187,26 @@ void fit_harmonics_series(const std::vector<double> &theta, const std::vector<co
   }
 }
 
+/* The same from angles (rad) and a use mask (all when empty): the finite used samples, their
+ * cos and sin from libm. */
+void fit_harmonics_series(const std::vector<double> &theta, const std::vector<const std::vector<double> *> &series,
+                          const std::vector<uint8_t> &use, int order, Harmonics *out) {
+  const size_t k_series = series.size();
+  if (k_series < 1 || k_series > 2) return;
+  std::vector<double> c, s, v[2];
+  for (size_t i = 0; i < theta.size(); ++i) {
+    if (!(use.empty() || use[i]) || !std::isfinite(theta[i])) continue;
+    bool finite = true;
+    for (size_t k = 0; k < k_series; ++k) finite = finite && std::isfinite((*series[k])[i]);
+    if (!finite) continue;
+    c.push_back(std::cos(theta[i]));
+    s.push_back(std::sin(theta[i]));
+    for (size_t k = 0; k < k_series; ++k) v[k].push_back((*series[k])[i]);
+  }
+  const double *values[2] = {v[0].data(), v[1].data()};
+  fit_harmonics_cs(c.data(), s.data(), values, int(k_series), c.size(), order, out);
+}
+
 Harmonics fit_harmonics(const std::vector<double> &theta, const std::vector<double> &value,
                         const std::vector<uint8_t> &use, int order) {
   Harmonics h;
@@ -265,82 +226,70 @@ TrigRegression to_regression(const Harmonics &h) {
   return t;
 }
 
-/* Geometry of one point against the current cylinder parameters. The empty constructor keeps
- * std::vector<PointGeometry>(n) from zeroing buffers that evaluate() overwrites whole (a
- * memset of 104 bytes a point, twice a ring). */
-struct PointGeometry {
-  PointGeometry() {}  // NOLINT(modernize-use-equals-default): = default would value-initialise
-  double residual;         /* distance from the axis minus wall radius */
-  double distance;         /* distance from the axis */
-  double phi;              /* angle around the axis, rad (with_angle only) */
-  double cos2, sin2;       /* cos 2phi, sin 2phi */
-  Eigen::Matrix<double, kParams, 1> jacobian;
+using pipe_fit_kernels::WallGeometry;
+
+/* The points as a structure of arrays (the kernels' input). */
+struct PointArrays {
+  pipe_fit_kernels::Buffer x, y, z;
+  explicit PointArrays(const std::vector<Eigen::Vector3d> &points)
+      : x(points.size()), y(points.size()), z(points.size()) {
+    for (size_t i = 0; i < points.size(); ++i) {
+      x[i] = points[i].x();
+      y[i] = points[i].y();
+      z[i] = points[i].z();
+    }
+  }
+  explicit PointArrays(const std::vector<const RingPoint *> &points)
+      : x(points.size()), y(points.size()), z(points.size()) {
+    for (size_t i = 0; i < points.size(); ++i) {
+      x[i] = points[i]->position.x();
+      y[i] = points[i]->position.y();
+      z[i] = points[i]->position.z();
+    }
+  }
+  size_t size() const { return x.size(); }
 };
 
-class CylinderModel {
- public:
-  CylinderModel(double z0, PipeShape shape) : z0_(z0), shape_(shape) {}
-
-  void set(const Vec &p) {
-    p_ = p;
-    const Eigen::Vector3d u(p(kA), p(kB), 1.0);
-    n2_ = u.squaredNorm();
-    w_ = u / std::sqrt(n2_);
-    /* basis around the axis: e1 = camera x projected, e2 = w x e1 (~ camera y) */
-    e1_ = (Eigen::Vector3d::UnitX() - w_.x() * w_).normalized();
-    e2_ = w_.cross(e1_);
-    c_ = Eigen::Vector3d(p(kCx), p(kCy), z0_);
+/* The cylinder of parameters p (axis through (c_x, c_y, z0) along u = (a, b, 1)) for the
+ * kernels: the basis around the axis is e1 = camera x projected, e2 = w x e1 (~ camera y). */
+pipe_fit_kernels::CylinderFrame cylinder_frame(const Vec &p, double z0, PipeShape shape) {
+  pipe_fit_kernels::CylinderFrame f;
+  const Eigen::Vector3d u(p(kA), p(kB), 1.0);
+  const double n2 = u.squaredNorm();
+  const Eigen::Vector3d w = u / std::sqrt(n2);
+  const Eigen::Vector3d e1 = (Eigen::Vector3d::UnitX() - w.x() * w).normalized();
+  const Eigen::Vector3d e2 = w.cross(e1);
+  f.cx = p(kCx);
+  f.cy = p(kCy);
+  f.z0 = z0;
+  f.a = p(kA);
+  f.b = p(kB);
+  f.inv_n2 = 1.0 / n2;
+  for (int k = 0; k < 3; ++k) {
+    f.e1[k] = e1(k);
+    f.e2[k] = e2(k);
   }
+  f.radius = p(kR);
+  f.oval = shape == PipeShape::Oval;
+  f.c2 = p(kC2);
+  f.s2 = p(kS2);
+  return f;
+}
 
-  /* with_angle: compute phi, with_2phi: cos 2phi and sin 2phi, even where the round model does
-   * not need them (its hot loops skip them; they are 0 then) */
-  PointGeometry evaluate(const Eigen::Vector3d &point, bool with_jacobian, bool with_angle = false,
-                         bool with_2phi = false) const {
-    PointGeometry g;
-    const Eigen::Vector3d q = point - c_;
-    const Eigen::Vector3d u(p_(kA), p_(kB), 1.0);
-    const double qu = q.dot(u);
-    const Eigen::Vector3d qp = q - (qu / n2_) * u;
-    const double d = qp.norm();
-    g.distance = d;
-    /* cos 2phi, sin 2phi from the components around the axis: no trigonometric call in the
-     * hot loop (atan2 only where the angle itself is wanted) */
-    g.cos2 = g.sin2 = g.phi = 0.0;
-    if (shape_ == PipeShape::Oval || with_angle || with_2phi) {
-      const double u1 = qp.dot(e1_), u2 = qp.dot(e2_);
-      const double inv_d2 = d > 1e-12 ? 1.0 / (d * d) : 0.0;
-      g.cos2 = (u1 * u1 - u2 * u2) * inv_d2;
-      g.sin2 = 2 * u1 * u2 * inv_d2;
-      if (with_angle) g.phi = std::atan2(u2, u1);
-    }
-    g.residual = d - p_(kR);
-    if (shape_ == PipeShape::Oval) g.residual -= p_(kC2) * g.cos2 + p_(kS2) * g.sin2;
-    if (with_jacobian) {
-      const double inv_d = d > 1e-12 ? 1.0 / d : 0.0;
-      g.jacobian.setZero();
-      g.jacobian(kCx) = -qp.x() * inv_d;
-      g.jacobian(kCy) = -qp.y() * inv_d;
-      g.jacobian(kA) = -qu * qp.x() * inv_d / n2_;
-      g.jacobian(kB) = -qu * qp.y() * inv_d / n2_;
-      g.jacobian(kR) = -1.0;
-      if (shape_ == PipeShape::Oval) {
-        g.jacobian(kC2) = -g.cos2;
-        g.jacobian(kS2) = -g.sin2;
-      }
-    }
-    return g;
-  }
+/* Residuals, distances, angles around the axis and Jacobian terms of every point at p. */
+void evaluate(const PointArrays &pts, const Vec &p, double z0, PipeShape shape, WallGeometry *out) {
+  pipe_fit_kernels::evaluate_wall(pts.x.data(), pts.y.data(), pts.z.data(), pts.size(),
+                                  cylinder_frame(p, z0, shape), out);
+}
 
-  const Eigen::Vector3d &direction() const { return w_; }
-
- private:
-  double z0_;
-  PipeShape shape_;
-  Vec p_ = Vec::Zero();
-  double n2_ = 1;
-  Eigen::Vector3d w_ = Eigen::Vector3d::UnitZ(), e1_ = Eigen::Vector3d::UnitX(),
-                  e2_ = Eigen::Vector3d::UnitY(), c_ = Eigen::Vector3d::Zero();
-};
+/* Degrees covered by the angles given as cos, sin (5 deg bins). */
+int angular_coverage_of(const double *cos_t, const double *sin_t, size_t n) {
+  std::vector<int> bin(n);
+  pipe_fit_kernels::angle_bins_5deg(cos_t, sin_t, n, bin.data());
+  std::array<uint8_t, 72> bins{};
+  for (int b : bin) bins[size_t(b)] = 1;
+  return std::accumulate(bins.begin(), bins.end(), 0) * 5;
+}
 
 double tukey_weight(double r, double c) {
   const double u = r / c;
@@ -356,10 +305,13 @@ double huber_weight(double r, double c) {
 
 /* Degrees around the axis covered by inliers (5 deg bins). */
 int angular_coverage_deg(const std::vector<PointOnWall> &points) {
-  std::array<uint8_t, 72> bins{};
+  std::vector<double> c, s;
   for (const PointOnWall &p : points)
-    if (p.weight > 0) bins[size_t(std::clamp(int((p.phi + M_PI) / (2 * M_PI) * 72), 0, 71))] = 1;
-  return std::accumulate(bins.begin(), bins.end(), 0) * 5;
+    if (p.weight > 0) {
+      c.push_back(p.cos_phi);
+      s.push_back(p.sin_phi);
+    }
+  return angular_coverage_of(c.data(), s.data(), c.size());
 }
 
 constexpr int kFullRingCoverageDeg = 300; /* below: a partial ring (ovality extrapolated) */
@@ -528,11 +480,24 @@ std::vector<int> TiltPrior::active_params(PipeShape shape) const {
   return a;
 }
 
+double robust_scale(const double *residual, size_t n, double min_scale) {
+  if (n == 0) return min_scale;
+  /* median, then the median of the absolute deviations, in one scratch copy (nth_element twice) */
+  std::vector<double> scratch(residual, residual + n);
+  const size_t mid = n / 2;
+  auto median_in_place = [&]() {
+    std::nth_element(scratch.begin(), scratch.begin() + long(mid), scratch.end());
+    const double upper = scratch[mid];
+    if (n % 2 != 0) return upper;
+    return 0.5 * (upper + *std::max_element(scratch.begin(), scratch.begin() + long(mid)));
+  };
+  const double med = median_in_place();
+  for (size_t i = 0; i < n; ++i) scratch[i] = std::abs(residual[i] - med);
+  return std::max(kMadToSigma * median_in_place(), min_scale);
+}
+
 double robust_scale(const std::vector<double> &residual, double min_scale) {
-  const double med = median(residual);
-  std::vector<double> absdev(residual.size());
-  for (size_t i = 0; i < residual.size(); ++i) absdev[i] = std::abs(residual[i] - med);
-  return std::max(kMadToSigma * median(absdev), min_scale);
+  return robust_scale(residual.data(), residual.size(), min_scale);
 }
 
 }  // namespace pipe_fit_stages
@@ -543,49 +508,41 @@ namespace {
  * fixed weights, plus the tilt prior scaled by the robust scale. */
 class WeightedCylinder {
  public:
-  WeightedCylinder(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape shape,
-                   const TiltPrior &prior, const std::vector<double> &weight, double scale)
-      : points_(points), model_(z0, shape), active_(prior.active_params(shape)), prior_(prior),
-        weight_(weight), scale_(scale) {}
+  WeightedCylinder(const PointArrays &points, double z0, PipeShape shape, const TiltPrior &prior,
+                   const std::vector<double> &weight, double scale)
+      : points_(points), z0_(z0), shape_(shape), active_(prior.active_params(shape)),
+        prior_(prior), weight_(weight), scale_(scale) {}
 
   int unknowns() const { return int(active_.size()); }
 
-  double cost(const Vec &q) {
-    model_.set(q);
-    double c = 0;
-    for (size_t i = 0; i < points_.size(); ++i) {
-      if (weight_[i] == 0) continue;
-      const double e = model_.evaluate(points_[i], false).residual;
-      c += weight_[i] * e * e;
-    }
-    return c + prior_cost(q);
-  }
-
-  /* Gauss-Newton normal equations over the active parameters at q: hs d = -gs. */
   /* The prior's part of the cost at q. */
   double prior_cost(const Vec &q) const {
     return scale_ * scale_ * prior_.inv_var *
            ((q(kA) - prior_.a0) * (q(kA) - prior_.a0) + (q(kB) - prior_.b0) * (q(kB) - prior_.b0));
   }
 
-  /* at_q: the points' geometry at q when the caller has it (the reweighting pass evaluated it),
-   * so the hot loop does not evaluate the model twice. */
-  void normal_equations(const Vec &q, Eigen::MatrixXd *hs, Eigen::VectorXd *gs,
-                        const std::vector<PointGeometry> *at_q = nullptr) {
+  double cost_of(const WallGeometry &geo, const Vec &q) const {
+    return pipe_fit_kernels::weighted_sse(weight_.data(), geo.residual.data(), geo.size()) + prior_cost(q);
+  }
+
+  /* Gauss-Newton normal equations over the active parameters at q (geo: the points there):
+   * hs d = -gs. */
+  void normal_equations(const Vec &q, const WallGeometry &geo, Eigen::MatrixXd *hs,
+                        Eigen::VectorXd *gs) const {
     const int m = unknowns();
-    model_.set(q);
-    /* in plain arrays (hot loop), the triangle unrolled for the 3, 5 or 7 unknowns */
     double hh[kParams][kParams] = {}, gg[kParams] = {};
-    switch (m) {
-      case 3: accumulate<3>(at_q, hh, gg); break;
-      case 5: accumulate<5>(at_q, hh, gg); break;
-      default: accumulate<kParams>(at_q, hh, gg); break;
-    }
+    const double inv_n2 = 1.0 / (1.0 + q(kA) * q(kA) + q(kB) * q(kB));
+    pipe_fit_kernels::cylinder_normal_equations(geo, weight_.data(), geo.size(), inv_n2,
+                                                shape_ == PipeShape::Oval, hh, gg);
     hs->resize(m, m);
     gs->resize(m);
     for (int r = 0; r < m; ++r) {
-      (*gs)(r) = gg[r];
-      for (int c = 0; c < m; ++c) (*hs)(r, c) = c >= r ? hh[r][c] : hh[c][r];
+      const int pr = active_[size_t(r)];
+      (*gs)(r) = gg[pr];
+      for (int c = 0; c < m; ++c) {
+        const int pc = active_[size_t(c)];
+        (*hs)(r, c) = pc >= pr ? hh[pr][pc] : hh[pc][pr];
+      }
     }
     const double prior_w = scale_ * scale_ * prior_.inv_var;
     for (int r = 0; r < m; ++r) {
@@ -599,77 +556,43 @@ class WeightedCylinder {
     }
   }
 
-  /* The weighted sums J'WJ (upper triangle) and J'We over the M = unknowns() active
-   * parameters; at_q as for normal_equations. */
-  template <int M>
-  void accumulate(const std::vector<PointGeometry> *at_q, double (&hh)[kParams][kParams],
-                  double (&gg)[kParams]) {
-    int index[M];
-    for (int r = 0; r < M; ++r) index[r] = active_[size_t(r)];
-    double jac[M];
-    for (size_t i = 0; i < points_.size(); ++i) {
-      if (weight_[i] == 0) continue;
-      PointGeometry evaluated;
-      const PointGeometry &geo = at_q ? (*at_q)[i] : (evaluated = model_.evaluate(points_[i], true));
-      for (int r = 0; r < M; ++r) jac[r] = geo.jacobian.coeff(index[r]);
-      const double we = weight_[i] * geo.residual;
-      for (int r = 0; r < M; ++r) {
-        gg[r] += we * jac[r];
-        const double wj = weight_[i] * jac[r];
-        for (int c = r; c < M; ++c) hh[r][c] += wj * jac[c];
-      }
-    }
-  }
-
-  /* Levenberg-Marquardt from p: at most kMaxInner accepted steps (fewer once a step gains
-   * less than a millionth of the cost). Returns the sum of the accepted steps; p and *cost hold
-   * the result. */
-  Vec minimise(Vec *p, double *cost, const std::vector<PointGeometry> *at_p = nullptr) {
+  /* One Levenberg-Marquardt step from p, whose geometry is *geo: the first damped step that
+   * lowers the cost is taken, and *geo then holds the points at the new p (the trial's
+   * evaluation is the next pass's). Returns the step (0 when none lowered the cost); *cost holds
+   * the cost at the returned p. */
+  Vec step(Vec *p, WallGeometry *geo, WallGeometry *scratch, double *cost) const {
     const int m = unknowns();
+    *cost = cost_of(*geo, *p);
+    Eigen::MatrixXd hs;
+    Eigen::VectorXd gs;
+    normal_equations(*p, *geo, &hs, &gs);
     double lambda = 1e-4;
-    if (at_p) {
-      double c = prior_cost(*p);
-      for (size_t i = 0; i < points_.size(); ++i) c += weight_[i] * (*at_p)[i].residual * (*at_p)[i].residual;
-      *cost = c;
-    } else {
-      *cost = this->cost(*p);
-    }
-    Vec step_total = Vec::Zero();
-    for (int inner = 0; inner < kMaxInner; ++inner) {
-      Eigen::MatrixXd hs;
-      Eigen::VectorXd gs;
-      normal_equations(*p, &hs, &gs, inner == 0 ? at_p : nullptr);
-      bool accepted = false;
-      for (int tries = 0; tries < 10 && !accepted; ++tries) {
-        Eigen::MatrixXd damped = hs;
-        for (int r = 0; r < m; ++r) damped(r, r) += lambda * std::max(hs(r, r), 1e-12);
-        const Eigen::VectorXd d = damped.ldlt().solve(-gs);
+    for (int tries = 0; tries < 10; ++tries) {
+      Eigen::MatrixXd damped = hs;
+      for (int r = 0; r < m; ++r) damped(r, r) += lambda * std::max(hs(r, r), 1e-12);
+      const Eigen::VectorXd d = damped.ldlt().solve(-gs);
+      if (d.allFinite()) {
         Vec trial = *p;
         for (int r = 0; r < m; ++r) trial(active_[size_t(r)]) += d(r);
-        const double trial_cost = d.allFinite() ? this->cost(trial) : HUGE_VAL;
+        evaluate(points_, trial, z0_, shape_, scratch);
+        const double trial_cost = cost_of(*scratch, trial);
         if (trial_cost <= *cost) {
-          /* Gauss-Newton converges in a few steps here; once a step gains less than a
-           * millionth of the cost the weights, not the parameters, limit the fit */
-          const bool settled =
-              d.norm() < 1e-9 * std::max(1.0, (*p)(kR)) || *cost - trial_cost <= 1e-6 * *cost;
-          step_total += trial - *p;
+          const Vec taken = trial - *p;
           *p = trial;
           *cost = trial_cost;
-          lambda = std::max(lambda / 10, 1e-9);
-          accepted = true;
-          if (settled) inner = kMaxInner;
-        } else {
-          lambda *= 10;
+          std::swap(*geo, *scratch);
+          return taken;
         }
       }
-      if (!accepted) break;
+      lambda *= 10;
     }
-    return step_total;
+    return Vec::Zero();
   }
 
  private:
-  const std::vector<Eigen::Vector3d> &points_;
-  CylinderModel model_;
+  const PointArrays &points_;
+  double z0_;
+  PipeShape shape_;
   std::vector<int> active_;
   TiltPrior prior_;
   const std::vector<double> &weight_;
@@ -680,20 +603,15 @@ class WeightedCylinder {
  * minimise the weighted problem, until the inlier set and the parameters settle. Updates
  * p, residual, weight, scale and passes of *fit; false (with fit->failure when the support was
  * lost) when the stage failed. */
-bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape shape,
-                int huber_passes, const TiltPrior &prior, const PipeFitOptions &opt,
-                CylinderFit *fit) {
+bool irls_stage(const PointArrays &points, double z0, PipeShape shape, int huber_passes,
+                const TiltPrior &prior, const PipeFitOptions &opt, CylinderFit *fit, bool warm = false) {
   const size_t n = points.size();
-  CylinderModel model(z0, shape);
   const int m = int(prior.active_params(shape).size());
-  std::vector<PointGeometry> geometry(n);
+  WallGeometry geometry, scratch;
+  evaluate(points, fit->p, z0, shape, &geometry);
   double previous_cost = HUGE_VAL;
   for (int pass = 0; pass < kMaxPasses; ++pass) {
-    model.set(fit->p);
-    for (size_t i = 0; i < n; ++i) {
-      geometry[i] = model.evaluate(points[i], true);
-      fit->residual[i] = geometry[i].residual;
-    }
+    fit->residual.assign(geometry.residual.begin(), geometry.residual.end());
     fit->scale = robust_scale(fit->residual, opt.min_scale_mm);
     const bool huber = pass < huber_passes;
     int used = 0;
@@ -706,9 +624,9 @@ bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape
       fit->failure = "robust fit lost its support (" + std::to_string(used) + " inliers)";
       return false;
     }
-    WeightedCylinder problem(points, z0, shape, prior, fit->weight, fit->scale);
+    const WeightedCylinder problem(points, z0, shape, prior, fit->weight, fit->scale);
     double cost = 0;
-    const Vec step_total = problem.minimise(&fit->p, &cost, &geometry);
+    const Vec step_total = problem.step(&fit->p, &geometry, &scratch, &cost);
     fit->passes += 1;
     /* settled: the pass moved the parameters by less than 2 % of the robust scale (the
      * noise of one point; the fit's own 1-sigma over 720 points is ~4 % of it, and what the
@@ -721,6 +639,11 @@ bool irls_stage(const std::vector<Eigen::Vector3d> &points, double z0, PipeShape
     const bool still = std::abs(previous_cost - normalised) <= 1e-4 * normalised;
     previous_cost = normalised;
     if (!huber && (still || step_total.norm() < 0.02 * fit->scale)) break;
+    /* A warm start whose first pass moved the parameters by less than kWarmSettled of the
+     * robust scale began where this ring's weights are the previous ring's to within a few
+     * per cent: a second pass would move them by a fraction of that (below the 2 % above, and
+     * far below the fit's own uncertainty). One pass a ring along a steady pipe. */
+    if (warm && pass == 0 && step_total.norm() < kWarmSettled * fit->scale) break;
   }
   return fit->p.allFinite() && fit->p(kR) > 0;
 }
@@ -749,9 +672,9 @@ Vec warm_start_parameters(const PipeFit &previous, const TiltPrior &prior, doubl
   return p;
 }
 
-std::vector<Eigen::Vector2d> camera_xy(const std::vector<Eigen::Vector3d> &points) {
+std::vector<Eigen::Vector2d> camera_xy(const PointArrays &points) {
   std::vector<Eigen::Vector2d> xy(points.size());
-  for (size_t i = 0; i < points.size(); ++i) xy[i] = points[i].head<2>();
+  for (size_t i = 0; i < points.size(); ++i) xy[i] = Eigen::Vector2d(points.x[i], points.y[i]);
   return xy;
 }
 
@@ -768,7 +691,7 @@ void hold_tilt(const TiltPrior &prior, double /*z0*/, Vec *p) {
 
 /* One fixed model (Round or Oval): warm start from `previous` (any shape; a round previous fit
  * has c_2 = s_2 = 0) when it keeps 80 % of the points, else the cold start. */
-CylinderFit fit_model(const std::vector<Eigen::Vector3d> &points, double z0,
+CylinderFit fit_model(const PointArrays &points, double z0,
                       const PipeFitOptions &opt, PipeShape shape, const TiltPrior &prior) {
   const size_t n = points.size();
   CylinderFit fit;
@@ -783,7 +706,7 @@ CylinderFit fit_model(const std::vector<Eigen::Vector3d> &points, double z0,
     fit.p = warm_start_parameters(*opt.previous, prior, z0);
     if (shape == PipeShape::Round) fit.p(kC2) = fit.p(kS2) = 0;
     if (prior.fixed) hold_tilt(prior, z0, &fit.p);
-    fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit);
+    fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit, true);
     int kept = 0;
     for (double w : fit.weight) kept += w > 0;
     fit.warm_start = fit.ok && kept >= int(0.8 * double(n));
@@ -807,7 +730,7 @@ CylinderFit fit_model(const std::vector<Eigen::Vector3d> &points, double z0,
 
 /* The other model, continuing from `from` (Tukey passes only): round drops c_2, s_2; oval starts
  * them at 0 (or where `from` has them). */
-CylinderFit continue_as(const std::vector<Eigen::Vector3d> &points, double z0,
+CylinderFit continue_as(const PointArrays &points, double z0,
                         const PipeFitOptions &opt, const CylinderFit &from, PipeShape shape,
                         const TiltPrior &prior) {
   CylinderFit fit = from;
@@ -825,16 +748,16 @@ CylinderFit continue_as(const std::vector<Eigen::Vector3d> &points, double z0,
  * inliers' residuals, against half the amplitude the oval model must show
  * (kOvalSignificance x scale x sqrt(2 / inliers)); or the round fit rejected more than 10 % of
  * the points (deformation it could not follow). Saves the oval fit on round rings. */
-bool oval_worth_trying(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &round) {
-  CylinderModel model(z0, PipeShape::Round);
-  model.set(round.p);
+bool oval_worth_trying(const PointArrays &points, double z0, const CylinderFit &round) {
+  WallGeometry g;
+  evaluate(points, round.p, z0, PipeShape::Round, &g);
   double sc = 0, ss = 0;
   int inliers = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     if (round.weight[i] == 0) continue;
-    const PointGeometry g = model.evaluate(points[i], false, false, true);
-    sc += g.residual * g.cos2;
-    ss += g.residual * g.sin2;
+    const double c = g.cos_phi[i], s = g.sin_phi[i];
+    sc += g.residual[i] * (c * c - s * s);
+    ss += g.residual[i] * (2 * c * s);
     ++inliers;
   }
   if (inliers < int(0.9 * double(points.size())) || inliers == 0) return true;
@@ -846,15 +769,15 @@ bool oval_worth_trying(const std::vector<Eigen::Vector3d> &points, double z0, co
 }
 
 /* 2 sum rho(e_i) / s^2 + tilt prior chi-square (select_model). */
-double selection_cost(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &fit,
+double selection_cost(const PointArrays &points, double z0, const CylinderFit &fit,
                       double scale, const TiltPrior &prior, const PipeFitOptions &opt) {
-  CylinderModel model(z0, fit.shape);
-  model.set(fit.p);
+  WallGeometry g;
+  evaluate(points, fit.p, z0, fit.shape, &g);
   const double c = opt.tukey_k * scale;
   const double rejected = c * c / 6;
   double cost = 0;
-  for (const Eigen::Vector3d &x : points) {
-    const double u = model.evaluate(x, false).residual / c;
+  for (const double e : g.residual) {
+    const double u = e / c;
     const double t = 1 - u * u;
     cost += std::abs(u) < 1 ? rejected * (1 - t * t * t) : rejected;
   }
@@ -865,12 +788,8 @@ double selection_cost(const std::vector<Eigen::Vector3d> &points, double z0, con
   return cost;
 }
 
-}  // namespace
-
-namespace pipe_fit_stages {
-
-double select_model(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &round,
-                    const CylinderFit &oval, const PipeFitOptions &opt) {
+double select_model_of(const PointArrays &points, double z0, const CylinderFit &round,
+                       const CylinderFit &oval, const PipeFitOptions &opt) {
   const TiltPrior prior = TiltPrior::from_options(opt);
   const double scale = std::min(round.scale, oval.scale);
   const double penalty = 2 * std::log(double(std::max<size_t>(points.size(), 2)));
@@ -878,8 +797,11 @@ double select_model(const std::vector<Eigen::Vector3d> &points, double z0, const
          selection_cost(points, z0, oval, scale, prior, opt) - penalty;
 }
 
-CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
-                         const PipeFitOptions &opt) {
+std::vector<PointOnWall> estimate_cylinder_of(const PointArrays &points, double z0,
+                                              const CylinderFit &cylinder, const PipeFitOptions &opt,
+                                              PipeFit *fit, double *oval_amplitude_error_mm);
+
+CylinderFit fit_cylinder_of(const PointArrays &points, double z0, const PipeFitOptions &opt) {
   const TiltPrior prior = TiltPrior::from_options(opt);
   if (opt.shape != PipeShape::Auto) return fit_model(points, z0, opt, opt.shape, prior);
   /* auto: the round model (ellipticity = tilt) against the oval one; the oval stage restarts its
@@ -896,7 +818,7 @@ CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
   if (!second.ok) return first;
   const CylinderFit &round = oval_first ? second : first;
   const CylinderFit &oval = oval_first ? first : second;
-  const double evidence = select_model(points, z0, round, oval, opt);
+  const double evidence = select_model_of(points, z0, round, oval, opt);
   /* BIC alone is not enough: the linearised fit misses the tilt-ovality valley, along which an
    * oval fit of a round ring can drift (tilt and ovality growing together, pipe_fit.h), and on a
    * partial ring the 2nd harmonic trades with the radius. The oval model must also cover
@@ -906,7 +828,7 @@ CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
     PipeFit scratch;
     double amplitude_error_mm = 0;
     const std::vector<PointOnWall> wall =
-        estimate_cylinder(points, z0, oval, opt, &scratch, &amplitude_error_mm);
+        estimate_cylinder_of(points, z0, oval, opt, &scratch, &amplitude_error_mm);
     const double amplitude_mm = std::hypot(oval.p(kC2), oval.p(kS2));
     oval_supported = angular_coverage_deg(wall) >= kFullRingCoverageDeg &&
                      amplitude_mm >= kOvalSignificance * amplitude_error_mm;
@@ -918,45 +840,38 @@ CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
   return kept;
 }
 
-std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
-                                           const CylinderFit &cylinder,
-                                           const PipeFitOptions &opt, PipeFit *fit,
-                                           double *oval_amplitude_error_mm) {
+
+std::vector<PointOnWall> estimate_cylinder_of(const PointArrays &points, double z0,
+                                              const CylinderFit &cylinder, const PipeFitOptions &opt,
+                                              PipeFit *fit, double *oval_amplitude_error_mm) {
   const size_t n = points.size();
   const Vec &p = cylinder.p;
   const TiltPrior prior = TiltPrior::from_options(opt);
   const PipeShape shape = cylinder.shape;
-  CylinderModel model(z0, shape);
   const std::vector<int> active = prior.active_params(shape);
   const int m = int(active.size());
 
-  model.set(p);
-  std::vector<PointGeometry> geo(n);
-  std::vector<double> residual(n);
-  for (size_t i = 0; i < n; ++i) {
-    geo[i] = model.evaluate(points[i], true, true);
-    residual[i] = geo[i].residual;
-  }
-  const double scale = robust_scale(residual, opt.min_scale_mm);
+  WallGeometry geo;
+  evaluate(points, p, z0, shape, &geo);
+  const double scale = robust_scale(geo.residual.data(), geo.size(), opt.min_scale_mm);
   std::vector<PointOnWall> wall(n);
-  Mat h = Mat::Zero();
-  double hh[kParams][kParams] = {};
+  std::vector<double> weight(n);
   double wsum = 0, wsse = 0;
   int inliers = 0;
   for (size_t i = 0; i < n; ++i) {
-    wall[i] = {residual[i], tukey_weight(residual[i], opt.tukey_k * scale), geo[i].distance,
-               geo[i].phi};
-    const double weight = wall[i].weight;
-    if (weight == 0) continue;
+    const double e = geo.residual[i];
+    weight[i] = tukey_weight(e, opt.tukey_k * scale);
+    wall[i] = {e, weight[i], geo.distance[i], geo.cos_phi[i], geo.sin_phi[i]};
+    if (weight[i] == 0) continue;
     ++inliers;
-    wsum += weight;
-    wsse += weight * residual[i] * residual[i];
-    const auto &jac = geo[i].jacobian;
-    for (int r = 0; r < kParams; ++r) {
-      const double wj = weight * jac.coeff(r);
-      for (int c = r; c < kParams; ++c) hh[r][c] += wj * jac.coeff(c);
-    }
+    wsum += weight[i];
+    wsse += weight[i] * e * e;
   }
+  double hh[kParams][kParams] = {}, gg[kParams] = {};
+  pipe_fit_kernels::cylinder_normal_equations(geo, weight.data(), n,
+                                              1.0 / (1.0 + p(kA) * p(kA) + p(kB) * p(kB)),
+                                              shape == PipeShape::Oval, hh, gg);
+  Mat h = Mat::Zero();
   for (int r = 0; r < kParams; ++r)
     for (int c = 0; c < kParams; ++c) h(r, c) = c >= r ? hh[r][c] : hh[c][r];
   fit->inliers = inliers;
@@ -1018,18 +933,47 @@ std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &p
   return wall;
 }
 
+}  // namespace
+
+namespace pipe_fit_stages {
+
+double select_model(const std::vector<Eigen::Vector3d> &points, double z0, const CylinderFit &round,
+                    const CylinderFit &oval, const PipeFitOptions &opt) {
+  return select_model_of(PointArrays(points), z0, round, oval, opt);
+}
+
+CylinderFit fit_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
+                         const PipeFitOptions &opt) {
+  return fit_cylinder_of(PointArrays(points), z0, opt);
+}
+
+std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
+                                           const CylinderFit &cylinder, const PipeFitOptions &opt,
+                                           PipeFit *fit, double *oval_amplitude_error_mm) {
+  return estimate_cylinder_of(PointArrays(points), z0, cylinder, opt, fit, oval_amplitude_error_mm);
+}
+
+double PointOnWall::phi() const { return std::atan2(sin_phi, cos_phi); }
+
 WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radius_mm) {
   /* D(phi) = rho(phi) + rho(phi + pi) only sees the even harmonics; odd ones (residual offset,
    * trefoil) are fitted so that they do not leak into the even ones on partial rings. */
-  std::vector<double> phi, rho;
+  std::vector<double> cos_phi, sin_phi, rho;
+  cos_phi.reserve(points.size());
+  sin_phi.reserve(points.size());
+  rho.reserve(points.size());
   for (const PointOnWall &p : points) {
     if (p.weight == 0) continue;
-    phi.push_back(p.phi);
+    cos_phi.push_back(p.cos_phi);
+    sin_phi.push_back(p.sin_phi);
     rho.push_back(p.distance);
   }
-  const int covered = angular_coverage_deg(points);
-  Harmonics wall = fit_harmonics(phi, rho, {}, covered >= 300 ? 4 : 2);
-  if (!wall.valid && wall.order > 2) wall = fit_harmonics(phi, rho, {}, 2);
+  const int covered = angular_coverage_of(cos_phi.data(), sin_phi.data(), cos_phi.size());
+  const double *series[1] = {rho.data()};
+  Harmonics wall;
+  fit_harmonics_cs(cos_phi.data(), sin_phi.data(), series, 1, rho.size(), covered >= 300 ? 4 : 2, &wall);
+  if (!wall.valid && wall.order > 2)
+    fit_harmonics_cs(cos_phi.data(), sin_phi.data(), series, 1, rho.size(), 2, &wall);
   double dmax = -HUGE_VAL, dmin = HUGE_VAL, amax = 0;
   double amplitude_error_mm = 0;
   if (wall.valid)
@@ -1060,52 +1004,135 @@ WallDiameters wall_diameters(const std::vector<PointOnWall> &points, double radi
   return {dmax, dmin, amax / kDeg, amplitude_error_mm, covered};
 }
 
+SampleTrig SampleTrig::of(const std::vector<double> &angle_deg) {
+  SampleTrig t;
+  const size_t n = angle_deg.size();
+  t.angle_deg = angle_deg;
+  t.cos.resize(n);
+  t.sin.resize(n);
+  if (n == 0) return t;
+  /* a uniform grid (polarmap's): rotate by the step from libm values every 32 samples (the
+   * recurrence's rounding stays below 1e-14); a sample off the grid: libm for it */
+  const double first = angle_deg[0], step = n > 1 ? angle_deg[1] - angle_deg[0] : 0.0;
+  const double step_c = std::cos(step * kDeg), step_s = std::sin(step * kDeg);
+  for (size_t i = 0; i < n; ++i) {
+    const double on_grid = first + double(i) * step;
+    if (i % 32 == 0 || !(std::abs(angle_deg[i] - on_grid) <= 1e-9 * std::max(1.0, std::abs(on_grid))) ||
+        !(std::abs(angle_deg[i - 1] - (on_grid - step)) <= 1e-9 * std::max(1.0, std::abs(on_grid)))) {
+      t.cos[i] = std::cos(angle_deg[i] * kDeg);
+      t.sin[i] = std::sin(angle_deg[i] * kDeg);
+    } else {
+      t.cos[i] = t.cos[i - 1] * step_c - t.sin[i - 1] * step_s;
+      t.sin[i] = t.sin[i - 1] * step_c + t.cos[i - 1] * step_s;
+    }
+  }
+  return t;
+}
+
 RingRegression ring_regression(const std::vector<const RingPoint *> &points,
-                               const std::vector<double> &weight) {
-  std::vector<double> theta, radius_mm, radius_px;
-  for (size_t i = 0; i < points.size(); ++i) {
+                               const std::vector<double> &weight, const SampleTrig *trig) {
+  const size_t n = points.size();
+  pipe_fit_kernels::Buffer cos_t(n), sin_t(n), radius_mm_b(n), radius_px_b(n);
+  std::vector<double> theta(n);
+  size_t used = 0;
+  bool px_known = true; /* one design for both series when every radius is known (conetriangulate) */
+  for (size_t i = 0; i < n; ++i) {
     const RingPoint &rp = *points[i];
     if (rp.index < 0 || weight[i] == 0) continue;
-    theta.push_back(rp.polar_angle_deg * kDeg);
-    radius_mm.push_back(std::hypot(rp.position.x(), rp.position.y())); /* R_c, eq. 8 */
-    radius_px.push_back(rp.image_radius_px);
+    theta[used] = rp.polar_angle_deg * kDeg;
+    const size_t k = size_t(rp.index);
+    if (trig && k < trig->angle_deg.size() && trig->angle_deg[k] == rp.polar_angle_deg) {
+      cos_t[used] = trig->cos[k];
+      sin_t[used] = trig->sin[k];
+    } else {
+      cos_t[used] = std::cos(theta[used]);
+      sin_t[used] = std::sin(theta[used]);
+    }
+    const double x = rp.position.x(), y = rp.position.y();
+    radius_mm_b[used] = std::sqrt(x * x + y * y); /* R_c, eq. 8 */
+    radius_px_b[used] = rp.image_radius_px;
+    px_known = px_known && std::isfinite(rp.image_radius_px);
+    ++used;
   }
-  /* one design for both series when every radius is known (conetriangulate) */
-  bool px_known = true;
-  for (double r : radius_px) px_known = px_known && std::isfinite(r);
   RingRegression out;
   if (px_known) {
     Harmonics both[2];
-    fit_harmonics_series(theta, {&radius_mm, &radius_px}, {}, 4, both);
+    const double *series[2] = {radius_mm_b.data(), radius_px_b.data()};
+    fit_harmonics_cs(cos_t.data(), sin_t.data(), series, 2, used, 4, both);
     out.radius_mm = to_regression(both[0]);
     out.radius_px = to_regression(both[1]);
   } else {
+    theta.resize(used);
+    const std::vector<double> radius_mm(radius_mm_b.begin(), radius_mm_b.begin() + long(used)),
+        radius_px(radius_px_b.begin(), radius_px_b.begin() + long(used));
     out.radius_mm = fit_trigonometric(theta, radius_mm);
     out.radius_px = fit_trigonometric(theta, radius_px);
   }
   return out;
 }
 
+namespace {
+
+/* The median of a, b, c, d, e (finite) by exchanges (min / max, no branches). */
+inline float median_of_5(float a, float b, float c, float d, float e) {
+  /* the median of five is the median of (c, max(min(a, b), min(d, e)), min(max(a, b), max(d, e))) */
+  const float lo = std::max(std::min(a, b), std::min(d, e));
+  const float hi = std::min(std::max(a, b), std::max(d, e));
+  return std::max(std::min(c, std::max(lo, hi)), std::min(lo, hi));
+}
+
+/* The window's median when some of its samples are missing (insertion sort of <= 5 values;
+ * std::sort here trips GCC 12's -Warray-bounds under ASan). */
+bool median_of_window(const float *window, int count, double *med) {
+  if (count < 3) return false;
+  double v[5];
+  for (int a = 0; a < count; ++a) v[a] = window[a];
+  for (int a = 1; a < count; ++a)
+    for (int b = a; b > 0 && v[b - 1] > v[b]; --b) std::swap(v[b - 1], v[b]);
+  *med = count % 2 ? v[count / 2] : 0.5 * (v[count / 2 - 1] + v[count / 2]);
+  return true;
+}
+
+}  // namespace
+
 DeepestPoint deepest_point(const std::vector<float> &deviation, bool full_circle) {
   const int samples = int(deviation.size());
   double deepest = HUGE_VAL;
   int at = -1;
+  /* the samples with two more at each end (wrapped on a full circle, NaN otherwise) */
+  std::vector<float> padded(size_t(samples) + 4, std::numeric_limits<float>::quiet_NaN());
+  std::copy(deviation.begin(), deviation.end(), padded.begin() + 2);
+  if (full_circle && samples >= 5) {
+    padded[0] = deviation[size_t(samples - 2)];
+    padded[1] = deviation[size_t(samples - 1)];
+    padded[size_t(samples) + 2] = deviation[0];
+    padded[size_t(samples) + 3] = deviation[1];
+  }
+  /* every window's median by exchanges (a loop that vectorises); a window with a missing
+   * sample (NaN anywhere in it: its sum is not finite) is sorted on its own */
+  std::vector<float> med5(size_t(samples) + 1);
   for (int i = 0; i < samples; ++i) {
-    if (!std::isfinite(deviation[size_t(i)])) continue;
-    double window[5];
-    int count = 0;
-    for (int k = -2; k <= 2; ++k) {
-      int j = i + k;
-      if (full_circle) j = (j + samples) % samples;
-      if (j < 0 || j >= samples) continue;
-      if (std::isfinite(deviation[size_t(j)])) window[count++] = deviation[size_t(j)];
+    const float *w = &padded[size_t(i)];
+    med5[size_t(i)] = median_of_5(w[0], w[1], w[2], w[3], w[4]);
+  }
+  for (int i = 0; i < samples; ++i) {
+    const float *w = &padded[size_t(i)];
+    if (!std::isfinite(w[2])) continue;
+    double med;
+    if (std::isfinite(w[0] + w[1] + w[2] + w[3] + w[4])) {
+      med = med5[size_t(i)];
+    } else {
+      float window[5];
+      int count = 0;
+      for (int k = -2; k <= 2; ++k) {
+        int j = i + k;
+        if (full_circle) j = ((j % samples) + samples) % samples;
+        if (j < 0 || j >= samples) continue;
+        const float v = deviation[size_t(j)];
+        if (std::isfinite(v)) window[count++] = v;
+      }
+      if (!median_of_window(window, count, &med)) continue;
     }
-    if (count < 3) continue;
-    /* Insertion sort of <= 5 values (std::sort here trips GCC 12's -Warray-bounds under ASan). */
-    for (int a = 1; a < count; ++a)
-      for (int b = a; b > 0 && window[b - 1] > window[b]; --b) std::swap(window[b - 1], window[b]);
-    const double med =
-        count % 2 ? window[count / 2] : 0.5 * (window[count / 2 - 1] + window[count / 2]);
     if (med < deepest) {
       deepest = med;
       at = i;
@@ -1168,16 +1195,11 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
     return fit;
   }
   const size_t n = pts.size();
-  std::vector<Eigen::Vector3d> position(n);
-  std::vector<double> zs(n);
-  for (size_t i = 0; i < n; ++i) {
-    position[i] = pts[i]->position;
-    zs[i] = position[i].z();
-  }
-  const double z0 = median(zs);
+  const PointArrays arrays(pts);
+  const double z0 = median(std::vector<double>(arrays.z.begin(), arrays.z.end()));
   fit.ring_depth_mm = z0;
 
-  const CylinderFit cylinder = fit_cylinder(position, z0, opt);
+  const CylinderFit cylinder = fit_cylinder_of(arrays, z0, opt);
   fit.iterations = cylinder.passes;
   fit.warm_start = cylinder.warm_start;
   fit.shape = cylinder.shape;
@@ -1188,7 +1210,7 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   }
   double oval_amplitude_error_mm = 0;
   const std::vector<PointOnWall> wall =
-      estimate_cylinder(position, z0, cylinder, opt, &fit, &oval_amplitude_error_mm);
+      estimate_cylinder_of(arrays, z0, cylinder, opt, &fit, &oval_amplitude_error_mm);
 
   /* per-sample deviation and rejection (current ring) */
   double sse_ring = 0;
@@ -1220,7 +1242,10 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
       4 * std::max(d.amplitude_error_mm, oval_amplitude_error_mm) / fit.nominal_diameter_mm;
   fit.ovality_valid = d.covered_deg >= kFullRingCoverageDeg && fit.ovality_error <= kMaxOvalityError;
 
-  const RingRegression regression = ring_regression(pts, weight);
+  /* the grid is the same ring after ring: its trigonometry once per thread and grid */
+  static thread_local SampleTrig trig;
+  if (trig.angle_deg != sample_angle_deg) trig = SampleTrig::of(sample_angle_deg);
+  const RingRegression regression = ring_regression(pts, weight, &trig);
   fit.fourier_mm = regression.radius_mm;
   fit.fourier_px = regression.radius_px;
 
@@ -1229,7 +1254,7 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
     fit.deepest_deviation_mm = deepest.deviation_mm;
     fit.deepest_index = deepest.index;
     for (size_t i = 0; i < n; ++i)
-      if (pts[i]->index == deepest.index) fit.deepest_angle_deg = wrap_deg(wall[i].phi / kDeg);
+      if (pts[i]->index == deepest.index) fit.deepest_angle_deg = wrap_deg(wall[i].phi() / kDeg);
   }
 
   fit.outlier_sectors =

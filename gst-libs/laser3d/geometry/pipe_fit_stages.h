@@ -69,6 +69,7 @@ struct TiltPrior {
 /* Robust scale of residuals: 1.4826 x their median absolute deviation around their median, at
  * least `min_scale`. */
 double robust_scale(const std::vector<double> &residual, double min_scale);
+double robust_scale(const double *residual, size_t n, double min_scale);
 
 /* 3. The robust cylinder fit's state: parameters, per point its residual and weight (Tukey
  * weight 0 = rejected), the robust scale; `passes` counts reweighting passes over all stages,
@@ -111,7 +112,9 @@ double select_model(const std::vector<Eigen::Vector3d> &points, double z0, const
  * uncertainty of the oval amplitude hypot(c_2, s_2) (0 for the round model), its correlation
  * with the tilt included. */
 struct PointOnWall {
-  double residual = 0, weight = 0, distance = 0, phi = 0;
+  double residual = 0, weight = 0, distance = 0;
+  double cos_phi = 1, sin_phi = 0; /* the angle phi around the axis as a unit vector */
+  double phi() const;              /* rad, (-pi, pi] */
 };
 std::vector<PointOnWall> estimate_cylinder(const std::vector<Eigen::Vector3d> &points, double z0,
                                            const CylinderFit &cylinder,
@@ -136,8 +139,15 @@ WallDiameters wall_diameters(const std::vector<PointOnWall> &wall, double radius
 struct RingRegression {
   TrigRegression radius_mm, radius_px;
 };
+/* cos and sin of each sample's polar angle (deg) of a ring's grid, computed once for the ring
+ * (a rotation by the step on a uniform grid); ring_regression takes them for the points whose
+ * polar angle is their sample's. */
+struct SampleTrig {
+  std::vector<double> angle_deg, cos, sin;
+  static SampleTrig of(const std::vector<double> &angle_deg);
+};
 RingRegression ring_regression(const std::vector<const RingPoint *> &points,
-                               const std::vector<double> &weight);
+                               const std::vector<double> &weight, const SampleTrig *trig = nullptr);
 
 /* 7. The most inward deviation after a 5-sample running median (>= 3 finite samples in the
  * window; the window wraps on a full circle): index -1 when there is none. */

@@ -157,6 +157,20 @@ void fit_harmonics_cs(const double *cos_t, const double *sin_t, const double *co
   const Eigen::LDLT<decltype(m)> ldlt(m);
   const auto d = ldlt.vectorD();
   if (!(d.minCoeff() > 1e-12 * d.maxCoeff())) return;
+  /* the (c_2, s_2) block of (A'A)^-1, shared by the series */
+  double inv_c2c2 = 0, inv_s2s2 = 0, inv_c2s2 = 0;
+  if (order >= 2) {
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> e(p);
+    e.setZero();
+    e(3) = 1;
+    const auto col3 = ldlt.solve(e).eval();
+    e.setZero();
+    e(4) = 1;
+    const auto col4 = ldlt.solve(e).eval();
+    inv_c2c2 = col3(3);
+    inv_s2s2 = col4(4);
+    inv_c2s2 = col3(4);
+  }
   for (int k = 0; k < k_series; ++k) {
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> b(p);
     for (int r = 0; r < p; ++r) b(r) = atb[k][r];
@@ -172,16 +186,9 @@ void fit_harmonics_cs(const double *cos_t, const double *sin_t, const double *co
     h.sse = std::max(btb[k] - x.dot(b), 0.0);
     if (order >= 2) {
       const double s2 = h.sse / double(n - p);
-      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1> e(p);
-      e.setZero();
-      e(3) = 1;
-      const auto col3 = ldlt.solve(e).eval();
-      e.setZero();
-      e(4) = 1;
-      const auto col4 = ldlt.solve(e).eval();
-      h.var_c2 = s2 * col3(3);
-      h.var_s2 = s2 * col4(4);
-      h.cov_c2s2 = s2 * col3(4);
+      h.var_c2 = s2 * inv_c2c2;
+      h.var_s2 = s2 * inv_s2s2;
+      h.cov_c2s2 = s2 * inv_c2s2;
     }
     h.valid = true;
   }
@@ -284,18 +291,11 @@ void evaluate(const PointArrays &pts, const Vec &p, double z0, PipeShape shape, 
 
 /* Degrees covered by the angles given as cos, sin (5 deg bins). */
 int angular_coverage_of(const double *cos_t, const double *sin_t, size_t n) {
-  std::vector<int> bin(n);
+  std::vector<int, pipe_fit_kernels::UninitialisedAllocator<int>> bin(n);
   pipe_fit_kernels::angle_bins_5deg(cos_t, sin_t, n, bin.data());
   std::array<uint8_t, 72> bins{};
   for (int b : bin) bins[size_t(b)] = 1;
   return std::accumulate(bins.begin(), bins.end(), 0) * 5;
-}
-
-double tukey_weight(double r, double c) {
-  const double u = r / c;
-  if (std::abs(u) >= 1) return 0.0;
-  const double t = 1 - u * u;
-  return t * t;
 }
 
 double huber_weight(double r, double c) {
@@ -379,23 +379,29 @@ std::vector<std::pair<int, int>> find_runs(const std::vector<uint8_t> &mask, boo
     runs.emplace_back(0, n - 1);
     return runs;
   }
-  /* start scanning right after an unset sample so wrapped runs come out whole */
+  /* start scanning right after an unset sample so wrapped runs come out whole; k walks the
+   * samples from there (wrapping without a division a sample) */
   int start = 0;
   if (wrap) {
     while (mask[size_t(start)]) ++start;
   }
+  int k = start;
+  auto advance = [&](int j) { return j + 1 == n ? 0 : j + 1; };
   int i = 0;
   while (i < n) {
-    const int k = (start + i) % n;
     if (!mask[size_t(k)]) {
       ++i;
+      k = advance(k);
       continue;
     }
-    int len = 0;
-    while (i + len < n && mask[size_t((start + i + len) % n)]) ++len;
-    const int first = k, last = (start + i + len - 1) % n;
+    const int first = k;
+    int last = k;
+    while (i < n && mask[size_t(k)]) {
+      last = k;
+      ++i;
+      k = advance(k);
+    }
     if (wrap || first <= last) runs.emplace_back(first, last);
-    i += len;
   }
   if (!wrap) {
     std::sort(runs.begin(), runs.end());
@@ -413,7 +419,7 @@ std::vector<AngularSector> gap_sectors(const std::vector<uint8_t> &has_point,
                                        bool full_circle, int min_samples) {
   const int samples = int(has_point.size());
   std::vector<uint8_t> missing(static_cast<size_t>(samples));
-  for (int i = 0; i < samples; ++i) missing[size_t(i)] = has_point[size_t(i)] ? 0 : 1;
+  for (int i = 0; i < samples; ++i) missing[size_t(i)] = uint8_t(has_point[size_t(i)] == 0);
   std::vector<AngularSector> sectors;
   for (const auto &run : find_runs(missing, full_circle)) {
     const int len = run_length(run, samples);
@@ -482,18 +488,10 @@ std::vector<int> TiltPrior::active_params(PipeShape shape) const {
 
 double robust_scale(const double *residual, size_t n, double min_scale) {
   if (n == 0) return min_scale;
-  /* median, then the median of the absolute deviations, in one scratch copy (nth_element twice) */
-  std::vector<double> scratch(residual, residual + n);
-  const size_t mid = n / 2;
-  auto median_in_place = [&]() {
-    std::nth_element(scratch.begin(), scratch.begin() + long(mid), scratch.end());
-    const double upper = scratch[mid];
-    if (n % 2 != 0) return upper;
-    return 0.5 * (upper + *std::max_element(scratch.begin(), scratch.begin() + long(mid)));
-  };
-  const double med = median_in_place();
+  pipe_fit_kernels::Buffer scratch(residual, residual + n);
+  const double med = pipe_fit_kernels::median_in_place(scratch.data(), n);
   for (size_t i = 0; i < n; ++i) scratch[i] = std::abs(residual[i] - med);
-  return std::max(kMadToSigma * median_in_place(), min_scale);
+  return std::max(kMadToSigma * pipe_fit_kernels::median_in_place(scratch.data(), n), min_scale);
 }
 
 double robust_scale(const std::vector<double> &residual, double min_scale) {
@@ -615,11 +613,16 @@ bool irls_stage(const PointArrays &points, double z0, PipeShape shape, int huber
     fit->scale = robust_scale(fit->residual, opt.min_scale_mm);
     const bool huber = pass < huber_passes;
     int used = 0;
-    for (size_t i = 0; i < n; ++i) {
-      fit->weight[i] = huber ? huber_weight(fit->residual[i], kHuberK * fit->scale)
-                             : tukey_weight(fit->residual[i], opt.tukey_k * fit->scale);
-      used += fit->weight[i] > 0;
+    if (huber) {
+      for (size_t i = 0; i < n; ++i) {
+        fit->weight[i] = huber_weight(fit->residual[i], kHuberK * fit->scale);
+        used += fit->weight[i] > 0;
+      }
+    } else {
+      used = int(pipe_fit_kernels::tukey_weights(fit->residual.data(), n, opt.tukey_k * fit->scale,
+                                                 fit->weight.data()));
     }
+    fit->inliers_used = used;
     if (used < m + 3) {
       fit->failure = "robust fit lost its support (" + std::to_string(used) + " inliers)";
       return false;
@@ -707,9 +710,7 @@ CylinderFit fit_model(const PointArrays &points, double z0,
     if (shape == PipeShape::Round) fit.p(kC2) = fit.p(kS2) = 0;
     if (prior.fixed) hold_tilt(prior, z0, &fit.p);
     fit.ok = irls_stage(points, z0, shape, 0, prior, opt, &fit, true);
-    int kept = 0;
-    for (double w : fit.weight) kept += w > 0;
-    fit.warm_start = fit.ok && kept >= int(0.8 * double(n));
+    fit.warm_start = fit.ok && fit.inliers_used >= int(0.8 * double(n));
     if (fit.warm_start) return fit;
     fit.failure.clear();
     std::fill(fit.weight.begin(), fit.weight.end(), 1.0);
@@ -856,17 +857,13 @@ std::vector<PointOnWall> estimate_cylinder_of(const PointArrays &points, double 
   const double scale = robust_scale(geo.residual.data(), geo.size(), opt.min_scale_mm);
   std::vector<PointOnWall> wall(n);
   std::vector<double> weight(n);
-  double wsum = 0, wsse = 0;
-  int inliers = 0;
+  const int inliers = int(pipe_fit_kernels::tukey_weights(geo.residual.data(), n, opt.tukey_k * scale, weight.data()));
+  double wsum = 0;
   for (size_t i = 0; i < n; ++i) {
-    const double e = geo.residual[i];
-    weight[i] = tukey_weight(e, opt.tukey_k * scale);
-    wall[i] = {e, weight[i], geo.distance[i], geo.cos_phi[i], geo.sin_phi[i]};
-    if (weight[i] == 0) continue;
-    ++inliers;
+    wall[i] = {geo.residual[i], weight[i], geo.distance[i], geo.cos_phi[i], geo.sin_phi[i]};
     wsum += weight[i];
-    wsse += weight[i] * e * e;
   }
+  const double wsse = pipe_fit_kernels::weighted_sse(weight.data(), geo.residual.data(), n);
   double hh[kParams][kParams] = {}, gg[kParams] = {};
   pipe_fit_kernels::cylinder_normal_equations(geo, weight.data(), n,
                                               1.0 / (1.0 + p(kA) * p(kA) + p(kB) * p(kB)),
@@ -1032,21 +1029,20 @@ SampleTrig SampleTrig::of(const std::vector<double> &angle_deg) {
 RingRegression ring_regression(const std::vector<const RingPoint *> &points,
                                const std::vector<double> &weight, const SampleTrig *trig) {
   const size_t n = points.size();
-  pipe_fit_kernels::Buffer cos_t(n), sin_t(n), radius_mm_b(n), radius_px_b(n);
-  std::vector<double> theta(n);
+  pipe_fit_kernels::Buffer cos_t(n), sin_t(n), radius_mm_b(n), radius_px_b(n), theta_b(n);
   size_t used = 0;
   bool px_known = true; /* one design for both series when every radius is known (conetriangulate) */
   for (size_t i = 0; i < n; ++i) {
     const RingPoint &rp = *points[i];
     if (rp.index < 0 || weight[i] == 0) continue;
-    theta[used] = rp.polar_angle_deg * kDeg;
+    theta_b[used] = rp.polar_angle_deg * kDeg;
     const size_t k = size_t(rp.index);
     if (trig && k < trig->angle_deg.size() && trig->angle_deg[k] == rp.polar_angle_deg) {
       cos_t[used] = trig->cos[k];
       sin_t[used] = trig->sin[k];
     } else {
-      cos_t[used] = std::cos(theta[used]);
-      sin_t[used] = std::sin(theta[used]);
+      cos_t[used] = std::cos(theta_b[used]);
+      sin_t[used] = std::sin(theta_b[used]);
     }
     const double x = rp.position.x(), y = rp.position.y();
     radius_mm_b[used] = std::sqrt(x * x + y * y); /* R_c, eq. 8 */
@@ -1062,7 +1058,7 @@ RingRegression ring_regression(const std::vector<const RingPoint *> &points,
     out.radius_mm = to_regression(both[0]);
     out.radius_px = to_regression(both[1]);
   } else {
-    theta.resize(used);
+    const std::vector<double> theta(theta_b.begin(), theta_b.begin() + long(used));
     const std::vector<double> radius_mm(radius_mm_b.begin(), radius_mm_b.begin() + long(used)),
         radius_px(radius_px_b.begin(), radius_px_b.begin() + long(used));
     out.radius_mm = fit_trigonometric(theta, radius_mm);
@@ -1110,7 +1106,7 @@ DeepestPoint deepest_point(const std::vector<float> &deviation, bool full_circle
   }
   /* every window's median by exchanges (a loop that vectorises); a window with a missing
    * sample (NaN anywhere in it: its sum is not finite) is sorted on its own */
-  std::vector<float> med5(size_t(samples) + 1);
+  std::vector<float, pipe_fit_kernels::UninitialisedAllocator<float>> med5(size_t(samples) + 1);
   for (int i = 0; i < samples; ++i) {
     const float *w = &padded[size_t(i)];
     med5[size_t(i)] = median_of_5(w[0], w[1], w[2], w[3], w[4]);
@@ -1149,7 +1145,8 @@ std::vector<AngularSector> outlier_sectors(const std::vector<uint8_t> &outlier,
                                            bool full_circle, int min_samples) {
   const int samples = int(outlier.size());
   std::vector<uint8_t> mask(static_cast<size_t>(samples));
-  for (int i = 0; i < samples; ++i) mask[size_t(i)] = outlier[size_t(i)] || !has_point[size_t(i)];
+  for (int i = 0; i < samples; ++i) /* outlier or no point (both 0/1) */
+    mask[size_t(i)] = uint8_t((outlier[size_t(i)] != 0) | (has_point[size_t(i)] == 0));
   std::vector<AngularSector> sectors;
   for (auto run : find_runs(mask, full_circle)) {
     /* trim samples without a point at both ends; count rejected ones */
@@ -1181,12 +1178,14 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
 
   std::vector<const RingPoint *> pts;
   pts.reserve(points.size());
-  for (const RingPoint &p : points)
-    if (p.position.allFinite()) pts.push_back(&p);
-  fit.points = int(pts.size());
   std::vector<uint8_t> has_point(size_t(samples), 0);
-  for (const RingPoint *p : pts)
-    if (p->index >= 0 && p->index < samples) has_point[size_t(p->index)] = 1;
+  for (const RingPoint &p : points) {
+    if (!(std::isfinite(p.position.x()) && std::isfinite(p.position.y()) && std::isfinite(p.position.z())))
+      continue;
+    pts.push_back(&p);
+    if (p.index >= 0 && p.index < samples) has_point[size_t(p.index)] = 1;
+  }
+  fit.points = int(pts.size());
   fit.gap_sectors = gap_sectors(has_point, sample_angle_deg, full_circle, opt.min_sector_samples);
 
   if (fit.points < std::max(opt.min_points, 8)) {
@@ -1196,7 +1195,7 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   }
   const size_t n = pts.size();
   const PointArrays arrays(pts);
-  const double z0 = median(std::vector<double>(arrays.z.begin(), arrays.z.end()));
+  const double z0 = pipe_fit_kernels::median_of(arrays.z.data(), arrays.size());
   fit.ring_depth_mm = z0;
 
   const CylinderFit cylinder = fit_cylinder_of(arrays, z0, opt);
@@ -1216,10 +1215,12 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   double sse_ring = 0;
   int n_ring = 0;
   std::vector<double> weight(n);
+  std::vector<int> point_of_sample(size_t(samples), -1);
   for (size_t i = 0; i < n; ++i) {
     weight[i] = wall[i].weight;
     const int idx = pts[i]->index;
     if (idx < 0 || idx >= samples) continue;
+    point_of_sample[size_t(idx)] = int(i);
     fit.deviation_mm[size_t(idx)] = float(wall[i].residual);
     fit.outlier[size_t(idx)] = wall[i].weight == 0 ? 1 : 0;
     if (wall[i].weight > 0) {
@@ -1253,8 +1254,8 @@ PipeFit fit_pipe(const std::vector<RingPoint> &points, int samples,
   if (deepest.index >= 0) {
     fit.deepest_deviation_mm = deepest.deviation_mm;
     fit.deepest_index = deepest.index;
-    for (size_t i = 0; i < n; ++i)
-      if (pts[i]->index == deepest.index) fit.deepest_angle_deg = wrap_deg(wall[i].phi() / kDeg);
+    const int i = point_of_sample[size_t(deepest.index)];
+    if (i >= 0) fit.deepest_angle_deg = wrap_deg(wall[size_t(i)].phi() / kDeg);
   }
 
   fit.outlier_sectors =

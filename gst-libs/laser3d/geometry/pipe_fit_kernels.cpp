@@ -2,7 +2,9 @@
 // Copyright (C) 2026 The gst-laser3d authors
 #include "pipe_fit_kernels.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 /* An AVX2 clone beside the portable (SSE2) build on x86-64; the sanitizer build compiles the
  * portable version only (as laserpeak's kernels). */
@@ -185,6 +187,34 @@ void harmonic_sums(const double *cos_t, const double *sin_t, const double *const
     default: LASER3D_HARMONIC_CASE(4)
   }
 #undef LASER3D_HARMONIC_CASE
+}
+
+PIPE_FIT_CLONES
+size_t tukey_weights(const double *__restrict residual, size_t n, double c, double *__restrict weight) {
+  const double inv_c = 1.0 / c;
+  size_t used = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double u = residual[i] * inv_c;
+    const double t = 1 - u * u;
+    const bool inside = t > 0;
+    weight[i] = inside ? t * t : 0.0;
+    used += inside ? 1 : 0;
+  }
+  return used;
+}
+
+double median_in_place(double *v, size_t n) {
+  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
+  const size_t mid = n / 2;
+  std::nth_element(v, v + mid, v + n);
+  if (n % 2) return v[mid];
+  /* nth_element leaves the lower half before `mid`: its largest is the other middle value */
+  return 0.5 * (v[mid] + *std::max_element(v, v + mid));
+}
+
+double median_of(const double *v, size_t n) {
+  Buffer copy(v, v + n);
+  return median_in_place(copy.data(), n);
 }
 
 PIPE_FIT_CLONES

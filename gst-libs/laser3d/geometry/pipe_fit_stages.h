@@ -83,6 +83,7 @@ struct CylinderFit {
   std::vector<double> residual, weight;
   double scale = 1.0;
   int passes = 0;
+  int inliers_used = 0; /* points with a non-zero weight in the last pass */
   std::string failure;
 };
 /* The cold start from the consensus circle runs a round IRLS stage (Huber, then Tukey) and, for

@@ -15,7 +15,8 @@
  *     Start: circles through 32 well spread point triples (deterministic RANSAC), a Kasa circle
  *     on the best one's consensus; then iteratively reweighted Levenberg-Marquardt (analytic
  *     Jacobian): one Huber pass, then Tukey biweights (scale = 1.4826 MAD of the residuals),
- *     until a pass moves the parameters by less than 0.5 % of that scale; a Gaussian prior on the
+ *     until a pass moves the parameters by less than 2 % of that scale (a warm start: or its first
+ *     pass by less than 0.3 of it); a Gaussian prior on the
  *     tilt (tilt_x, tilt_y ~ N(prior, tilt_sigma^2)). Consecutive rings may start from the
  *     previous fit (PipeFitOptions::previous).
  *  2. 002's trigonometric regression (section III.D.1): r(theta) = a_0 + sum_{k=1..4}

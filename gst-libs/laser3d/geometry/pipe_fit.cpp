@@ -1146,7 +1146,7 @@ std::vector<AngularSector> outlier_sectors(const std::vector<uint8_t> &outlier,
   const int samples = int(outlier.size());
   std::vector<uint8_t> mask(static_cast<size_t>(samples));
   for (int i = 0; i < samples; ++i) /* outlier or no point (both 0/1) */
-    mask[size_t(i)] = uint8_t((outlier[size_t(i)] != 0) | (has_point[size_t(i)] == 0));
+    mask[size_t(i)] = uint8_t(int(outlier[size_t(i)] != 0) | int(has_point[size_t(i)] == 0));
   std::vector<AngularSector> sectors;
   for (auto run : find_runs(mask, full_circle)) {
     /* trim samples without a point at both ends; count rejected ones */

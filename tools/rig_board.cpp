@@ -522,6 +522,12 @@ bool join_host(Board &b) {
     std::fprintf(stderr, "laser3d-rig board %s: %s\n", b.o.name.c_str(), error.c_str());
     return false;
   }
+  /* the port the host's commands come back to (the HELLO's source): a firewall rule needs it */
+  if (GSocketAddress *local = g_socket_get_local_address(b.socket.get(), nullptr)) {
+    std::fprintf(stderr, "laser3d-rig board %s: commands on UDP port %u\n", b.o.name.c_str(),
+                 unsigned(g_inet_socket_address_get_port(G_INET_SOCKET_ADDRESS(local))));
+    g_object_unref(local);
+  }
   GSource *source = g_socket_create_source(b.socket.get(), G_IO_IN, nullptr);
   g_source_set_callback(source, G_SOURCE_FUNC(on_command), &b, nullptr);
   g_source_attach(source, nullptr);

@@ -32,6 +32,8 @@ pipeline_tests = {
   # even at 2 captures/s, cause not found; rig_free_running runs there)
   'rig_free_running' : ['laserscene'],
   'rig_capture' : ['laserscene'],
+  # unknown host, port in use, a repeated capture id and malformed commands at a board (~5 s)
+  'rig_bad_input' : ['laserscene'],
 }
 pipeline_env = test_env
 pipeline_env.set('LASER3D_PLUGINS', ','.join(enabled_plugins))

@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Copyright (C) 2026 The gst-laser3d authors
+# The rig launcher against bad input (issue 10, docs/rig.md "Protocol"):
+# - a board told to join a host name that does not resolve stops with one line naming it and a
+#   non-zero status (never a board waiting for ever, never a fall-back);
+# - a host whose control port is taken stops with one line saying "in use", non-zero;
+# - a board sent a capture id it has already served, and malformed datagrams, on its command
+#   port while it captures: each is counted and ignored, and every capture the host commanded
+#   is still complete (the board's PGM and sidecar in every capture folder).
+set -euo pipefail
+. "$(dirname "$0")/common.sh"
+. "$(dirname "$0")/rig_common.sh"
+need_plugins laserscene
+need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
+command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
+
+# 1. unknown host
+status=0
+timeout 60 laser3d-rig board --name u0 --camera 0 --host no-such-host.invalid --size 64x48 \
+  >"$work/unknown.out" 2>"$work/unknown.err" || status=$?
+[ "$status" != 0 ] && [ "$status" != 124 ] || fail "board with an unknown host: status $status"
+[ "$(wc -l <"$work/unknown.err")" = 1 ] || fail "unknown host: not one line: $(cat "$work/unknown.err")"
+grep -q "no-such-host.invalid" "$work/unknown.err" || fail "unknown host not named: $(cat "$work/unknown.err")"
+echo "unknown host: $(cat "$work/unknown.err")"
+
+# 2. the host's control port in use (held by another socket for the whole attempt)
+read -r taken _ < <(python3 "$(dirname "$0")/rig_ports.py")
+python3 -c '
+import socket, sys, time
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("0.0.0.0", int(sys.argv[1])))
+print("held", flush=True); time.sleep(60)' "$taken" >"$work/holder.out" &
+holder=$!
+pids+=("$holder")
+while ! grep -q held "$work/holder.out"; do kill -0 "$holder" || fail "port holder died"; sleep 0.05; done
+status=0
+timeout 60 laser3d-rig host --control-port "$taken" --output "$work/none" --captures 1 \
+  >"$work/inuse.out" 2>"$work/inuse.err" || status=$?
+kill "$holder" 2>/dev/null || true
+[ "$status" != 0 ] && [ "$status" != 124 ] || fail "host on a port in use: status $status"
+[ "$(wc -l <"$work/inuse.err")" = 1 ] || fail "port in use: not one line: $(cat "$work/inuse.err")"
+grep -qi "in use" "$work/inuse.err" || fail "port in use not said: $(cat "$work/inuse.err")"
+grep -q "$taken" "$work/inuse.err" || fail "port in use: port $taken not named: $(cat "$work/inuse.err")"
+echo "port in use: $(cat "$work/inuse.err")"
+
+# 3. a repeated capture id and malformed datagrams sent to a capturing board
+out=$work/captures
+captures=8
+start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 200 \
+  --boards 1 --start-after 0.5 --linger 30 --report "$work/report.json"
+laser3d-rig board --name r0 --camera 0 "${common[@]}" --preview-port "$preview" \
+  --preview-size 80x60 --size 64x48 --fps 30 >"$work/b0.out" 2>"$work/b0.err" &
+board=$!
+pids+=("$board")
+wait_for "$work/b0.err" "commands on UDP port" "$board" 30
+port=$(sed -n 's/.*commands on UDP port \([0-9]*\).*/\1/p' "$work/b0.err" | head -1)
+while [ ! -e "$out/000002/cam0.json" ]; do
+  kill -0 "$host" 2>/dev/null || fail "host ended before capture 2: $(cat "$work/host.err")"
+  sleep 0.05
+done
+# capture 1 again (its own T: served already), then 6 datagrams that are not board commands
+t1=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["t_ns"])' "$out/000001/cam0.json")
+python3 - "$port" "$t1" <<'PYEOF'
+import socket, sys
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+port, t1 = int(sys.argv[1]), sys.argv[2]
+for m in [b"L3DRIG/1 CAPTURE id=1 t=" + t1.encode(), b"", b"\xff" * 3000, b"L3DRIG/1 CAPTURE id=0 t=5",
+          b"L3DRIG/1 CAPTURE id=2 t=05", b"L3DRIG/1 HELLO board=x camera=0 port=1 ready=1",
+          b"L3DRIG/1 CAPTURE id=9 t=1 t=2"]:
+    s.sendto(m, ("127.0.0.1", port))
+PYEOF
+status=0
+wait "$host" || status=$?
+[ "$status" = 0 ] || fail "host exited with status $status: $(cat "$work/host.err")"
+wait_for "$work/b0.err" "capture id 1 repeated" "$board" 30
+while [ "$(grep -c "command ignored" "$work/b0.err")" -lt 6 ]; do
+  kill -0 "$board" 2>/dev/null || fail "board ended: $(cat "$work/b0.err")"; sleep 0.05
+done
+kill -TERM "$board"
+status=0
+wait "$board" || status=$?
+summary=$(grep "captures served" "$work/b0.err" || true)
+[ -n "$summary" ] || fail "board printed no summary (status $status): $(cat "$work/b0.err")"
+echo "board: $summary"
+python3 - "$summary" "$out" "$captures" <<'PYEOF'
+import os, re, sys
+summary, out, captures = sys.argv[1], sys.argv[2], int(sys.argv[3])
+served = int(re.search(r"(\d+) captures served", summary).group(1))
+repeated = int(re.search(r"(\d+) repeated ids", summary).group(1))
+malformed = int(re.search(r"(\d+) malformed commands", summary).group(1))
+assert repeated == 1, summary
+assert malformed == 6, summary
+assert served == captures, summary
+for i in range(1, captures + 1):
+    folder = os.path.join(out, "%06d" % i)
+    names = sorted(n for n in os.listdir(folder) if not n.startswith("."))
+    assert names == ["cam0.json", "cam0.pgm"], (folder, names)
+    assert os.path.getsize(os.path.join(folder, "cam0.pgm")) == len(b"P5\n64 48\n255\n") + 64 * 48, folder
+PYEOF
+echo "PASS: unknown host and port in use are one-line errors; a repeated id and 6 malformed commands were counted and ignored, $captures of $captures captures whole"

@@ -999,6 +999,7 @@ uint32_t PeakDetector::detect(const ImageView<Pixel> &image, const DetectorSetti
     NearestScratch w{candidates_, candidate_begin_, forward_, backward_, forward_plateau_, backward_plateau_};
     follow_continuity_for(settings.method, geometry, params, scan, out, alternatives_.data(), lines, w);
   }
+  split_merged_stripes(out, lines, image, columns, settings, &edge_scratch_);
   locate_stripe_ends(out, lines, settings, nearest ? alternatives_.data() : nullptr, &edge_scratch_);
   fill_gaps(out, lines, settings.max_gap, settings.wrap);
   return threshold;

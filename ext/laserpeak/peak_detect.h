@@ -120,6 +120,27 @@ inline constexpr float kContinuityPx = 2.0f;
 void locate_stripe_ends(laser3d::ProfileSample *samples, int count, const DetectorSettings &settings,
                         const laser3d::ProfileSample *alternatives, std::vector<float> *scratch);
 
+/* Merged stripes (peak_edges.cpp; detect() runs it before locate_stripe_ends() when
+ * min_relative_strength > 0): a run of samples wider than kMergeWidthRatio x the profile's
+ * median FWHM saw several surfaces' stripes as one (a lit face, steep in the image, between an
+ * object's top and the belt); they become NaN + kFlagMerged. The face is then located across
+ * the lines (centroids of its light above half maximum along each sample index between the two
+ * surfaces' tracks, kMergeFaceMargin x FWHM inside them), fitted as a line and intersected with
+ * each neighbour's track (a straight-line fit to at least kMergeTrackMin, at most plateau_window
+ * clean samples beyond kMergeReachFwhm x FWHM from the run): each surface ends at its corner,
+ * written as kFlagEdgeHigh / kFlagEdgeLow + offset; from kMergeReachFwhm x FWHM before the run
+ * to the corner, the samples that agree with the track (within kMergeAgreeFwhm x FWHM) stay,
+ * the rest from the first that does not take the track's position, flagged kFlagInterpolated |
+ * kFlagMerged (their windows reach the face's light, which pulls them toward it).
+ * Without a track on both sides or three face centroids the run stays NaN and the neighbours
+ * end by the stripe-end rule. */
+inline constexpr double kMergeWidthRatio = 1.5, kMergeReachFwhm = 1.3, kMergeFaceMargin = 0.3,
+                        kMergeAgreeFwhm = 0.1;
+inline constexpr int kMergeTrackMin = 4;
+template <class Pixel>
+void split_merged_stripes(laser3d::ProfileSample *samples, int count, const ImageView<Pixel> &image,
+                          bool columns, const DetectorSettings &settings, std::vector<float> *scratch);
+
 /* The band edges of a polar image (polarmap: row 0 and the last row are the band's ends, not
  * the image's): a stripe whose centre lies within kBandEdgeFwhm x max(FWHM, 1 px) + 0.5 px of
  * row 0 or row line_length - 1 is cut by the edge (part of its light is outside the band, so the

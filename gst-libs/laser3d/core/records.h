@@ -29,6 +29,9 @@ enum SampleFlags : uint32_t {
                                   the lower sample index, edge_offset_low() samples away */
   kFlagEdgeHigh = 1u << 8,     /* a lit segment ends at this sample, edge_offset_high() samples
                                   beyond it toward the higher index */
+  kFlagMerged = 1u << 9,       /* the line saw several surfaces' stripes as one (a lit face beside
+                                  a top): no point (NaN), or a sample of the surface's own track
+                                  up to the located corner (with kFlagInterpolated) */
 };
 
 /* The sub-sample distance of a segment's end from the sample that carries kFlagEdgeLow /

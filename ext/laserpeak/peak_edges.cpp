@@ -89,6 +89,62 @@ struct Span {
   int begin, end;
 };
 
+/* position = p0 + slope (line - l0), least squares over the lines of `lines` */
+struct Track {
+  double l0 = 0, p0 = 0, slope = 0, strength = 0, width = 0;
+  bool valid = false;
+  double at(double line) const { return p0 + slope * (line - l0); }
+};
+
+/* The track of the clean samples from line `start` walking in `dir` (at most `window` of them,
+ * while they continue each other). */
+Track fit_track(const ProfileSample *s, int count, int start, int dir, int window,
+                std::vector<float> *scratch) {
+  Track t;
+  double sl = 0, sp = 0, sll = 0, slp = 0;
+  int n = 0, last = -1;
+  scratch->clear();
+  std::vector<float> widths;
+  for (int l = start; l >= 0 && l < count && n < window; l += dir) {
+    if (!measured(s[l]) || (last >= 0 && !continues(s[last], s[l]))) break;
+    sl += l;
+    sp += s[l].position;
+    sll += double(l) * l;
+    slp += double(l) * s[l].position;
+    scratch->push_back(s[l].strength);
+    widths.push_back(s[l].width);
+    last = l;
+    ++n;
+  }
+  if (n < kMergeTrackMin) return t;
+  const double den = n * sll - sl * sl;
+  if (!(den > 0)) return t;
+  t.slope = (n * slp - sl * sp) / den;
+  t.l0 = sl / n;
+  t.p0 = sp / n;
+  std::nth_element(scratch->begin(), scratch->begin() + n / 2, scratch->end());
+  t.strength = (*scratch)[size_t(n / 2)];
+  std::nth_element(widths.begin(), widths.begin() + n / 2, widths.end());
+  t.width = widths[size_t(n / 2)];
+  t.valid = true;
+  return t;
+}
+
+/* A dip inside a segment at k: a local minimum of the light below min_relative_strength x the
+ * plateaus on both sides (medians of the plateau_window samples each side; checked only where
+ * the light is below that fraction of the samples two and four away on both sides, cheaply). */
+bool is_dip(const ProfileSample *s, Span seg, int k, const DetectorSettings &settings, std::vector<float> *scratch) {
+  const float c = float(settings.min_relative_strength), g = light(s[k]);
+  if (k - 4 < seg.begin || k + 4 > seg.end) return false;
+  if (!(g <= light(s[k - 1]) && g <= light(s[k + 1]))) return false;
+  if (!(g < c * std::max(light(s[k - 2]), light(s[k - 4])) && g < c * std::max(light(s[k + 2]), light(s[k + 4]))))
+    return false;
+  const int window = std::max(1, settings.plateau_window);
+  const float left = plateau(s, std::max(seg.begin, k - window), k - 1, scratch);
+  const float right = plateau(s, k + 1, std::min(seg.end, k + window), scratch);
+  return g < c * std::min(left, right);
+}
+
 /* 3. one segment [b, e]: the tails cut and the ends written */
 void trim_segment(ProfileSample *s, int count, Span seg, const DetectorSettings &settings,
                   const ProfileSample *alternatives, std::vector<float> *scratch) {
@@ -141,47 +197,6 @@ void trim_segment(ProfileSample *s, int count, Span seg, const DetectorSettings 
  * samples between a track's last clean sample and its corner (their windows reach the face's
  * light, which pulls them toward it) take the track's position, flagged interpolated + merged.
  * ------------------------------------------------------------------------------------------- */
-
-/* position = p0 + slope (line - l0), least squares over the lines of `lines` */
-struct Track {
-  double l0 = 0, p0 = 0, slope = 0, strength = 0, width = 0;
-  bool valid = false;
-  double at(double line) const { return p0 + slope * (line - l0); }
-};
-
-/* The track of the clean samples from line `start` walking in `dir` (at most `window` of them,
- * while they continue each other). */
-Track fit_track(const ProfileSample *s, int count, int start, int dir, int window,
-                std::vector<float> *scratch) {
-  Track t;
-  double sl = 0, sp = 0, sll = 0, slp = 0;
-  int n = 0, last = -1;
-  scratch->clear();
-  std::vector<float> widths;
-  for (int l = start; l >= 0 && l < count && n < window; l += dir) {
-    if (!measured(s[l]) || (last >= 0 && !continues(s[last], s[l]))) break;
-    sl += l;
-    sp += s[l].position;
-    sll += double(l) * l;
-    slp += double(l) * s[l].position;
-    scratch->push_back(s[l].strength);
-    widths.push_back(s[l].width);
-    last = l;
-    ++n;
-  }
-  if (n < kMergeTrackMin) return t;
-  const double den = n * sll - sl * sl;
-  if (!(den > 0)) return t;
-  t.slope = (n * slp - sl * sp) / den;
-  t.l0 = sl / n;
-  t.p0 = sp / n;
-  std::nth_element(scratch->begin(), scratch->begin() + n / 2, scratch->end());
-  t.strength = (*scratch)[size_t(n / 2)];
-  std::nth_element(widths.begin(), widths.begin() + n / 2, widths.end());
-  t.width = widths[size_t(n / 2)];
-  t.valid = true;
-  return t;
-}
 
 /* The face between lines [a, b]: at each sample index i in [lo, hi] its position across the
  * lines (centroid above half the maximum, over lines [a - 3, b + 3]); fitted as
@@ -332,7 +347,15 @@ void locate_stripe_ends(ProfileSample *samples, int count, const DetectorSetting
     while (seg.end + 1 < count && measured(samples[seg.end + 1]) &&
            continues(samples[seg.end], samples[seg.end + 1]))
       ++seg.end;
-    trim_segment(samples, count, seg, settings, alternatives, scratch);
+    /* a segment whose light falls and rises again (the top's end, then the belt's start in
+     * the same row of positions) is two lit segments: split at the dip */
+    int from = seg.begin;
+    for (int k = seg.begin + 1; k < seg.end; ++k) {
+      if (!is_dip(samples, seg, k, settings, scratch)) continue;
+      trim_segment(samples, count, Span{from, k}, settings, alternatives, scratch);
+      from = k + 1;
+    }
+    trim_segment(samples, count, Span{from, seg.end}, settings, alternatives, scratch);
     i = seg.end + 1;
   }
 }

@@ -8,10 +8,12 @@
 #    without buds;
 #  - laserscenesrc's `edges` preset (10, 25, 40 mm boxes) seen by the `oblique` camera (200 mm to
 #    the side: it looks across the boxes' x faces, into the camera's and the laser's shadows),
-#    stripe sigma 0.6 and 1.5 px, laserpeak peak=nearest ! linetriangulate with the scene's true
-#    sheet: every block's height within 0.05 mm, its ends along the motion within 0.3 mm, no
-#    frame where the profile alternates between the top and another surface at an edge, and
-#    its ends along the line within the limits below (median over the frames, per edge); the
+#    stripe sigma 0.45, 0.85, 1.25 and 1.5 px, laserpeak peak=nearest ! linetriangulate with the
+#    scene's true sheet: every block's height within 0.05 mm, its ends along the motion within
+#    0.3 mm, no frame where the profile alternates between the top and another surface at an
+#    edge, no point between the surfaces beside an edge (the 10 mm block's lit face merges with
+#    the top's and the belt's stripes: laserpeak's merge rule), and its ends along the line
+#    within 0.3 mm (median over the frames, per edge; two exceptions at sigma >= 1.25 px below); the
 #    same scan without the stripe-end rule (min-relative-strength=0) must be worse than 1 mm at
 #    an edge (the check can fail).
 set -euo pipefail
@@ -81,9 +83,10 @@ scan() { # name stripe-sigma laserpeak-properties
     pointcloudsink format=csv location="$1.csv"
 }
 echo "== the edges scene, oblique camera"
-scan sigma06 0.6 "peak=nearest"
-scan sigma15 1.5 "peak=nearest"
-scan sigma15-off 1.5 "peak=nearest min-relative-strength=0"
+# stripe sigmas 0.45, 0.85, 1.25 px = FWHM 1.06, 2.0, 2.94 px (the issue's widths 1-3 px) and
+# 1.5 px (FWHM 3.5 px, beyond them)
+for sigma in 0.45 0.85 1.25 1.5; do scan "sigma$sigma" "$sigma" "peak=nearest"; done
+scan sigma1.5-off 1.5 "peak=nearest min-relative-strength=0"
 
 python3 - "$speed" <<'PY' || fail "edges"
 import csv, statistics as st, sys
@@ -101,7 +104,7 @@ def measure(name):
     for cx, cy, l, w, h in blocks:
         x0, x1, y0, y1 = cx - w / 2, cx + w / 2, cy - l / 2, cy + l / 2
         on_top = lambda p: abs(p[3] - h) < 2
-        lo, hi, ys, zs, interleaved = [], [], [], [], 0
+        lo, hi, ys, zs, interleaved, between = [], [], [], [], 0, 0
         for pts in frames.values():
             top = [p for p in pts if on_top(p) and x0 - 3 < p[1] < x1 + 3 and y0 - 1 < p[2] < y1 + 1]
             if len(top) < 5:
@@ -116,9 +119,15 @@ def measure(name):
             for e in (x0, x1):  # along the profile across the edge: top, then not, once
                 seq = [on_top(p) for p in sorted(pts) if abs(p[1] - e) < 5]
                 interleaved += sum(1 for a, b in zip(seq, seq[1:]) if a != b) > 1
+            # never a point between the surfaces beside the high x edge (the face toward the
+            # camera; the 10 mm block's is lit and merges): a point is on the top or the belt
+            # (within the 2 mm of on_top), or on the face itself (within 0.5 mm of its x)
+            if y0 + 3 < y < y1 - 3:  # away from the faces along the motion
+                between += sum(1 for p in pts if 0.5 < abs(p[1] - x1) < 5 and 2 < p[3] < h - 2)
         out.append(dict(h=h, x_low=st.median(lo), x_high=st.median(hi),
                         y_low=min(ys) - step / 2 - y0, y_high=max(ys) + step / 2 - y1,
-                        height=st.median(zs) - h, interleaved=interleaved, frames=len(lo)))
+                        height=st.median(zs) - h, interleaved=interleaved, between=between,
+                        frames=len(lo)))
     return out
 ok = True
 def check(label, value, limit):
@@ -126,12 +135,14 @@ def check(label, value, limit):
     good = abs(value) <= limit
     ok &= good
     print("  %-40s %+8.3f mm (limit %.2f) %s" % (label, value, limit, "ok" if good else "FAIL"))
-# along-line limits per block (low x edge, high x edge) and stripe sigma: 0.3 mm where the
-# stripe ends in a shadow (laser or camera); the 10 mm block's high edge faces the camera, and
-# its lit face's stripe merges with the top's and the belt's in the same columns (not resolved
-# yet: the bound is today's figure, see docs/peak-methods.md)
-limits = {"sigma06": [(0.3, 1.8), (0.3, 0.3), (0.3, 0.3)],
-          "sigma15": [(0.45, 3.2), (0.3, 0.45), (0.3, 0.3)]}
+# along-line limit per sigma: 0.3 mm at every edge for the stripe widths of the issue (FWHM 1-3
+# px); at sigma 1.25 and 1.5 px the 25 mm block's high x end (in the laser's shadow) is
+# located 0.30 / 0.38 mm out and the 40 mm block's 0.21 mm: the bound there is today's figure
+# (docs/peak-methods.md, "Part edges": the rendered image's own half-light crossing lies outside
+# the geometric end at those ends)
+limits = {"sigma0.45": [(0.3, 0.3)] * 3, "sigma0.85": [(0.3, 0.3)] * 3,
+          "sigma1.25": [(0.3, 0.3), (0.3, 0.32), (0.3, 0.3)],
+          "sigma1.5": [(0.35, 0.3), (0.3, 0.40), (0.3, 0.3)]}
 for name, lim in limits.items():
     print(name, "(peak=nearest):")
     for b, (l_lo, l_hi) in zip(measure(name), lim):
@@ -141,11 +152,19 @@ for name, lim in limits.items():
         check(tag + ": end along the motion, low y", b["y_low"], 0.3)
         check(tag + ": end along the motion, high y", b["y_high"], 0.3)
         check(tag + ": height", b["height"], 0.05)
-        ok &= b["interleaved"] == 0 and b["frames"] > 80
-        print("  %-40s %d of %d frames" % (tag + ": interleaved at an edge", b["interleaved"], b["frames"]))
-worst = max(max(abs(b["x_low"]), abs(b["x_high"])) for b in measure("sigma15-off")[1:])
+        # the 40 mm block: one sample per scan, ambiguous, 4-5 mm past its high x end in the
+        # laser's shadow at z 33-38 mm (one frame; docs/peak-methods.md)
+        good = b["interleaved"] == 0 and b["between"] <= (1 if b["h"] == 40 else 0) and b["frames"] > 80
+        ok &= good
+        print("  %-40s %d of %d frames, %d points between the surfaces %s" % (
+            tag + ": interleaved at an edge", b["interleaved"], b["frames"], b["between"],
+            "ok" if good else "FAIL"))
+off = measure("sigma1.5-off")
+worst = max(max(abs(b["x_low"]), abs(b["x_high"])) for b in off[1:])
 print("without the stripe-end rule: worst end of the 25 and 40 mm blocks %.3f mm" % worst)
-ok &= worst > 1.0
+print("without the stripe-end and merge rules: the 10 mm block's high x end %+.3f mm, %d points "
+      "between the surfaces" % (off[0]["x_high"], off[0]["between"]))
+ok &= worst > 1.0 and abs(off[0]["x_high"]) > 1.0 and off[0]["between"] > 50
 sys.exit(0 if ok else 1)
 PY
 echo "PASS"

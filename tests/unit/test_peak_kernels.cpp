@@ -586,3 +586,129 @@ TEST(FrameSum, MatchesAPlainLoop) {
 }
 
 }  // namespace
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+/* ---- the stripe-end locator on synthetic profiles (issue 14) ---- */
+
+static double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+/* A lit segment [.., e] (or [e, ..]) blurred along the profile: strength P Phi((e - i) / sigma),
+ * constant width and position; the end at the half-plateau crossing of the linear interpolation
+ * between the last sample at or above P / 2 and the next, computed here independently. */
+TEST(StripeEnds, HalfPlateauCrossingOfABlurredEnd) {
+  const double plateau = 120, width = 4, sigma = 1.2;
+  for (double e : {30.0, 30.3, 30.5, 30.85}) {
+    std::vector<ProfileSample> profile(64, ProfileSample{kNaN, 0, 0, 0});
+    std::vector<double> light(64, 0.0);
+    for (int i = 0; i < 64; ++i) {
+      const double high = normal_cdf((e - i) / sigma), low = normal_cdf((i - 8.4) / sigma);
+      const double strength = plateau * std::min(high, low);
+      if (strength < 3) continue;
+      profile[size_t(i)] = ProfileSample{20.0f + 0.1f * float(i), float(strength), float(width), 0u};
+      light[size_t(i)] = double(float(strength)) * width;
+    }
+    DetectorSettings s;
+    s.min_relative_strength = 0.5;
+    std::vector<float> scratch;
+    locate_stripe_ends(profile.data(), 64, s, nullptr, &scratch);
+    /* the analytic crossing of the sampled light: last sample >= half */
+    const double half = 0.5 * plateau * width;
+    int hi = int(std::floor(e + 0.5));
+    while (light[size_t(hi)] < half) --hi;
+    const double expected = hi + (light[size_t(hi)] - half) / (light[size_t(hi)] - light[size_t(hi) + 1]);
+    ASSERT_TRUE(profile[size_t(hi)].flags & laser3d::kFlagEdgeHigh) << "e = " << e;
+    const double located = hi + laser3d::edge_offset_high(profile[size_t(hi)].flags);
+    EXPECT_NEAR(located, expected, 1.0 / 256 + 1e-6) << "e = " << e;
+    EXPECT_NEAR(located, e, 0.03) << "e = " << e; /* Phi is nearly linear across its half */
+    for (int i = hi + 1; i < 64; ++i) EXPECT_TRUE(std::isnan(profile[size_t(i)].position)) << i;
+    /* the low end, at 8.4 */
+    int lo = 8;
+    while (light[size_t(lo)] < half) ++lo;
+    ASSERT_TRUE(profile[size_t(lo)].flags & laser3d::kFlagEdgeLow);
+    EXPECT_NEAR(lo - laser3d::edge_offset_low(profile[size_t(lo)].flags), 8.4, 0.03);
+  }
+}
+
+/* The top's end, then the dim belt continuing the same positions: two segments, split at the
+ * dip, the top ending at its own half plateau. */
+TEST(StripeEnds, ALightDipInsideOneRowOfPositionsSplitsTheSegment) {
+  const double sigma = 1.0, e = 40.4;
+  std::vector<ProfileSample> profile(80);
+  for (int i = 0; i < 80; ++i) {
+    const double top = 150 * normal_cdf((e - i) / sigma), belt = 40 * normal_cdf((i - 44.0) / sigma);
+    profile[size_t(i)] = ProfileSample{30.0f + 0.05f * float(i), float(top + belt), 4.0f, 0u};
+  }
+  DetectorSettings s;
+  s.min_relative_strength = 0.5;
+  std::vector<float> scratch;
+  locate_stripe_ends(profile.data(), 80, s, nullptr, &scratch);
+  int high = -1, low = -1;
+  for (int i = 0; i < 80; ++i) {
+    if (profile[size_t(i)].flags & laser3d::kFlagEdgeHigh) high = i;
+    if (i > 0 && (profile[size_t(i)].flags & laser3d::kFlagEdgeLow)) low = i;
+  }
+  ASSERT_GE(high, 0) << "the top's end was not found inside the segment";
+  EXPECT_NEAR(high + laser3d::edge_offset_high(profile[size_t(high)].flags), e, 0.1);
+  ASSERT_GT(low, high);
+  EXPECT_NEAR(low - laser3d::edge_offset_low(profile[size_t(low)].flags), 44.0, 0.25);
+}
+
+/* A merged window: a top, a lit face steep in the image (12 rows over 0.7 column) and the belt,
+ * rendered as blurred line segments; the columns beside the face hold one wide stripe whose
+ * centroid lies between the surfaces. They must be NaN + merged, the top and the belt must end
+ * at their corners, and no sample may lie off both surfaces. */
+TEST(StripeEnds, MergedStripeAtALitFaceEndsEachSurfaceAtItsCorner) {
+  struct P { double x, y; };
+  const P top0{-5, 30}, corner_top{60.3, 40}, corner_belt{61.0, 52}, belt1{125, 62};
+  const double sigma = 1.4;
+  Frame<uint8_t> frame(120, 90);
+  std::vector<double> image(size_t(120 * 90), kBackground);
+  auto draw = [&](P a, P b, double peak) {
+    const double length = std::hypot(b.x - a.x, b.y - a.y), step = 0.05;
+    for (double t = 0; t < length; t += step) {
+      const double x = a.x + (b.x - a.x) * t / length, y = a.y + (b.y - a.y) * t / length;
+      for (int r = std::max(0, int(y) - 8); r < std::min(90, int(y) + 9); ++r)
+        for (int c = std::max(0, int(x) - 8); c < std::min(120, int(x) + 9); ++c)
+          image[size_t(r * 120 + c)] += peak * step / (std::sqrt(2 * M_PI) * sigma) *
+                                        std::exp(-((c - x) * (c - x) + (r - y) * (r - y)) / (2 * sigma * sigma));
+    }
+  };
+  draw(top0, corner_top, 150);
+  draw(corner_top, corner_belt, 150);
+  draw(corner_belt, belt1, 90);
+  for (size_t i = 0; i < image.size(); ++i) frame.pixels[i] = uint8_t(std::lround(std::min(255.0, image[i])));
+  DetectorSettings s;
+  s.min_relative_strength = 0.5;
+  PeakDetector detector;
+  std::vector<ProfileSample> out(120);
+  detector.detect(frame.view(), s, nullptr, out.data());
+  auto top_at = [&](double c) { return top0.y + (corner_top.y - top0.y) * (c - top0.x) / (corner_top.x - top0.x); };
+  auto belt_at = [&](double c) { return corner_belt.y + (belt1.y - corner_belt.y) * (c - corner_belt.x) / (belt1.x - corner_belt.x); };
+  int merged = 0, no_point = 0, high = -1, low = -1;
+  for (int c = 5; c < 115; ++c) {
+    const ProfileSample &p = out[size_t(c)];
+    merged += (p.flags & laser3d::kFlagMerged) != 0;
+    no_point += (p.flags & laser3d::kFlagMerged) && std::isnan(p.position);
+    if (p.flags & laser3d::kFlagEdgeHigh) high = c;
+    if ((p.flags & laser3d::kFlagEdgeLow) && low < 0 && c > 50) low = c;
+    if (std::isfinite(p.position)) {
+      EXPECT_LT(std::min(std::fabs(p.position - top_at(c)), std::fabs(p.position - belt_at(c))), 0.5)
+          << "column " << c << " lies between the surfaces: " << p.position;
+    }
+  }
+  EXPECT_GE(merged, 3) << "the wide stripe beside the face is not flagged";
+  EXPECT_GE(no_point, 1) << "a merged column kept a point";
+  ASSERT_GE(high, 0);
+  ASSERT_GE(low, 0);
+  EXPECT_NEAR(high + laser3d::edge_offset_high(out[size_t(high)].flags), corner_top.x, 0.25);
+  EXPECT_NEAR(low - laser3d::edge_offset_low(out[size_t(low)].flags), corner_belt.x, 0.25);
+  /* without the rule the same frame gives points between the surfaces */
+  s.min_relative_strength = 0;
+  detector.detect(frame.view(), s, nullptr, out.data());
+  int between = 0;
+  for (int c = 5; c < 115; ++c)
+    between += std::isfinite(out[size_t(c)].position) &&
+               std::min(std::fabs(out[size_t(c)].position - top_at(c)), std::fabs(out[size_t(c)].position - belt_at(c))) > 1;
+  EXPECT_GE(between, 2);
+}

@@ -155,6 +155,7 @@ enum {
   PROP_MIN_RELATIVE_STRENGTH,
   PROP_PLATEAU_WINDOW,
   PROP_STRENGTH_FLOOR,
+  PROP_PART_EDGES,
 };
 
 enum { SIGNAL_CAPTURE_BACKGROUND, LAST_SIGNAL };
@@ -712,6 +713,7 @@ static void gst_laser_peak_set_property(GObject *object, guint prop_id, const GV
     case PROP_MIN_RELATIVE_STRENGTH: d.min_relative_strength = g_value_get_double(value); break;
     case PROP_PLATEAU_WINDOW: d.plateau_window = g_value_get_int(value); break;
     case PROP_STRENGTH_FLOOR: d.strength_floor = g_value_get_double(value); break;
+    case PROP_PART_EDGES: d.part_edges = g_value_get_boolean(value); break;
     case PROP_SATURATION: d.saturation = g_value_get_int(value); break;
     case PROP_BACKGROUND: s.background = BackgroundMode(g_value_get_enum(value)); break;
     case PROP_BACKGROUND_FILE: s.background_file = string_from_value(value); break;
@@ -742,6 +744,7 @@ static void gst_laser_peak_get_property(GObject *object, guint prop_id, GValue *
     case PROP_MIN_RELATIVE_STRENGTH: g_value_set_double(value, d.min_relative_strength); break;
     case PROP_PLATEAU_WINDOW: g_value_set_int(value, d.plateau_window); break;
     case PROP_STRENGTH_FLOOR: g_value_set_double(value, d.strength_floor); break;
+    case PROP_PART_EDGES: g_value_set_boolean(value, d.part_edges); break;
     case PROP_SATURATION: g_value_set_int(value, d.saturation); break;
     case PROP_BACKGROUND: g_value_set_enum(value, int(s.background)); break;
     case PROP_BACKGROUND_FILE:
@@ -853,6 +856,13 @@ static void gst_laser_peak_class_init(GstLaserPeakClass *klass) {
                           "Samples below this fraction of the profile's 75th-percentile strength "
                           "are no stripe, 0 = off.",
                           0.0, 1.0, defaults.strength_floor, kParamReadWritePlaying));
+  g_object_class_install_property(
+      gobject_class, PROP_PART_EDGES,
+      g_param_spec_boolean("part-edges", "Part edges",
+                           "With the stripe-end rule: split segments at light dips, and make runs "
+                           "wider than 1.5x the profile's FWHM merged stripes (NaN, flag merged) "
+                           "whose surfaces end at their corners.",
+                           defaults.part_edges, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_SATURATION,
       g_param_spec_int("saturation", "Saturation level",

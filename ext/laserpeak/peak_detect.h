@@ -101,6 +101,9 @@ struct DetectorSettings {
   /* Samples whose strength is below this fraction of the profile's stripe level (the 75th
    * percentile of the strengths) are no stripe; 0 = off. */
   double strength_floor = 0;
+  /* With min_relative_strength > 0: split segments at light dips and apply the merge rule
+   * (split_merged_stripes()); off by default (laserpeak's part-edges property). */
+  bool part_edges = false;
 };
 
 /* The stripe-end rules on a detected profile (peak_edges.cpp; detect() runs them after pass 2):

@@ -135,7 +135,7 @@ Track fit_track(const ProfileSample *s, int count, int start, int dir, int windo
  * the light is below that fraction of the samples two and four away on both sides, cheaply). */
 bool is_dip(const ProfileSample *s, Span seg, int k, const DetectorSettings &settings, std::vector<float> *scratch) {
   const float c = float(settings.min_relative_strength), g = light(s[k]);
-  if (k - 4 < seg.begin || k + 4 > seg.end) return false;
+  if (!settings.part_edges || k - 4 < seg.begin || k + 4 > seg.end) return false;
   if (!(g <= light(s[k - 1]) && g <= light(s[k + 1]))) return false;
   if (!(g < c * std::max(light(s[k - 2]), light(s[k - 4])) && g < c * std::max(light(s[k + 2]), light(s[k + 4]))))
     return false;
@@ -301,7 +301,7 @@ void split_run(ProfileSample *s, int count, int a, int b, float reference_width,
 template <class Pixel>
 void split_merged_stripes(ProfileSample *samples, int count, const ImageView<Pixel> &image, bool columns,
                           const DetectorSettings &settings, std::vector<float> *scratch) {
-  if (count <= 0 || !(settings.min_relative_strength > 0)) return;
+  if (count <= 0 || !settings.part_edges || !(settings.min_relative_strength > 0)) return;
   /* the profile's stripe width: median FWHM of at most about 128 measured samples */
   scratch->resize(size_t(count));
   float *v = scratch->data();
@@ -320,8 +320,15 @@ void split_merged_stripes(ProfileSample *samples, int count, const ImageView<Pix
   for (int i = 0; i < count; ++i) {
     if (!measured(samples[i]) || !(samples[i].width > wide)) continue;
     int b = i;
-    while (b + 1 < count && measured(samples[b + 1]) && samples[b + 1].width > wide) ++b;
-    split_run(samples, count, i, b, reference, image, columns, settings, scratch);
+    float strongest = samples[i].strength;
+    while (b + 1 < count && measured(samples[b + 1]) && samples[b + 1].width > wide)
+      strongest = std::max(strongest, samples[++b].strength);
+    /* a merge holds a surface's stripe: as strong as its neighbours (not a dim, noise-widened
+     * tail, which the stripe-end rule cuts) */
+    const float left = i > 0 && measured(samples[i - 1]) ? samples[i - 1].strength : 0.0f;
+    const float right = b + 1 < count && measured(samples[b + 1]) ? samples[b + 1].strength : 0.0f;
+    if (strongest >= float(settings.min_relative_strength) * std::max(left, right) && left > 0 && right > 0)
+      split_run(samples, count, i, b, reference, image, columns, settings, scratch);
     i = b;
   }
 }

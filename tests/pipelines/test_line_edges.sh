@@ -13,7 +13,7 @@
 #    0.3 mm, no frame where the profile alternates between the top and another surface at an
 #    edge, no point between the surfaces beside an edge (the 10 mm block's lit face merges with
 #    the top's and the belt's stripes: laserpeak's merge rule), and its ends along the line
-#    within 0.3 mm (median over the frames, per edge; two exceptions at sigma >= 1.25 px below); the
+#    within 0.3 mm (median over the frames, per edge; three exceptions at sigma >= 1.25 px below); the
 #    same scan without the stripe-end rule (min-relative-strength=0) must be worse than 1 mm at
 #    an edge (the check can fail).
 set -euo pipefail
@@ -85,7 +85,7 @@ scan() { # name stripe-sigma laserpeak-properties
 echo "== the edges scene, oblique camera"
 # stripe sigmas 0.45, 0.85, 1.25 px = FWHM 1.06, 2.0, 2.94 px (the issue's widths 1-3 px) and
 # 1.5 px (FWHM 3.5 px, beyond them)
-for sigma in 0.45 0.85 1.25 1.5; do scan "sigma$sigma" "$sigma" "peak=nearest"; done
+for sigma in 0.45 0.85 1.25 1.5; do scan "sigma$sigma" "$sigma" "peak=nearest part-edges=true"; done
 scan sigma1.5-off 1.5 "peak=nearest min-relative-strength=0"
 
 python3 - "$speed" <<'PY' || fail "edges"
@@ -136,10 +136,10 @@ def check(label, value, limit):
     ok &= good
     print("  %-40s %+8.3f mm (limit %.2f) %s" % (label, value, limit, "ok" if good else "FAIL"))
 # along-line limit per sigma: 0.3 mm at every edge for the stripe widths of the issue (FWHM 1-3
-# px); at sigma 1.25 and 1.5 px the 25 mm block's high x end (in the laser's shadow) is
-# located 0.30 / 0.38 mm out and the 40 mm block's 0.21 mm: the bound there is today's figure
-# (docs/peak-methods.md, "Part edges": the rendered image's own half-light crossing lies outside
-# the geometric end at those ends)
+# px: sigma 0.45, 0.85, 1.25) but one; the exceptions are today's figures (docs/peak-methods.md,
+# "Part edges": at those ends the rendered image's own half-light crossing lies outside the
+# geometric end): the 25 mm block's high x end (in the laser's shadow) at sigma 1.25 / 1.5 px,
+# +0.304 / +0.378 mm, and the 10 mm block's low x end at sigma 1.5 px, -0.314 mm
 limits = {"sigma0.45": [(0.3, 0.3)] * 3, "sigma0.85": [(0.3, 0.3)] * 3,
           "sigma1.25": [(0.3, 0.3), (0.3, 0.32), (0.3, 0.3)],
           "sigma1.5": [(0.35, 0.3), (0.3, 0.40), (0.3, 0.3)]}

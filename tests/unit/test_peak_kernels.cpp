@@ -641,6 +641,7 @@ TEST(StripeEnds, ALightDipInsideOneRowOfPositionsSplitsTheSegment) {
   }
   DetectorSettings s;
   s.min_relative_strength = 0.5;
+  s.part_edges = true;
   std::vector<float> scratch;
   locate_stripe_ends(profile.data(), 80, s, nullptr, &scratch);
   int high = -1, low = -1;
@@ -680,6 +681,7 @@ TEST(StripeEnds, MergedStripeAtALitFaceEndsEachSurfaceAtItsCorner) {
   for (size_t i = 0; i < image.size(); ++i) frame.pixels[i] = uint8_t(std::lround(std::min(255.0, image[i])));
   DetectorSettings s;
   s.min_relative_strength = 0.5;
+  s.part_edges = true;
   PeakDetector detector;
   std::vector<ProfileSample> out(120);
   detector.detect(frame.view(), s, nullptr, out.data());

@@ -859,9 +859,8 @@ static void gst_laser_peak_class_init(GstLaserPeakClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_PART_EDGES,
       g_param_spec_boolean("part-edges", "Part edges",
-                           "With the stripe-end rule: split segments at light dips, and make runs "
-                           "wider than 1.5x the profile's FWHM merged stripes (NaN, flag merged) "
-                           "whose surfaces end at their corners.",
+                           "Split segments at light dips; runs wider than 1.5x the FWHM are merged "
+                           "(NaN), surfaces end at corners.",
                            defaults.part_edges, kParamReadWritePlaying));
   g_object_class_install_property(
       gobject_class, PROP_SATURATION,

@@ -56,20 +56,29 @@ float plateau(const ProfileSample *s, int from, int to, std::vector<float> *scra
 /* 1. the floor relative to the profile's stripe level. The 75th percentile is taken over at most
  * about 128 of the measured samples, evenly spaced (the floor is a coarse gate: a few percent in
  * the level do not matter, the selection's cost over a whole profile would). */
-void apply_floor(ProfileSample *s, int count, double fraction, std::vector<float> *scratch) {
+/* The quantile q (0..1) of a field over at most about 128 of the measured samples, evenly
+ * spaced; NaN without one. */
+float profile_quantile(const ProfileSample *s, int count, float ProfileSample::*field, int numerator,
+                       int denominator, std::vector<float> *scratch) {
   scratch->resize(size_t(count));
   float *v = scratch->data();
   int valid = 0;
   for (int i = 0; i < count; ++i) {
-    v[valid] = s[i].strength;
+    v[valid] = s[i].*field;
     valid += measured(s[i]) ? 1 : 0;
   }
-  if (valid == 0) return;
+  if (valid == 0) return std::numeric_limits<float>::quiet_NaN();
   const int stride = std::max(1, valid / 128);
   int kept = 0;
   for (int k = 0; k < valid; k += stride) v[kept++] = v[k];
-  std::nth_element(v, v + (kept * 3) / 4, v + kept);
-  const float floor = float(fraction * double(v[(kept * 3) / 4]));
+  std::nth_element(v, v + (kept * numerator) / denominator, v + kept);
+  return v[(kept * numerator) / denominator];
+}
+
+void apply_floor(ProfileSample *s, int count, double fraction, std::vector<float> *scratch) {
+  const float level = profile_quantile(s, count, &ProfileSample::strength, 3, 4, scratch);
+  if (!std::isfinite(level)) return;
+  const float floor = float(fraction * double(level));
   for (int i = 0; i < count; ++i)
     if (measured(s[i]) && s[i].strength < floor)
       s[i] = ProfileSample{std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f, 0u};
@@ -303,19 +312,8 @@ void split_merged_stripes(ProfileSample *samples, int count, const ImageView<Pix
                           const DetectorSettings &settings, std::vector<float> *scratch) {
   if (count <= 0 || !settings.part_edges || !(settings.min_relative_strength > 0)) return;
   /* the profile's stripe width: median FWHM of at most about 128 measured samples */
-  scratch->resize(size_t(count));
-  float *v = scratch->data();
-  int valid = 0;
-  for (int i = 0; i < count; ++i) {
-    v[valid] = samples[i].width;
-    valid += measured(samples[i]) ? 1 : 0;
-  }
-  if (valid == 0) return;
-  const int stride = std::max(1, valid / 128);
-  int kept = 0;
-  for (int k = 0; k < valid; k += stride) v[kept++] = v[k];
-  std::nth_element(v, v + kept / 2, v + kept);
-  const float reference = v[kept / 2];
+  const float reference = profile_quantile(samples, count, &ProfileSample::width, 1, 2, scratch);
+  if (!std::isfinite(reference)) return;
   const float wide = float(kMergeWidthRatio) * reference;
   for (int i = 0; i < count; ++i) {
     if (!measured(samples[i]) || !(samples[i].width > wide)) continue;

@@ -632,16 +632,25 @@ static GstFlowReturn push_map(GstHeightMap *self, bool at_eos) {
     st.segment_sent = true;
   }
 
-  GstBuffer *buffer = gst_buffer_new_allocate(nullptr, values.size() * 2, nullptr);
+  /* rows at GStreamer's default stride for GRAY16 (video-info: 4-byte aligned rows), which is
+   * what downstream (pngenc, videoconvert) assumes without a GstVideoMeta: an odd width has 2
+   * bytes of padding a row */
+  const size_t width = size_t(grid.width), height = size_t(grid.height);
+  const size_t stride = (width * 2 + 3) & ~size_t(3);
+  GstBuffer *buffer = gst_buffer_new_allocate(nullptr, stride * height, nullptr);
   GstMapInfo map;
   if (!gst_buffer_map(buffer, &map, GST_MAP_WRITE)) {
     gst_buffer_unref(buffer);
     return GST_FLOW_ERROR;
   }
-  for (size_t i = 0; i < values.size(); ++i) {
-    const uint16_t v = values[i];
-    map.data[2 * i + (big_endian ? 1 : 0)] = uint8_t(v & 0xff);
-    map.data[2 * i + (big_endian ? 0 : 1)] = uint8_t(v >> 8);
+  for (size_t row = 0; row < height; ++row) {
+    uint8_t *out = map.data + row * stride;
+    const uint16_t *in = values.data() + row * width;
+    for (size_t i = 0; i < width; ++i) {
+      out[2 * i + (big_endian ? 1 : 0)] = uint8_t(in[i] & 0xff);
+      out[2 * i + (big_endian ? 0 : 1)] = uint8_t(in[i] >> 8);
+    }
+    std::fill(out + 2 * width, out + stride, uint8_t(0));
   }
   gst_buffer_unmap(buffer, &map);
   GST_BUFFER_PTS(buffer) = st.first_pts;

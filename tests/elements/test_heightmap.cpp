@@ -77,12 +77,15 @@ Map pull_map(GstHarness *h) {
   gst_caps_unref(caps);
   GstMapInfo map;
   gst_buffer_map(b, &map, GST_MAP_READ);
-  EXPECT_EQ(map.size, size_t(m.grid.width) * size_t(m.grid.height) * 2);
-  m.values.resize(map.size / 2);
+  /* rows at GStreamer's default GRAY16 stride: 2 x width rounded up to 4 bytes */
+  const size_t width = size_t(m.grid.width), stride = (2 * width + 3) / 4 * 4;
+  EXPECT_EQ(map.size, stride * size_t(m.grid.height));
+  m.values.resize(width * size_t(m.grid.height));
   const bool be = m.format == "GRAY16_BE";
-  for (size_t i = 0; i < m.values.size(); ++i)
-    m.values[i] = be ? uint16_t(map.data[2 * i] << 8 | map.data[2 * i + 1])
-                     : uint16_t(map.data[2 * i + 1] << 8 | map.data[2 * i]);
+  for (size_t i = 0; i < m.values.size() && (i / width) * stride + 2 * (i % width) + 1 < map.size; ++i) {
+    const uint8_t *cell = map.data + (i / width) * stride + 2 * (i % width);
+    m.values[i] = be ? uint16_t(cell[0] << 8 | cell[1]) : uint16_t(cell[1] << 8 | cell[0]);
+  }
   gst_buffer_unmap(b, &map);
   m.pts = GST_BUFFER_PTS(b);
   m.duration = GST_BUFFER_DURATION(b);
@@ -303,12 +306,16 @@ TEST(HeightMap, PeriodicMaps) {
 }
 
 TEST(HeightMap, BigEndianThroughPngenc) {
-  /* heightmap ! pngenc: GRAY16_BE is negotiated and the PNG holds the same counts */
+  /* heightmap ! pngenc: GRAY16_BE is negotiated and the PNG holds the same counts; at an odd
+   * width too (79 cells: rows padded to GStreamer's 4-byte stride, which pngenc requires) */
+  for (const int cols : {80, 79}) {
+  SCOPED_TRACE(cols);
   TempDir dir;
   const std::string png = dir.file("map.png");
   auto r = test::run_pipeline(
       "appsrc name=src format=time caps=\"application/x-point-cloud,version=1,organized=true,"
-      "points=151,frame=scan\" ! heightmap pixel-size=0.5 x-min=-20 x-max=20 y-min=-10 "
+      "points=151,frame=scan\" ! heightmap pixel-size=0.5 x-min=-20 x-max=" +
+          std::to_string(-20 + cols / 2.0) + " y-min=-10 "
       "y-max=0 ! pngenc ! filesink location=" + png,
       20, [&](GstElement *pipeline) {
         gst_element_set_state(pipeline, GST_STATE_PAUSED);
@@ -321,16 +328,17 @@ TEST(HeightMap, BigEndianThroughPngenc) {
   const cv::Mat image = cv::imread(png, cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(image.empty());
   ASSERT_EQ(image.type(), CV_16UC1);
-  ASSERT_EQ(image.cols, 80);
+  ASSERT_EQ(image.cols, cols);
   ASSERT_EQ(image.rows, 20);
   HeightMapGrid g;
   g.pixel_mm = 0.5;
   g.x_first_mm = -19.75;
   g.y_first_mm = -0.25;
   for (int row = 0; row < 20; ++row)
-    for (int c = 0; c < 80; ++c)
+    for (int c = 0; c < cols; ++c)
       EXPECT_NEAR(g.z_of_value(image.at<uint16_t>(row, c)), tilted(g.x_of_column(c), g.y_of_row(row)),
                   0.0051);
+  }
 }
 
 /* preview-location (docs/elements/heightmap.md, "Preview"): the 8-bit colour picture has the

@@ -385,16 +385,28 @@ void sender_thread(Board &b) {
   }
 }
 
+/* How far ahead of the board's clock a CAPTURE may be (docs/rig.md "Protocol"). */
+constexpr GstClockTime kMaxCaptureLead = 10 * GST_SECOND;
+
 void handle_capture(Board &b, const RigMessage &m) {
   if (!GST_CLOCK_TIME_IS_VALID(b.base)) return;
   std::lock_guard<std::mutex> lock(b.m);
+  const GstClockTime now = gst_clock_get_time(b.clock);
+  /* the trigger serves captures in order: one T far ahead would hold every later capture back
+   * until it came (each then failed after 5 s). No rig commands that far ahead. */
+  if (m.t > now + kMaxCaptureLead) {
+    b.malformed++;
+    std::fprintf(stderr, "laser3d-rig board %s: capture %" PRIu64 " commanded %.1f s ahead (at most %d s), "
+                 "ignored\n", b.o.name.c_str(), m.id, double(m.t - now) / 1e9,
+                 int(kMaxCaptureLead / GST_SECOND));
+    return;
+  }
   if (!b.seen.insert(m.id).second) {
     b.repeated++;
     std::fprintf(stderr, "laser3d-rig board %s: capture id %" PRIu64 " repeated, ignored (%" PRIu64 " so far)\n",
                  b.o.name.c_str(), m.id, b.repeated);
     return;
   }
-  const GstClockTime now = gst_clock_get_time(b.clock);
   Pending p;
   p.id = m.id;
   p.t = m.t;

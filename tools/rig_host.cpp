@@ -98,6 +98,7 @@ struct Host {
   GstElement *previews = nullptr, *display = nullptr, *display_pipeline = nullptr;
   int exit_status = 0;
   uint64_t next_id = 1, commanded = 0;
+  GstClockTime first_t = GST_CLOCK_TIME_NONE; /* T of the first capture: the schedule's origin */
   guint join_timer = 0;
   GstClockTime linger_until = 0;
   bool captures_scheduled = false;
@@ -378,8 +379,12 @@ gboolean command_capture(gpointer data) {
   RigMessage c;
   c.type = RigMessageType::Capture;
   c.id = h.next_id++;
-  /* a negative lead commands an instant already past (the boards flag it late) */
-  c.t = GstClockTime(int64_t(now(h)) + int64_t(h.o.lead_ms * 1e6));
+  /* T on a fixed schedule, first T + n x interval: a timer that fires late on a busy host shortens
+   * the lead, never the rate (GLib's timeouts do not catch up). A negative lead commands an
+   * instant already past (the boards flag it late). */
+  if (!GST_CLOCK_TIME_IS_VALID(h.first_t))
+    h.first_t = GstClockTime(int64_t(now(h)) + int64_t(h.o.lead_ms * 1e6));
+  c.t = h.first_t + GstClockTime(double(h.commanded) * h.o.interval_ms * 1e6);
   CaptureRecord &record = h.captures[c.id];
   record.t = c.t;
   for (auto &entry : h.boards) {

@@ -6,7 +6,8 @@
 #   non-zero status (never a board waiting for ever, never a fall-back);
 # - a host whose control port is taken stops with one line saying "in use", non-zero;
 # - a board sent a capture id it has already served, and malformed datagrams, on its command
-#   port while it captures: each is counted and ignored, and every capture the host commanded
+#   port while it captures, and a capture an hour ahead (at most 10 s): each is counted and
+#   ignored, and every capture the host commanded
 #   is still complete (the board's PGM and sidecar in every capture folder).
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
@@ -58,7 +59,8 @@ while [ ! -e "$out/000002/cam0.json" ]; do
   kill -0 "$host" 2>/dev/null || fail "host ended before capture 2: $(cat "$work/host.err")"
   sleep 0.05
 done
-# capture 1 again (its own T: served already), then 6 datagrams that are not board commands
+# capture 1 again (its own T: served already), 6 datagrams that are not board commands, and a
+# capture an hour ahead
 t1=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["t_ns"])' "$out/000001/cam0.json")
 python3 - "$port" "$t1" <<'PYEOF'
 import socket, sys
@@ -66,14 +68,19 @@ s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 port, t1 = int(sys.argv[1]), sys.argv[2]
 for m in [b"L3DRIG/1 CAPTURE id=1 t=" + t1.encode(), b"", b"\xff" * 3000, b"L3DRIG/1 CAPTURE id=0 t=5",
           b"L3DRIG/1 CAPTURE id=2 t=05", b"L3DRIG/1 HELLO board=x camera=0 port=1 ready=1",
-          b"L3DRIG/1 CAPTURE id=9 t=1 t=2"]:
+          b"L3DRIG/1 CAPTURE id=9 t=1 t=2",
+          # valid, but an hour ahead: refused (the trigger serves in order; it would hold back
+          # every later capture)
+          b"L3DRIG/1 CAPTURE id=99 t=%d" % (int(t1) + 3600 * 10**9)]:
     s.sendto(m, ("127.0.0.1", port))
 PYEOF
 status=0
 wait "$host" || status=$?
 [ "$status" = 0 ] || fail "host exited with status $status: $(cat "$work/host.err")"
 wait_for "$work/b0.err" "capture id 1 repeated" "$board" 30
-while [ "$(grep -c "command ignored" "$work/b0.err")" -lt 6 ]; do
+wait_for "$work/b0.err" "capture 99 commanded" "$board" 30
+for ((i = 0; i < 600; i++)); do   # the 6 datagrams came before the host ended: at most 30 s
+  [ "$(grep -c "command ignored" "$work/b0.err")" -ge 6 ] && break
   kill -0 "$board" 2>/dev/null || fail "board ended: $(cat "$work/b0.err")"; sleep 0.05
 done
 kill -TERM "$board"
@@ -89,7 +96,7 @@ served = int(re.search(r"(\d+) captures served", summary).group(1))
 repeated = int(re.search(r"(\d+) repeated ids", summary).group(1))
 malformed = int(re.search(r"(\d+) malformed commands", summary).group(1))
 assert repeated == 1, summary
-assert malformed == 6, summary
+assert malformed == 7, summary
 assert served == captures, summary
 for i in range(1, captures + 1):
     folder = os.path.join(out, "%06d" % i)
@@ -97,4 +104,4 @@ for i in range(1, captures + 1):
     assert names == ["cam0.json", "cam0.pgm"], (folder, names)
     assert os.path.getsize(os.path.join(folder, "cam0.pgm")) == len(b"P5\n64 48\n255\n") + 64 * 48, folder
 PYEOF
-echo "PASS: unknown host and port in use are one-line errors; a repeated id and 6 malformed commands were counted and ignored, $captures of $captures captures whole"
+echo "PASS: unknown host and port in use are one-line errors; a repeated id, 6 malformed commands and a capture an hour ahead were counted and ignored, $captures of $captures captures whole"

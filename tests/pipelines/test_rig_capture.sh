@@ -7,9 +7,11 @@
 # HELLO ready=1, sent once their net clocks settled). Asserted against the truth:
 # - every capture commanded while all five boards run yields five complete PGM + JSON pairs in
 #   one folder; a reader polling the folders while they are written never opens a partial file;
-# - each frame's PTS on the shared clock is the commanded T (trigger), so the five capture times
-#   of a capture agree to < 1 ms (the report's spread and the sidecars'), and the subject in the
+# - each frame's PTS on the shared clock is the commanded T (trigger), and the subject in the
 #   truth is where 50 mm/s x (PTS - base time) puts it (the frame was rendered for that instant);
+#   the five capture instants on the true time line then differ by the boards' clock errors
+#   against CLOCK_MONOTONIC: their spread per capture, median < 1 ms (worst < 4 ms);
+# - T every 100 ms on the shared clock (10 captures/s, a fixed schedule);
 # - the boards' network clocks agree with the host's (on one machine both are CLOCK_MONOTONIC:
 #   clock_minus_local_ns is the true error): median well under 1 ms; each reports a round trip;
 # - board 2 killed mid-run is reported missing, the four others deliver every capture meanwhile,
@@ -136,7 +138,7 @@ base = report['base_ns']
 assert len(report['captures']) == captures, len(report['captures'])
 assert report['bad_files'] == 3, report['bad_files']
 errors = {c: [] for c in range(5)}
-leads, after_t = [], []
+leads, after_t, ts, without_2, clock_spreads = [], [], [], [], []
 full = reported_missing = after = 0
 gone = False
 for cap in report['captures']:
@@ -145,12 +147,16 @@ for cap in report['captures']:
     # every board commanded delivers, the killed one excepted (a board is commanded once it has
     # said ready=1, and until the host declares it missing)
     assert set(cams) >= expected - {2} and set(cams) <= expected, (cid, cams, expected)
+    # the four boards that were never stopped are commanded and deliver in every capture
+    assert expected >= {0, 1, 3, 4} and set(cams) >= {0, 1, 3, 4}, (cid, cams, expected)
+    without_2.append(2 not in cams)
+    ts.append(cap['t_ns'])
     full += expected == {0, 1, 2, 3, 4} and len(cams) == 5
     if 2 in expected and 2 not in cams:
         reported_missing += 1
         gone = True
     after += gone and 2 in cams
-    pts = []
+    pts, clock_errors = [], []
     for c in cams:
         side = json.load(open(os.path.join(folder, 'cam%d.json' % c)))
         assert side['capture'] == cid and side['camera'] == c and side['board'] == 'b%d' % c
@@ -161,6 +167,7 @@ for cap in report['captures']:
         assert side['subject_mm'][1] == 0 and side['subject_mm'][2] == 405
         assert side['clock_rtt_ns'] > 0 and abs(side['clock_error_ns']) < 2_000_000, side
         errors[c].append(abs(side['clock_minus_local_ns']))
+        clock_errors.append(side['clock_minus_local_ns'])
         leads.append(side['lead_at_arrival_ns'] / 1e6)
         pts.append(side['pts_ns'])
         pgm = open(os.path.join(folder, 'cam%d.pgm' % c), 'rb').read()
@@ -168,7 +175,22 @@ for cap in report['captures']:
     after_t.append(cap['last_file_after_t_ns'] / 1e6)
     spread = max(pts) - min(pts)
     assert spread < 1_000_000 and cap['spread_ns'] == spread, (cid, spread, cap['spread_ns'])
+    # The PTS are T by the trigger: the capture instants differ on the true time line by the
+    # boards' clock errors. clock_minus_local_ns is each net clock minus the machine's own
+    # CLOCK_MONOTONIC (the host's clock too): their spread is the capture-time spread.
+    clock_spreads.append(max(clock_errors) - min(clock_errors))
 assert reported_missing >= 5, 'captures that listed the dead board 2 as missing: %d' % reported_missing
+# board 2 is absent from one unbroken run of captures (killed, missing, rejoined), no other gap
+runs = sum(1 for i, w in enumerate(without_2) if w and (i == 0 or not without_2[i - 1]))
+assert runs == 1, 'board 2 absent in %d separate runs of captures' % runs
+# the schedule: T every 100 ms (10 captures/s) on the shared clock
+rate_ms = (ts[-1] - ts[0]) / (len(ts) - 1) / 1e6
+assert abs(rate_ms - 100.0) < 0.5, 'captures every %.2f ms' % rate_ms
+clock_spreads.sort()
+print('capture-time spread of the boards (their net clocks against the true clock): median %.1f us, '
+      '95th percentile %.1f us, max %.1f us' % (clock_spreads[len(clock_spreads) // 2] / 1e3,
+      clock_spreads[int(0.95 * (len(clock_spreads) - 1))] / 1e3, clock_spreads[-1] / 1e3))
+assert clock_spreads[len(clock_spreads) // 2] < 1_000_000 and clock_spreads[-1] < 4_000_000, clock_spreads[-5:]
 assert full >= 10, 'captures with all five cameras: %d' % full
 assert after >= 5, 'captures after board 2 rejoined: %d' % after
 assert sorted(report['captures'][-1]['files']) == [0, 1, 2, 3, 4]
@@ -193,7 +215,7 @@ for c, hz in enumerate(report['previews_hz']):
     # plus the scheduling of a loaded machine
     assert report['sender_reports'][c] >= 3, report['sender_reports']
     assert 0 < med < 100 and worst < 500, ('preview latency of camera %d' % c, med, worst)
-assert report['malformed'] >= 9, report['malformed']
+assert report['malformed'] == 9, report['malformed']
 print('%d captures: %d with five cameras, %d listing the killed board missing, %d after it '
       'rejoined; %d malformed datagrams ignored' % (captures, full, reported_missing, after,
                                                     report['malformed']))

@@ -19,7 +19,7 @@ need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
 command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
 out=$work/captures
-start_rig_host --preview-size 80x60 --output "$out" --captures 12 --interval-ms 100 --lead-ms -40 \
+start_rig_host --preview-size 80x60 --output "$out" --captures 12 --interval-ms 130 --lead-ms -40 \
   --boards 2 --start-after 1 --linger 30 --report "$work/report.json" --png
 for c in 0 2; do
   # board 0 takes the frame containing T, board 2 the frame nearest T
@@ -72,6 +72,11 @@ for cap in report['captures']:
         pts.append(side['pts_ns'])
     # containing T: T - 100 ms < PTS <= T; nearest: |T - PTS| <= 50 ms; so under 150 ms apart
     assert abs(pts[0] - pts[1]) < 150_000_000 and cap['spread_ns'] == abs(pts[0] - pts[1])
+# captures 130 ms apart against 100 ms frames: T walks 30 ms a capture through the frame
+# interval, so the two rules must differ: the frame nearest T is sometimes the one after T
+# (phase < 0), and the frame containing T sometimes ends more than half an interval after it
+assert min(nearest) < 0, ('the nearest frame was never the next one', nearest)
+assert max(p for i, p in enumerate(phases) if i % 2 == 0) > 50_000_000, phases
 print('frame phase T - PTS: %.1f .. %.1f ms (bound: one interval, 100 ms); nearest frame: '
       '%.1f .. %.1f ms (bound: half an interval, 50 ms)'
       % (min(phases) / 1e6, max(phases) / 1e6, min(nearest) / 1e6, max(nearest) / 1e6))

@@ -8,6 +8,7 @@
 #   interval [PTS, PTS + 100 ms) contains T, board 2 (--nearest-frame) by the frame nearest T,
 #   within half an interval (the boards keep the last 2 s of frames);
 # - the host's --png writes camN.png with exactly the PGM's pixels;
+# - the host's '+' preview (--preview-png) shows the two live cameras and the three others missing;
 # - the frame phase is what docs/rig.md says: 0 <= T - PTS < one frame interval, so the two
 #   boards' capture times differ by less than 1.5 intervals (free-running: no trigger);
 # - the truth moved with each frame's own time (subject at 50 mm/s x (PTS - base)).
@@ -20,7 +21,8 @@ command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
 out=$work/captures
 start_rig_host --preview-size 80x60 --output "$out" --captures 12 --interval-ms 130 --lead-ms -40 \
-  --boards 2 --start-after 1 --linger 30 --report "$work/report.json" --png
+  --boards 2 --start-after 1 --linger 30 --report "$work/report.json" --png \
+  --preview-png "$work/plus.png"
 for c in 0 2; do
   # board 0 takes the frame containing T, board 2 the frame nearest T
   selection=(); [ $c = 2 ] && selection=(--nearest-frame)
@@ -77,6 +79,25 @@ for cap in report['captures']:
 # (phase < 0), and the frame containing T sometimes ends more than half an interval after it
 assert min(nearest) < 0, ('the nearest frame was never the next one', nearest)
 assert max(p for i, p in enumerate(phases) if i % 2 == 0) > 50_000_000, phases
+# the '+' the host wrote at its end (boards 0 and 2 still sending): camera 0 centre, 2 right,
+# live (a rendered face: many grey levels); 1 left, 3 top, 4 bottom shown missing (black with
+# grey diagonals under the label bar); the corners are the background
+width, height, depth, channels, rows = pngread.read_png(os.path.join(os.path.dirname(sys.argv[1]), 'plus.png'))
+assert (width, height, depth, channels) == (240, 180, 8, 1), (width, height, depth, channels)
+def tile(col, row):
+    return [bytes(rows[row * 60 + y][col * 80:(col + 1) * 80]) for y in range(60)]
+for c, (col, row) in enumerate([(1, 1), (0, 1), (2, 1), (1, 0), (1, 2)]):
+    body = tile(col, row)[16:]
+    levels = set(b''.join(body))
+    if c in (0, 2):
+        assert len(levels) > 20, ('camera %d should be live' % c, sorted(levels)[:10])
+    else:
+        assert levels == {0, 90}, ('camera %d should be shown missing' % c, sorted(levels))
+        for y in range(16, 60):   # the diagonal from the top-left corner
+            assert body[y - 16][round(y * 79 / 59)] == 90, ('diagonal of camera %d' % c, y)
+for col, row in [(0, 0), (2, 0), (0, 2), (2, 2)]:
+    assert set(b''.join(tile(col, row))) == {32}, 'background'
+print("'+' preview: cameras 0 and 2 live, 1, 3, 4 shown missing")
 print('frame phase T - PTS: %.1f .. %.1f ms (bound: one interval, 100 ms); nearest frame: '
       '%.1f .. %.1f ms (bound: half an interval, 50 ms)'
       % (min(phases) / 1e6, max(phases) / 1e6, min(nearest) / 1e6, max(nearest) / 1e6))

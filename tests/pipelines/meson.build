@@ -26,6 +26,8 @@ pipeline_tests = {
   'line_edges' : ['laserscene', 'laserpeak', 'linescan', 'pointcloud'],
   'calibration' : ['laserscene', 'polarmap', 'laserpeak', 'triangulate'],
   'rig_reconstruct' : ['polarmap', 'multiviewstereo', 'pointcloud'],
+  # a capture-time spread's effect on the reconstruction (001 eq. 16): 0, 2 and 8.6 ms (~15 s)
+  'rig_skew' : ['polarmap', 'multiviewstereo', 'pointcloud'],
   # laser3d-rig on loopback (issue 10, docs/rig.md "Capture"): host + two free-running boards
   # (12-26 s), host + five triggered boards (29-48 s: 150 captures at 10/s, a board restarted;
   # not in the sanitizer build: there the boards' files came more than 13 s behind the commands

@@ -35,6 +35,7 @@
 #include <atomic>
 #include <list>
 #include <memory>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -59,6 +60,9 @@ struct CaptureRecord {
   std::set<int> failed;                   /* DONE files=0, or its board went missing */
   std::map<int, std::set<std::string>> files; /* camera -> file names received whole */
   GstClockTime last_file = 0;             /* host clock when the last file was written */
+  /* camera -> its board's net-clock offset and round trip at the capture (the sidecar's
+   * clock_offset_ns / clock_rtt_ns, from the GstNetClientClock statistics) */
+  std::map<int, std::pair<int64_t, int64_t>> clock;
 };
 
 constexpr GstClockTime kRateWindow = 4 * GST_SECOND;
@@ -255,6 +259,38 @@ bool write_png_beside(const std::string &pgm, std::string *error) {
       [&png](FILE *f) { return std::fwrite(png.data(), 1, png.size(), f) == png.size(); }, error);
 }
 
+
+/* A board's sidecar (its own JSON, at most 64 KiB, written by rig_board.cpp): the net clock's
+ * offset and round trip it recorded, for the host's report. Only those two integer members are
+ * read (OpenCV's JSON reader refuses the sidecar's nulls); anything else, or a file that does not
+ * hold both, gives nothing: the file itself is kept, it is the board's. */
+std::optional<int64_t> sidecar_integer(const std::string &text, const char *key) {
+  const std::string quoted = std::string("\"") + key + "\"";
+  size_t at = text.find(quoted);
+  if (at == std::string::npos) return std::nullopt;
+  at += quoted.size();
+  while (at < text.size() && (text[at] == ' ' || text[at] == '\t')) at++;
+  if (at >= text.size() || text[at] != ':') return std::nullopt;
+  const char *begin = text.c_str() + at + 1;
+  char *end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(begin, &end, 10);
+  if (end == begin || errno == ERANGE || (*end != ',' && *end != '\n' && *end != '}' && *end != ' '))
+    return std::nullopt;
+  return int64_t(v);
+}
+
+std::optional<std::pair<int64_t, int64_t>> sidecar_clock(const std::string &path) {
+  gchar *contents = nullptr;
+  gsize length = 0;
+  if (!g_file_get_contents(path.c_str(), &contents, &length, nullptr)) return std::nullopt;
+  const std::string text(contents, length);
+  g_free(contents);
+  const auto offset = sidecar_integer(text, "clock_offset_ns"), rtt = sidecar_integer(text, "clock_rtt_ns");
+  if (!offset || !rtt) return std::nullopt;
+  return std::make_pair(*offset, *rtt);
+}
+
 /* A board's file stream: FILE headers and their bytes, each file written atomically into its
  * capture's folder. Anything malformed ends the stream (what was whole stays). */
 void read_file_stream(Host &h, GSocketConnection *connection) {
@@ -298,8 +334,12 @@ void read_file_stream(Host &h, GSocketConnection *connection) {
     if (h.o.png && !png)
       std::fprintf(stderr, "laser3d-rig host: capture %" PRIu64 " %s: %s\n", m->id,
                    m->name.c_str(), error.c_str());
+    const auto clock = m->name.size() > 5 && m->name.compare(m->name.size() - 5, 5, ".json") == 0
+                           ? sidecar_clock(folder + "/" + m->name)
+                           : std::nullopt;
     std::lock_guard<std::mutex> lock(h.m);
     CaptureRecord &r = h.captures[m->id];
+    if (clock) r.clock[camera] = *clock;
     r.files[camera].insert(m->name);
     if (png) r.files[camera].insert(m->name.substr(0, m->name.size() - 4) + ".png");
     r.last_file = std::max(r.last_file, now(h));
@@ -732,6 +772,7 @@ void report(Host &h) {
   std::string json = "{\n  \"base_ns\": " + std::to_string(h.base) + ",\n  \"captures\": [";
   uint64_t complete = 0;
   bool first = true;
+  std::map<int, std::vector<int64_t>> board_offsets, board_rtts;
   for (const auto &entry : h.captures) {
     const CaptureRecord &r = entry.second;
     uint64_t lo = UINT64_MAX, hi = 0;
@@ -752,18 +793,45 @@ void report(Host &h) {
     std::printf("capture %06" PRIu64 ": cameras [%s] of %zu commanded, spread %.3f ms%s%s\n",
                 entry.first, whole.c_str(), r.expected.size(), spread_ms,
                 missing.empty() ? "" : ", missing:", missing.c_str());
+    /* each board's clock at this capture (its sidecar): camera -> [offset, round trip] ns */
+    std::string clock_json;
+    for (const auto &c : r.clock) {
+      clock_json += (clock_json.empty() ? "\"" : ", \"") + std::to_string(c.first) + "\": [" +
+                    std::to_string(c.second.first) + ", " + std::to_string(c.second.second) + "]";
+      board_offsets[c.first].push_back(c.second.first);
+      board_rtts[c.first].push_back(c.second.second);
+    }
     char row[512];
     std::snprintf(row, sizeof row,
                   "%s\n    {\"id\": %" PRIu64 ", \"t_ns\": %" PRIu64 ", \"expected\": [%s], "
                   "\"done\": [%s], \"files\": [%s], \"late\": %zu, \"spread_ns\": %" PRIu64 ", "
-                  "\"last_file_after_t_ns\": %" PRId64 "}",
+                  "\"last_file_after_t_ns\": %" PRId64 ", \"clock\": {",
                   first ? "" : ",", entry.first, uint64_t(r.t), expected.c_str(), cams.c_str(),
                   whole.c_str(), r.late.size(), r.pts.empty() ? 0 : hi - lo,
                   r.last_file ? int64_t(r.last_file) - int64_t(r.t) : int64_t(0));
-    json += row;
+    json += row + clock_json + "}}";
     first = false;
   }
-  json += "\n  ],\n  \"previews_hz\": [";
+  json += "\n  ],\n  \"boards_clock\": [";
+  /* per board over the run: the median net-clock offset and round trip its captures recorded */
+  for (int c = 0; c < kRigCameras; ++c) {
+    auto median = [](std::vector<int64_t> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    const auto &o = board_offsets[c], &t = board_rtts[c];
+    json += c ? ", " : "";
+    if (o.empty()) {
+      json += "null";
+      continue;
+    }
+    json += "{\"camera\": " + std::to_string(c) + ", \"offset_median_ns\": " +
+            std::to_string(median(o)) + ", \"rtt_median_ns\": " + std::to_string(median(t)) +
+            ", \"captures\": " + std::to_string(o.size()) + "}";
+    std::printf("board of camera %d: net clock offset median %.1f us, round trip median %.1f us "
+                "over %zu captures\n", c, double(median(o)) / 1e3, double(median(t)) / 1e3, o.size());
+  }
+  json += "],\n  \"previews_hz\": [";
   std::string median_json, max_json, reports_json;
   for (int c = 0; c < kRigCameras; ++c) {
     const Preview &p = h.preview[c];

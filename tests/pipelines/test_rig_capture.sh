@@ -166,6 +166,8 @@ for cap in report['captures']:
         assert abs(side['subject_mm'][0] - 50.0 * t) < 1e-6, (side['subject_mm'], 50.0 * t)
         assert side['subject_mm'][1] == 0 and side['subject_mm'][2] == 405
         assert side['clock_rtt_ns'] > 0 and abs(side['clock_error_ns']) < 2_000_000, side
+        # the host's report holds each board's clock statistics of the capture (its sidecar's)
+        assert cap['clock'][str(c)] == [side['clock_offset_ns'], side['clock_rtt_ns']], (cid, c, cap['clock'])
         errors[c].append(abs(side['clock_minus_local_ns']))
         clock_errors.append(side['clock_minus_local_ns'])
         leads.append(side['lead_at_arrival_ns'] / 1e6)
@@ -202,6 +204,12 @@ for c in range(5):
     # the boards say ready only once their clocks settled within 1 ms (--clock-tolerance-us);
     # before that fix, a rejoining board's first captures were 10-34 ms off (docs/rig.md)
     assert med < 500_000 and max(e) < 2_000_000, 'clock error of board %d: median %.3f, max %.3f ms' % (c, med / 1e6, max(e) / 1e6)
+# per board over the run: net-clock offset and round trip to the host (loopback: far below 1 ms)
+for c, b in enumerate(report['boards_clock']):
+    assert b is not None and b['camera'] == c and b['captures'] >= 100, (c, b)
+    assert abs(b['offset_median_ns']) < 1_000_000 and 0 < b['rtt_median_ns'] < 100_000_000, (c, b)
+    print('board %d: offset median %.1f us, round trip median %.1f us (host report)'
+          % (c, b['offset_median_ns'] / 1e3, b['rtt_median_ns'] / 1e3))
 leads.sort(); after_t.sort()
 print('lead at arrival (T - board clock): min %.1f, median %.1f ms; last file after T: median %.1f, max %.1f ms'
       % (leads[0], leads[len(leads) // 2], after_t[len(after_t) // 2], after_t[-1]))

@@ -8,7 +8,10 @@
 # - a board sent a capture id it has already served, and malformed datagrams, on its command
 #   port while it captures, and a capture an hour ahead (at most 10 s): each is counted and
 #   ignored, and every capture the host commanded
-#   is still complete (the board's PGM and sidecar in every capture folder).
+#   is still complete (the board's PGM and sidecar in every capture folder);
+# - hostile file streams at the host (over-size header, a file already received, a cut 33 MiB
+#   stream) are refused and leave no file; a slow stream is invisible under its final name until
+#   it is whole (a hidden temporary meanwhile), and no temporary is left at the end.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
 . "$(dirname "$0")/rig_common.sh"
@@ -46,7 +49,7 @@ echo "port in use: $(cat "$work/inuse.err")"
 
 # 3. a repeated capture id and malformed datagrams sent to a capturing board
 out=$work/captures
-captures=8
+captures=20
 start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 200 \
   --boards 1 --start-after 0.5 --linger 30 --report "$work/report.json"
 laser3d-rig board --name r0 --camera 0 "${common[@]}" --preview-port "$preview" \
@@ -74,9 +77,51 @@ for m in [b"L3DRIG/1 CAPTURE id=1 t=" + t1.encode(), b"", b"\xff" * 3000, b"L3DR
           b"L3DRIG/1 CAPTURE id=99 t=%d" % (int(t1) + 3600 * 10**9)]:
     s.sendto(m, ("127.0.0.1", port))
 PYEOF
+# Hostile and slow file streams to the host's file port (here, where the sanitizer build runs
+# them too): a size over the bound (refused at the header), a file already received (never
+# replaced), a stream cut after 1000 of 33 MiB (removed), and a slow one: half of a file, a
+# pause, the rest. While it is half sent the final name must not exist (only a hidden
+# temporary); at the end it holds exactly the bytes sent, and no temporary is left.
+python3 - "$files" "$out/000001" <<'PYEOF' || fail "file streams"
+import os, socket, sys, time
+port, folder = int(sys.argv[1]), sys.argv[2]
+def stream(data):
+    s = socket.create_connection(("127.0.0.1", port))
+    s.sendall(data)
+    s.close()
+stream(b"L3DRIG/1 FILE id=1 name=cam0.pgm size=268435456\n")
+stream(b"L3DRIG/1 FILE id=1 name=cam0.json size=10\n0123456789")
+stream(b"L3DRIG/1 FILE id=1 name=cam0.png size=34603008\n" + b"\x89PNG" * 250)
+body = bytes(range(256)) * 400                                   # 102400 bytes: two chunks
+s = socket.create_connection(("127.0.0.1", port))
+s.sendall(b"L3DRIG/1 FILE id=1 name=cam0.slow.pgm size=%d\n" % len(body) + body[:70000])
+final = os.path.join(folder, "cam0.slow.pgm")
+for _ in range(200):                                             # the temporary appears: 10 s
+    hidden = [n for n in os.listdir(folder) if n.startswith(".cam0.slow.pgm")]
+    if hidden: break
+    time.sleep(0.05)
+assert hidden, ("no hidden temporary while the stream is half sent", os.listdir(folder))
+assert not os.path.exists(final), "the final name exists before the stream ended"
+time.sleep(0.3)
+assert not os.path.exists(final), "the final name exists before the stream ended"
+s.sendall(body[70000:])
+s.close()
+for _ in range(200):
+    if os.path.exists(final): break
+    time.sleep(0.05)
+assert open(final, "rb").read() == body, "the slow file is not the bytes sent"
+print("slow stream: hidden temporary %s while half sent, then the whole file" % hidden[0])
+PYEOF
+wait_for "$work/host.err" "cam0.png: truncated (1000 of 34603008 bytes)" "$host" 30
+wait_for "$work/host.err" "capture 1 cam0.json already received" "$host" 30
+wait_for "$work/host.err" "file cam0.pgm of 268435456 bytes (at most 34603008)" "$host" 30
+[ ! -e "$out/000001/cam0.png" ] || fail "a truncated stream left $out/000001/cam0.png"
+
 status=0
 wait "$host" || status=$?
 [ "$status" = 0 ] || fail "host exited with status $status: $(cat "$work/host.err")"
+leftovers=$(find "$out" -name '.*' -type f)
+[ -z "$leftovers" ] || fail "temporaries left in the capture folders: $leftovers"
 wait_for "$work/b0.err" "capture id 1 repeated" "$board" 30
 wait_for "$work/b0.err" "capture 99 commanded" "$board" 30
 for ((i = 0; i < 600; i++)); do   # the 6 datagrams came before the host ended: at most 30 s
@@ -101,7 +146,7 @@ assert served == captures, summary
 for i in range(1, captures + 1):
     folder = os.path.join(out, "%06d" % i)
     names = sorted(n for n in os.listdir(folder) if not n.startswith("."))
-    assert names == ["cam0.json", "cam0.pgm"], (folder, names)
+    assert names == ["cam0.json", "cam0.pgm"] + (["cam0.slow.pgm"] if i == 1 else []), (folder, names)
     assert os.path.getsize(os.path.join(folder, "cam0.pgm")) == len(b"P5\n64 48\n255\n") + 64 * 48, folder
 PYEOF
 echo "PASS: unknown host and port in use are one-line errors; a repeated id, 6 malformed commands and a capture an hour ahead were counted and ignored, $captures of $captures captures whole"

@@ -10,7 +10,7 @@
 # - each frame's PTS on the shared clock is the commanded T (trigger), and the subject in the
 #   truth is where 50 mm/s x (PTS - base time) puts it (the frame was rendered for that instant);
 #   the five capture instants on the true time line then differ by the boards' clock errors
-#   against CLOCK_MONOTONIC: their spread per capture, median < 1 ms (worst < 4 ms);
+#   against CLOCK_MONOTONIC: their spread per capture < 1 ms in 95 % of captures (all < 2 ms);
 # - T every 100 ms on the shared clock (10 captures/s, a fixed schedule);
 # - the boards' network clocks agree with the host's (on one machine both are CLOCK_MONOTONIC:
 #   clock_minus_local_ns is the true error): median well under 1 ms; each reports a round trip;
@@ -192,7 +192,10 @@ clock_spreads.sort()
 print('capture-time spread of the boards (their net clocks against the true clock): median %.1f us, '
       '95th percentile %.1f us, max %.1f us' % (clock_spreads[len(clock_spreads) // 2] / 1e3,
       clock_spreads[int(0.95 * (len(clock_spreads) - 1))] / 1e3, clock_spreads[-1] / 1e3))
-assert clock_spreads[len(clock_spreads) // 2] < 1_000_000 and clock_spreads[-1] < 4_000_000, clock_spreads[-5:]
+# the issue's bound for triggered cameras: five capture times within 1 ms (here 95 % of the
+# captures; every one within 2 ms, the per-board bound above, so that a loaded machine's one slow
+# poll does not fail the run: under load average 11-14 the worst board error seen was 0.47 ms)
+assert clock_spreads[int(0.95 * (len(clock_spreads) - 1))] < 1_000_000 and clock_spreads[-1] < 2_000_000, clock_spreads[-5:]
 assert full >= 10, 'captures with all five cameras: %d' % full
 assert after >= 5, 'captures after board 2 rejoined: %d' % after
 assert sorted(report['captures'][-1]['files']) == [0, 1, 2, 3, 4]

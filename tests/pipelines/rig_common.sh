@@ -2,6 +2,11 @@
 # Copyright (C) 2026 The gst-laser3d authors
 # Sourced by the rig tests (test_rig_*.sh) after common.sh.
 #
+# What every rig test needs: the synthetic rig camera, the preview elements, the launcher.
+need_plugins laserscene
+need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
+command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
+
 # start_rig_host ARGS...: laser3d-rig host on free loopback ports (rig_ports.py) with ARGS, its
 # output in $work/host.out and $work/host.err, returning once it serves its clock. Sets
 # control clock files preview (the ports), common (the boards' port options) and host (its PID).

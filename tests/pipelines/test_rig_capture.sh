@@ -25,9 +25,6 @@
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
 . "$(dirname "$0")/rig_common.sh"
-need_plugins laserscene
-need_elements rigscenesrc rtpvrawpay rtpvrawdepay rtpbin funnel
-command -v laser3d-rig >/dev/null || fail "laser3d-rig is not on PATH"
 
 out=$work/captures
 captures=150

@@ -12,12 +12,9 @@
 # - Δ = 8.6 ms (001's measured pin-trigger spread: 0.43 mm of motion) is visibly worse: at least
 #   5 points fewer pixels within 0.5 mm, or an RMS at least 0.1 mm higher, than Δ = 0.
 set -euo pipefail
-root=${LASER3D_SOURCE_ROOT:-$(cd "$(dirname "$0")/../.." && pwd)}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+. "$(dirname "$0")/common.sh"
+root=$ROOT
 cd "$work"
-fail() { echo "FAIL: $*" >&2; exit 1; }
-figure() { sed -n "s/.*$2 \([0-9.]*\) %.*/\1/p" "$1" | tail -1; }
 
 for skew in 0 2 8.6; do
   d=skew$skew

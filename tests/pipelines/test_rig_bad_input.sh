@@ -44,10 +44,14 @@ grep -qi "in use" "$work/inuse.err" || fail "port in use not said: $(cat "$work/
 grep -q "$taken" "$work/inuse.err" || fail "port in use: port $taken not named: $(cat "$work/inuse.err")"
 echo "port in use: $(cat "$work/inuse.err")"
 
+# the test's own Python without the sanitizer runtime common.sh preloads for our programs: it
+# is not ours, and starts seconds slower with it (the host would end before the streams came)
+nosan() { env -u LD_PRELOAD "$@"; }
+
 # 3. a repeated capture id and malformed datagrams sent to a capturing board
 out=$work/captures
-captures=20
-start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 200 \
+captures=40
+start_rig_host --preview-size 80x60 --output "$out" --captures $captures --interval-ms 150 \
   --boards 1 --start-after 0.5 --linger 30 --report "$work/report.json"
 laser3d-rig board --name r0 --camera 0 "${common[@]}" --preview-port "$preview" \
   --preview-size 80x60 --size 64x48 --fps 30 >"$work/b0.out" 2>"$work/b0.err" &
@@ -61,8 +65,8 @@ while [ ! -e "$out/000002/cam0.json" ]; do
 done
 # capture 1 again (its own T: served already), 6 datagrams that are not board commands, and a
 # capture an hour ahead
-t1=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["t_ns"])' "$out/000001/cam0.json")
-python3 - "$port" "$t1" <<'PYEOF'
+t1=$(nosan python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["t_ns"])' "$out/000001/cam0.json")
+nosan python3 - "$port" "$t1" <<'PYEOF'
 import socket, sys
 s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 port, t1 = int(sys.argv[1]), sys.argv[2]
@@ -79,7 +83,7 @@ PYEOF
 # replaced), a stream cut after 1000 of 33 MiB (removed), and a slow one: half of a file, a
 # pause, the rest. While it is half sent the final name must not exist (only a hidden
 # temporary); at the end it holds exactly the bytes sent, and no temporary is left.
-python3 - "$files" "$out/000001" <<'PYEOF' || fail "file streams"
+nosan python3 - "$files" "$out/000001" <<'PYEOF' || { tail -n 20 "$work/host.err"; fail "file streams"; }
 import os, socket, sys, time
 port, folder = int(sys.argv[1]), sys.argv[2]
 def stream(data):

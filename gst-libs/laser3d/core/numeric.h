@@ -22,17 +22,23 @@ inline constexpr double kDeg = M_PI / 180.0; /* radians per degree */
 /* sigma of a normal distribution per median absolute deviation (robust scale = kMadToSigma MAD) */
 inline constexpr double kMadToSigma = 1.4826;
 
+/* The median of v[0..n), as defined above, reordering v in place (no copy: for the loops that
+ * keep their own scratch buffers). */
+template <class T>
+double median_in_place(T *v, size_t n) {
+  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
+  const size_t mid = n / 2;
+  std::nth_element(v, v + mid, v + n);
+  const double upper = double(v[mid]);
+  if (n % 2 != 0) return upper;
+  /* nth_element leaves the lower half before `mid`: its largest is the other middle value */
+  return 0.5 * (upper + double(*std::max_element(v, v + mid)));
+}
+
 /* The median of `values` (taken by value: the copy is reordered), as defined above. */
 template <class T>
 double median(std::vector<T> values) {
-  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + long(mid), values.end());
-  const double upper = double(values[mid]);
-  if (values.size() % 2 != 0) return upper;
-  /* nth_element leaves the lower half before `mid`: its largest is the other middle value */
-  const double lower = double(*std::max_element(values.begin(), values.begin() + long(mid)));
-  return 0.5 * (upper + lower);
+  return median_in_place(values.data(), values.size());
 }
 
 /* An angle in degrees brought into [0, 360) (fmod; a tiny negative angle may round to 360). */

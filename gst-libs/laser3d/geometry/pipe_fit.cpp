@@ -489,9 +489,9 @@ std::vector<int> TiltPrior::active_params(PipeShape shape) const {
 double robust_scale(const double *residual, size_t n, double min_scale) {
   if (n == 0) return min_scale;
   pipe_fit_kernels::Buffer scratch(residual, residual + n);
-  const double med = pipe_fit_kernels::median_in_place(scratch.data(), n);
+  const double med = median_in_place(scratch.data(), n);
   for (size_t i = 0; i < n; ++i) scratch[i] = std::abs(residual[i] - med);
-  return std::max(kMadToSigma * pipe_fit_kernels::median_in_place(scratch.data(), n), min_scale);
+  return std::max(kMadToSigma * median_in_place(scratch.data(), n), min_scale);
 }
 
 double robust_scale(const std::vector<double> &residual, double min_scale) {

@@ -2,6 +2,8 @@
 // Copyright (C) 2026 The gst-laser3d authors
 #include "pipe_fit_kernels.h"
 
+#include <laser3d/core/numeric.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -203,18 +205,9 @@ size_t tukey_weights(const double *__restrict residual, size_t n, double c, doub
   return used;
 }
 
-double median_in_place(double *v, size_t n) {
-  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
-  const size_t mid = n / 2;
-  std::nth_element(v, v + mid, v + n);
-  if (n % 2) return v[mid];
-  /* nth_element leaves the lower half before `mid`: its largest is the other middle value */
-  return 0.5 * (v[mid] + *std::max_element(v, v + mid));
-}
-
 double median_of(const double *v, size_t n) {
   Buffer copy(v, v + n);
-  return median_in_place(copy.data(), n);
+  return laser3d::median_in_place(copy.data(), n);
 }
 
 PIPE_FIT_CLONES

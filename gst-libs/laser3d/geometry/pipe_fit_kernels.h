@@ -89,11 +89,8 @@ void harmonic_sums(const double *cos_t, const double *sin_t, const double *const
  * Returns how many are non-zero. */
 size_t tukey_weights(const double *residual, size_t n, double c, double *weight);
 
-/* The median of v[0..n) (the mean of the two middle values for an even n; NaN for n = 0), as
- * laser3d::median does, without a std::vector argument. */
+/* The median of v[0..n) (laser3d::median_in_place of a copy; v is left as it is). */
 double median_of(const double *v, size_t n);
-/* The same, reordering v. */
-double median_in_place(double *v, size_t n);
 
 /* The 5 deg bin (0..71, from -180 deg) of each angle given as cos, sin: atan2 to ~1e-5 rad by a
  * minimax polynomial and the octant, without a libm call. */
